@@ -1,0 +1,41 @@
+use clap::Parser;
+use std::process::ExitCode;
+use tetherquad::cli::{Cli, Command};
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // One line, as every other error (SPEC §4).
+            let text = e.render().to_string();
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ");
+            eprintln!("tetherquad: error: {first} (see tetherquad --help)");
+            return ExitCode::from(2);
+        }
+    };
+    tetherquad::cli::interrupt::install();
+    let result = match cli.command {
+        Some(Command::Simulate {
+            scenario,
+            out,
+            record_every,
+        }) => tetherquad::cli::simulate::simulate(&scenario, &out, record_every),
+        None => tetherquad::app::run_default(cli.scenario.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tetherquad: error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::FAILURE
+        }
+    }
+}

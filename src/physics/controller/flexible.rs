@@ -1,0 +1,231 @@
+//! Section IV: control of the flexible tether (n > 1). Until `switch_time`
+//! the quadrotor position tracks `y_d(t)` by output-feedback linearization
+//! (eqn uFT with `𝓕`, `𝓑` of eqn xddotFT); afterwards the linear stabilizer
+//! of eqn (uLC) with LQR gains for eqn (LEOM) damps the whole chain.
+
+use crate::physics::dynamics::{ChainAccel, Dynamics};
+use crate::physics::linearization::{lqr_gain, xi_of};
+use crate::physics::lqr::LqrError;
+use crate::physics::model::Model;
+use crate::physics::so3::{E3, M3, V3};
+use crate::physics::trajectory::PositionRef;
+use nalgebra::SMatrix;
+
+/// Gains of the flexible-tether controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlexibleGains {
+    pub kx: f64,
+    pub kv: f64,
+    /// `δ`: the tracking goal is `(1 − δ) x_d`.
+    pub delta: f64,
+    /// `γ`: rate of `y_d(t)`.
+    pub gamma: f64,
+    /// Time at which eqn (uLC) replaces eqn (uFT), s.
+    pub switch_time: f64,
+    /// LQR weights: `Q = lqr_q I` on the 4n linear states, `R = lqr_r I`.
+    pub lqr_q: f64,
+    pub lqr_r: f64,
+}
+
+/// Relative damping of the inverse of `𝓑` (Assumption 1): singular values
+/// below `1e-6 σ_max` are damped (Tikhonov), so a taut tether, where `𝓑`
+/// loses rank along `q`, gives a bounded thrust instead of NaN or ∞.
+pub const B_DAMPING: f64 = 1e-6;
+
+/// The control law proper (no scratch for predictions).
+#[derive(Clone, Debug)]
+pub struct FlexibleLaw {
+    pub gains: FlexibleGains,
+    /// `y_d(t)`; `x0` is the quadrotor position at t = 0.
+    pub reference: PositionRef,
+    /// Per link, the 3 × 2 blocks of the LQR gain for `Cᵀξ_i` and `Cᵀω_i`.
+    k_x: Vec<SMatrix<f64, 3, 2>>,
+    k_v: Vec<SMatrix<f64, 3, 2>>,
+    lqr_weights: (f64, f64),
+    affine: Dynamics,
+    total_mass_g: f64,
+}
+
+/// What the flexible law computed.
+#[derive(Clone, Copy, Debug)]
+pub struct FlexibleOutput {
+    pub u: V3,
+    /// `y_d(t)` while tracking, `x_d` once stabilizing.
+    pub x_ref: V3,
+    pub stabilizing: bool,
+    /// Smallest over largest singular value of `𝓑` (1 when stabilizing).
+    pub b_condition: f64,
+}
+
+impl FlexibleLaw {
+    pub fn new(model: &Model, gains: FlexibleGains, x0: V3) -> Result<Self, LqrError> {
+        let n = model.n();
+        let mut law = Self {
+            gains,
+            reference: PositionRef {
+                x0,
+                x_d: -E3 * model.tether_length(),
+                delta: gains.delta,
+                gamma: gains.gamma,
+            },
+            k_x: vec![SMatrix::zeros(); n],
+            k_v: vec![SMatrix::zeros(); n],
+            lqr_weights: (f64::NAN, f64::NAN),
+            affine: Dynamics::new(n),
+            total_mass_g: model.total_mass() * model.g,
+        };
+        law.update_lqr(model)?;
+        Ok(law)
+    }
+
+    /// Recomputes the LQR gain if its weights changed.
+    pub fn update_lqr(&mut self, model: &Model) -> Result<(), LqrError> {
+        let w = (self.gains.lqr_q, self.gains.lqr_r);
+        if w == self.lqr_weights {
+            return Ok(());
+        }
+        let lqr = lqr_gain(model, w.0, w.1)?;
+        let n = model.n();
+        for i in 0..n {
+            self.k_x[i] = lqr.k.fixed_view::<3, 2>(0, 2 * i).into_owned();
+            self.k_v[i] = lqr.k.fixed_view::<3, 2>(0, 2 * n + 2 * i).into_owned();
+        }
+        self.lqr_weights = w;
+        Ok(())
+    }
+
+    /// Applies changed gains (δ, γ enter `y_d`).
+    pub fn set_gains(&mut self, model: &Model, gains: FlexibleGains) -> Result<(), LqrError> {
+        self.gains = gains;
+        self.reference.delta = gains.delta;
+        self.reference.gamma = gains.gamma;
+        self.update_lqr(model)
+    }
+
+    /// Eqn (uFT) before `switch_time`, eqn (uLC) after.
+    pub fn thrust(&mut self, model: &Model, t: f64, q: &[V3], w: &[V3]) -> FlexibleOutput {
+        if t >= self.gains.switch_time {
+            // Eqn (uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
+            let mut u = -E3 * self.total_mass_g;
+            for i in 0..q.len() {
+                let xi = xi_of(&q[i]);
+                u -= self.k_x[i] * nalgebra::Vector2::new(xi.x, xi.y);
+                u -= self.k_v[i] * nalgebra::Vector2::new(w[i].x, w[i].y);
+            }
+            return FlexibleOutput {
+                u,
+                x_ref: self.reference.x_d,
+                stabilizing: true,
+                b_condition: 1.0,
+            };
+        }
+        let (mut x, mut v) = (V3::zeros(), V3::zeros());
+        for ((qi, wi), li) in q.iter().zip(w).zip(&model.link_len) {
+            x += qi * *li;
+            v += wi.cross(qi) * *li;
+        }
+        let (yd, yd_dot, yd_ddot) = self.reference.at(t);
+        let (e_x, e_v) = (x - yd, v - yd_dot);
+        // Eqn (xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
+        let (x0dd, b_x) = self.affine.x_ddot_affine(model, q, w);
+        let accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
+        let (u, cond) = damped_solve(&b_x, &(accel - x0dd));
+        FlexibleOutput {
+            u,
+            x_ref: yd,
+            stabilizing: false,
+            b_condition: cond,
+        }
+    }
+}
+
+/// `B⁻¹ r` through the SVD with Tikhonov damping of the small singular
+/// values (see [`B_DAMPING`]); returns the solution and `σ_min/σ_max`.
+pub fn damped_solve(b: &M3, r: &V3) -> (V3, f64) {
+    let svd = b.svd(true, true);
+    let (Some(uu), Some(vt)) = (svd.u, svd.v_t) else {
+        return (V3::zeros(), 0.0);
+    };
+    let s = svd.singular_values;
+    let smax = s.max();
+    if !(smax > 0.0) || !smax.is_finite() {
+        return (V3::zeros(), 0.0);
+    }
+    let mu2 = (B_DAMPING * smax).powi(2);
+    let ut_r = uu.transpose() * r;
+    let mut y = V3::zeros();
+    for k in 0..3 {
+        y[k] = ut_r[k] * s[k] / (s[k] * s[k] + mu2);
+    }
+    (vt.transpose() * y, s.min() / smax)
+}
+
+/// Predicts the chain under the simplified closed loop by one RK4 step, for
+/// the attitude feedforward. Owns its scratch: no allocation per call.
+#[derive(Clone, Debug)]
+pub struct ChainPredictor {
+    dynamics: Dynamics,
+    accel: ChainAccel,
+    q: Vec<V3>,
+    w: Vec<V3>,
+    kq: [Vec<V3>; 4],
+    kw: [Vec<V3>; 4],
+}
+
+impl ChainPredictor {
+    pub fn new(n: usize) -> Self {
+        let z = vec![V3::zeros(); n];
+        Self {
+            dynamics: Dynamics::new(n),
+            accel: ChainAccel::new(n),
+            q: z.clone(),
+            w: z.clone(),
+            kq: [z.clone(), z.clone(), z.clone(), z.clone()],
+            kw: [z.clone(), z.clone(), z.clone(), z],
+        }
+    }
+
+    /// The thrust of `law` at `t + h` along the predicted closed loop.
+    pub fn predicted_thrust(
+        &mut self,
+        law: &mut FlexibleLaw,
+        model: &Model,
+        q0: &[V3],
+        w0: &[V3],
+        t: f64,
+        h: f64,
+    ) -> V3 {
+        let n = q0.len();
+        let coef = [0.0, 0.5, 0.5, 1.0];
+        for stage in 0..4 {
+            for i in 0..n {
+                if stage == 0 {
+                    self.q[i] = q0[i];
+                    self.w[i] = w0[i];
+                } else {
+                    self.q[i] = q0[i] + self.kq[stage - 1][i] * (coef[stage] * h);
+                    self.w[i] = w0[i] + self.kw[stage - 1][i] * (coef[stage] * h);
+                }
+            }
+            let ts = t + coef[stage] * h;
+            let u = law.thrust(model, ts, &self.q, &self.w).u;
+            self.dynamics
+                .chain(model, &self.q, &self.w, &u, &mut self.accel);
+            for i in 0..n {
+                self.kq[stage][i] = self.w[i].cross(&self.q[i]);
+                self.kw[stage][i] = self.accel.omega_dot[i];
+            }
+        }
+        for i in 0..n {
+            let dq = self.kq[0][i] + self.kq[1][i] * 2.0 + self.kq[2][i] * 2.0 + self.kq[3][i];
+            let dw = self.kw[0][i] + self.kw[1][i] * 2.0 + self.kw[2][i] * 2.0 + self.kw[3][i];
+            let mut qn = q0[i] + dq * (h / 6.0);
+            qn /= qn.norm();
+            let mut wn = w0[i] + dw * (h / 6.0);
+            wn -= qn * wn.dot(&qn);
+            self.q[i] = qn;
+            self.w[i] = wn;
+        }
+        law.thrust(model, t + h, &self.q, &self.w).u
+    }
+}

@@ -1,0 +1,97 @@
+//! Section III: tracking of the tether direction `q_d(t)` and the tension
+//! `T_d` for a taut tether (eqns uprl1, uperp1, u).
+//!
+//! For n > 1 the tether is treated as one taut link of the total mass and
+//! length (Section III-D): `q = x/‖x‖`, and the virtual link's angular
+//! velocity is that of the quadrotor seen from the pivot,
+//! `ω = q × ẋ / ‖x‖` (the component of `ẋ` normal to `q`, divided by the
+//! radius). For n = 1 both are exact.
+
+use crate::physics::model::Model;
+use crate::physics::so3::{E3, V3};
+use crate::physics::trajectory::{DirectionRef, DirectionTrajectory};
+
+/// Gains and references of the taut controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TautGains {
+    pub kq: f64,
+    pub kw: f64,
+    /// Desired tension `T_d`, N.
+    pub tension: f64,
+    pub trajectory: DirectionTrajectory,
+}
+
+/// The constants `α`, `β` of eqn (wdot0) for the (virtual) single link.
+#[derive(Clone, Copy, Debug)]
+pub struct LinkConstants {
+    pub alpha: f64,
+    pub beta: f64,
+    /// Quadrotor mass `m`.
+    pub m: f64,
+    /// Link length `l` (total tether length).
+    pub l: f64,
+    pub g: f64,
+}
+
+impl LinkConstants {
+    pub fn of(model: &Model) -> Self {
+        let (m, ml, l) = (model.m, model.tether_mass(), model.tether_length());
+        Self {
+            alpha: (m + ml / 2.0) * model.g / ((m + ml / 3.0) * l),
+            beta: 1.0 / ((m + ml / 3.0) * l),
+            m,
+            l,
+            g: model.g,
+        }
+    }
+}
+
+/// The virtual link `(q, ω)` of the whole tether: `q = x/‖x‖`, `ω = q × ẋ/‖x‖`.
+pub fn virtual_link(x: &V3, v: &V3) -> (V3, V3) {
+    let r = x.norm().max(1e-12);
+    let q = x / r;
+    (q, q.cross(v) / r)
+}
+
+/// Errors `e_q = q_d × q`, `e_ω = ω + q̂² ω_d`.
+pub fn errors(q: &V3, w: &V3, r: &DirectionRef) -> (V3, V3) {
+    (r.q.cross(q), w + q.cross(&q.cross(&r.omega)))
+}
+
+/// Eqn (dotwu): the closed-loop link acceleration that the controller
+/// imposes on the simplified model. Also the reduced model that the
+/// attitude controller's feedforward is predicted with.
+pub fn closed_loop_omega_dot(g: &TautGains, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
+    let (e_q, e_w) = errors(q, w, r);
+    let qdot = w.cross(q);
+    -e_q * g.kq - e_w * g.kw - qdot * q.dot(&r.omega) - q.cross(&q.cross(&r.omega_dot))
+}
+
+/// Eqn (u) = (uprl1) + (uperp1): the thrust for link state `(q, ω)` at t.
+pub fn thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
+    // Eqn (uprl1): the parallel part makes eqn (T) give T = T_d exactly.
+    let u_par = q * (g.tension - c.m * c.g * q.dot(&E3) - c.m * c.l * w.norm_squared());
+    // Eqn (uperp1): the normal part cancels gravity and imposes eqn (dotwu).
+    let inner = closed_loop_omega_dot(g, q, w, r) - q.cross(&E3) * c.alpha;
+    let u_perp = -q.cross(&inner) / c.beta;
+    u_par + u_perp
+}
+
+/// The thrust a time `h` ahead (or behind, h < 0) along the reduced closed
+/// loop (eqns dotqi, dotwu), predicted by one RK4 step: what the attitude
+/// controller differentiates to get `Ω_c`, `Ω̇_c`.
+pub fn predicted_thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, t: f64, h: f64) -> V3 {
+    let f = |q: &V3, w: &V3, t: f64| -> (V3, V3) {
+        let r = g.trajectory.at(t);
+        (w.cross(q), closed_loop_omega_dot(g, q, w, &r))
+    };
+    let (k1q, k1w) = f(q, w, t);
+    let (k2q, k2w) = f(&(q + k1q * (h / 2.0)), &(w + k1w * (h / 2.0)), t + h / 2.0);
+    let (k3q, k3w) = f(&(q + k2q * (h / 2.0)), &(w + k2w * (h / 2.0)), t + h / 2.0);
+    let (k4q, k4w) = f(&(q + k3q * h), &(w + k3w * h), t + h);
+    let mut qn = q + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
+    let mut wn = w + (k1w + k2w * 2.0 + k3w * 2.0 + k4w) * (h / 6.0);
+    qn /= qn.norm();
+    wn -= qn * wn.dot(&qn);
+    thrust(g, c, &qn, &wn, &g.trajectory.at(t + h))
+}

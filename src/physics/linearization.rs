@@ -1,0 +1,198 @@
+//! The linearized chain about the upright equilibrium `q_i = −e3`, `ω_i = 0`,
+//! `u_d = −m_T g e3`: eqn (LEOM) `𝐌 𝐱̈ + 𝐆 𝐱 = 𝐁 δu`, with
+//! `𝐱 = [Cᵀξ_1; …; Cᵀξ_n]`, `q_i = −exp(ξ̂_i) e3`, `C = [e1, e2]`.
+//! Checked against a finite-difference Jacobian of [`crate::physics::dynamics`]
+//! in the tests: the paper's matrices are right sign by sign.
+
+use super::lqr::{Lqr, LqrError, care};
+use super::model::Model;
+use super::so3::{E3, V3};
+use nalgebra::DMatrix;
+
+/// `(𝐌, 𝐆, 𝐁)` of eqn (LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3.
+pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = model.n();
+    let mt = model.total_mass();
+    let mut mm = DMatrix::zeros(2 * n, 2 * n);
+    let mut gg = DMatrix::zeros(2 * n, 2 * n);
+    let mut bb = DMatrix::zeros(2 * n, 3);
+    for i in 0..n {
+        for j in 0..n {
+            let v = model.m_ij(i, j);
+            mm[(2 * i, 2 * j)] = v;
+            mm[(2 * i + 1, 2 * j + 1)] = v;
+        }
+        let gi = (mt - model.m_g[i]) * model.g * model.link_len[i];
+        gg[(2 * i, 2 * i)] = gi;
+        gg[(2 * i + 1, 2 * i + 1)] = gi;
+        // −l_i Cᵀ ê3 = −l_i [[0, −1, 0], [1, 0, 0]].
+        bb[(2 * i, 1)] = model.link_len[i];
+        bb[(2 * i + 1, 0)] = -model.link_len[i];
+    }
+    (mm, gg, bb)
+}
+
+/// First-order state space of eqn (LEOM), `z = [𝐱; 𝐱̇]`:
+/// `ż = [[0, I], [−𝐌⁻¹𝐆, 0]] z + [0; 𝐌⁻¹𝐁] δu`.
+pub fn state_space(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n2 = 2 * model.n();
+    let (mm, gg, bb) = paper_leom(model);
+    // 𝐌 = M ⊗ I₂ is SPD (a kinetic-energy matrix): Cholesky never fails on a valid model.
+    let chol = mm
+        .cholesky()
+        .expect("the inertia matrix of a valid model is SPD");
+    let mg = chol.solve(&gg);
+    let mb = chol.solve(&bb);
+    let mut a = DMatrix::zeros(2 * n2, 2 * n2);
+    a.view_mut((0, n2), (n2, n2)).fill_with_identity();
+    a.view_mut((n2, 0), (n2, n2)).copy_from(&(-mg));
+    let mut b = DMatrix::zeros(2 * n2, 3);
+    b.view_mut((n2, 0), (n2, 3)).copy_from(&mb);
+    (a, b)
+}
+
+/// LQR gain for eqn (uLC), `δu = −K z` with `Q = q I`, `R = r I`.
+pub fn lqr_gain(model: &Model, q_weight: f64, r_weight: f64) -> Result<Lqr, LqrError> {
+    let (a, b) = state_space(model);
+    let nz = a.nrows();
+    care(
+        &a,
+        &b,
+        &(DMatrix::identity(nz, nz) * q_weight),
+        &(DMatrix::identity(3, 3) * r_weight),
+    )
+}
+
+/// `ξ` with `q = −exp(ξ̂) e3`, `ξ · e3 = 0`: the log map at the upright
+/// configuration (exact, not only to first order).
+pub fn xi_of(q: &V3) -> V3 {
+    let p = -q;
+    let axis = E3.cross(&p);
+    let s = axis.norm();
+    let angle = s.atan2(E3.dot(&p));
+    if s < 1e-12 {
+        // Upright (ξ = 0), or hanging straight down where any horizontal axis
+        // works: choose e1.
+        return if angle.abs() < 1.0 {
+            V3::zeros()
+        } else {
+            V3::new(angle, 0.0, 0.0)
+        };
+    }
+    axis * (angle / s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::dynamics::{ChainAccel, Dynamics};
+    use crate::physics::so3::exp_so3;
+
+    fn model(n: usize) -> Model {
+        Model::new(
+            0.755,
+            [0.0043, 0.0043, 0.0103],
+            (0..n)
+                .map(|i| 0.3 / n as f64 * (1.0 + 0.1 * i as f64))
+                .collect(),
+            (0..n)
+                .map(|i| 5.0 / n as f64 * (1.0 - 0.05 * i as f64))
+                .collect(),
+        )
+        .unwrap()
+    }
+
+    /// `Cᵀ ω̇_i` of the nonlinear dynamics at perturbed coordinates.
+    fn xddot(model: &Model, x: &[f64], xd: &[f64], du: &V3) -> Vec<f64> {
+        let n = model.n();
+        let q: Vec<V3> = (0..n)
+            .map(|i| -(exp_so3(&V3::new(x[2 * i], x[2 * i + 1], 0.0)) * E3))
+            .collect();
+        let w: Vec<V3> = (0..n)
+            .map(|i| V3::new(xd[2 * i], xd[2 * i + 1], 0.0))
+            .collect();
+        let u = -E3 * (model.total_mass() * model.g) + du;
+        let mut dynamics = Dynamics::new(n);
+        let mut acc = ChainAccel::new(n);
+        dynamics.chain(model, &q, &w, &u, &mut acc);
+        acc.omega_dot.iter().flat_map(|a| [a.x, a.y]).collect()
+    }
+
+    #[test]
+    fn paper_leom_matches_finite_difference_jacobian() {
+        for n in [1usize, 2, 5] {
+            let m = model(n);
+            let (mm, gg, bb) = paper_leom(&m);
+            let minv = mm.clone().try_inverse().unwrap();
+            let a_paper = -&minv * &gg;
+            let b_paper = &minv * &bb;
+            let h = 1e-6;
+            let zero = vec![0.0; 2 * n];
+            let mut a_fd = DMatrix::zeros(2 * n, 2 * n);
+            let mut c_fd = DMatrix::zeros(2 * n, 2 * n);
+            let mut b_fd = DMatrix::zeros(2 * n, 3);
+            for k in 0..2 * n {
+                let mut xp = zero.clone();
+                xp[k] = h;
+                let mut xm = zero.clone();
+                xm[k] = -h;
+                let fp = xddot(&m, &xp, &zero, &V3::zeros());
+                let fm = xddot(&m, &xm, &zero, &V3::zeros());
+                let gp = xddot(&m, &zero, &xp, &V3::zeros());
+                let gm = xddot(&m, &zero, &xm, &V3::zeros());
+                for r in 0..2 * n {
+                    a_fd[(r, k)] = (fp[r] - fm[r]) / (2.0 * h);
+                    c_fd[(r, k)] = (gp[r] - gm[r]) / (2.0 * h);
+                }
+            }
+            for k in 0..3 {
+                let mut dp = V3::zeros();
+                dp[k] = h;
+                let fp = xddot(&m, &zero, &zero, &dp);
+                let fm = xddot(&m, &zero, &zero, &-dp);
+                for r in 0..2 * n {
+                    b_fd[(r, k)] = (fp[r] - fm[r]) / (2.0 * h);
+                }
+            }
+            let scale_a = a_paper.norm();
+            assert!(
+                (&a_fd - &a_paper).norm() < 1e-6 * scale_a,
+                "n={n}: −𝐌⁻¹𝐆 differs:\n{a_fd}\n{a_paper}"
+            );
+            assert!(
+                (&b_fd - &b_paper).norm() < 1e-6 * b_paper.norm(),
+                "n={n}: 𝐌⁻¹𝐁 differs"
+            );
+            assert!(c_fd.norm() < 1e-6, "n={n}: no velocity term at first order");
+            // The vertical thrust does not enter (SPEC: 𝐁's third column is zero).
+            assert!(bb.column(2).norm() == 0.0);
+        }
+    }
+
+    #[test]
+    fn lqr_makes_the_linear_chain_hurwitz() {
+        for n in [2usize, 5, 10] {
+            let m = model(n);
+            let (a, b) = state_space(&m);
+            let lqr = lqr_gain(&m, 1.0, 1.0).unwrap();
+            let closed = &a - &b * &lqr.k;
+            let abscissa = crate::physics::lqr::spectral_abscissa(&closed);
+            assert!(
+                abscissa < -1e-6,
+                "n={n}: closed loop not Hurwitz ({abscissa})"
+            );
+            // Open loop is neutrally stable (undamped chain).
+            assert!(crate::physics::lqr::spectral_abscissa(&a).abs() < 1e-6);
+            // u_3 row of K is zero.
+            assert!(lqr.k.row(2).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn xi_is_the_log_map() {
+        let xi = V3::new(0.3, -0.2, 0.0);
+        let q = -(exp_so3(&xi) * E3);
+        assert!((xi_of(&q) - xi).norm() < 1e-12);
+        assert!(xi_of(&-E3).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,15 @@
+//! The physics layer: plain functions of state and parameters (f64,
+//! nalgebra), no GPU, no UI, no threads.
+
+pub mod controller;
+pub mod dynamics;
+pub mod energy;
+pub mod hanging;
+pub mod linearization;
+pub mod lqr;
+pub mod model;
+pub mod scenario;
+pub mod sim;
+pub mod so3;
+pub mod state;
+pub mod trajectory;

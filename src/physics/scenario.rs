@@ -1,0 +1,703 @@
+//! Scenario files (SPEC §3): TOML parsed into a [`ScenarioFile`] (the
+//! editable form, written back by "save scenario") and validated into a
+//! [`Scenario`]. Parse, don't validate: a `Scenario` that exists is valid.
+//!
+//! Defaults of the optional keys (also in the README):
+//! `name = ""`; `[initial]`: all links straight up (`q_i = −e3`), `ω_i = 0`,
+//! identity attitude, `Ω = 0`; `[controller] model = "full"`;
+//! `[controller.taut]` `kq = 4, kw = 4, tension = 5, trajectory = "figure-eight"`;
+//! `[controller.attitude]` `kR = 0.5, kOmega = 0.12, eps = 0.2, b1d = [0, 1, 0]`;
+//! `[controller.flexible]` `kx = 4, kv = 4, delta = 0.01, gamma = 1,
+//! switch_time = 3, lqr_q = 1, lqr_r = 1`; `[controller.open_loop]`
+//! `thrust = −m_T g e3`, `f = m_T g`, `moment = 0`; no actuator limits.
+
+use super::controller::{
+    AttitudeGains, ControllerConfig, FlexibleGains, Limits, Mode, ModelKind, OpenLoop, TautGains,
+};
+use super::hanging::{HangingError, hanging_directions};
+use super::model::Model;
+use super::so3::{V3, rotation_from_quaternion};
+use super::state::State;
+use super::trajectory::DirectionTrajectory;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The most links a scenario may ask for.
+pub const MAX_LINKS: usize = 100_000;
+
+/// A scenario file as written (SPEC §3). Every table rejects unknown keys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
+    pub quadrotor: QuadrotorSection,
+    pub tether: TetherSection,
+    #[serde(default)]
+    pub initial: InitialSection,
+    pub controller: ControllerSection,
+    pub simulation: SimulationSection,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuadrotorSection {
+    pub mass: f64,
+    pub inertia: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_thrust: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_moment: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TetherSection {
+    pub links: i64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_masses: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_lengths: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub directions: Option<Vec<[f64; 3]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_velocities: Option<Vec<[f64; 3]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hanging: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<[f64; 4]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_rate: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    pub mode: String,
+    #[serde(default = "default_model")]
+    pub model: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub taut: Option<TautSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexible: Option<FlexibleSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open_loop: Option<OpenLoopSection>,
+}
+
+fn default_model() -> String {
+    "full".into()
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TautSection {
+    #[serde(default = "d_kq")]
+    pub kq: f64,
+    #[serde(default = "d_kw")]
+    pub kw: f64,
+    #[serde(default = "d_tension")]
+    pub tension: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttitudeSection {
+    #[serde(rename = "kR", default = "d_kr")]
+    pub k_r: f64,
+    #[serde(rename = "kOmega", default = "d_komega")]
+    pub k_omega: f64,
+    #[serde(default = "d_eps")]
+    pub eps: f64,
+    #[serde(default = "d_b1d")]
+    pub b1d: [f64; 3],
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlexibleSection {
+    #[serde(default = "d_kx")]
+    pub kx: f64,
+    #[serde(default = "d_kv")]
+    pub kv: f64,
+    #[serde(default = "d_delta")]
+    pub delta: f64,
+    #[serde(default = "d_gamma")]
+    pub gamma: f64,
+    #[serde(default = "d_switch")]
+    pub switch_time: f64,
+    #[serde(default = "d_one")]
+    pub lqr_q: f64,
+    #[serde(default = "d_one")]
+    pub lqr_r: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenLoopSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    pub dt: f64,
+    pub duration: f64,
+}
+
+fn d_kq() -> f64 {
+    4.0
+}
+fn d_kw() -> f64 {
+    4.0
+}
+fn d_tension() -> f64 {
+    5.0
+}
+fn d_kr() -> f64 {
+    0.5
+}
+fn d_komega() -> f64 {
+    0.12
+}
+fn d_eps() -> f64 {
+    0.2
+}
+fn d_b1d() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+fn d_kx() -> f64 {
+    4.0
+}
+fn d_kv() -> f64 {
+    4.0
+}
+fn d_delta() -> f64 {
+    0.01
+}
+fn d_gamma() -> f64 {
+    1.0
+}
+fn d_switch() -> f64 {
+    3.0
+}
+fn d_one() -> f64 {
+    1.0
+}
+
+impl Default for TautSection {
+    fn default() -> Self {
+        Self {
+            kq: d_kq(),
+            kw: d_kw(),
+            tension: d_tension(),
+            trajectory: None,
+            direction: None,
+        }
+    }
+}
+impl Default for AttitudeSection {
+    fn default() -> Self {
+        Self {
+            k_r: d_kr(),
+            k_omega: d_komega(),
+            eps: d_eps(),
+            b1d: d_b1d(),
+        }
+    }
+}
+impl Default for FlexibleSection {
+    fn default() -> Self {
+        Self {
+            kx: d_kx(),
+            kv: d_kv(),
+            delta: d_delta(),
+            gamma: d_gamma(),
+            switch_time: d_switch(),
+            lqr_q: d_one(),
+            lqr_r: d_one(),
+        }
+    }
+}
+
+/// A bad scenario: which key, and why. Displays as `[table] key: reason`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {reason}")]
+pub struct ScenarioError {
+    pub key: String,
+    pub reason: String,
+}
+
+fn err<T>(key: &str, reason: impl Into<String>) -> Result<T, ScenarioError> {
+    Err(ScenarioError {
+        key: key.into(),
+        reason: reason.into(),
+    })
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, ScenarioError> {
+    if !v.is_finite() {
+        return err(key, format!("must be a finite number, got {v}"));
+    }
+    if v <= 0.0 {
+        return err(key, format!("must be > 0, got {v}"));
+    }
+    Ok(v)
+}
+
+fn finite3(key: &str, v: &[f64; 3]) -> Result<V3, ScenarioError> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return err(key, format!("must be finite, got {v:?}"));
+    }
+    Ok(V3::new(v[0], v[1], v[2]))
+}
+
+fn unit3(key: &str, v: &[f64; 3]) -> Result<V3, ScenarioError> {
+    let x = finite3(key, v)?;
+    let n = x.norm();
+    if n < 1e-12 {
+        return err(key, "is a zero vector; a direction is needed");
+    }
+    Ok(x / n)
+}
+
+/// A validated scenario, ready to run.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub name: String,
+    pub model: Model,
+    pub initial: State,
+    pub controller: ControllerConfig,
+    pub dt: f64,
+    pub duration: f64,
+    /// The file it came from, for editing and saving.
+    pub file: ScenarioFile,
+    /// Things that are allowed but worth knowing (e.g. the paper's `J`
+    /// violates the triangle inequality of a rigid body).
+    pub warnings: Vec<String>,
+}
+
+/// Loading a scenario file failed.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("{path}: {source}")]
+    Invalid { path: String, source: ScenarioError },
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Self, LoadError> {
+        let shown = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| LoadError::Parse {
+            path: shown.clone(),
+            message: "is not UTF-8 text".into(),
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            FromTomlError::Parse(message) => LoadError::Parse {
+                path: shown,
+                message,
+            },
+            FromTomlError::Invalid(source) => LoadError::Invalid {
+                path: shown,
+                source,
+            },
+        })
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, FromTomlError> {
+        let file: ScenarioFile = toml::from_str(text)
+            .map_err(|e| FromTomlError::Parse(one_line_toml_error(text, &e)))?;
+        Self::from_file(file).map_err(FromTomlError::Invalid)
+    }
+
+    /// Validates the parsed form.
+    pub fn from_file(file: ScenarioFile) -> Result<Self, ScenarioError> {
+        let mut warnings = Vec::new();
+        let q = &file.quadrotor;
+        let m = positive("[quadrotor] mass", q.mass)?;
+        let mut inertia = [0.0; 3];
+        for k in 0..3 {
+            inertia[k] = positive(&format!("[quadrotor] inertia[{k}]"), q.inertia[k])?;
+        }
+        for k in 0..3 {
+            let (a, b, c) = (inertia[k], inertia[(k + 1) % 3], inertia[(k + 2) % 3]);
+            if a > b + c + 1e-15 {
+                warnings.push(format!(
+                    "[quadrotor] inertia: J{0}{0} = {a} > J{1}{1} + J{2}{2} violates the rigid-body triangle inequality (accepted: Euler's equations do not need it)",
+                    k + 1,
+                    (k + 1) % 3 + 1,
+                    (k + 2) % 3 + 1
+                ));
+            }
+        }
+        let limits = Limits {
+            max_thrust: q
+                .max_thrust
+                .map(|v| positive("[quadrotor] max_thrust", v))
+                .transpose()?,
+            max_moment: q
+                .max_moment
+                .map(|v| positive("[quadrotor] max_moment", v))
+                .transpose()?,
+        };
+
+        let t = &file.tether;
+        if t.links < 1 {
+            return err("[tether] links", format!("must be ≥ 1, got {}", t.links));
+        }
+        if t.links as u64 > MAX_LINKS as u64 {
+            return err(
+                "[tether] links",
+                format!("must be ≤ {MAX_LINKS}, got {}", t.links),
+            );
+        }
+        let n = t.links as usize;
+        let per_link = |total: Option<f64>,
+                        list: &Option<Vec<f64>>,
+                        what: &str|
+         -> Result<Vec<f64>, ScenarioError> {
+            let list_key = format!("[tether] link_{what}s");
+            let total_key = format!("[tether] {what}");
+            match (total, list) {
+                (Some(_), Some(_)) => err(
+                    &total_key,
+                    format!("give either {what} or link_{what}s, not both"),
+                ),
+                (None, None) => err(
+                    &total_key,
+                    format!("is missing (give {what} or link_{what}s)"),
+                ),
+                (Some(v), None) => Ok(vec![positive(&total_key, v)? / n as f64; n]),
+                (None, Some(l)) => {
+                    if l.len() != n {
+                        return err(
+                            &list_key,
+                            format!("needs {n} values (one per link), got {}", l.len()),
+                        );
+                    }
+                    l.iter()
+                        .enumerate()
+                        .map(|(i, v)| positive(&format!("{list_key}[{i}]"), *v))
+                        .collect()
+                }
+            }
+        };
+        let link_mass = per_link(t.mass, &t.link_masses, "mass")?;
+        let link_len = per_link(t.length, &t.link_lengths, "length")?;
+        let model = Model::new(m, inertia, link_mass, link_len).map_err(|e| ScenarioError {
+            key: "[tether]".into(),
+            reason: e.to_string(),
+        })?;
+
+        // Initial state.
+        let init = &file.initial;
+        let mut state = State::upright(n);
+        match (&init.directions, &init.hanging) {
+            (Some(_), Some(_)) => {
+                return err(
+                    "[initial] hanging",
+                    "give either directions or hanging, not both",
+                );
+            }
+            (Some(d), None) => {
+                if d.len() != n {
+                    return err(
+                        "[initial] directions",
+                        format!("needs {n} entries (one per link), got {}", d.len()),
+                    );
+                }
+                for (i, v) in d.iter().enumerate() {
+                    state.q[i] = unit3(&format!("[initial] directions[{i}]"), v)?;
+                }
+            }
+            (None, Some(h)) => {
+                let x = finite3("[initial] hanging", h)?;
+                state.q = hanging_directions(&model, &x).map_err(|e| ScenarioError {
+                    key: "[initial] hanging".into(),
+                    reason: match e {
+                        HangingError::OutOfReach(..) => format!(
+                            "the point {h:?} is outside the tether's reach: |x| = {:.4} m must be < the tether length {:.4} m",
+                            x.norm(),
+                            model.tether_length()
+                        ),
+                        other => other.to_string(),
+                    },
+                })?;
+            }
+            (None, None) => {}
+        }
+        if let Some(w) = &init.angular_velocities {
+            if w.len() != n {
+                return err(
+                    "[initial] angular_velocities",
+                    format!("needs {n} entries (one per link), got {}", w.len()),
+                );
+            }
+            for (i, v) in w.iter().enumerate() {
+                let w = finite3(&format!("[initial] angular_velocities[{i}]"), v)?;
+                // ω_i · q_i = 0 by convention: the spin about the link is dropped.
+                state.omega[i] = w - state.q[i] * w.dot(&state.q[i]);
+            }
+        }
+        if let Some(a) = init.attitude {
+            if a.iter().any(|x| !x.is_finite()) {
+                return err("[initial] attitude", format!("must be finite, got {a:?}"));
+            }
+            let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if (norm - 1.0).abs() > 1e-6 {
+                return err(
+                    "[initial] attitude",
+                    format!("must be a unit quaternion [w, x, y, z], its norm is {norm}"),
+                );
+            }
+            state.r = rotation_from_quaternion(a[0] / norm, a[1] / norm, a[2] / norm, a[3] / norm);
+        }
+        if let Some(b) = init.body_rate {
+            state.big_omega = finite3("[initial] body_rate", &b)?;
+        }
+        state.project();
+
+        // Controller.
+        let c = &file.controller;
+        let kind = match c.model.as_str() {
+            "full" => ModelKind::Full,
+            "simplified" => ModelKind::Simplified,
+            other => {
+                return err(
+                    "[controller] model",
+                    format!("must be \"full\" or \"simplified\", got \"{other}\""),
+                );
+            }
+        };
+        let a = c.attitude.clone().unwrap_or_default();
+        let attitude = AttitudeGains {
+            k_r: positive("[controller.attitude] kR", a.k_r)?,
+            k_omega: positive("[controller.attitude] kOmega", a.k_omega)?,
+            eps: positive("[controller.attitude] eps", a.eps)?,
+            b1d: unit3("[controller.attitude] b1d", &a.b1d)?,
+        };
+        let mode = match c.mode.as_str() {
+            "taut" => {
+                let s = c.taut.clone().unwrap_or_default();
+                let trajectory = match (&s.trajectory, &s.direction) {
+                    (Some(_), Some(_)) => {
+                        return err(
+                            "[controller.taut] direction",
+                            "give either trajectory or direction, not both",
+                        );
+                    }
+                    (Some(name), None) if name == "figure-eight" => {
+                        DirectionTrajectory::FigureEight
+                    }
+                    (Some(name), None) => {
+                        return err(
+                            "[controller.taut] trajectory",
+                            format!("must be \"figure-eight\", got \"{name}\""),
+                        );
+                    }
+                    (None, Some(d)) => {
+                        DirectionTrajectory::Fixed(unit3("[controller.taut] direction", d)?)
+                    }
+                    (None, None) => DirectionTrajectory::FigureEight,
+                };
+                Mode::Taut(TautGains {
+                    kq: positive("[controller.taut] kq", s.kq)?,
+                    kw: positive("[controller.taut] kw", s.kw)?,
+                    tension: positive("[controller.taut] tension", s.tension)?,
+                    trajectory,
+                })
+            }
+            "flexible" => {
+                if n < 2 {
+                    return err(
+                        "[controller] mode",
+                        "\"flexible\" needs [tether] links ≥ 2 (for n = 1, 𝓑(q) of eqn xddotFT is singular)",
+                    );
+                }
+                let s = c.flexible.clone().unwrap_or_default();
+                let delta = s.delta;
+                if !(delta.is_finite() && delta > 0.0 && delta < 1.0) {
+                    return err(
+                        "[controller.flexible] delta",
+                        format!("must be in (0, 1), got {delta}"),
+                    );
+                }
+                if !(s.switch_time.is_finite() && s.switch_time >= 0.0) {
+                    return err(
+                        "[controller.flexible] switch_time",
+                        format!("must be ≥ 0, got {}", s.switch_time),
+                    );
+                }
+                Mode::Flexible(FlexibleGains {
+                    kx: positive("[controller.flexible] kx", s.kx)?,
+                    kv: positive("[controller.flexible] kv", s.kv)?,
+                    delta,
+                    gamma: positive("[controller.flexible] gamma", s.gamma)?,
+                    switch_time: s.switch_time,
+                    lqr_q: positive("[controller.flexible] lqr_q", s.lqr_q)?,
+                    lqr_r: positive("[controller.flexible] lqr_r", s.lqr_r)?,
+                })
+            }
+            "open-loop" => {
+                let s = c.open_loop.clone().unwrap_or_default();
+                let w = model.total_mass() * model.g;
+                let thrust = s
+                    .thrust
+                    .map(|v| finite3("[controller.open_loop] thrust", &v))
+                    .transpose()?;
+                let f = match s.f {
+                    Some(f) if !f.is_finite() => {
+                        return err(
+                            "[controller.open_loop] f",
+                            format!("must be finite, got {f}"),
+                        );
+                    }
+                    Some(f) => f,
+                    None => w,
+                };
+                let moment = s
+                    .moment
+                    .map(|v| finite3("[controller.open_loop] moment", &v))
+                    .transpose()?;
+                Mode::OpenLoop(OpenLoop {
+                    thrust: thrust.unwrap_or(V3::new(0.0, 0.0, -w)),
+                    f,
+                    moment: moment.unwrap_or_else(V3::zeros),
+                })
+            }
+            "none" => Mode::None,
+            other => {
+                return err(
+                    "[controller] mode",
+                    format!(
+                        "must be one of \"taut\", \"flexible\", \"open-loop\", \"none\", got \"{other}\""
+                    ),
+                );
+            }
+        };
+        let controller = ControllerConfig {
+            mode,
+            model: kind,
+            attitude,
+            limits,
+        };
+        if kind == ModelKind::Full && matches!(mode, Mode::Taut(_) | Mode::Flexible(_)) {
+            // RK4's stability bound on the attitude poles (SPEC §1).
+            let jmin = inertia.iter().cloned().fold(f64::INFINITY, f64::min);
+            let (kr, kw) = (
+                attitude.k_r / (attitude.eps * attitude.eps),
+                attitude.k_omega / attitude.eps,
+            );
+            let disc = kw * kw - 4.0 * jmin * kr;
+            let fastest = if disc > 0.0 {
+                (kw + disc.sqrt()) / (2.0 * jmin)
+            } else {
+                (kr / jmin).sqrt()
+            };
+            if fastest * file.simulation.dt > 2.78 {
+                warnings.push(format!(
+                    "[controller.attitude]: the fastest attitude pole ({fastest:.0} s⁻¹) times dt exceeds RK4's stability bound 2.78: the run will diverge"
+                ));
+            }
+        }
+
+        let sim = &file.simulation;
+        let dt = positive("[simulation] dt", sim.dt)?;
+        let duration = positive("[simulation] duration", sim.duration)?;
+        if duration / dt > 1e10 {
+            return err(
+                "[simulation] duration",
+                format!("needs {:.1e} steps of dt = {dt}: too many", duration / dt),
+            );
+        }
+        Ok(Self {
+            name: file.name.clone(),
+            model,
+            initial: state,
+            controller,
+            dt,
+            duration,
+            file,
+            warnings,
+        })
+    }
+
+    /// Number of fixed steps to cover the duration.
+    pub fn steps(&self) -> u64 {
+        (self.duration / self.dt - 1e-9).ceil() as u64
+    }
+
+    /// The scenario as TOML text, as `simulate` and `render` accept it.
+    pub fn to_toml(file: &ScenarioFile) -> String {
+        toml::to_string_pretty(file).unwrap_or_default()
+    }
+}
+
+/// Parsing TOML text failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FromTomlError {
+    #[error("{0}")]
+    Parse(String),
+    #[error("{0}")]
+    Invalid(ScenarioError),
+}
+
+/// toml's messages span several lines with a source excerpt; SPEC §4 wants
+/// one line naming the key: "line L: [table] key: reason".
+fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    let Some(span) = e.span() else { return msg };
+    let start = span.start.min(text.len());
+    let line_no = text[..start].matches('\n').count() + 1;
+    let line_start = text[..start].rfind('\n').map(|p| p + 1).unwrap_or(0);
+    let line = text[line_start..].lines().next().unwrap_or("").trim();
+    let table = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.split('#').next().unwrap_or(l).trim().to_string());
+    let key = line
+        .split('=')
+        .next()
+        .map(str::trim)
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    match (table, key, line.contains('=')) {
+        (Some(t), Some(k), true) => format!("line {line_no}: {t} {k}: {msg}"),
+        (None, Some(k), true) => format!("line {line_no}: {k}: {msg}"),
+        (Some(_), _, _) if line.starts_with('[') => format!("line {line_no}: {line}: {msg}"),
+        (Some(t), _, _) => format!("line {line_no}: {t}: {msg}"),
+        _ => format!("line {line_no}: {msg}"),
+    }
+}
