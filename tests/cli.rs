@@ -1,0 +1,320 @@
+//! The command line's contract (SPEC §3, §4): bad input gives exit ≠ 0, one
+//! line naming the file, the key and the reason, and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetherquad");
+
+fn base() -> String {
+    std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+/// Replaces the first line starting with `key =` inside `[table]`.
+fn with(text: &str, table: &str, key: &str, value: Option<&str>) -> String {
+    let mut out = Vec::new();
+    let mut in_table = false;
+    let mut done = false;
+    for line in text.lines() {
+        if line.starts_with('[') {
+            in_table = line.trim() == format!("[{table}]");
+        }
+        if in_table && !done && line.split('=').next().map(str::trim) == Some(key) {
+            done = true;
+            if let Some(v) = value {
+                out.push(format!("{key} = {v}"));
+            }
+            continue;
+        }
+        out.push(line.to_string());
+    }
+    assert!(
+        done || value.is_none(),
+        "{table}.{key} not in base scenario"
+    );
+    out.join("\n") + "\n"
+}
+
+fn add(text: &str, table: &str, line: &str) -> String {
+    text.replace(&format!("[{table}]\n"), &format!("[{table}]\n{line}\n"))
+}
+
+fn simulate(dir: &Path, scenario: &str) -> (i32, String, PathBuf) {
+    let sc = dir.join("s.toml");
+    std::fs::write(&sc, scenario).unwrap();
+    let out = dir.join("out.csv");
+    let o = Command::new(BIN)
+        .args(["simulate"])
+        .arg(&sc)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    (o.status.code().unwrap_or(-1), stderr, out)
+}
+
+#[test]
+fn bad_scenarios_are_rejected_with_the_key_named() {
+    let b = base();
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "missing section",
+            b.replace("[simulation]\ndt = 0.001\nduration = 10.0\n", ""),
+            "simulation",
+        ),
+        ("unknown key", add(&b, "tether", "colour = 3"), "colour"),
+        ("unknown table", b.clone() + "[wind]\nspeed = 3.0\n", "wind"),
+        (
+            "wrong type",
+            with(&b, "quadrotor", "mass", Some("\"heavy\"")),
+            "mass",
+        ),
+        ("nan", with(&b, "quadrotor", "mass", Some("nan")), "mass"),
+        ("inf", with(&b, "simulation", "dt", Some("inf")), "dt"),
+        (
+            "mass <= 0",
+            with(&b, "quadrotor", "mass", Some("-1.0")),
+            "[quadrotor] mass",
+        ),
+        (
+            "zero inertia",
+            with(&b, "quadrotor", "inertia", Some("[0.0, 0.0043, 0.0103]")),
+            "inertia",
+        ),
+        (
+            "tether mass 0",
+            with(&b, "tether", "mass", Some("0.0")),
+            "[tether] mass",
+        ),
+        (
+            "tether length < 0",
+            with(&b, "tether", "length", Some("-5.0")),
+            "[tether] length",
+        ),
+        (
+            "n = 0",
+            with(&b, "tether", "links", Some("0")),
+            "[tether] links",
+        ),
+        (
+            "n absurd",
+            with(&b, "tether", "links", Some("100000000")),
+            "[tether] links",
+        ),
+        (
+            "n negative",
+            with(&b, "tether", "links", Some("-3")),
+            "[tether] links",
+        ),
+        (
+            "directions wrong length",
+            with(
+                &b,
+                "initial",
+                "directions",
+                Some("[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]"),
+            ),
+            "directions",
+        ),
+        (
+            "zero direction",
+            with(&b, "initial", "directions", Some("[[0.0, 0.0, 0.0]]")),
+            "directions",
+        ),
+        (
+            "omega wrong length",
+            with(&b, "initial", "angular_velocities", Some("[]")),
+            "angular_velocities",
+        ),
+        (
+            "non-unit quaternion",
+            add(&b, "initial", "attitude = [1.0, 1.0, 0.0, 0.0]"),
+            "attitude",
+        ),
+        (
+            "hanging out of reach",
+            with(&b, "initial", "directions", None)
+                .replace("[initial]\n", "[initial]\nhanging = [6.0, 0.0, 0.0]\n"),
+            "hanging",
+        ),
+        (
+            "hanging and directions",
+            add(&b, "initial", "hanging = [1.0, 0.0, 0.0]"),
+            "hanging",
+        ),
+        (
+            "kq <= 0",
+            with(&b, "controller.taut", "kq", Some("0.0")),
+            "kq",
+        ),
+        (
+            "kw < 0",
+            with(&b, "controller.taut", "kw", Some("-1.0")),
+            "kw",
+        ),
+        (
+            "tension <= 0",
+            with(&b, "controller.taut", "tension", Some("0.0")),
+            "tension",
+        ),
+        (
+            "kR <= 0",
+            with(&b, "controller.attitude", "kR", Some("-0.5")),
+            "kR",
+        ),
+        (
+            "eps <= 0",
+            with(&b, "controller.attitude", "eps", Some("0.0")),
+            "eps",
+        ),
+        (
+            "b1d zero",
+            with(&b, "controller.attitude", "b1d", Some("[0.0, 0.0, 0.0]")),
+            "b1d",
+        ),
+        (
+            "bad mode",
+            with(&b, "controller", "mode", Some("\"hover\"")),
+            "mode",
+        ),
+        (
+            "bad model",
+            with(&b, "controller", "model", Some("\"exact\"")),
+            "model",
+        ),
+        (
+            "bad trajectory",
+            with(&b, "controller.taut", "trajectory", Some("\"circle\"")),
+            "trajectory",
+        ),
+        (
+            "flexible with n=1",
+            with(&b, "controller", "mode", Some("\"flexible\"")),
+            "flexible",
+        ),
+        ("dt <= 0", with(&b, "simulation", "dt", Some("0.0")), "dt"),
+        (
+            "duration <= 0",
+            with(&b, "simulation", "duration", Some("-10.0")),
+            "duration",
+        ),
+        (
+            "max_thrust <= 0",
+            add(&b, "quadrotor", "max_thrust = 0.0"),
+            "max_thrust",
+        ),
+        ("not toml", "this is [not toml".to_string(), "line 1"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (what, text, needle) in &cases {
+        let (code, stderr, out) = simulate(dir.path(), text);
+        assert_ne!(code, 0, "{what}: should fail");
+        let lines: Vec<&str> = stderr.lines().filter(|l| !l.contains("warning:")).collect();
+        assert_eq!(lines.len(), 1, "{what}: one line expected, got {stderr:?}");
+        assert!(
+            lines[0].contains("s.toml"),
+            "{what}: file not named in {:?}",
+            lines[0]
+        );
+        assert!(
+            lines[0].contains(needle),
+            "{what}: {needle:?} not named in {:?}",
+            lines[0]
+        );
+        assert!(!out.exists(), "{what}: an output file was left behind");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(leftovers.len(), 1, "{what}: stray files {leftovers:?}");
+    }
+    println!("{} bad scenario files rejected", cases.len());
+}
+
+#[test]
+fn simulate_writes_the_contract_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("0.1"));
+    let (code, stderr, out) = simulate(dir.path(), &text);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(out).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with(
+        "t,x,y,z,vx,vy,vz,eq,ew,eR,eW,tension,f,ux,uy,uz,m1,m2,m3,energy,r11,r12,r13,r21,r22,r23,r31,r32,r33,link1_x,link1_y,link1_z"
+    ));
+    // 100 steps + the initial row.
+    assert_eq!(lines.count(), 101);
+}
+
+#[test]
+fn missing_file_and_bad_flags_are_one_line_errors() {
+    let o = Command::new(BIN)
+        .args(["simulate", "/nonexistent/s.toml", "--out", "/tmp/x.csv"])
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("/nonexistent/s.toml"));
+    let o = Command::new(BIN)
+        .args(["simulate", "x.toml", "--out", "y.csv", "--frobnicate"])
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+    let o = Command::new(BIN)
+        .args([
+            "simulate",
+            "x.toml",
+            "--out",
+            "y.csv",
+            "--record-every",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+}
+
+#[test]
+fn unwritable_output_is_an_error() {
+    let sc = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let o = Command::new(BIN)
+        .args(["simulate", &sc, "--out", "/nonexistent-dir/out.csv"])
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.lines().filter(|l| !l.contains("warning")).count() == 1
+            && e.contains("/nonexistent-dir/out.csv"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_diverging_run_leaves_a_partial_file_only() {
+    let dir = tempfile::tempdir().unwrap();
+    // Attitude gains far past RK4's bound at dt = 1e-3 (SPEC §1): diverges.
+    let text = with(&base(), "controller.attitude", "kR", Some("1.0"));
+    let text = with(&text, "controller.attitude", "kOmega", Some("1.0"));
+    let text = with(&text, "controller.attitude", "eps", Some("0.05"));
+    let (code, stderr, out) = simulate(dir.path(), &text);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("diverged"), "{stderr}");
+    assert!(!out.exists());
+    let partial = dir.path().join("out.partial.csv");
+    assert!(partial.exists(), "{stderr}");
+    assert!(std::fs::read_to_string(partial).unwrap().lines().count() >= 2);
+}

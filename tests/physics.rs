@@ -1,0 +1,384 @@
+//! Physics tests: no GPU. Each would fail if a sign or a factor of the
+//! equation it covers were wrong.
+
+use nalgebra::Vector3;
+use tetherquad::cli::simulate::simulation_of;
+use tetherquad::physics::controller::{
+    AttitudeGains, Controller, ControllerConfig, Limits, Mode, ModelKind, TautGains,
+};
+use tetherquad::physics::dynamics::{ChainAccel, Dynamics, dense_omega_dot};
+use tetherquad::physics::energy::{total_energy, total_energy_paper};
+use tetherquad::physics::model::Model;
+use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::Simulation;
+use tetherquad::physics::so3::{E3, V3, orthogonality_error};
+use tetherquad::physics::state::State;
+use tetherquad::physics::trajectory::DirectionTrajectory;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(std::path::Path::new(&format!(
+        "{}/assets/scenarios/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )))
+    .unwrap()
+}
+
+/// A small deterministic generator (no dependency needed for this).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+    fn v3(&mut self) -> V3 {
+        Vector3::new(self.next(), self.next(), self.next())
+    }
+}
+
+fn random_state(n: usize, rng: &mut Lcg) -> State {
+    let mut s = State::upright(n);
+    for i in 0..n {
+        s.q[i] = rng.v3().normalize();
+        s.omega[i] = rng.v3() * 2.0;
+    }
+    s.project();
+    s
+}
+
+fn paper_model(n: usize) -> Model {
+    Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap()
+}
+
+#[test]
+fn fast_solve_matches_dense_lu() {
+    let mut rng = Lcg(7);
+    for n in [1usize, 2, 3, 5, 20] {
+        let model = Model::new(
+            0.755,
+            [0.0043, 0.0043, 0.0103],
+            (0..n).map(|_| 0.05 + 0.1 * rng.next().abs()).collect(),
+            (0..n).map(|_| 0.2 + rng.next().abs()).collect(),
+        )
+        .unwrap();
+        let mut dynamics = Dynamics::new(n);
+        let mut acc = ChainAccel::new(n);
+        for _ in 0..20 {
+            let s = random_state(n, &mut rng);
+            let u = rng.v3() * 20.0;
+            dynamics.chain(&model, &s.q, &s.omega, &u, &mut acc);
+            let dense = dense_omega_dot(&model, &s.q, &s.omega, &u);
+            let scale = 1.0 + dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for i in 0..n {
+                let err = (acc.omega_dot[i] - dense[i]).norm();
+                assert!(
+                    err < 1e-10 * scale,
+                    "n={n} link {i}: fast {} vs dense {} (err {err:e})",
+                    acc.omega_dot[i],
+                    dense[i]
+                );
+                assert!(
+                    acc.omega_dot[i].dot(&s.q[i]).abs() < 1e-10 * scale,
+                    "ω̇_i ⊥ q_i"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn affine_map_of_eqn_xddotft_matches_the_solver() {
+    let mut rng = Lcg(11);
+    let model = paper_model(5);
+    let mut dynamics = Dynamics::new(5);
+    let mut acc = ChainAccel::new(5);
+    let s = random_state(5, &mut rng);
+    let (x0, b) = dynamics.x_ddot_affine(&model, &s.q, &s.omega);
+    for _ in 0..5 {
+        let u = rng.v3() * 10.0;
+        dynamics.chain(&model, &s.q, &s.omega, &u, &mut acc);
+        assert!((acc.x_ddot - (x0 + b * u)).norm() < 1e-10 * (1.0 + acc.x_ddot.norm()));
+    }
+}
+
+#[test]
+fn tension_matches_eqn_t_for_one_link() {
+    // Eqn (T): T = m g q·e3 + m l ‖ω‖² + q·u (SPEC erratum E1: with the mass).
+    let mut rng = Lcg(3);
+    let model = paper_model(1);
+    let mut dynamics = Dynamics::new(1);
+    let mut acc = ChainAccel::new(1);
+    for _ in 0..20 {
+        let s = random_state(1, &mut rng);
+        let u = rng.v3() * 15.0;
+        dynamics.chain(&model, &s.q, &s.omega, &u, &mut acc);
+        let (q, w) = (s.q[0], s.omega[0]);
+        let t = model.m * model.g * q.dot(&E3) + model.m * 5.0 * w.norm_squared() + q.dot(&u);
+        assert!((acc.tension(&s.q) - t).abs() < 1e-10 * (1.0 + t.abs()));
+        // λ = m ẍ − u − m g e3 is the force of the tether on the quadrotor.
+        let lambda = acc.x_ddot * model.m - u - E3 * (model.m * model.g);
+        assert!((acc.tension(&s.q) + lambda.dot(&q)).abs() < 1e-10 * (1.0 + t.abs()));
+    }
+}
+
+#[test]
+fn energy_formulas_agree() {
+    let mut rng = Lcg(5);
+    for n in [1usize, 4, 9] {
+        let model = paper_model(n);
+        let mut s = random_state(n, &mut rng);
+        s.big_omega = rng.v3();
+        let (a, b) = (total_energy(&model, &s), total_energy_paper(&model, &s));
+        assert!((a - b).abs() < 1e-11 * (1.0 + a.abs()), "n={n}: {a} vs {b}");
+    }
+}
+
+fn free_config() -> ControllerConfig {
+    ControllerConfig {
+        mode: Mode::None,
+        model: ModelKind::Full,
+        attitude: AttitudeGains {
+            k_r: 1.0,
+            k_omega: 1.0,
+            eps: 1.0,
+            b1d: Vector3::y(),
+        },
+        limits: Limits::default(),
+    }
+}
+
+/// Energy drift of the chain released at rest from horizontal (q_i = e1),
+/// u = 0, M = 0, relative to m_T g L.
+fn energy_drift(n: usize, dt: f64, duration: f64) -> Result<f64, String> {
+    let model = paper_model(n);
+    let mut s = State::upright(n);
+    for q in s.q.iter_mut() {
+        *q = Vector3::x();
+    }
+    s.big_omega = Vector3::new(0.3, -0.2, 1.0); // the free rigid body spins too
+    let controller = Controller::new(free_config(), &model, &s).unwrap();
+    let mut sim = Simulation::new(model.clone(), controller, s, dt);
+    let e0 = total_energy(&model, &sim.state);
+    let steps = (duration / dt).round() as u64;
+    let mut worst: f64 = 0.0;
+    for k in 0..steps {
+        sim.step().map_err(|e| e.to_string())?;
+        if k % 50 == 0 {
+            worst = worst.max((total_energy(&model, &sim.state) - e0).abs());
+        }
+    }
+    Ok(worst / (model.total_mass() * model.g * model.tether_length()))
+}
+
+#[test]
+fn energy_is_conserved_with_zero_input() {
+    for n in [1usize, 2, 5] {
+        let drift = energy_drift(n, 1e-4, 20.0).unwrap();
+        println!("energy drift n={n} dt=1e-4 over 20 s: {drift:.3e} m_T g L");
+        assert!(drift < 1e-6, "n={n}: relative energy drift {drift:e}");
+    }
+    // Reported (README), with loose bounds: the coarse step lets the whipping
+    // tip of a long chain lose accuracy, not stability.
+    for (n, dt) in [(5usize, 1e-3), (20, 1e-4)] {
+        let d = energy_drift(n, dt, 20.0).unwrap();
+        println!("energy drift n={n} dt={dt:e} over 20 s: {d:.3e} m_T g L");
+        assert!(d < 5e-2, "n={n} dt={dt}: {d:e}");
+    }
+    // n = 20 at dt = 1e-3 is too coarse for the whipping tip: the run must
+    // be stopped and reported, not produce NaN.
+    match energy_drift(20, 1e-3, 20.0) {
+        Ok(d) => println!("energy drift n=20 dt=1e-3 over 20 s: {d:.3e} m_T g L"),
+        Err(e) => {
+            println!("n=20 dt=1e-3: {e}");
+            assert!(e.contains("diverged"));
+        }
+    }
+}
+
+#[test]
+fn simplified_taut_tension_is_exact_and_errors_vanish() {
+    let model = paper_model(1);
+    let mut s = State::upright(1);
+    s.q[0] = Vector3::x();
+    let config = ControllerConfig {
+        mode: Mode::Taut(TautGains {
+            kq: 4.0,
+            kw: 4.0,
+            tension: 5.0,
+            trajectory: DirectionTrajectory::FigureEight,
+        }),
+        model: ModelKind::Simplified,
+        ..free_config()
+    };
+    let controller = Controller::new(config, &model, &s).unwrap();
+    let mut sim = Simulation::new(model, controller, s, 1e-3);
+    let mut worst: f64 = 0.0;
+    for _ in 0..15000 {
+        let sample = sim.sample();
+        worst = worst.max((sample.tension - 5.0).abs());
+        sim.step().unwrap();
+    }
+    let last = sim.sample();
+    assert!(worst < 1e-9, "|T − T_d| reached {worst:e}");
+    assert!(
+        last.control.e_q < 1e-6 && last.control.e_w < 1e-6,
+        "e_q {} e_ω {}",
+        last.control.e_q,
+        last.control.e_w
+    );
+}
+
+#[test]
+fn fig2_full_model_converges() {
+    let sc = scenario("fig2-taut-n1.toml");
+    let mut sim = simulation_of(&sc).unwrap();
+    for _ in 0..sc.steps() {
+        sim.step().unwrap();
+    }
+    let s = sim.sample();
+    assert!((s.t - 10.0).abs() < 1e-9);
+    assert!(s.control.e_q < 1e-3, "e_q = {}", s.control.e_q);
+    assert!(s.control.e_r < 1e-3, "e_R = {}", s.control.e_r);
+    assert!((s.tension - 5.0).abs() < 1e-2, "T = {}", s.tension);
+    // The quadrotor is on the figure-eight: x = l q_d.
+    assert!((s.x - s.control.x_d.unwrap()).norm() < 1e-2);
+}
+
+#[test]
+fn ten_minutes_stay_on_the_manifolds_and_keep_tracking() {
+    let sc = scenario("fig2-taut-n1.toml");
+    let mut sim = simulation_of(&sc).unwrap();
+    let (mut q_err, mut r_err): (f64, f64) = (0.0, 0.0);
+    for k in 0..600_000u64 {
+        sim.step().unwrap();
+        if k % 1000 == 0 {
+            q_err = q_err.max((sim.state.q[0].norm() - 1.0).abs());
+            r_err = r_err.max(orthogonality_error(&sim.state.r));
+        }
+    }
+    assert!(
+        q_err < 1e-9 && r_err < 1e-9,
+        "‖q‖−1 {q_err:e}, ‖RᵀR−I‖ {r_err:e}"
+    );
+    let s = sim.sample();
+    assert!(s.control.e_q < 1e-3 && s.control.e_r < 1e-3 && (s.tension - 5.0).abs() < 1e-2);
+}
+
+fn lateral_rms_after(sc: &Scenario, t0: f64) -> (f64, f64) {
+    let mut sim = simulation_of(sc).unwrap();
+    let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
+    for step in 1..=sc.steps() {
+        sim.step().unwrap();
+        if sim.t >= t0 && step % 10 == 0 {
+            let s = sim.sample();
+            let dir = s.x.normalize();
+            let lat = |p: &V3| (p - dir * p.dot(&dir)).norm();
+            s1 += lat(&s.link_ends[0]).powi(2);
+            s3 += lat(&s.link_ends[2]).powi(2);
+            k += 1;
+        }
+    }
+    ((s1 / k as f64).sqrt(), (s3 / k as f64).sqrt())
+}
+
+#[test]
+fn figs_3_and_4_vibrate_less_with_more_tension_and_fig5_damps() {
+    let (a1, a3) = lateral_rms_after(&scenario("fig3-taut-n5-T10.toml"), 5.0);
+    let (b1, b3) = lateral_rms_after(&scenario("fig4-taut-n5-T20.toml"), 5.0);
+    println!(
+        "RMS lateral deviation after 5 s: T_d=10: x1 {a1:.4} x3 {a3:.4}; T_d=20: x1 {b1:.4} x3 {b3:.4}"
+    );
+    assert!(
+        a1 > 1e-3 && a3 > 1e-3 && b1 > 1e-3 && b3 > 1e-3,
+        "vibration persists in both"
+    );
+    assert!(b1 < a1 && b3 < a3, "more tension, less vibration");
+
+    let sc = scenario("fig5-flexible-n5.toml");
+    let mut sim = simulation_of(&sc).unwrap();
+    for _ in 0..sc.steps() {
+        sim.step().unwrap();
+    }
+    let s = sim.sample();
+    let x_d = -E3 * 5.0;
+    println!(
+        "Fig. 5 final |x − x_d| = {:.3e} m, e_q = {:.3e}, e_ω = {:.3e}",
+        (s.x - x_d).norm(),
+        s.control.e_q,
+        s.control.e_w
+    );
+    assert!((s.x - x_d).norm() < 1e-2);
+    assert!(s.control.stabilizing);
+    assert!(
+        s.control.e_q < 1e-3 && s.control.e_w < 1e-3,
+        "tether vibration damped"
+    );
+    let lat = s
+        .link_ends
+        .iter()
+        .map(|p| (p.x * p.x + p.y * p.y).sqrt())
+        .fold(0.0, f64::max);
+    assert!(
+        lat < a1.min(b1) / 10.0,
+        "Fig. 5's deviation {lat} is far below Figs. 3–4's"
+    );
+}
+
+#[test]
+fn fig5_scenario_starts_hanging() {
+    let sc = scenario("fig5-flexible-n5.toml");
+    let x = sc.initial.position(&sc.model.link_len);
+    assert!((x - Vector3::new(2.46, 0.0, -0.43)).norm() < 1e-10);
+}
+
+#[test]
+fn flexible_thrust_stays_finite_on_a_taut_tether() {
+    // All q_i equal: 𝓑(q) loses rank along q (Assumption 1's boundary).
+    let model = paper_model(5);
+    let mut s = State::upright(5);
+    for q in s.q.iter_mut() {
+        *q = Vector3::new(1.0, 0.0, -1.0).normalize();
+    }
+    let config = ControllerConfig {
+        mode: Mode::Flexible(tetherquad::physics::controller::FlexibleGains {
+            kx: 4.0,
+            kv: 4.0,
+            delta: 0.01,
+            gamma: 1.0,
+            switch_time: 3.0,
+            lqr_q: 1.0,
+            lqr_r: 1.0,
+        }),
+        model: ModelKind::Full,
+        ..free_config()
+    };
+    let mut c = Controller::new(config, &model, &s).unwrap();
+    let out = c.evaluate(&model, 0.5, &s);
+    assert!(out.u.iter().all(|v| v.is_finite()) && out.moment.iter().all(|v| v.is_finite()));
+    assert!(out.u_cmd.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn runs_are_bit_identical_and_record_every_shares_rows() {
+    let sc = scenario("fig3-taut-n5-T10.toml");
+    let mut short = sc.clone();
+    short.duration = 1.0;
+    let run = |k: u64| {
+        let mut text = String::new();
+        tetherquad::cli::simulate::run(&short, k, |s| {
+            tetherquad::csv::row(s, &mut text);
+            Ok(())
+        })
+        .unwrap();
+        text
+    };
+    let (a, b) = (run(1), run(1));
+    assert_eq!(a, b);
+    let every10 = run(10);
+    let rows1: Vec<&str> = a.lines().collect();
+    for (j, row) in every10.lines().enumerate() {
+        assert_eq!(row, rows1[j * 10], "row {j} of --record-every 10");
+    }
+}
