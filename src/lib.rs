@@ -8,6 +8,8 @@
 pub mod cli;
 pub mod csv;
 pub mod physics;
+pub mod render;
+pub mod view;
 
 pub mod app {
     //! Placeholder until the window lands: the main command runs the default scenario headless.

@@ -29,6 +29,25 @@ fn main() -> ExitCode {
             out,
             record_every,
         }) => tetherquad::cli::simulate::simulate(&scenario, &out, record_every),
+        Some(Command::Render {
+            scenario,
+            out,
+            fps,
+            size,
+            frames,
+            video,
+            gif,
+            verbose,
+        }) => tetherquad::cli::render::render(&tetherquad::cli::render::RenderArgs {
+            scenario,
+            out,
+            fps,
+            size,
+            frames,
+            video,
+            gif,
+            verbose,
+        }),
         None => tetherquad::app::run_default(cli.scenario.as_deref()),
     };
     match result {

@@ -2,6 +2,7 @@
 
 pub mod atomic;
 pub mod interrupt;
+pub mod render;
 pub mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -33,5 +34,30 @@ pub enum Command {
         /// Record one row every K steps (plus the initial row).
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         record_every: u64,
+    },
+    /// Render the run offscreen (no window, no display) to DIR/frame_00000.png …
+    Render {
+        scenario: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames per second of simulated time.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Frame size WxH in pixels.
+        #[arg(long, default_value = "640x360", value_parser = render::parse_size)]
+        size: (u32, u32),
+        /// Render at most N frames.
+        #[arg(long)]
+        frames: Option<u64>,
+        /// Also stream the frames to ffmpeg into an MP4 file.
+        #[arg(long)]
+        video: Option<PathBuf>,
+        /// Also write an animated GIF.
+        #[arg(long)]
+        gif: Option<PathBuf>,
+        /// Print the adapter chosen and the scenario's warnings.
+        #[arg(long)]
+        verbose: bool,
     },
 }

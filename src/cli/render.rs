@@ -1,0 +1,359 @@
+//! `tetherquad render SCENARIO --out DIR [--fps F] [--size WxH] [--frames N]
+//! [--video FILE.mp4] [--gif FILE.gif] [--verbose]`: the run rendered
+//! offscreen, one frame per 1/F s of simulated time.
+//!
+//! PNG encoding runs on worker threads fed by a bounded channel, so the
+//! render loop never waits on it (unless the workers fall behind by more
+//! than the channel's depth). Every PNG is written under a temporary name
+//! and renamed.
+
+use crate::cli::atomic::AtomicFile;
+use crate::cli::simulate::simulation_of;
+use crate::physics::scenario::Scenario;
+use crate::render::offscreen::{Frame, Offscreen, OffscreenOptions};
+use crate::view::{ScenarioView, Trail, ViewOptions};
+use anyhow::{Context, Result, bail};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+
+/// Options of the `render` command.
+#[derive(Clone, Debug)]
+pub struct RenderArgs {
+    pub scenario: PathBuf,
+    pub out: PathBuf,
+    pub fps: f64,
+    pub size: (u32, u32),
+    pub frames: Option<u64>,
+    pub video: Option<PathBuf>,
+    pub gif: Option<PathBuf>,
+    pub verbose: bool,
+}
+
+/// Parses `WxH`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size must be WxH (e.g. 640x360), got {s:?}"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in {s:?}"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in {s:?}"))?;
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        return Err(format!(
+            "size must be between 1x1 and 8192x8192, got {w}x{h}"
+        ));
+    }
+    Ok((w, h))
+}
+
+/// Encodes a frame as PNG bytes.
+pub fn encode_png(frame: &Frame) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    let enc = image::codecs::png::PngEncoder::new_with_quality(
+        &mut out,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    );
+    image::ImageEncoder::write_image(
+        enc,
+        &frame.rgba,
+        frame.width,
+        frame.height,
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(out)
+}
+
+fn write_png(path: &Path, frame: &Frame) -> Result<()> {
+    let bytes = encode_png(frame)?;
+    let mut f =
+        AtomicFile::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    f.write_all(&bytes)?;
+    f.commit()
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Runs the scenario and hands each frame (index, time, image) to `sink`.
+pub fn render_frames(
+    scenario: &Scenario,
+    fps: f64,
+    size: (u32, u32),
+    max_frames: Option<u64>,
+    verbose: bool,
+    mut sink: impl FnMut(u64, &Frame) -> Result<()>,
+) -> Result<u64> {
+    let mut sim = simulation_of(scenario)?;
+    let mut offscreen = Offscreen::new(OffscreenOptions {
+        width: size.0,
+        height: size.1,
+        prefer_software: false,
+        no_msaa: false,
+    })?;
+    if verbose {
+        eprintln!(
+            "tetherquad: adapter: {} (MSAA {}×)",
+            offscreen.adapter_info(),
+            offscreen.samples()
+        );
+    }
+    let view = ScenarioView::new(scenario);
+    let camera = view.default_camera();
+    let opts = ViewOptions::default();
+    let total =
+        ((scenario.duration * fps + 1e-9).floor() as u64 + 1).min(max_frames.unwrap_or(u64::MAX));
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} frames ({per_sec}, eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut trail = Trail::new(600);
+    let mut rotor = 0.0f32;
+    let mut sample = sim.sample();
+    let mut last_t = 0.0;
+    for k in 0..total {
+        let t_frame = k as f64 / fps;
+        while sim.t < t_frame - 1e-9 {
+            sim.step()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", "render"))?;
+            // A trail sample every 20 ms of simulated time.
+            if (sim.steps as f64 * sim.dt / 0.02).fract() < sim.dt / 0.02 {
+                trail.push(crate::view::v(&sim.state.position(&sim.model.link_len)));
+            }
+        }
+        sim.sample_into(&mut sample);
+        // Rotors turn with the thrust (visual only): 3 rad/s per newton.
+        rotor += (sample.control.f.abs() * 3.0 * (sample.t - last_t)) as f32;
+        last_t = sample.t;
+        let scene = view.scene(&sample, &trail, rotor, &opts, camera);
+        let frame = offscreen.render(&scene, Some(&view.overlay(&sample)))?;
+        sink(k, &frame)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(total)
+}
+
+/// The `render` command.
+pub fn render(a: &RenderArgs) -> Result<()> {
+    if !(a.fps.is_finite() && a.fps > 0.0) {
+        bail!("--fps must be > 0, got {}", a.fps);
+    }
+    if a.frames == Some(0) {
+        bail!("--frames must be ≥ 1");
+    }
+    let scenario = Scenario::load(&a.scenario)?;
+    for w in &scenario.warnings {
+        if a.verbose {
+            eprintln!("tetherquad: warning: {}: {w}", a.scenario.display());
+        }
+    }
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
+    // Fail early on an unwritable directory.
+    let probe = a
+        .out
+        .join(format!(".tetherquad-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("cannot write into {}", a.out.display()))?;
+    let _ = std::fs::remove_file(&probe);
+
+    let mut video = match &a.video {
+        Some(path) => Some(VideoSink::start(path, a.size, a.fps)?),
+        None => None,
+    };
+    let mut gif = match &a.gif {
+        Some(path) => Some(GifSink::start(path, a.fps)?),
+        None => None,
+    };
+
+    // PNG workers.
+    let (tx, rx) = mpsc::sync_channel::<(PathBuf, Frame)>(8);
+    let rx = std::sync::Arc::new(std::sync::Mutex::new(rx));
+    let workers: Vec<_> = (0..std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2)
+        .clamp(1, 4))
+        .map(|_| {
+            let rx = rx.clone();
+            std::thread::spawn(move || -> Result<()> {
+                loop {
+                    let job = {
+                        rx.lock()
+                            .map_err(|_| anyhow::anyhow!("worker lock poisoned"))?
+                            .recv()
+                    };
+                    let Ok((path, frame)) = job else {
+                        return Ok(());
+                    };
+                    write_png(&path, &frame)?;
+                }
+            })
+        })
+        .collect();
+    let result = render_frames(&scenario, a.fps, a.size, a.frames, a.verbose, |k, frame| {
+        if let Some(v) = &mut video {
+            v.push(frame)?;
+        }
+        if let Some(g) = &mut gif {
+            g.push(frame)?;
+        }
+        tx.send((a.out.join(format!("frame_{k:05}.png")), frame.clone()))
+            .map_err(|_| anyhow::anyhow!("PNG writer stopped"))?;
+        Ok(())
+    });
+    drop(tx);
+    for w in workers {
+        w.join()
+            .map_err(|_| anyhow::anyhow!("a PNG writer panicked"))??;
+    }
+    let n = result?;
+    if let Some(v) = video {
+        v.finish()?;
+    }
+    if let Some(g) = gif {
+        g.finish()?;
+    }
+    eprintln!("tetherquad: wrote {n} frames to {}", a.out.display());
+    Ok(())
+}
+
+/// Raw RGBA frames streamed to `ffmpeg`.
+struct VideoSink {
+    child: std::process::Child,
+    tmp: PathBuf,
+    dest: PathBuf,
+}
+
+impl VideoSink {
+    fn start(path: &Path, size: (u32, u32), fps: f64) -> Result<Self> {
+        let tmp = crate::cli::atomic::temp_name(path).with_extension("mp4");
+        let child = std::process::Command::new("ffmpeg")
+            .args([
+                "-loglevel",
+                "error",
+                "-y",
+                "-f",
+                "rawvideo",
+                "-pix_fmt",
+                "rgba",
+                "-s",
+            ])
+            .arg(format!("{}x{}", size.0, size.1))
+            .arg("-r")
+            .arg(format!("{fps}"))
+            .args([
+                "-i",
+                "-",
+                "-pix_fmt",
+                "yuv420p",
+                "-vf",
+                "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            ])
+            .arg(&tmp)
+            .stdin(std::process::Stdio::piped())
+            .spawn()
+            .map_err(|e| match e.kind() {
+                std::io::ErrorKind::NotFound => anyhow::anyhow!(
+                    "--video needs ffmpeg, which is not installed (apt-get install ffmpeg)"
+                ),
+                _ => anyhow::anyhow!("cannot start ffmpeg: {e}"),
+            })?;
+        crate::cli::interrupt::register_temp(&tmp);
+        Ok(Self {
+            child,
+            tmp,
+            dest: path.to_path_buf(),
+        })
+    }
+
+    fn push(&mut self, f: &Frame) -> Result<()> {
+        let stdin = self
+            .child
+            .stdin
+            .as_mut()
+            .ok_or_else(|| anyhow::anyhow!("ffmpeg closed its input"))?;
+        stdin
+            .write_all(&f.rgba)
+            .context("ffmpeg stopped reading frames")
+    }
+
+    fn finish(mut self) -> Result<()> {
+        drop(self.child.stdin.take());
+        let status = self.child.wait()?;
+        if !status.success() {
+            let _ = std::fs::remove_file(&self.tmp);
+            bail!("ffmpeg failed ({status})");
+        }
+        std::fs::rename(&self.tmp, &self.dest)
+            .with_context(|| format!("cannot write {}", self.dest.display()))?;
+        crate::cli::interrupt::unregister_temp(&self.tmp);
+        Ok(())
+    }
+}
+
+/// A writer into shared memory: the GIF encoder writes its trailer when it
+/// is dropped, after which the bytes are written out atomically.
+#[derive(Clone, Default)]
+struct SharedBuf(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl Write for SharedBuf {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .map_err(|_| std::io::Error::other("poisoned"))?
+            .extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// An animated GIF, encoded frame by frame.
+struct GifSink {
+    enc: image::codecs::gif::GifEncoder<SharedBuf>,
+    buf: SharedBuf,
+    dest: PathBuf,
+    delay: image::Delay,
+}
+
+impl GifSink {
+    fn start(path: &Path, fps: f64) -> Result<Self> {
+        let buf = SharedBuf::default();
+        let mut enc = image::codecs::gif::GifEncoder::new_with_speed(buf.clone(), 20);
+        enc.set_repeat(image::codecs::gif::Repeat::Infinite)?;
+        let ms = (1000.0 / fps).round().max(10.0) as u32;
+        Ok(Self {
+            enc,
+            buf,
+            dest: path.to_path_buf(),
+            delay: image::Delay::from_numer_denom_ms(ms, 1),
+        })
+    }
+
+    fn push(&mut self, f: &Frame) -> Result<()> {
+        let img = image::RgbaImage::from_raw(f.width, f.height, f.rgba.clone())
+            .ok_or_else(|| anyhow::anyhow!("frame buffer has the wrong size"))?;
+        self.enc
+            .encode_frame(image::Frame::from_parts(img, 0, 0, self.delay))?;
+        Ok(())
+    }
+
+    fn finish(self) -> Result<()> {
+        drop(self.enc);
+        let bytes =
+            std::mem::take(&mut *self.buf.0.lock().map_err(|_| anyhow::anyhow!("poisoned"))?);
+        let mut f = AtomicFile::create(&self.dest)
+            .with_context(|| format!("cannot write {}", self.dest.display()))?;
+        f.write_all(&bytes)?;
+        f.commit()?;
+        Ok(())
+    }
+}

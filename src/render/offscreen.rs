@@ -1,0 +1,319 @@
+//! Offscreen rendering: no window, no display. Renders a [`Scene`] (and an
+//! optional egui overlay) into a texture and reads it back as RGBA8.
+//!
+//! Pass 1 draws the scene into an MSAA target (4× where the adapter
+//! supports it) resolved into the single-sample output; pass 2 draws egui on
+//! the resolved image (single-sample: egui inside the MSAA pass is slower on
+//! software rasterizers). Readback rows are padded to 256 bytes and the
+//! padding stripped.
+
+use super::gpu::{self, GpuError};
+use super::overlay::{self, Overlay};
+use super::renderer::{DEPTH_FORMAT, SceneRenderer};
+use super::scene::Scene;
+use std::time::Duration;
+
+/// The output format: non-sRGB (egui's preference); the scene shader encodes.
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Options of an offscreen renderer.
+#[derive(Clone, Copy, Debug)]
+pub struct OffscreenOptions {
+    pub width: u32,
+    pub height: u32,
+    /// Prefer the software adapter even where hardware exists (tests).
+    pub prefer_software: bool,
+    /// Turn MSAA off (1 sample) even where supported.
+    pub no_msaa: bool,
+}
+
+/// An RGBA8 image, rows top to bottom, no padding.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Frame {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+}
+
+/// A headless renderer with its device, targets and readback buffer.
+pub struct Offscreen {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter_info: String,
+    scene: SceneRenderer,
+    egui_ctx: egui::Context,
+    egui: egui_wgpu::Renderer,
+    width: u32,
+    height: u32,
+    samples: u32,
+    target: wgpu::Texture,
+    target_view: wgpu::TextureView,
+    msaa_view: Option<wgpu::TextureView>,
+    depth_view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+impl Offscreen {
+    pub fn new(opts: OffscreenOptions) -> Result<Self, GpuError> {
+        if opts.width == 0 || opts.height == 0 {
+            return Err(GpuError::Render(format!(
+                "frame size must be positive, got {}x{}",
+                opts.width, opts.height
+            )));
+        }
+        let instance = gpu::headless_instance();
+        let adapter = gpu::pick_adapter(&instance, opts.prefer_software)?;
+        let (device, queue) = gpu::request_device(&adapter)?;
+        let max = device.limits().max_texture_dimension_2d;
+        if opts.width > max || opts.height > max {
+            return Err(GpuError::Render(format!(
+                "frame size {}x{} exceeds the adapter's limit of {max}",
+                opts.width, opts.height
+            )));
+        }
+        let samples = if opts.no_msaa {
+            1
+        } else {
+            gpu::msaa_samples(&adapter, FORMAT)
+        };
+        let scene = SceneRenderer::new(&device, FORMAT, samples);
+        let egui = egui_wgpu::Renderer::new(&device, FORMAT, egui_wgpu::RendererOptions::default());
+        let (w, h) = (opts.width, opts.height);
+        let size = wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        };
+        let tex = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let target = tex(
+            "target",
+            FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let target_view = target.create_view(&Default::default());
+        let msaa_view = (samples > 1).then(|| {
+            tex(
+                "msaa",
+                FORMAT,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&Default::default())
+        });
+        let depth_view = tex(
+            "depth",
+            DEPTH_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+        .create_view(&Default::default());
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (4 * w).div_ceil(align) * align;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: padded_row as u64 * h as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            device,
+            queue,
+            adapter_info: gpu::describe(&adapter),
+            scene,
+            egui_ctx: egui::Context::default(),
+            egui,
+            width: w,
+            height: h,
+            samples,
+            target,
+            target_view,
+            msaa_view,
+            depth_view,
+            readback,
+            padded_row,
+        })
+    }
+
+    /// Which adapter renders, in one line.
+    pub fn adapter_info(&self) -> &str {
+        &self.adapter_info
+    }
+
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Renders `scene` with `overlay` and reads the frame back.
+    pub fn render(&mut self, scene: &Scene, overlay: Option<&Overlay>) -> Result<Frame, GpuError> {
+        let aspect = self.width as f32 / self.height as f32;
+        self.scene.prepare(&self.device, &self.queue, scene, aspect);
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        {
+            let (view, resolve) = match &self.msaa_view {
+                Some(m) => (m, Some(&self.target_view)),
+                None => (&self.target_view, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    resolve_target: resolve,
+                    depth_slice: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(self.scene.clear_color(scene)),
+                        store: if resolve.is_some() {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.scene.draw(&mut pass);
+        }
+        let mut extra = Vec::new();
+        if let Some(ov) = overlay.filter(|o| !o.lines.is_empty()) {
+            extra = self.paint_overlay(&mut encoder, ov);
+        }
+        encoder.copy_texture_to_buffer(
+            self.target.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: None,
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        extra.push(encoder.finish());
+        let index = self.queue.submit(extra);
+        let slice = self.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| drop(tx.send(r)));
+        // lavapipe is slow: a generous timeout.
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: Some(Duration::from_secs(60)),
+            })
+            .map_err(|e| GpuError::Render(format!("device poll failed: {e}")))?;
+        rx.recv()
+            .map_err(|_| GpuError::Render("readback never completed".into()))?
+            .map_err(|e| GpuError::Render(format!("readback failed: {e}")))?;
+        let mut rgba = Vec::with_capacity((4 * self.width * self.height) as usize);
+        {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Render(format!("readback map: {e}")))?;
+            for row in data.chunks_exact(self.padded_row as usize) {
+                rgba.extend_from_slice(&row[..4 * self.width as usize]);
+            }
+        }
+        self.readback.unmap();
+        Ok(Frame {
+            width: self.width,
+            height: self.height,
+            rgba,
+        })
+    }
+
+    fn paint_overlay(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        ov: &Overlay,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let ppp = 1.0;
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(self.width as f32 / ppp, self.height as f32 / ppp),
+            )),
+            ..Default::default()
+        };
+        let mut out = self.egui_ctx.run_ui(raw, |ui| overlay::paint(ui, ov));
+        // Drained and cleared: egui's debug builds panic on unapplied deltas.
+        let mut delta = std::mem::take(&mut out.textures_delta);
+        let prims = self.egui_ctx.tessellate(out.shapes, out.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.width, self.height],
+            pixels_per_point: out.pixels_per_point,
+        };
+        for (id, deltas) in &delta.set {
+            for delta in deltas {
+                self.egui
+                    .update_texture(&self.device, &self.queue, *id, delta);
+            }
+        }
+        let extra = self
+            .egui
+            .update_buffers(&self.device, &self.queue, encoder, &prims, &screen);
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("overlay"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.target_view,
+                    resolve_target: None,
+                    depth_slice: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            let mut pass = pass.forget_lifetime();
+            self.egui.render(&mut pass, &prims, &screen);
+        }
+        for id in &delta.free {
+            self.egui.free_texture(id);
+        }
+        delta.clear();
+        extra
+    }
+}

@@ -1,0 +1,277 @@
+//! From a physics snapshot to the renderer's [`Scene`]: the only place where
+//! the two meet. f64 → f32, colors for tension, the desired path, the trail,
+//! the default camera that frames the whole tether whatever n and L are.
+
+use crate::physics::controller::Mode;
+use crate::physics::scenario::Scenario;
+use crate::physics::sim::Sample;
+use crate::physics::so3::V3;
+use crate::physics::trajectory::{DirectionTrajectory, PositionRef};
+use crate::render::overlay::Overlay;
+use crate::render::scene::{Arrow, Ball, Camera, Color, Ground, Polyline, Scene, Segment, Vehicle};
+use glam::{Mat3, Vec3};
+use std::collections::VecDeque;
+
+/// World "up" in the renderer: `−e3` (e3 points down).
+pub const UP: Vec3 = Vec3::new(0.0, 0.0, -1.0);
+
+pub fn v(x: &V3) -> Vec3 {
+    Vec3::new(x.x as f32, x.y as f32, x.z as f32)
+}
+
+/// The fixed tension colour scale: `T ≤ 0` (slack or compressed) blue,
+/// `T = T_ref` green, `T ≥ 2 T_ref` red, linear in between (blue → green →
+/// red). `T_ref` is `T_d` where the mode has one, else the quadrotor's weight
+/// `m g`.
+pub fn tension_color(t: f64, t_ref: f64) -> Color {
+    let s = (t / t_ref.max(1e-9)) as f32;
+    let blue = [0.20, 0.45, 1.00];
+    let green = [0.15, 0.85, 0.30];
+    let red = [1.00, 0.20, 0.15];
+    let mix = |a: [f32; 3], b: [f32; 3], k: f32| {
+        [
+            a[0] + (b[0] - a[0]) * k,
+            a[1] + (b[1] - a[1]) * k,
+            a[2] + (b[2] - a[2]) * k,
+        ]
+    };
+    let c = if s <= 0.0 {
+        blue
+    } else if s <= 1.0 {
+        mix(blue, green, s)
+    } else {
+        mix(green, red, (s - 1.0).min(1.0))
+    };
+    [c[0], c[1], c[2], 1.0]
+}
+
+/// Recent quadrotor positions, bounded (a ring buffer).
+#[derive(Clone, Debug)]
+pub struct Trail {
+    points: VecDeque<Vec3>,
+    cap: usize,
+}
+
+impl Trail {
+    pub fn new(cap: usize) -> Self {
+        Self {
+            points: VecDeque::with_capacity(cap),
+            cap: cap.max(2),
+        }
+    }
+    pub fn push(&mut self, p: Vec3) {
+        if self.points.len() == self.cap {
+            self.points.pop_front();
+        }
+        self.points.push_back(p);
+    }
+    pub fn clear(&mut self) {
+        self.points.clear();
+    }
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+/// What the view shows besides the state.
+#[derive(Clone, Debug)]
+pub struct ViewOptions {
+    pub show_axes: bool,
+    pub show_path: bool,
+    pub show_trail: bool,
+    pub show_thrust: bool,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        Self {
+            show_axes: false,
+            show_path: true,
+            show_trail: true,
+            show_thrust: true,
+        }
+    }
+}
+
+/// The static parts of the view of a scenario: its desired path and scale.
+#[derive(Clone, Debug)]
+pub struct ScenarioView {
+    pub length: f64,
+    pub path: Vec<Vec3>,
+    pub target: Option<Vec3>,
+    pub tension_ref: f64,
+    pub mode: &'static str,
+}
+
+impl ScenarioView {
+    pub fn new(s: &Scenario) -> Self {
+        let l = s.model.tether_length();
+        let mut path = Vec::new();
+        let mut target = None;
+        let mut tension_ref = s.model.m * s.model.g;
+        match s.controller.mode {
+            Mode::Taut(g) => {
+                tension_ref = g.tension;
+                match g.trajectory {
+                    // The figure-eight repeats every 10 s.
+                    DirectionTrajectory::FigureEight => {
+                        path = (0..=400)
+                            .map(|k| v(&(g.trajectory.at(k as f64 * 0.025).q * l)))
+                            .collect();
+                    }
+                    DirectionTrajectory::Fixed(q) => target = Some(v(&(q * l))),
+                }
+            }
+            Mode::Flexible(g) => {
+                let r = PositionRef {
+                    x0: s.initial.position(&s.model.link_len),
+                    x_d: -crate::physics::so3::E3 * l,
+                    delta: g.delta,
+                    gamma: g.gamma,
+                };
+                path = (0..=100).map(|k| v(&r.at(k as f64 * 0.08).0)).collect();
+                target = Some(v(&r.x_d));
+            }
+            _ => {}
+        }
+        Self {
+            length: l,
+            path,
+            target,
+            tension_ref,
+            mode: s.controller.mode.name(),
+        }
+    }
+
+    /// A camera that frames the reach of the tether (a hemisphere of radius
+    /// L above the pivot, plus the sag below it).
+    pub fn default_camera(&self) -> Camera {
+        let l = self.length as f32;
+        let target = UP * (0.5 * l);
+        let dir = Vec3::new(0.95, -1.35, -0.55).normalize();
+        Camera {
+            eye: target + dir * (2.3 * l),
+            target,
+            up: UP,
+            fov_y: 0.8,
+        }
+    }
+
+    /// The scene of one instant.
+    pub fn scene(
+        &self,
+        s: &Sample,
+        trail: &Trail,
+        rotor_angle: f32,
+        opts: &ViewOptions,
+        camera: Camera,
+    ) -> Scene {
+        let l = self.length as f32;
+        let mut scene = Scene::empty(UP);
+        scene.camera = camera;
+        scene.ground = Some(Ground {
+            half_size: 1.1 * l,
+            spacing: l / 10.0,
+            color: [0.55, 0.58, 0.62, 0.35],
+        });
+        let radius = 0.007 * l;
+        let mut prev = Vec3::ZERO;
+        for (i, end) in s.link_ends.iter().enumerate() {
+            let b = v(end);
+            let t = s.link_tension.get(i).copied().unwrap_or(0.0);
+            scene.segments.push(Segment {
+                a: prev,
+                b,
+                radius,
+                color: tension_color(t, self.tension_ref),
+            });
+            if i + 1 < s.link_ends.len() {
+                scene.balls.push(Ball {
+                    center: b,
+                    radius: radius * 1.5,
+                    color: [0.8, 0.8, 0.85, 1.0],
+                });
+            }
+            prev = b;
+        }
+        scene.balls.push(Ball {
+            center: Vec3::ZERO,
+            radius: radius * 3.0,
+            color: [0.95, 0.75, 0.2, 1.0],
+        });
+        let r = &s.r;
+        let rot = Mat3::from_cols_array(&[
+            r[(0, 0)] as f32,
+            r[(1, 0)] as f32,
+            r[(2, 0)] as f32,
+            r[(0, 1)] as f32,
+            r[(1, 1)] as f32,
+            r[(2, 1)] as f32,
+            r[(0, 2)] as f32,
+            r[(1, 2)] as f32,
+            r[(2, 2)] as f32,
+        ]);
+        let x = v(&s.x);
+        scene.vehicle = Some(Vehicle {
+            position: x,
+            world_from_body: rot,
+            arm_length: 0.06 * l,
+            rotor_angle,
+            body_color: [0.92, 0.92, 0.95, 1.0],
+            rotor_color: [0.75, 0.8, 0.9, 1.0],
+            show_axes: opts.show_axes,
+        });
+        if opts.show_path && self.path.len() > 1 {
+            scene.lines.push(Polyline {
+                points: self.path.clone(),
+                color: [1.0, 0.35, 0.35, 0.8],
+                fade: false,
+            });
+        }
+        if let Some(t) = self.target {
+            scene.balls.push(Ball {
+                center: t,
+                radius: radius * 2.5,
+                color: [1.0, 0.35, 0.35, 1.0],
+            });
+        }
+        if opts.show_trail && trail.len() > 1 {
+            scene.lines.push(Polyline {
+                points: trail.points.iter().copied().collect(),
+                color: [0.4, 0.8, 1.0, 0.9],
+                fade: true,
+            });
+        }
+        if opts.show_thrust {
+            let u = v(&s.control.u);
+            if u.length() > 1e-6 {
+                scene.arrows.push(Arrow {
+                    from: x,
+                    to: x + u * (0.01 * l),
+                    radius: radius * 0.8,
+                    color: [1.0, 0.8, 0.2, 1.0],
+                });
+            }
+        }
+        scene
+    }
+
+    /// The overlay text of a frame.
+    pub fn overlay(&self, s: &Sample) -> Overlay {
+        let white = [0.95, 0.95, 0.95, 1.0];
+        let mut lines = vec![(format!("t = {:7.3} s   mode: {}", s.t, self.mode), white)];
+        let tension = match s.control.tension_d {
+            Some(td) => format!("T = {:7.3} N   T_d = {td:.3} N", s.tension),
+            None => format!("T = {:7.3} N", s.tension),
+        };
+        lines.push((tension, tension_color(s.tension, self.tension_ref)));
+        lines.push((
+            format!("e_q = {:.2e}   e_R = {:.2e}", s.control.e_q, s.control.e_r),
+            white,
+        ));
+        Overlay { lines }
+    }
+}
