@@ -318,3 +318,87 @@ fn a_diverging_run_leaves_a_partial_file_only() {
     assert!(partial.exists(), "{stderr}");
     assert!(std::fs::read_to_string(partial).unwrap().lines().count() >= 2);
 }
+
+#[test]
+fn render_writes_the_expected_non_blank_frames_for_the_paper_scenarios() {
+    for (name, duration) in [
+        ("fig2-taut-n1.toml", 10.0),
+        ("fig3-taut-n5-T10.toml", 10.0),
+        ("fig4-taut-n5-T20.toml", 10.0),
+        ("fig5-flexible-n5.toml", 20.0),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let sc = format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+        let o = Command::new(BIN)
+            .args(["render", &sc, "--fps", "0.5", "--size", "96x64", "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let expected = (duration * 0.5) as usize + 1;
+        let mut files: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .collect();
+        files.sort();
+        assert_eq!(files.len(), expected, "{name}: {files:?}");
+        for (k, f) in files.iter().enumerate() {
+            assert_eq!(
+                f.file_name().unwrap().to_string_lossy(),
+                format!("frame_{k:05}.png")
+            );
+            let img = image::open(f).unwrap().to_rgba8();
+            assert_eq!((img.width(), img.height()), (96, 64));
+            let bg = *img.get_pixel(95, 63);
+            let drawn = img.pixels().filter(|p| **p != bg).count();
+            assert!(
+                drawn > 96 * 64 / 50,
+                "{name} frame {k} is blank ({drawn} pixels drawn)"
+            );
+        }
+    }
+}
+
+#[test]
+fn render_rejects_bad_options_in_one_line() {
+    let sc = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        vec!["--size", "0x0"],
+        vec!["--size", "banana"],
+        vec!["--fps", "0"],
+        vec!["--fps", "-3"],
+        vec!["--frames", "0"],
+    ] {
+        let o = Command::new(BIN)
+            .arg("render")
+            .arg(&sc)
+            .arg("--out")
+            .arg(dir.path().join("o"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_ne!(o.status.code(), Some(0), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(
+            e.lines().filter(|l| !l.contains("warning")).count(),
+            1,
+            "{args:?}: {e}"
+        );
+        assert!(!dir.path().join("o").join("frame_00000.png").exists());
+    }
+    let o = Command::new(BIN)
+        .args(["render", &sc, "--out", "/proc/tetherquad-no"])
+        .output()
+        .unwrap();
+    assert_ne!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/proc/tetherquad-no"));
+}

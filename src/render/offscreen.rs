@@ -64,6 +64,7 @@ pub struct Offscreen {
     depth_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
+    overlay_warm: bool,
 }
 
 impl Offscreen {
@@ -140,12 +141,14 @@ impl Offscreen {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let egui_ctx = egui::Context::default();
+        egui_ctx.all_styles_mut(|s| s.animation_time = 0.0);
         Ok(Self {
             device,
             queue,
             adapter_info: gpu::describe(&adapter),
             scene,
-            egui_ctx: egui::Context::default(),
+            egui_ctx,
             egui,
             width: w,
             height: h,
@@ -156,6 +159,7 @@ impl Offscreen {
             depth_view,
             readback,
             padded_row,
+            overlay_warm: false,
         })
     }
 
@@ -268,15 +272,30 @@ impl Offscreen {
         encoder: &mut wgpu::CommandEncoder,
         ov: &Overlay,
     ) -> Vec<wgpu::CommandBuffer> {
-        let ppp = 1.0;
-        let raw = egui::RawInput {
+        // Text scales with the frame: 1 point = 1 pixel at 540 rows.
+        let ppp = (self.height as f32 / 540.0).clamp(0.5, 2.0);
+        self.egui_ctx.set_pixels_per_point(ppp);
+        let raw = || egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
                 egui::vec2(self.width as f32 / ppp, self.height as f32 / ppp),
             )),
             ..Default::default()
         };
-        let mut out = self.egui_ctx.run_ui(raw, |ui| overlay::paint(ui, ov));
+        if !self.overlay_warm {
+            // egui lays a new area out invisibly in its first pass: run that
+            // pass once so that every frame, the first too, shows the text.
+            let mut first = self.egui_ctx.run_ui(raw(), |ui| overlay::paint(ui, ov));
+            for (id, deltas) in &first.textures_delta.set {
+                for delta in deltas {
+                    self.egui
+                        .update_texture(&self.device, &self.queue, *id, delta);
+                }
+            }
+            first.textures_delta.clear();
+            self.overlay_warm = true;
+        }
+        let mut out = self.egui_ctx.run_ui(raw(), |ui| overlay::paint(ui, ov));
         // Drained and cleared: egui's debug builds panic on unapplied deltas.
         let mut delta = std::mem::take(&mut out.textures_delta);
         let prims = self.egui_ctx.tessellate(out.shapes, out.pixels_per_point);

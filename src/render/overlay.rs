@@ -25,6 +25,8 @@ pub fn paint(ui: &mut egui::Ui, overlay: &Overlay) {
     }
     egui::Area::new(egui::Id::unique("tetherquad-overlay"))
         .fixed_pos(egui::pos2(8.0, 8.0))
+        // No fade-in: a frame must not depend on the ones before it.
+        .fade_in(false)
         .show(ui.ctx(), |ui| {
             egui::Frame::new()
                 .fill(egui::Color32::from_black_alpha(150))
