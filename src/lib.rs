@@ -11,9 +11,4 @@ pub mod physics;
 pub mod render;
 pub mod view;
 
-pub mod app {
-    //! Placeholder until the window lands: the main command runs the default scenario headless.
-    pub fn run_default(_s: Option<&std::path::Path>) -> anyhow::Result<()> {
-        anyhow::bail!("the interactive window is not built yet; use `tetherquad simulate`")
-    }
-}
+pub mod app;

@@ -48,7 +48,11 @@ fn main() -> ExitCode {
             gif,
             verbose,
         }),
-        None => tetherquad::app::run_default(cli.scenario.as_deref()),
+        None => tetherquad::app::run_default(
+            cli.scenario.as_deref(),
+            cli.screenshot,
+            cli.exit_after_frames,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -21,6 +21,12 @@ pub struct Cli {
     pub command: Option<Command>,
     /// Scenario file for the interactive window (default: the built-in Fig. 2 scenario).
     pub scenario: Option<PathBuf>,
+    /// Window: save a screenshot of the frame given by --exit-after-frames (default 300) and exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Window: exit after this many frames.
+    #[arg(long)]
+    pub exit_after_frames: Option<u64>,
 }
 
 #[derive(Subcommand, Debug)]

@@ -1,0 +1,488 @@
+//! The control panel (egui): scenario, mode and model, every gain of the
+//! active controller (applied live), run control, disturbances, view options
+//! and status. It edits a [`ScenarioFile`] and turns edits into [`Action`]s;
+//! it never touches the physics itself, so tests can drive it headless.
+
+use super::physics_thread::{Rate, Snapshot};
+use crate::physics::controller::ControllerConfig;
+use crate::physics::scenario::{
+    AttitudeSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile, TautSection,
+};
+use crate::physics::so3::V3;
+use crate::view::ViewOptions;
+use std::path::PathBuf;
+
+/// The paper's scenarios, built into the binary.
+pub const SHIPPED: [(&str, &str); 4] = [
+    (
+        "Fig. 2 — taut, n = 1",
+        include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
+    ),
+    (
+        "Fig. 3 — taut, n = 5, T_d = 10 N",
+        include_str!("../../assets/scenarios/fig3-taut-n5-T10.toml"),
+    ),
+    (
+        "Fig. 4 — taut, n = 5, T_d = 20 N",
+        include_str!("../../assets/scenarios/fig4-taut-n5-T20.toml"),
+    ),
+    (
+        "Fig. 5 — flexible, n = 5",
+        include_str!("../../assets/scenarios/fig5-flexible-n5.toml"),
+    ),
+];
+
+/// What the panel asks the app to do.
+#[derive(Clone, Debug)]
+pub enum Action {
+    /// New gains / mode / model, live.
+    Apply(ControllerConfig),
+    /// Restart the run with this scenario.
+    Reset(Box<Scenario>),
+    Pause(bool),
+    Step,
+    Rate(Rate),
+    Disturb {
+        force: V3,
+        duration: f64,
+    },
+    ResetView,
+}
+
+/// The panel's state.
+pub struct Panel {
+    /// The scenario as edited.
+    pub file: ScenarioFile,
+    /// As loaded: "reset gains" returns to it.
+    pub baseline: ScenarioFile,
+    /// Last message (text, is_error).
+    pub message: Option<(String, bool)>,
+    pub paused: bool,
+    pub rate_factor: f64,
+    pub as_fast_as_possible: bool,
+    /// Width of the plots' rolling window, s.
+    pub plot_window: f64,
+    pub view: ViewOptions,
+    pub follow: bool,
+    pub gust_force: [f64; 3],
+    pub gust_duration: f64,
+    pub open_path: String,
+    pub save_path: String,
+}
+
+impl Panel {
+    pub fn new(scenario: &Scenario) -> Self {
+        Self {
+            file: scenario.file.clone(),
+            baseline: scenario.file.clone(),
+            message: None,
+            paused: false,
+            rate_factor: 1.0,
+            as_fast_as_possible: false,
+            plot_window: 20.0,
+            view: ViewOptions::default(),
+            follow: false,
+            gust_force: [3.0, 0.0, 0.0],
+            gust_duration: 1.0,
+            open_path: String::new(),
+            save_path: "my-scenario.toml".into(),
+        }
+    }
+
+    fn validated(&mut self) -> Option<Scenario> {
+        match Scenario::from_file(self.file.clone()) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                self.message = Some((e.to_string(), true));
+                None
+            }
+        }
+    }
+
+    /// Validates the edited file and applies its controller live.
+    fn apply(&mut self, out: &mut Vec<Action>) {
+        if let Some(s) = self.validated() {
+            self.message = None;
+            out.push(Action::Apply(s.controller));
+        }
+    }
+
+    /// Validates the edited file and restarts from it.
+    fn reset(&mut self, out: &mut Vec<Action>) {
+        if let Some(s) = self.validated() {
+            self.message = None;
+            out.push(Action::Reset(Box::new(s)));
+        }
+    }
+
+    /// Loads a scenario (shipped or from a file): on error the message is
+    /// shown and the running simulation is kept.
+    pub fn load(&mut self, text: &str, origin: &str, out: &mut Vec<Action>) {
+        match Scenario::from_toml(text) {
+            Ok(s) => {
+                self.file = s.file.clone();
+                self.baseline = s.file.clone();
+                self.message = Some((format!("loaded {origin}"), false));
+                out.push(Action::Reset(Box::new(s)));
+            }
+            Err(e) => self.message = Some((format!("{origin}: {e}"), true)),
+        }
+    }
+
+    /// Draws the panel; returns what the user asked for.
+    pub fn ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, frame_ms: f64) -> Vec<Action> {
+        let mut out = Vec::new();
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            self.status_ui(ui, snap, frame_ms);
+            ui.separator();
+            self.run_ui(ui, snap, &mut out);
+            egui::CollapsingHeader::new("Scenario")
+                .default_open(true)
+                .show(ui, |ui| self.scenario_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Controller")
+                .default_open(true)
+                .show(ui, |ui| self.controller_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Tether")
+                .default_open(false)
+                .show(ui, |ui| self.tether_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Disturbance")
+                .default_open(false)
+                .show(ui, |ui| self.disturbance_ui(ui, &mut out));
+            egui::CollapsingHeader::new("View")
+                .default_open(false)
+                .show(ui, |ui| {
+                    ui.checkbox(&mut self.follow, "follow the quadrotor");
+                    ui.checkbox(&mut self.view.show_axes, "body axes");
+                    ui.checkbox(&mut self.view.show_path, "desired path");
+                    ui.checkbox(&mut self.view.show_trail, "trail");
+                    ui.checkbox(&mut self.view.show_thrust, "thrust arrow");
+                    ui.add(
+                        egui::Slider::new(&mut self.plot_window, 10.0..=60.0)
+                            .text("plot window, s"),
+                    );
+                    if ui.button("reset view").clicked() {
+                        out.push(Action::ResetView);
+                    }
+                });
+        });
+        out
+    }
+
+    fn status_ui(&self, ui: &mut egui::Ui, snap: Option<&Snapshot>, frame_ms: f64) {
+        ui.heading("tetherquad");
+        let Some(s) = snap else {
+            ui.label("starting…");
+            return;
+        };
+        let c = &s.sample.control;
+        egui::Grid::new("status").num_columns(2).show(ui, |ui| {
+            ui.label("time");
+            ui.label(format!("{:.3} s", s.sample.t));
+            ui.end_row();
+            ui.label("tension");
+            ui.label(match c.tension_d {
+                Some(td) => format!("{:.3} N (T_d {td:.2} N)", s.sample.tension),
+                None => format!("{:.3} N", s.sample.tension),
+            });
+            ui.end_row();
+            ui.label("e_q, e_ω");
+            ui.label(format!("{:.2e}, {:.2e}", c.e_q, c.e_w));
+            ui.end_row();
+            ui.label("e_R, e_Ω");
+            ui.label(format!("{:.2e}, {:.2e}", c.e_r, c.e_big_omega));
+            ui.end_row();
+            ui.label("real-time factor");
+            let target = match s.rate {
+                Rate::Factor(f) => format!("{f:.2}×"),
+                Rate::Max => "max".into(),
+            };
+            ui.label(format!("{:.2}× (target {target})", s.measured_rate));
+            ui.end_row();
+            ui.label("physics");
+            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.end_row();
+            ui.label("frame");
+            ui.label(format!("{frame_ms:.1} ms"));
+            ui.end_row();
+        });
+        if c.saturated {
+            ui.colored_label(egui::Color32::YELLOW, "actuator limit active");
+        }
+        if let Some(e) = &s.error {
+            ui.colored_label(
+                egui::Color32::from_rgb(255, 110, 90),
+                format!("stopped: {e}"),
+            );
+        }
+        if let Some((m, err)) = &self.message {
+            let color = if *err {
+                egui::Color32::from_rgb(255, 110, 90)
+            } else {
+                egui::Color32::LIGHT_GREEN
+            };
+            ui.colored_label(color, m);
+        }
+    }
+
+    fn run_ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, out: &mut Vec<Action>) {
+        if let Some(s) = snap {
+            self.paused = s.paused;
+        }
+        ui.horizontal(|ui| {
+            let label = if self.paused { "resume" } else { "pause" };
+            if ui.button(label).clicked() {
+                self.paused = !self.paused;
+                out.push(Action::Pause(self.paused));
+            }
+            if ui
+                .add_enabled(self.paused, egui::Button::new("step"))
+                .clicked()
+            {
+                out.push(Action::Step);
+            }
+            if ui.button("reset").clicked() {
+                self.reset(out);
+            }
+        });
+        let mut changed = ui
+            .add(
+                egui::Slider::new(&mut self.rate_factor, 0.1..=10.0)
+                    .logarithmic(true)
+                    .text("real-time factor"),
+            )
+            .changed();
+        changed |= ui
+            .checkbox(&mut self.as_fast_as_possible, "as fast as possible")
+            .changed();
+        if changed {
+            out.push(Action::Rate(if self.as_fast_as_possible {
+                Rate::Max
+            } else {
+                Rate::Factor(self.rate_factor)
+            }));
+        }
+    }
+
+    fn scenario_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
+        if !self.file.name.is_empty() {
+            ui.label(&self.file.name);
+        }
+        egui::ComboBox::from_label("shipped")
+            .selected_text("load…")
+            .show_ui(ui, |ui| {
+                for (name, text) in SHIPPED {
+                    if ui.selectable_label(false, name).clicked() {
+                        self.load(text, name, out);
+                    }
+                }
+            });
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::TextEdit::singleline(&mut self.open_path)
+                    .hint_text("path/to/scenario.toml")
+                    .desired_width(150.0),
+            );
+            if ui.button("open").clicked() {
+                let path = PathBuf::from(self.open_path.trim());
+                match std::fs::read_to_string(&path) {
+                    Ok(text) => self.load(&text, &path.display().to_string(), out),
+                    Err(e) => {
+                        self.message = Some((format!("{}: cannot read: {e}", path.display()), true))
+                    }
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(150.0));
+            if ui.button("save scenario").clicked() {
+                self.save();
+            }
+        });
+    }
+
+    /// Writes the edited scenario (validated first) as TOML.
+    pub fn save(&mut self) {
+        if self.validated().is_none() {
+            return;
+        }
+        let text = Scenario::to_toml(&self.file);
+        let path = PathBuf::from(self.save_path.trim());
+        let res = crate::cli::atomic::AtomicFile::create(&path).and_then(|mut f| {
+            std::io::Write::write_all(&mut f, text.as_bytes())?;
+            f.commit()
+        });
+        self.message = Some(match res {
+            Ok(()) => (format!("saved {}", path.display()), false),
+            Err(e) => (format!("{}: cannot write: {e}", path.display()), true),
+        });
+    }
+
+    fn controller_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
+        let mut live = false;
+        let c = &mut self.file.controller;
+        ui.horizontal(|ui| {
+            for m in ["taut", "flexible", "open-loop", "none"] {
+                if ui.selectable_label(c.mode == m, m).clicked() && c.mode != m {
+                    c.mode = m.into();
+                    live = true;
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            for m in ["full", "simplified"] {
+                if ui.selectable_label(c.model == m, m).clicked() && c.model != m {
+                    c.model = m.into();
+                    live = true;
+                }
+            }
+        });
+        let slider =
+            |ui: &mut egui::Ui, v: &mut f64, range: std::ops::RangeInclusive<f64>, name: &str| {
+                ui.add(
+                    egui::Slider::new(v, range)
+                        .logarithmic(true)
+                        .text(name)
+                        .clamping(egui::SliderClamping::Never),
+                )
+                .changed()
+            };
+        match c.mode.as_str() {
+            "taut" => {
+                let t = c.taut.get_or_insert_with(TautSection::default);
+                live |= slider(ui, &mut t.kq, 0.1..=100.0, "kq");
+                live |= slider(ui, &mut t.kw, 0.1..=100.0, "kw");
+                live |= slider(ui, &mut t.tension, 0.5..=100.0, "T_d, N");
+            }
+            "flexible" => {
+                let f = c.flexible.get_or_insert_with(FlexibleSection::default);
+                live |= slider(ui, &mut f.kx, 0.1..=100.0, "kx");
+                live |= slider(ui, &mut f.kv, 0.1..=100.0, "kv");
+                live |= slider(ui, &mut f.delta, 0.001..=0.5, "delta");
+                live |= slider(ui, &mut f.gamma, 0.05..=10.0, "gamma");
+                live |= ui
+                    .add(egui::Slider::new(&mut f.switch_time, 0.0..=30.0).text("switch_time, s"))
+                    .changed();
+                live |= slider(ui, &mut f.lqr_q, 0.01..=100.0, "lqr_q");
+                live |= slider(ui, &mut f.lqr_r, 0.01..=100.0, "lqr_r");
+            }
+            "open-loop" => {
+                let o = c.open_loop.get_or_insert_with(OpenLoopSection::default);
+                let mut fval = o.f.unwrap_or(10.3);
+                if ui
+                    .add(egui::Slider::new(&mut fval, 0.0..=40.0).text("f, N (full)"))
+                    .changed()
+                {
+                    o.f = Some(fval);
+                    live = true;
+                }
+                let mut up = o.thrust.map(|t| -t[2]).unwrap_or(10.3);
+                if ui
+                    .add(egui::Slider::new(&mut up, 0.0..=40.0).text("upward u, N (simplified)"))
+                    .changed()
+                {
+                    o.thrust = Some([0.0, 0.0, -up]);
+                    live = true;
+                }
+            }
+            _ => {}
+        }
+        if c.model == "full" && matches!(c.mode.as_str(), "taut" | "flexible") {
+            ui.label("attitude");
+            let a = c.attitude.get_or_insert_with(AttitudeSection::default);
+            live |= slider(ui, &mut a.k_r, 0.001..=10.0, "kR");
+            live |= slider(ui, &mut a.k_omega, 0.001..=10.0, "kOmega");
+            live |= slider(ui, &mut a.eps, 0.01..=1.0, "eps");
+        }
+        if ui.button("reset gains").clicked() {
+            self.file.controller = self.baseline.controller.clone();
+            live = true;
+        }
+        if live {
+            self.apply(out);
+        }
+    }
+
+    fn tether_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
+        ui.label("changes here restart the run");
+        let t = &mut self.file.tether;
+        let mut changed = false;
+        let mut n = t.links;
+        if ui
+            .add(
+                egui::Slider::new(&mut n, 1..=200)
+                    .logarithmic(true)
+                    .text("links n"),
+            )
+            .changed()
+        {
+            t.links = n;
+            changed = true;
+        }
+        let mut mass = t
+            .mass
+            .unwrap_or_else(|| t.link_masses.iter().flatten().sum());
+        if ui
+            .add(
+                egui::Slider::new(&mut mass, 0.01..=5.0)
+                    .logarithmic(true)
+                    .text("tether mass, kg"),
+            )
+            .changed()
+        {
+            changed = true;
+        }
+        let mut length = t
+            .length
+            .unwrap_or_else(|| t.link_lengths.iter().flatten().sum());
+        if ui
+            .add(
+                egui::Slider::new(&mut length, 0.5..=50.0)
+                    .logarithmic(true)
+                    .text("tether length, m"),
+            )
+            .changed()
+        {
+            changed = true;
+        }
+        if changed {
+            t.mass = Some(mass);
+            t.length = Some(length);
+            t.link_masses = None;
+            t.link_lengths = None;
+            // Per-link initial lists no longer fit n: start from the same
+            // shape description the scenario used, else straight lines.
+            let init = &mut self.file.initial;
+            if let Some(d) = &init.directions {
+                let first = d.first().copied().unwrap_or([0.0, 0.0, -1.0]);
+                init.directions = Some(vec![first; n.max(1) as usize]);
+            }
+            init.angular_velocities = None;
+            self.reset(out);
+        }
+    }
+
+    fn disturbance_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
+        if ui.button("impulse (2 N·s along e1)").clicked() {
+            out.push(Action::Disturb {
+                force: V3::new(40.0, 0.0, 0.0),
+                duration: 0.05,
+            });
+        }
+        ui.horizontal(|ui| {
+            ui.label("gust force, N");
+            for k in 0..3 {
+                ui.add(egui::DragValue::new(&mut self.gust_force[k]).speed(0.1));
+            }
+        });
+        ui.add(egui::Slider::new(&mut self.gust_duration, 0.1..=10.0).text("duration, s"));
+        if ui.button("gust").clicked() {
+            let f = V3::new(self.gust_force[0], self.gust_force[1], self.gust_force[2]);
+            if f.iter().all(|v| v.is_finite()) {
+                out.push(Action::Disturb {
+                    force: f,
+                    duration: self.gust_duration,
+                });
+            }
+        }
+    }
+}

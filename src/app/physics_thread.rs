@@ -1,0 +1,327 @@
+//! The physics thread: steps the simulation at its fixed dt, paced against
+//! the wall clock times the real-time factor, independent of the frame
+//! rate. It publishes the newest [`Snapshot`] (newest wins: a mutex held
+//! only to swap a box, never across a frame) and decimated plot points on a
+//! channel, and takes [`Command`]s from the UI.
+
+use crate::physics::controller::ControllerConfig;
+use crate::physics::scenario::Scenario;
+use crate::physics::sim::{Sample, Simulation};
+use crate::physics::so3::V3;
+use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// How fast simulated time runs against the wall clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rate {
+    /// Simulated seconds per wall second (0.1 to 10).
+    Factor(f64),
+    /// As fast as the CPU allows.
+    Max,
+}
+
+/// What the UI asks of the physics.
+#[derive(Clone, Debug)]
+pub enum Command {
+    /// New gains or mode, applied live (no reset).
+    SetController(ControllerConfig),
+    /// Start over from this scenario (n, masses, lengths, initial state).
+    Reset(Box<Scenario>),
+    Pause(bool),
+    /// One fixed step (while paused).
+    Step,
+    SetRate(Rate),
+    /// An inertial force on the quadrotor for a while (impulse, gust).
+    Disturb {
+        force: V3,
+        duration: f64,
+    },
+    Quit,
+}
+
+/// One point of the live plots.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlotPoint {
+    pub t: f64,
+    pub e_q: f64,
+    pub e_w: f64,
+    pub e_r: f64,
+    pub e_big_omega: f64,
+    pub tension: f64,
+    pub tension_d: f64,
+    pub x: [f64; 3],
+    pub x_d: [f64; 3],
+    pub f: f64,
+}
+
+impl PlotPoint {
+    pub fn of(s: &Sample) -> Self {
+        let xd = s.control.x_d.unwrap_or_else(V3::zeros);
+        Self {
+            t: s.t,
+            e_q: s.control.e_q,
+            e_w: s.control.e_w,
+            e_r: s.control.e_r,
+            e_big_omega: s.control.e_big_omega,
+            tension: s.tension,
+            tension_d: s.control.tension_d.unwrap_or(f64::NAN),
+            x: [s.x.x, s.x.y, s.x.z],
+            x_d: [xd.x, xd.y, xd.z],
+            f: s.control.f,
+        }
+    }
+}
+
+/// The newest state of the run, for the UI.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub sample: Sample,
+    pub paused: bool,
+    /// Why the run stopped, if it diverged or a command failed.
+    pub error: Option<String>,
+    pub rate: Rate,
+    /// Simulated seconds per wall second over the last second.
+    pub measured_rate: f64,
+    /// Physics steps per wall second over the last second.
+    pub steps_per_second: f64,
+    /// Bumped on every reset, so the UI can clear its history.
+    pub generation: u64,
+}
+
+/// Handle to the running thread.
+pub struct PhysicsThread {
+    commands: Sender<Command>,
+    snapshot: Arc<Mutex<Option<Box<Snapshot>>>>,
+    plots: Receiver<PlotPoint>,
+    handle: Option<std::thread::JoinHandle<()>>,
+}
+
+/// Interval of simulated time between plot points, s.
+pub const PLOT_INTERVAL: f64 = 0.01;
+
+impl PhysicsThread {
+    /// Starts the thread on a validated scenario.
+    pub fn spawn(scenario: Scenario, rate: Rate) -> anyhow::Result<Self> {
+        let sim = crate::cli::simulate::simulation_of(&scenario)?;
+        let (ctx, crx) = mpsc::channel();
+        let (ptx, prx) = mpsc::channel();
+        let snapshot = Arc::new(Mutex::new(None));
+        let shared = snapshot.clone();
+        let handle = std::thread::Builder::new()
+            .name("physics".into())
+            .spawn(move || Worker::new(sim, rate, shared, ptx).run(crx))?;
+        Ok(Self {
+            commands: ctx,
+            snapshot,
+            plots: prx,
+            handle: Some(handle),
+        })
+    }
+
+    pub fn send(&self, c: Command) {
+        let _ = self.commands.send(c);
+    }
+
+    /// The newest snapshot, if one arrived since the last call.
+    pub fn take_snapshot(&self) -> Option<Box<Snapshot>> {
+        self.snapshot.lock().ok().and_then(|mut s| s.take())
+    }
+
+    /// Plot points published since the last call.
+    pub fn drain_plots(&self) -> impl Iterator<Item = PlotPoint> + '_ {
+        self.plots.try_iter()
+    }
+}
+
+impl Drop for PhysicsThread {
+    fn drop(&mut self) {
+        let _ = self.commands.send(Command::Quit);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+struct Worker {
+    sim: Simulation,
+    rate: Rate,
+    paused: bool,
+    error: Option<String>,
+    shared: Arc<Mutex<Option<Box<Snapshot>>>>,
+    plots: Sender<PlotPoint>,
+    sample: Sample,
+    generation: u64,
+    // Pacing: simulated time `anchor_sim` at wall time `anchor_wall`.
+    anchor_wall: Instant,
+    anchor_sim: f64,
+    // Measured rates.
+    meter_wall: Instant,
+    meter_sim: f64,
+    meter_steps: u64,
+    measured_rate: f64,
+    steps_per_second: f64,
+    next_plot: f64,
+}
+
+impl Worker {
+    fn new(
+        mut sim: Simulation,
+        rate: Rate,
+        shared: Arc<Mutex<Option<Box<Snapshot>>>>,
+        plots: Sender<PlotPoint>,
+    ) -> Self {
+        let sample = sim.sample();
+        let now = Instant::now();
+        Self {
+            sim,
+            rate,
+            paused: false,
+            error: None,
+            shared,
+            plots,
+            sample,
+            generation: 0,
+            anchor_wall: now,
+            anchor_sim: 0.0,
+            meter_wall: now,
+            meter_sim: 0.0,
+            meter_steps: 0,
+            measured_rate: 0.0,
+            steps_per_second: 0.0,
+            next_plot: 0.0,
+        }
+    }
+
+    fn rebase(&mut self) {
+        self.anchor_wall = Instant::now();
+        self.anchor_sim = self.sim.t;
+    }
+
+    fn handle(&mut self, c: Command) -> bool {
+        match c {
+            Command::Quit => return false,
+            Command::SetController(cfg) => {
+                let (model, state) = (self.sim.model.clone(), self.sim.state.clone());
+                if let Err(e) = self.sim.controller.set_config(cfg, &model, &state) {
+                    self.error = Some(format!("controller: {e}"));
+                }
+            }
+            Command::Reset(s) => match crate::cli::simulate::simulation_of(&s) {
+                Ok(sim) => {
+                    self.sim = sim;
+                    self.error = None;
+                    self.generation += 1;
+                    self.next_plot = 0.0;
+                    self.rebase();
+                }
+                Err(e) => self.error = Some(format!("{e:#}")),
+            },
+            Command::Pause(p) => {
+                self.paused = p;
+                self.rebase();
+            }
+            Command::Step => {
+                if self.paused && self.error.is_none() {
+                    self.step_once();
+                }
+            }
+            Command::SetRate(r) => {
+                self.rate = r;
+                self.rebase();
+            }
+            Command::Disturb { force, duration } => self.sim.disturb(force, duration),
+        }
+        true
+    }
+
+    fn step_once(&mut self) {
+        match self.sim.step() {
+            Ok(()) => {
+                self.meter_steps += 1;
+                if self.sim.t >= self.next_plot - 1e-12 {
+                    self.sim.sample_into(&mut self.sample);
+                    let _ = self.plots.send(PlotPoint::of(&self.sample));
+                    self.next_plot = self.sim.t + PLOT_INTERVAL;
+                }
+            }
+            Err(e) => {
+                self.error = Some(e.to_string());
+                self.paused = true;
+            }
+        }
+    }
+
+    fn publish(&mut self) {
+        self.sim.sample_into(&mut self.sample);
+        let snap = Box::new(Snapshot {
+            sample: self.sample.clone(),
+            paused: self.paused,
+            error: self.error.clone(),
+            rate: self.rate,
+            measured_rate: self.measured_rate,
+            steps_per_second: self.steps_per_second,
+            generation: self.generation,
+        });
+        if let Ok(mut s) = self.shared.lock() {
+            *s = Some(snap);
+        }
+    }
+
+    fn run(mut self, commands: Receiver<Command>) {
+        let mut last_publish = Instant::now() - Duration::from_secs(1);
+        loop {
+            loop {
+                match commands.try_recv() {
+                    Ok(c) => {
+                        if !self.handle(c) {
+                            return;
+                        }
+                        last_publish = Instant::now() - Duration::from_secs(1);
+                    }
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            }
+            let work_start = Instant::now();
+            if !self.paused && self.error.is_none() {
+                match self.rate {
+                    Rate::Factor(f) => {
+                        let target = self.anchor_sim + f * self.anchor_wall.elapsed().as_secs_f64();
+                        while self.sim.t + 0.5 * self.sim.dt < target && self.error.is_none() {
+                            self.step_once();
+                            // Never work more than 30 ms without looking at commands;
+                            // if we cannot keep up, drop the backlog instead of spiralling.
+                            if work_start.elapsed() > Duration::from_millis(30) {
+                                self.rebase();
+                                break;
+                            }
+                        }
+                    }
+                    Rate::Max => {
+                        while work_start.elapsed() < Duration::from_millis(15)
+                            && self.error.is_none()
+                        {
+                            self.step_once();
+                        }
+                    }
+                }
+            }
+            let m = self.meter_wall.elapsed().as_secs_f64();
+            if m >= 1.0 {
+                self.measured_rate = (self.sim.t - self.meter_sim) / m;
+                self.steps_per_second = self.meter_steps as f64 / m;
+                self.meter_wall = Instant::now();
+                self.meter_sim = self.sim.t;
+                self.meter_steps = 0;
+            }
+            if last_publish.elapsed() >= Duration::from_millis(8) {
+                self.publish();
+                last_publish = Instant::now();
+            }
+            if self.paused || self.error.is_some() || matches!(self.rate, Rate::Factor(_)) {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+    }
+}

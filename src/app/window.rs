@@ -1,0 +1,628 @@
+//! The interactive window: winit + a wgpu surface + egui-wgpu. The 3D view
+//! fills the central area (the renderer draws into that viewport), the panel
+//! sits on the left, the plots on the right. The physics runs on its own
+//! thread; this one only reads its newest snapshot and sends commands.
+
+use super::camera::OrbitCamera;
+use super::panel::{Action, Panel};
+use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
+use super::plots::{History, plots_ui};
+use crate::physics::scenario::Scenario;
+use crate::render::renderer::{DEPTH_FORMAT, SceneRenderer};
+use crate::view::{ScenarioView, Trail, v};
+use anyhow::{Context, Result, anyhow};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::window::{Window, WindowId};
+
+/// Options of the window.
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    pub scenario: Scenario,
+    /// Write a screenshot of the frame `exit_after_frames` (or the first
+    /// frame after 300) to this PNG and exit.
+    pub screenshot: Option<PathBuf>,
+    pub exit_after_frames: Option<u64>,
+    pub size: (u32, u32),
+}
+
+struct Gfx {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    config: wgpu::SurfaceConfiguration,
+    scene: SceneRenderer,
+    egui: egui_wgpu::Renderer,
+    samples: u32,
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+    can_copy: bool,
+    adapter: String,
+}
+
+impl Gfx {
+    fn new(event_loop: &ActiveEventLoop, size: (u32, u32)) -> Result<Self> {
+        let attrs = Window::default_attributes()
+            .with_title("tetherquad")
+            .with_inner_size(winit::dpi::PhysicalSize::new(size.0, size.1));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot create the window")?,
+        );
+        let instance = wgpu::Instance::new(
+            wgpu::InstanceDescriptor::new_with_display_handle(Box::new(window.clone())).with_env(),
+        );
+        let surface = instance
+            .create_surface(window.clone())
+            .context("cannot create the surface")?;
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: Some(&surface),
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| anyhow!("no graphics adapter for the window: {e}"))?;
+        let (device, queue) = crate::render::gpu::request_device(&adapter)?;
+        let inner = window.inner_size();
+        let mut config = surface
+            .get_default_config(&adapter, inner.width.max(1), inner.height.max(1))
+            .ok_or_else(|| {
+                anyhow!(
+                    "the surface is not supported by {}",
+                    crate::render::gpu::describe(&adapter)
+                )
+            })?;
+        let caps = surface.get_capabilities(&adapter);
+        // egui prefers a non-sRGB target; the scene shader encodes for it.
+        if let Some(f) = caps.formats.iter().find(|f| !f.is_srgb()) {
+            config.format = *f;
+        }
+        let can_copy = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+        if can_copy {
+            config.usage |= wgpu::TextureUsages::COPY_SRC;
+        }
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        surface.configure(&device, &config);
+        let samples = crate::render::gpu::msaa_samples(&adapter, config.format);
+        let scene = SceneRenderer::new(&device, config.format, samples);
+        let egui = egui_wgpu::Renderer::new(
+            &device,
+            config.format,
+            egui_wgpu::RendererOptions::default(),
+        );
+        let (msaa, depth) = Self::targets(&device, &config, samples);
+        Ok(Self {
+            window,
+            surface,
+            device,
+            queue,
+            config,
+            scene,
+            egui,
+            samples,
+            msaa,
+            depth,
+            can_copy,
+            adapter: crate::render::gpu::describe(&adapter),
+        })
+    }
+
+    fn targets(
+        device: &wgpu::Device,
+        c: &wgpu::SurfaceConfiguration,
+        samples: u32,
+    ) -> (Option<wgpu::TextureView>, wgpu::TextureView) {
+        let size = wgpu::Extent3d {
+            width: c.width,
+            height: c.height,
+            depth_or_array_layers: 1,
+        };
+        let tex = |format, label| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size,
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        (
+            (samples > 1).then(|| tex(c.format, "msaa")),
+            tex(DEPTH_FORMAT, "depth"),
+        )
+    }
+
+    fn resize(&mut self, w: u32, h: u32) {
+        if w == 0 || h == 0 {
+            return;
+        }
+        self.config.width = w;
+        self.config.height = h;
+        self.surface.configure(&self.device, &self.config);
+        let (m, d) = Self::targets(&self.device, &self.config, self.samples);
+        self.msaa = m;
+        self.depth = d;
+    }
+}
+
+struct App {
+    opts: WindowOptions,
+    physics: PhysicsThread,
+    panel: Panel,
+    history: History,
+    snapshot: Option<Box<Snapshot>>,
+    generation: u64,
+    view: ScenarioView,
+    trail: Trail,
+    camera: OrbitCamera,
+    egui_ctx: egui::Context,
+    egui_state: Option<egui_winit::State>,
+    gfx: Option<Gfx>,
+    frames: u64,
+    last_frame: Instant,
+    frame_ms: f64,
+    rotor: f32,
+    last_t: f64,
+    viewport: egui::Rect,
+    fatal: Option<anyhow::Error>,
+}
+
+impl App {
+    fn new(opts: WindowOptions) -> Result<Self> {
+        let physics = PhysicsThread::spawn(opts.scenario.clone(), Rate::Factor(1.0))?;
+        let view = ScenarioView::new(&opts.scenario);
+        let camera = OrbitCamera::new(view.default_camera());
+        Ok(Self {
+            panel: Panel::new(&opts.scenario),
+            physics,
+            history: History::default(),
+            snapshot: None,
+            generation: 0,
+            trail: Trail::new(1500),
+            camera,
+            view,
+            egui_ctx: egui::Context::default(),
+            egui_state: None,
+            gfx: None,
+            frames: 0,
+            last_frame: Instant::now(),
+            frame_ms: 0.0,
+            rotor: 0.0,
+            last_t: 0.0,
+            viewport: egui::Rect::NOTHING,
+            fatal: None,
+            opts,
+        })
+    }
+
+    fn apply(&mut self, actions: Vec<Action>) {
+        for a in actions {
+            match a {
+                Action::Apply(c) => self.physics.send(Command::SetController(c)),
+                Action::Reset(s) => {
+                    self.view = ScenarioView::new(&s);
+                    self.physics.send(Command::Reset(s));
+                }
+                Action::Pause(p) => self.physics.send(Command::Pause(p)),
+                Action::Step => self.physics.send(Command::Step),
+                Action::Rate(r) => self.physics.send(Command::SetRate(r)),
+                Action::Disturb { force, duration } => {
+                    self.physics.send(Command::Disturb { force, duration })
+                }
+                Action::ResetView => self.camera.reset(),
+            }
+        }
+    }
+
+    fn pull_physics(&mut self) {
+        if let Some(s) = self.physics.take_snapshot() {
+            if s.generation != self.generation {
+                self.generation = s.generation;
+                self.history.clear();
+                self.trail.clear();
+            }
+            if s.sample.t > self.last_t {
+                self.trail.push(v(&s.sample.x));
+            }
+            self.rotor +=
+                (s.sample.control.f.abs() * 3.0 * (s.sample.t - self.last_t).max(0.0)) as f32;
+            self.last_t = s.sample.t;
+            self.snapshot = Some(s);
+        }
+        // After a reset, points of the old run may still be queued: drop
+        // those older than the newest snapshot's generation start.
+        for p in self.physics.drain_plots() {
+            self.history.push(p);
+        }
+    }
+
+    fn frame(&mut self) -> Result<()> {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last_frame).as_secs_f32();
+        self.frame_ms = self.frame_ms * 0.9 + dt as f64 * 1000.0 * 0.1;
+        self.last_frame = now;
+        self.pull_physics();
+        let Some(gfx) = self.gfx.as_mut() else {
+            return Ok(());
+        };
+        let Some(state) = self.egui_state.as_mut() else {
+            return Ok(());
+        };
+
+        // UI.
+        let raw = state.take_egui_input(&gfx.window);
+        let mut actions = Vec::new();
+        let mut viewport = self.viewport;
+        let snap = self.snapshot.as_deref();
+        let (panel, history, camera, frame_ms) = (
+            &mut self.panel,
+            &self.history,
+            &mut self.camera,
+            self.frame_ms,
+        );
+        let mut full = self.egui_ctx.run_ui(raw, |ui| {
+            egui::Panel::left("controls")
+                .resizable(true)
+                .default_size(300.0)
+                .show(ui, |ui| {
+                    actions = panel.ui(ui, snap, frame_ms);
+                });
+            egui::Panel::right("plots")
+                .resizable(true)
+                .default_size(360.0)
+                .show(ui, |ui| {
+                    plots_ui(ui, history, panel.plot_window);
+                });
+            egui::CentralPanel::no_frame().show(ui, |ui| {
+                let rect = ui.max_rect();
+                viewport = rect;
+                let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+                let d = resp.drag_delta();
+                if resp.dragged_by(egui::PointerButton::Primary) {
+                    camera.orbit(d.x, d.y);
+                } else if resp.dragged_by(egui::PointerButton::Secondary)
+                    || resp.dragged_by(egui::PointerButton::Middle)
+                {
+                    camera.pan(d.x, d.y);
+                }
+                if resp.hovered() {
+                    let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+                    if scroll != 0.0 {
+                        camera.zoom(scroll);
+                    }
+                }
+            });
+        });
+        self.viewport = viewport;
+        state.handle_platform_output(&gfx.window, std::mem::take(&mut full.platform_output));
+        if self.panel.follow {
+            if let Some(s) = &self.snapshot {
+                self.camera.follow(v(&s.sample.x));
+            }
+        }
+        self.camera.update(dt.min(0.1));
+        self.apply(actions);
+        let gfx = self.gfx.as_mut().ok_or_else(|| anyhow!("no graphics"))?;
+
+        // Render.
+        let surface_tex = match gfx.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                let s = gfx.window.inner_size();
+                gfx.resize(s.width, s.height);
+                return Ok(());
+            }
+            _ => return Ok(()),
+        };
+        let target = surface_tex.texture.create_view(&Default::default());
+        let ppp = full.pixels_per_point;
+        let vp = egui::Rect::from_min_max(viewport.min * ppp, viewport.max * ppp).intersect(
+            egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(gfx.config.width as f32, gfx.config.height as f32),
+            ),
+        );
+        let scene = self.snapshot.as_ref().map(|s| {
+            self.view.scene(
+                &s.sample,
+                &self.trail,
+                self.rotor,
+                &self.panel.view,
+                self.camera.camera(),
+            )
+        });
+        let mut encoder = gfx.device.create_command_encoder(&Default::default());
+        {
+            let clear = scene
+                .as_ref()
+                .map(|s| gfx.scene.clear_color(s))
+                .unwrap_or(wgpu::Color::BLACK);
+            if let Some(sc) = &scene {
+                gfx.scene.prepare(
+                    &gfx.device,
+                    &gfx.queue,
+                    sc,
+                    vp.width().max(1.0) / vp.height().max(1.0),
+                );
+            }
+            let (view, resolve) = match &gfx.msaa {
+                Some(m) => (m, Some(&target)),
+                None => (&target, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    resolve_target: resolve,
+                    depth_slice: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &gfx.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if scene.is_some() && vp.width() >= 1.0 && vp.height() >= 1.0 {
+                pass.set_viewport(vp.min.x, vp.min.y, vp.width(), vp.height(), 0.0, 1.0);
+                gfx.scene.draw(&mut pass);
+            }
+        }
+        // egui, single-sample, on the resolved image.
+        let mut delta = std::mem::take(&mut full.textures_delta);
+        let prims = self
+            .egui_ctx
+            .tessellate(std::mem::take(&mut full.shapes), ppp);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [gfx.config.width, gfx.config.height],
+            pixels_per_point: ppp,
+        };
+        for (id, deltas) in &delta.set {
+            for d in deltas {
+                gfx.egui.update_texture(&gfx.device, &gfx.queue, *id, d);
+            }
+        }
+        let mut cmds =
+            gfx.egui
+                .update_buffers(&gfx.device, &gfx.queue, &mut encoder, &prims, &screen);
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target,
+                    resolve_target: None,
+                    depth_slice: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            gfx.egui
+                .render(&mut pass.forget_lifetime(), &prims, &screen);
+        }
+        for id in &delta.free {
+            gfx.egui.free_texture(id);
+        }
+        delta.clear();
+        self.frames += 1;
+        let shot_frame = self.opts.exit_after_frames.unwrap_or(300);
+        let take_shot = self.opts.screenshot.is_some() && self.frames == shot_frame;
+        let readback = if take_shot {
+            if !gfx.can_copy {
+                return Err(anyhow!(
+                    "--screenshot: this surface cannot be read back on {}",
+                    gfx.adapter
+                ));
+            }
+            Some(copy_to_buffer(
+                &gfx.device,
+                &mut encoder,
+                &surface_tex.texture,
+            ))
+        } else {
+            None
+        };
+        cmds.push(encoder.finish());
+        gfx.queue.submit(cmds);
+        if let (Some((buf, padded)), Some(path)) = (readback, self.opts.screenshot.clone()) {
+            let (w, h) = (gfx.config.width, gfx.config.height);
+            let rgba = read_buffer(&gfx.device, &buf, padded, w, h, gfx.config.format)?;
+            let frame = crate::render::offscreen::Frame {
+                width: w,
+                height: h,
+                rgba,
+            };
+            let bytes = crate::cli::render::encode_png(&frame)?;
+            let mut f = crate::cli::atomic::AtomicFile::create(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            std::io::Write::write_all(&mut f, &bytes)?;
+            f.commit()?;
+            eprintln!(
+                "tetherquad: screenshot of frame {} written to {} ({})",
+                self.frames,
+                path.display(),
+                gfx.adapter
+            );
+        }
+        gfx.window.pre_present_notify();
+        gfx.queue.present(surface_tex);
+        Ok(())
+    }
+}
+
+fn copy_to_buffer(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    tex: &wgpu::Texture,
+) -> (wgpu::Buffer, u32) {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded = (4 * tex.width()).div_ceil(align) * align;
+    let buf = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("screenshot"),
+        size: padded as u64 * tex.height() as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        tex.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: None,
+            },
+        },
+        wgpu::Extent3d {
+            width: tex.width(),
+            height: tex.height(),
+            depth_or_array_layers: 1,
+        },
+    );
+    (buf, padded)
+}
+
+fn read_buffer(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    padded: u32,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+) -> Result<Vec<u8>> {
+    let slice = buf.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| drop(tx.send(r)));
+    device
+        .poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: Some(std::time::Duration::from_secs(60)),
+        })
+        .map_err(|e| anyhow!("poll: {e}"))?;
+    rx.recv()
+        .map_err(|_| anyhow!("screenshot readback failed"))?
+        .map_err(|e| anyhow!("screenshot readback: {e}"))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| anyhow!("screenshot map: {e}"))?;
+    let bgra = matches!(
+        format,
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
+    let mut out = Vec::with_capacity((4 * w * h) as usize);
+    for row in data.chunks_exact(padded as usize).take(h as usize) {
+        for px in row[..4 * w as usize].chunks_exact(4) {
+            if bgra {
+                out.extend_from_slice(&[px[2], px[1], px[0], 255]);
+            } else {
+                out.extend_from_slice(&[px[0], px[1], px[2], 255]);
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        match Gfx::new(event_loop, self.opts.size) {
+            Ok(g) => {
+                let max = g.device.limits().max_texture_dimension_2d as usize;
+                self.egui_state = Some(egui_winit::State::new(
+                    self.egui_ctx.clone(),
+                    egui::ViewportId::ROOT,
+                    &g.window,
+                    Some(g.window.scale_factor() as f32),
+                    None,
+                    Some(max),
+                ));
+                g.window.request_redraw();
+                self.gfx = Some(g);
+            }
+            Err(e) => {
+                self.fatal = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        if let (Some(state), Some(gfx)) = (self.egui_state.as_mut(), self.gfx.as_ref()) {
+            let _ = state.on_window_event(&gfx.window, &event);
+        }
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(s) => {
+                if let Some(g) = self.gfx.as_mut() {
+                    g.resize(s.width, s.height);
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame() {
+                    self.fatal = Some(e);
+                    event_loop.exit();
+                    return;
+                }
+                if self
+                    .opts
+                    .exit_after_frames
+                    .is_some_and(|n| self.frames >= n)
+                    || (self.opts.screenshot.is_some()
+                        && self.opts.exit_after_frames.is_none()
+                        && self.frames >= 300)
+                {
+                    event_loop.exit();
+                    return;
+                }
+                if let Some(g) = &self.gfx {
+                    g.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Whether a display server is reachable (winit needs one).
+pub fn display_available() -> bool {
+    std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
+        || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|d| !d.is_empty())
+}
+
+/// Runs the window until it is closed.
+pub fn run_window(opts: WindowOptions) -> Result<()> {
+    let event_loop = EventLoop::new().context("cannot open a window (no usable display)")?;
+    let mut app = App::new(opts)?;
+    event_loop
+        .run_app(&mut app)
+        .context("the event loop failed")?;
+    match app.fatal.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
