@@ -1,1 +1,122 @@
-fn main() {}
+//! Criterion benchmarks of the physics: one full-model RK4 step against n,
+//! and one controller evaluation per mode. `cargo bench --bench physics`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use std::hint::black_box;
+use tetherquad::physics::controller::{
+    AttitudeGains, Controller, ControllerConfig, FlexibleGains, Limits, Mode, ModelKind, OpenLoop,
+    TautGains,
+};
+use tetherquad::physics::model::Model;
+use tetherquad::physics::sim::Simulation;
+use tetherquad::physics::state::State;
+use tetherquad::physics::trajectory::DirectionTrajectory;
+
+fn att() -> AttitudeGains {
+    AttitudeGains {
+        k_r: 0.5,
+        k_omega: 0.12,
+        eps: 0.2,
+        b1d: Vector3::y(),
+    }
+}
+
+fn config(mode: Mode) -> ControllerConfig {
+    ControllerConfig {
+        mode,
+        model: ModelKind::Full,
+        attitude: att(),
+        limits: Limits::default(),
+    }
+}
+
+fn taut() -> Mode {
+    Mode::Taut(TautGains {
+        kq: 4.0,
+        kw: 4.0,
+        tension: 5.0,
+        trajectory: DirectionTrajectory::FigureEight,
+    })
+}
+
+fn flexible() -> Mode {
+    Mode::Flexible(FlexibleGains {
+        kx: 4.0,
+        kv: 4.0,
+        delta: 0.01,
+        gamma: 1.0,
+        switch_time: 3.0,
+        lqr_q: 1.0,
+        lqr_r: 1.0,
+    })
+}
+
+fn state(n: usize) -> State {
+    let mut s = State::upright(n);
+    for (i, q) in s.q.iter_mut().enumerate() {
+        *q = Vector3::new(1.0, 0.1 * (i as f64).sin(), -0.5).normalize();
+    }
+    s
+}
+
+fn sim(n: usize, mode: Mode) -> Simulation {
+    let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+    let s = state(n);
+    let c = Controller::new(config(mode), &model, &s).unwrap();
+    Simulation::new(model, c, s, if n >= 1000 { 1e-4 } else { 1e-3 })
+}
+
+fn steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step_full_model");
+    for n in [1usize, 5, 20, 100, 1000] {
+        g.bench_with_input(BenchmarkId::new("none", n), &n, |b, &n| {
+            let mut s = sim(n, Mode::None);
+            let snapshot = s.state.clone();
+            b.iter(|| {
+                if s.step().is_err() {
+                    s.state = snapshot.clone();
+                }
+            });
+        });
+        if n <= 100 {
+            g.bench_with_input(BenchmarkId::new("taut", n), &n, |b, &n| {
+                let mut s = sim(n, taut());
+                let snapshot = s.state.clone();
+                b.iter(|| {
+                    if s.step().is_err() {
+                        s.state = snapshot.clone();
+                    }
+                });
+            });
+        }
+    }
+    g.finish();
+}
+
+fn controllers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("controller_eval_full_model");
+    let n = 5;
+    let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+    let s = state(n);
+    let open = Mode::OpenLoop(OpenLoop {
+        thrust: Vector3::new(0.0, 0.0, -10.0),
+        f: 10.0,
+        moment: Vector3::zeros(),
+    });
+    for (name, mode) in [
+        ("taut", taut()),
+        ("flexible", flexible()),
+        ("open-loop", open),
+        ("none", Mode::None),
+    ] {
+        let mut ctrl = Controller::new(config(mode), &model, &s).unwrap();
+        g.bench_function(BenchmarkId::new(name, n), |b| {
+            b.iter(|| black_box(ctrl.evaluate(&model, black_box(1.0), &s)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps, controllers);
+criterion_main!(benches);

@@ -29,6 +29,7 @@ fn main() -> ExitCode {
             out,
             record_every,
         }) => tetherquad::cli::simulate::simulate(&scenario, &out, record_every),
+        Some(Command::Summary { scenarios }) => tetherquad::cli::summary::summary(&scenarios),
         Some(Command::Render {
             scenario,
             out,

@@ -293,7 +293,9 @@ impl Panel {
             }
         });
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(150.0));
+            let l = ui.label("save as");
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(110.0))
+                .labelled_by(l.id);
             if ui.button("save scenario").clicked() {
                 self.save();
             }

@@ -87,6 +87,10 @@ pub struct Snapshot {
     pub steps_per_second: f64,
     /// Bumped on every reset, so the UI can clear its history.
     pub generation: u64,
+    /// The controller configuration the physics is using now.
+    pub controller: ControllerConfig,
+    /// Simulation steps taken since the last reset.
+    pub steps: u64,
 }
 
 /// Handle to the running thread.
@@ -210,9 +214,15 @@ impl Worker {
             Command::Reset(s) => match crate::cli::simulate::simulation_of(&s) {
                 Ok(sim) => {
                     self.sim = sim;
-                    self.error = None;
+                    // A run stopped by divergence restarts running.
+                    if self.error.take().is_some() {
+                        self.paused = false;
+                    }
+                    self.send_plot_point();
                     self.generation += 1;
-                    self.next_plot = 0.0;
+                    self.meter_sim = 0.0;
+                    self.meter_wall = Instant::now();
+                    self.meter_steps = 0;
                     self.rebase();
                 }
                 Err(e) => self.error = Some(format!("{e:#}")),
@@ -239,10 +249,8 @@ impl Worker {
         match self.sim.step() {
             Ok(()) => {
                 self.meter_steps += 1;
-                if self.sim.t >= self.next_plot - 1e-12 {
-                    self.sim.sample_into(&mut self.sample);
-                    let _ = self.plots.send(PlotPoint::of(&self.sample));
-                    self.next_plot = self.sim.t + PLOT_INTERVAL;
+                if self.sim.t >= self.next_plot - 1e-9 * self.sim.dt {
+                    self.send_plot_point();
                 }
             }
             Err(e) => {
@@ -250,6 +258,14 @@ impl Worker {
                 self.paused = true;
             }
         }
+    }
+
+    /// Records a plot point now; the next falls on the next multiple of
+    /// [`PLOT_INTERVAL`] (the same instants as `simulate --record-every`).
+    fn send_plot_point(&mut self) {
+        self.sim.sample_into(&mut self.sample);
+        let _ = self.plots.send(PlotPoint::of(&self.sample));
+        self.next_plot = ((self.sim.t / PLOT_INTERVAL + 1e-6).floor() + 1.0) * PLOT_INTERVAL;
     }
 
     fn publish(&mut self) {
@@ -262,6 +278,8 @@ impl Worker {
             measured_rate: self.measured_rate,
             steps_per_second: self.steps_per_second,
             generation: self.generation,
+            controller: *self.sim.controller.config(),
+            steps: self.sim.steps,
         });
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);
@@ -269,6 +287,7 @@ impl Worker {
     }
 
     fn run(mut self, commands: Receiver<Command>) {
+        self.send_plot_point();
         let mut last_publish = Instant::now() - Duration::from_secs(1);
         loop {
             loop {

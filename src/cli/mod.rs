@@ -4,6 +4,7 @@ pub mod atomic;
 pub mod interrupt;
 pub mod render;
 pub mod simulate;
+pub mod summary;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -40,6 +41,11 @@ pub enum Command {
         /// Record one row every K steps (plus the initial row).
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         record_every: u64,
+    },
+    /// Run scenarios and print a Markdown table of what they produce.
+    Summary {
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
     },
     /// Render the run offscreen (no window, no display) to DIR/frame_00000.png …
     Render {

@@ -1,0 +1,113 @@
+//! `tetherquad summary SCENARIO...`: runs each scenario and prints one
+//! Markdown table row of what it produced (the README's table comes from
+//! this command).
+
+use crate::cli::simulate::simulation_of;
+use crate::physics::controller::Mode;
+use crate::physics::scenario::Scenario;
+use crate::physics::so3::{E3, V3};
+use anyhow::Result;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What one run produced.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub name: String,
+    pub e_q: f64,
+    pub e_r: f64,
+    /// `|T − T_d|` at the end (taut), else NaN.
+    pub tension_error: f64,
+    pub max_tension: f64,
+    /// RMS lateral deviation of x_1, x_3 from the line pivot → quadrotor after 5 s.
+    pub lateral_rms: (f64, f64),
+    /// `‖x − x_d‖` at the end (flexible: `x_d = −L e3`; taut: `L q_d`).
+    pub position_error: f64,
+    pub wall_seconds: f64,
+    pub simulated_seconds: f64,
+}
+
+/// Runs `s` to its end and summarises it.
+pub fn summarize(s: &Scenario) -> Result<Summary> {
+    let mut sim = simulation_of(s)?;
+    let start = Instant::now();
+    let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
+    let mut max_t = f64::NEG_INFINITY;
+    let n = s.model.n();
+    for step in 1..=s.steps() {
+        sim.step()?;
+        if step % 10 == 0 {
+            let smp = sim.sample();
+            max_t = max_t.max(smp.tension);
+            if smp.t >= 5.0 && n >= 3 {
+                let dir = smp.x.normalize();
+                let lat = |p: &V3| (p - dir * p.dot(&dir)).norm();
+                s1 += lat(&smp.link_ends[0]).powi(2);
+                s3 += lat(&smp.link_ends[2]).powi(2);
+                k += 1;
+            }
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let last = sim.sample();
+    let x_d = match s.controller.mode {
+        Mode::Flexible(_) => Some(-E3 * s.model.tether_length()),
+        _ => last.control.x_d,
+    };
+    Ok(Summary {
+        name: s.name.clone(),
+        e_q: last.control.e_q,
+        e_r: last.control.e_r,
+        tension_error: last
+            .control
+            .tension_d
+            .map(|td| (last.tension - td).abs())
+            .unwrap_or(f64::NAN),
+        max_tension: max_t,
+        lateral_rms: if k > 0 {
+            ((s1 / k as f64).sqrt(), (s3 / k as f64).sqrt())
+        } else {
+            (f64::NAN, f64::NAN)
+        },
+        position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
+        wall_seconds: wall,
+        simulated_seconds: last.t,
+    })
+}
+
+fn fmt(v: f64) -> String {
+    if v.is_nan() {
+        "–".into()
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// The `summary` command.
+pub fn summary(paths: &[PathBuf]) -> Result<()> {
+    println!(
+        "| scenario | final e_q | final e_R | final \\|T − T_d\\| (N) | max T (N) | RMS lateral x_1 / x_3 after 5 s (m) | final \\|x − x_d\\| (m) | run time (s) for simulated (s) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for p in paths {
+        let s = Scenario::load(p)?;
+        let r = summarize(&s)?;
+        let file = p
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        println!(
+            "| `{file}` | {} | {} | {} | {:.2} | {} / {} | {} | {:.3} for {:.0} |",
+            fmt(r.e_q),
+            fmt(r.e_r),
+            fmt(r.tension_error),
+            r.max_tension,
+            fmt(r.lateral_rms.0),
+            fmt(r.lateral_rms.1),
+            fmt(r.position_error),
+            r.wall_seconds,
+            r.simulated_seconds
+        );
+    }
+    Ok(())
+}

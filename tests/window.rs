@@ -1,0 +1,75 @@
+//! The real window under Xvfb with the software adapter: the app starts,
+//! renders a few hundred frames, screenshots its own frame, and the picture
+//! holds both the 3D view and the panel.
+
+use std::process::Command;
+
+#[test]
+fn window_under_xvfb_shows_the_view_and_the_panel() {
+    if Command::new("xvfb-run").arg("--help").output().is_err() {
+        // .ci/run installs xvfb; a developer machine may not have it.
+        eprintln!("SKIPPED: xvfb-run is not installed (apt-get install xvfb xauth)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let o = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_tetherquad"))
+        .arg("--screenshot")
+        .arg(&shot)
+        .args(["--exit-after-frames", "200"])
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the app failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let img = image::open(&shot).expect("a screenshot").to_rgba8();
+    assert_eq!((img.width(), img.height()), (1280, 800));
+    // The panel: egui's dark panel fill with text in it (many shades).
+    let panel: Vec<_> = (0..280)
+        .flat_map(|x| (0..780).map(move |y| (x, y)))
+        .map(|(x, y)| *img.get_pixel(x, y))
+        .collect();
+    let bright = panel
+        .iter()
+        .filter(|p| p[0] > 150 && p[1] > 150 && p[2] > 150)
+        .count();
+    assert!(bright > 500, "no panel text ({bright} bright pixels)");
+    // The 3D view: the scene background and the tether, whose tension colors
+    // (blue, green, red) are saturated where the grid is grey.
+    let view: Vec<_> = (320..900)
+        .flat_map(|x| (0..800).map(move |y| (x, y)))
+        .map(|(x, y)| *img.get_pixel(x, y))
+        .collect();
+    let bg = view
+        .iter()
+        .filter(|p| {
+            (p[0] as i32 - 23).abs() < 6
+                && (p[1] as i32 - 26).abs() < 6
+                && (p[2] as i32 - 33).abs() < 6
+        })
+        .count();
+    assert!(
+        bg > view.len() / 3,
+        "the 3D view's background is missing ({bg} of {})",
+        view.len()
+    );
+    let saturated = view
+        .iter()
+        .filter(|p| {
+            let (hi, lo) = (
+                p[0].max(p[1]).max(p[2]) as i32,
+                p[0].min(p[1]).min(p[2]) as i32,
+            );
+            hi - lo > 90
+        })
+        .count();
+    assert!(
+        saturated > 300,
+        "no tether in the view ({saturated} saturated pixels)"
+    );
+}
