@@ -31,10 +31,10 @@ fn shipped(k: usize) -> Scenario {
 fn wait_for(p: &PhysicsThread, what: &str, pred: impl Fn(&Snapshot) -> bool) -> Box<Snapshot> {
     let start = Instant::now();
     loop {
-        if let Some(s) = p.take_snapshot() {
-            if pred(&s) {
-                return s;
-            }
+        if let Some(s) = p.take_snapshot()
+            && pred(&s)
+        {
+            return s;
         }
         assert!(
             start.elapsed() < Duration::from_secs(20),

@@ -402,3 +402,37 @@ fn render_rejects_bad_options_in_one_line() {
     assert_ne!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/proc/tetherquad-no"));
 }
+
+#[test]
+fn sigterm_leaves_no_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("100000.0"));
+    let sc = dir.path().join("long.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out = dir.path().join("out.csv");
+    let mut child = Command::new(BIN)
+        .args(["simulate"])
+        .arg(&sc)
+        .arg("--out")
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    // SIGTERM through kill(1): no extra dependency.
+    let _ = Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string())
+        .status();
+    let status = child.wait().unwrap();
+    assert!(!status.success());
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(
+        left.len(),
+        1,
+        "only the scenario may remain, found {left:?}"
+    );
+}

@@ -71,13 +71,12 @@ fn fast_solve_matches_dense_lu() {
             dynamics.chain(&model, &s.q, &s.omega, &u, &mut acc);
             let dense = dense_omega_dot(&model, &s.q, &s.omega, &u);
             let scale = 1.0 + dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
-            for i in 0..n {
-                let err = (acc.omega_dot[i] - dense[i]).norm();
+            for (i, d) in dense.iter().enumerate() {
+                let err = (acc.omega_dot[i] - d).norm();
                 assert!(
                     err < 1e-10 * scale,
-                    "n={n} link {i}: fast {} vs dense {} (err {err:e})",
-                    acc.omega_dot[i],
-                    dense[i]
+                    "n={n} link {i}: fast {} vs dense {d} (err {err:e})",
+                    acc.omega_dot[i]
                 );
                 assert!(
                     acc.omega_dot[i].dot(&s.q[i]).abs() < 1e-10 * scale,
@@ -381,4 +380,20 @@ fn runs_are_bit_identical_and_record_every_shares_rows() {
     for (j, row) in every10.lines().enumerate() {
         assert_eq!(row, rows1[j * 10], "row {j} of --record-every 10");
     }
+}
+
+#[test]
+fn actuator_limits_are_applied_and_logged() {
+    let mut sc = scenario("fig2-taut-n1.toml");
+    sc.controller.limits.max_thrust = Some(12.0);
+    sc.controller.limits.max_moment = Some(0.05);
+    let mut sim = simulation_of(&sc).unwrap();
+    let mut saturated = 0;
+    for _ in 0..3000 {
+        let s = sim.sample();
+        assert!(s.control.f.abs() <= 12.0 + 1e-12 && s.control.moment.norm() <= 0.05 + 1e-12);
+        saturated += usize::from(s.control.saturated);
+        sim.step().unwrap();
+    }
+    assert!(saturated > 0, "the initial manoeuvre needs more than 12 N");
 }

@@ -306,10 +306,10 @@ impl App {
         });
         self.viewport = viewport;
         state.handle_platform_output(&gfx.window, std::mem::take(&mut full.platform_output));
-        if self.panel.follow {
-            if let Some(s) = &self.snapshot {
-                self.camera.follow(v(&s.sample.x));
-            }
+        if self.panel.follow
+            && let Some(s) = &self.snapshot
+        {
+            self.camera.follow(v(&s.sample.x));
         }
         self.camera.update(dt.min(0.1));
         self.apply(actions);

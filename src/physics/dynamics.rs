@@ -96,10 +96,10 @@ impl<const K: usize> ChainSolver<K> {
                 let mut col = sigma.column_mut(0);
                 col -= q[i] * w2;
             }
-            a = a + M3::identity() * mi + h * s_mat * li;
+            a += M3::identity() * mi + h * s_mat * li;
             // Symmetrise: Â is symmetric in exact arithmetic.
             a = (a + a.transpose()) * 0.5;
-            c = c - h * sigma * li;
+            c -= h * sigma * li;
             {
                 let mut col = c.column_mut(0);
                 col += E3 * (mi * model.g);

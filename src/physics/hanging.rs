@@ -42,7 +42,7 @@ pub fn hanging_directions(model: &Model, x_h: &V3) -> Result<Vec<V3>, HangingErr
     let arr = [x_h.x, x_h.y, x_h.z];
     let len = model.tether_length();
     let r = x_h.norm();
-    if !(r < len * (1.0 - 1e-9)) {
+    if r.is_nan() || r >= len * (1.0 - 1e-9) {
         return Err(HangingError::OutOfReach(arr, len));
     }
     if r < 1e-9 * len {

@@ -88,7 +88,7 @@ pub fn care(
     let resid = a.transpose() * &x + &x * a - &x * &g * &x + q;
     let scale = 1.0 + q.norm() + (a.transpose() * &x).norm();
     let rel = resid.norm() / scale;
-    if !(rel < 1e-8) {
+    if rel.is_nan() || rel >= 1e-8 {
         return Err(LqrError::Inaccurate(rel));
     }
     let k = &r_inv * b.transpose() * &x;

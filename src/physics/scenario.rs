@@ -347,8 +347,8 @@ impl Scenario {
         let q = &file.quadrotor;
         let m = positive("[quadrotor] mass", q.mass)?;
         let mut inertia = [0.0; 3];
-        for k in 0..3 {
-            inertia[k] = positive(&format!("[quadrotor] inertia[{k}]"), q.inertia[k])?;
+        for (k, (v, raw)) in inertia.iter_mut().zip(q.inertia).enumerate() {
+            *v = positive(&format!("[quadrotor] inertia[{k}]"), raw)?;
         }
         for k in 0..3 {
             let (a, b, c) = (inertia[k], inertia[(k + 1) % 3], inertia[(k + 2) % 3]);

@@ -59,17 +59,16 @@ pub struct AttitudeOutput {
     pub omega_c: V3,
 }
 
-/// Eqns (fi), (Mi) for desired thrusts `u(t − h), u(t), u(t + h)`.
+/// Eqns (fi), (Mi) for desired thrusts `[u(t − h), u(t), u(t + h)]`.
 pub fn control(
     gains: &AttitudeGains,
     model: &Model,
     r: &M3,
     big_omega: &V3,
-    u_minus: &V3,
-    u: &V3,
-    u_plus: &V3,
+    thrusts: &[V3; 3],
     h: f64,
 ) -> AttitudeOutput {
+    let [u_minus, u, u_plus] = thrusts;
     let b3 = r * E3;
     let rc_m = commanded_attitude(u_minus, &gains.b1d, &b3);
     let rc = commanded_attitude(u, &gains.b1d, &b3);
@@ -95,5 +94,64 @@ pub fn control(
         e_omega,
         r_c: rc,
         omega_c,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::so3::{exp_so3, orthogonality_error};
+
+    #[test]
+    fn commanded_attitude_is_a_rotation_with_b3_against_u() {
+        let u = V3::new(1.0, -2.0, -9.0);
+        let r = commanded_attitude(&u, &V3::y(), &E3);
+        assert!(orthogonality_error(&r) < 1e-14 && (r.determinant() - 1.0).abs() < 1e-14);
+        assert!(
+            (r.column(2) + u.normalize()).norm() < 1e-14,
+            "b3c = −u/‖u‖ (eqn b3i)"
+        );
+        // b1c is b1d projected on the plane normal to b3c.
+        assert!(r.column(0).dot(&V3::y()) > 0.0 && r.column(0).dot(&r.column(2)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn singular_cases_give_no_nan() {
+        // b1d ∥ b3c.
+        let r = commanded_attitude(&V3::new(0.0, -5.0, 0.0), &V3::y(), &E3);
+        assert!(r.iter().all(|v| v.is_finite()) && orthogonality_error(&r) < 1e-14);
+        // ‖u‖ → 0: the current body axis is kept.
+        let b3 = exp_so3(&V3::new(0.3, 0.1, 0.0)) * E3;
+        let r = commanded_attitude(&V3::zeros(), &V3::y(), &b3);
+        assert!((r.column(2) - b3).norm() < 1e-14);
+    }
+
+    #[test]
+    fn feedforward_matches_a_rotating_command() {
+        // u(t) = −f b3(t) with b3 turning about e2 at 0.7 rad/s: Ω_c = 0.7 e2 (body).
+        let model = Model::uniform(1.0, [0.01, 0.01, 0.02], 1, 0.1, 1.0).unwrap();
+        let gains = AttitudeGains {
+            k_r: 1.0,
+            k_omega: 1.0,
+            eps: 1.0,
+            b1d: V3::x(),
+        };
+        let w = 0.7;
+        let h = FEEDFORWARD_H;
+        let u_at = |t: f64| -(exp_so3(&(V3::y() * (w * t))) * E3) * 10.0;
+        let out = control(
+            &gains,
+            &model,
+            &M3::identity(),
+            &V3::zeros(),
+            &[u_at(-h), u_at(0.0), u_at(h)],
+            h,
+        );
+        assert!(
+            (out.omega_c - V3::y() * w).norm() < 1e-6,
+            "Ω_c = {}",
+            out.omega_c
+        );
+        assert!(out.e_r.norm() < 1e-12 && (out.f - 10.0).abs() < 1e-12);
     }
 }

@@ -148,7 +148,7 @@ pub fn damped_solve(b: &M3, r: &V3) -> (V3, f64) {
     };
     let s = svd.singular_values;
     let smax = s.max();
-    if !(smax > 0.0) || !smax.is_finite() {
+    if !smax.is_finite() || smax <= 0.0 {
         return (V3::zeros(), 0.0);
     }
     let mu2 = (B_DAMPING * smax).powi(2);
@@ -197,17 +197,17 @@ impl ChainPredictor {
     ) -> V3 {
         let n = q0.len();
         let coef = [0.0, 0.5, 0.5, 1.0];
-        for stage in 0..4 {
+        for (stage, &c) in coef.iter().enumerate() {
             for i in 0..n {
                 if stage == 0 {
                     self.q[i] = q0[i];
                     self.w[i] = w0[i];
                 } else {
-                    self.q[i] = q0[i] + self.kq[stage - 1][i] * (coef[stage] * h);
-                    self.w[i] = w0[i] + self.kw[stage - 1][i] * (coef[stage] * h);
+                    self.q[i] = q0[i] + self.kq[stage - 1][i] * (c * h);
+                    self.w[i] = w0[i] + self.kw[stage - 1][i] * (c * h);
                 }
             }
-            let ts = t + coef[stage] * h;
+            let ts = t + c * h;
             let u = law.thrust(model, ts, &self.q, &self.w).u;
             self.dynamics
                 .chain(model, &self.q, &self.w, &u, &mut self.accel);

@@ -254,9 +254,7 @@ impl Controller {
                         model,
                         &s.r,
                         &s.big_omega,
-                        &um,
-                        &out.u_cmd,
-                        &up,
+                        &[um, out.u_cmd, up],
                         h,
                     );
                     out.f = a.f;
@@ -284,11 +282,11 @@ impl Controller {
             }
         };
         if full {
-            if let Some(max) = limits.max_thrust {
-                if out.f.abs() > max {
-                    out.f = out.f.clamp(-max, max);
-                    out.saturated = true;
-                }
+            if let Some(max) = limits.max_thrust
+                && out.f.abs() > max
+            {
+                out.f = out.f.clamp(-max, max);
+                out.saturated = true;
             }
             if let Some(max) = limits.max_moment {
                 let nm = out.moment.norm();
