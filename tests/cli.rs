@@ -418,11 +418,15 @@ fn sigterm_leaves_no_output_file() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(700));
-    // SIGTERM through kill(1): no extra dependency.
-    let _ = Command::new("kill")
-        .arg("-TERM")
-        .arg(child.id().to_string())
+    // SIGTERM through the shell's kill builtin: no extra dependency.
+    let sent = Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -TERM {}", child.id()))
         .status();
+    if !sent.is_ok_and(|s| s.success()) {
+        let _ = child.kill();
+        panic!("could not send SIGTERM");
+    }
     let status = child.wait().unwrap();
     assert!(!status.success());
     let left: Vec<_> = std::fs::read_dir(dir.path())
