@@ -440,3 +440,81 @@ fn sigterm_leaves_no_output_file() {
         "only the scenario may remain, found {left:?}"
     );
 }
+
+#[test]
+fn two_simulate_runs_write_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/fig5-flexible-n5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut outs = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("run{k}.csv"));
+        let o = Command::new(BIN)
+            .args(["simulate", &sc, "--record-every", "7", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        outs.push(std::fs::read(&out).unwrap());
+    }
+    assert!(outs[0].len() > 1000);
+    assert_eq!(
+        outs[0], outs[1],
+        "two runs must give bit-identical CSV files"
+    );
+}
+
+#[test]
+fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let gif = dir.path().join("run.gif");
+    let o = Command::new(BIN)
+        .args([
+            "render", &sc, "--fps", "2", "--frames", "4", "--size", "64x48", "--out",
+        ])
+        .arg(dir.path().join("frames"))
+        .arg("--gif")
+        .arg(&gif)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    let frames = image::AnimationDecoder::into_frames(decoder)
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 4);
+
+    let mp4 = dir.path().join("run.mp4");
+    let o = Command::new(BIN)
+        .args([
+            "render", &sc, "--fps", "2", "--frames", "4", "--size", "64x48", "--out",
+        ])
+        .arg(dir.path().join("frames2"))
+        .arg("--video")
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let has_ffmpeg = Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if has_ffmpeg {
+        assert!(o.status.success() && std::fs::metadata(&mp4).unwrap().len() > 0);
+    } else {
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && e.contains("ffmpeg") && e.lines().count() == 1,
+            "{e}"
+        );
+        assert!(!mp4.exists());
+    }
+}
