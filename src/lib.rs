@@ -8,6 +8,7 @@
 pub mod cli;
 pub mod csv;
 pub mod physics;
+pub mod plot;
 pub mod render;
 pub mod view;
 

@@ -29,6 +29,19 @@ fn main() -> ExitCode {
             out,
             record_every,
         }) => tetherquad::cli::simulate::simulate(&scenario, &out, record_every),
+        Some(Command::Plot {
+            inputs,
+            out,
+            panels,
+            snapshots,
+            width,
+            panel_height,
+        }) => tetherquad::cli::plot_command(inputs, out, panels, snapshots, width, panel_height),
+        Some(Command::Sweep {
+            scenario,
+            axes,
+            out,
+        }) => tetherquad::cli::sweep::sweep(&scenario, &axes, &out),
         Some(Command::Summary { scenarios }) => tetherquad::cli::summary::summary(&scenarios),
         Some(Command::Render {
             scenario,

@@ -518,3 +518,50 @@ fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
         assert!(!mp4.exists());
     }
 }
+
+#[test]
+fn sweep_writes_one_row_per_grid_point_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = dir.path().join("sweep.csv");
+    let o = Command::new(BIN)
+        .args([
+            "sweep",
+            &sc,
+            "--set",
+            "simulation.duration=7",
+            "--set",
+            "controller.taut.tension=10,20",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    let c = rows[0].iter().position(|h| *h == "rms_lateral_x1").unwrap();
+    assert_eq!(rows[1][1], "10");
+    assert_eq!(rows[2][1], "20");
+    let (a, b): (f64, f64) = (rows[1][c].parse().unwrap(), rows[2][c].parse().unwrap());
+    assert!(b < a && b > 0.0, "more tension, less vibration: {a} vs {b}");
+    // A bad value is rejected before anything runs, naming the key.
+    let o = Command::new(BIN)
+        .args([
+            "sweep",
+            &sc,
+            "--set",
+            "controller.taut.tension=10,-1",
+            "--out",
+        ])
+        .arg(dir.path().join("bad.csv"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("tension"));
+    assert!(!dir.path().join("bad.csv").exists());
+}

@@ -21,6 +21,10 @@ pub struct Summary {
     pub max_tension: f64,
     /// RMS lateral deviation of x_1, x_3 from the line pivot → quadrotor after 5 s.
     pub lateral_rms: (f64, f64),
+    /// Last time e_q was above 0.02 (settling time of the tether direction), s.
+    pub settling_time: f64,
+    /// Largest lateral deviation of any joint after 5 s (m).
+    pub max_lateral: f64,
     /// `‖x − x_d‖` at the end (flexible: `x_d = −L e3`; taut: `L q_d`).
     pub position_error: f64,
     pub wall_seconds: f64,
@@ -33,18 +37,24 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
     let start = Instant::now();
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     let mut max_t = f64::NEG_INFINITY;
+    let mut max_lat: f64 = 0.0;
+    let mut settle = 0.0;
     let n = s.model.n();
     for step in 1..=s.steps() {
         sim.step()?;
         if step % 10 == 0 {
             let smp = sim.sample();
             max_t = max_t.max(smp.tension);
+            if smp.control.e_q > 0.02 {
+                settle = smp.t;
+            }
             if smp.t >= 5.0 && n >= 3 {
                 let dir = smp.x.normalize();
                 let lat = |p: &V3| (p - dir * p.dot(&dir)).norm();
                 s1 += lat(&smp.link_ends[0]).powi(2);
                 s3 += lat(&smp.link_ends[2]).powi(2);
                 k += 1;
+                max_lat = smp.link_ends.iter().map(lat).fold(max_lat, f64::max);
             }
         }
     }
@@ -69,6 +79,8 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
         } else {
             (f64::NAN, f64::NAN)
         },
+        settling_time: settle,
+        max_lateral: if k > 0 { max_lat } else { f64::NAN },
         position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
         wall_seconds: wall,
         simulated_seconds: last.t,
@@ -86,9 +98,9 @@ fn fmt(v: f64) -> String {
 /// The `summary` command.
 pub fn summary(paths: &[PathBuf]) -> Result<()> {
     println!(
-        "| scenario | final e_q | final e_R | final \\|T − T_d\\| (N) | max T (N) | RMS lateral x_1 / x_3 after 5 s (m) | final \\|x − x_d\\| (m) | run time (s) for simulated (s) |"
+        "| scenario | final e_q | final e_R | final \\|T − T_d\\| (N) | max T (N) | RMS lateral x_1 / x_3 after 5 s (m) | final \\|x − x_d\\| (m) | e_q last above 0.02 at (s) | run time (s) for simulated (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for p in paths {
         let s = Scenario::load(p)?;
         let r = summarize(&s)?;
@@ -97,7 +109,7 @@ pub fn summary(paths: &[PathBuf]) -> Result<()> {
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
         println!(
-            "| `{file}` | {} | {} | {} | {:.2} | {} / {} | {} | {:.3} for {:.0} |",
+            "| `{file}` | {} | {} | {} | {:.2} | {} / {} | {} | {:.2} | {:.3} for {:.0} |",
             fmt(r.e_q),
             fmt(r.e_r),
             fmt(r.tension_error),
@@ -105,6 +117,7 @@ pub fn summary(paths: &[PathBuf]) -> Result<()> {
             fmt(r.lateral_rms.0),
             fmt(r.lateral_rms.1),
             fmt(r.position_error),
+            r.settling_time,
             r.wall_seconds,
             r.simulated_seconds
         );

@@ -1,0 +1,623 @@
+//! `tetherquad plot INPUT... --out FILE.{png,svg} [--panels LIST]
+//! [--snapshots T1,T2,…] [--size WxH]`: the paper's figures for any run,
+//! drawn with plotters. Inputs are scenario files (run here) or CSV files
+//! written by `simulate`; several inputs overlay in each panel with a legend.
+
+use crate::physics::scenario::Scenario;
+use anyhow::{Context, Result, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// One recorded run.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    pub label: String,
+    pub t: Vec<f64>,
+    pub x: Vec<[f64; 3]>,
+    pub x_d: Vec<[f64; 3]>,
+    pub e_q: Vec<f64>,
+    pub e_r: Vec<f64>,
+    pub tension: Vec<f64>,
+    /// NaN where the mode has no T_d.
+    pub tension_d: Vec<f64>,
+    /// End points of every link, per sample.
+    pub links: Vec<Vec<[f64; 3]>>,
+    /// The scenario, when the input was one (snapshots need it).
+    pub scenario: Option<Scenario>,
+}
+
+/// The panels, in the order they are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Panel {
+    Snapshots,
+    Position,
+    Eq,
+    Er,
+    Tension,
+    Links,
+    Lateral,
+}
+
+impl Panel {
+    pub fn parse(s: &str) -> Result<Self> {
+        Ok(match s.trim() {
+            "snapshots" => Panel::Snapshots,
+            "position" => Panel::Position,
+            "eq" => Panel::Eq,
+            "er" | "eR" => Panel::Er,
+            "tension" => Panel::Tension,
+            "links" => Panel::Links,
+            "lateral" => Panel::Lateral,
+            other => bail!(
+                "unknown panel {other:?} (choose from snapshots, position, eq, er, tension, links, lateral)"
+            ),
+        })
+    }
+
+    fn caption(&self) -> &'static str {
+        match self {
+            Panel::Snapshots => "Snapshots of the maneuver",
+            Panel::Position => "Quadrotor position x (solid) and x_d (dashed)",
+            Panel::Eq => "Tether direction error e_q",
+            Panel::Er => "Quadrotor attitude error e_R",
+            Panel::Tension => "Tension T (solid) and T_d (dashed)",
+            Panel::Links => "Position of selected links x_1, x_3, x_n",
+            Panel::Lateral => "Lateral deviation of x_1, x_3 from the line pivot - quadrotor",
+        }
+    }
+}
+
+/// Where a panel's plotting area ended up, in pixels, and its data range:
+/// what tests need to find a line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PanelLayout {
+    pub panel: Panel,
+    /// Plotting area: left, top, right, bottom (pixels).
+    pub area: (i32, i32, i32, i32),
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+}
+
+fn col(header: &[&str], name: &str) -> Result<usize> {
+    header
+        .iter()
+        .position(|h| *h == name)
+        .with_context(|| format!("the CSV has no column {name:?}"))
+}
+
+/// Reads a CSV written by `simulate`.
+pub fn read_csv(path: &Path) -> Result<Series> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().context("empty CSV")?.split(',').collect();
+    let c = |n: &str| col(&header, n);
+    let (ct, cx, cy, cz, ceq, cer, cten) = (
+        c("t")?,
+        c("x")?,
+        c("y")?,
+        c("z")?,
+        c("eq")?,
+        c("eR")?,
+        c("tension")?,
+    );
+    let xd = (c("xd_x").ok(), c("xd_y").ok(), c("xd_z").ok());
+    let ctd = c("tension_d").ok();
+    let mut link_cols = Vec::new();
+    for i in 1.. {
+        match (
+            c(&format!("link{i}_x")),
+            c(&format!("link{i}_y")),
+            c(&format!("link{i}_z")),
+        ) {
+            (Ok(a), Ok(b), Ok(d)) => link_cols.push([a, b, d]),
+            _ => break,
+        }
+    }
+    let mut s = Series {
+        label: path
+            .file_stem()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        ..Default::default()
+    };
+    for (k, line) in lines.enumerate() {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|x| x.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("{}: line {}: not a number", path.display(), k + 2))?;
+        if v.len() != header.len() {
+            bail!(
+                "{}: line {}: {} values for {} columns",
+                path.display(),
+                k + 2,
+                v.len(),
+                header.len()
+            );
+        }
+        s.t.push(v[ct]);
+        s.x.push([v[cx], v[cy], v[cz]]);
+        s.x_d.push(match xd {
+            (Some(a), Some(b), Some(d)) => [v[a], v[b], v[d]],
+            _ => [f64::NAN; 3],
+        });
+        s.e_q.push(v[ceq]);
+        s.e_r.push(v[cer]);
+        s.tension.push(v[cten]);
+        s.tension_d.push(
+            ctd.map(|i| if v[i] > 0.0 { v[i] } else { f64::NAN })
+                .unwrap_or(f64::NAN),
+        );
+        s.links.push(
+            link_cols
+                .iter()
+                .map(|c| [v[c[0]], v[c[1]], v[c[2]]])
+                .collect(),
+        );
+    }
+    if s.t.is_empty() {
+        bail!("{}: the CSV has no rows", path.display());
+    }
+    Ok(s)
+}
+
+/// Runs a scenario, recording every 10 ms of simulated time.
+pub fn run_scenario(path: &Path) -> Result<Series> {
+    let sc = Scenario::load(path)?;
+    let every = ((0.01 / sc.dt).round() as u64).max(1);
+    let mut s = Series {
+        label: if sc.name.is_empty() {
+            path.file_stem()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        } else {
+            sc.name.clone()
+        },
+        ..Default::default()
+    };
+    let diverged = crate::cli::simulate::run(&sc, every, |smp| {
+        s.t.push(smp.t);
+        s.x.push([smp.x.x, smp.x.y, smp.x.z]);
+        let xd = smp
+            .control
+            .x_d
+            .map(|v| [v.x, v.y, v.z])
+            .unwrap_or([f64::NAN; 3]);
+        s.x_d.push(xd);
+        s.e_q.push(smp.control.e_q);
+        s.e_r.push(smp.control.e_r);
+        s.tension.push(smp.tension);
+        s.tension_d.push(smp.control.tension_d.unwrap_or(f64::NAN));
+        s.links
+            .push(smp.link_ends.iter().map(|p| [p.x, p.y, p.z]).collect());
+        Ok(())
+    })?;
+    if let Some(e) = diverged {
+        bail!("{}: {e}", path.display());
+    }
+    s.scenario = Some(sc);
+    Ok(s)
+}
+
+/// Reads an input: `.csv` as written by `simulate`, anything else as a scenario.
+pub fn load_input(path: &Path) -> Result<Series> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        read_csv(path)
+    } else {
+        run_scenario(path)
+    }
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+];
+const COMPONENT: [RGBColor; 3] = [
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(31, 119, 180),
+];
+
+fn fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // Bundled font: no system font library needed.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
+}
+
+/// Which links the link panels show: 1, 3 and n (1-based, deduplicated).
+fn selected_links(n: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = [1, 3, n]
+        .into_iter()
+        .filter(|&i| i >= 1 && i <= n)
+        .collect();
+    v.dedup();
+    v
+}
+
+fn lateral(links: &[[f64; 3]], x: &[f64; 3], i: usize) -> f64 {
+    let nx = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt().max(1e-12);
+    let d = [x[0] / nx, x[1] / nx, x[2] / nx];
+    let p = links[i - 1];
+    let a = p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+    ((p[0] - a * d[0]).powi(2) + (p[1] - a * d[1]).powi(2) + (p[2] - a * d[2]).powi(2)).sqrt()
+}
+
+/// A curve: label, colour, dashed, points.
+struct Curve {
+    label: Option<String>,
+    color: RGBColor,
+    dashed: bool,
+    points: Vec<(f64, f64)>,
+}
+
+fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
+    let multi = runs.len() > 1;
+    let mut out = Vec::new();
+    let pts = |s: &Series, f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+        (0..s.t.len())
+            .map(|k| (s.t[k], f(k)))
+            .filter(|p| p.1.is_finite())
+            .collect()
+    };
+    for (r, s) in runs.iter().enumerate() {
+        let pc = PALETTE[r % PALETTE.len()];
+        let name = |what: &str| {
+            if multi {
+                format!("{}: {what}", s.label)
+            } else {
+                what.to_string()
+            }
+        };
+        match panel {
+            Panel::Position => {
+                for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                    let color = if multi { pc } else { COMPONENT[k] };
+                    out.push(Curve {
+                        label: Some(name(axis)),
+                        color,
+                        dashed: false,
+                        points: pts(s, &|j| s.x[j][k]),
+                    });
+                    out.push(Curve {
+                        label: None,
+                        color,
+                        dashed: true,
+                        points: pts(s, &|j| s.x_d[j][k]),
+                    });
+                }
+            }
+            Panel::Eq => out.push(Curve {
+                label: Some(name("e_q")),
+                color: pc,
+                dashed: false,
+                points: pts(s, &|j| s.e_q[j]),
+            }),
+            Panel::Er => out.push(Curve {
+                label: Some(name("e_R")),
+                color: pc,
+                dashed: false,
+                points: pts(s, &|j| s.e_r[j]),
+            }),
+            Panel::Tension => {
+                out.push(Curve {
+                    label: Some(name("T")),
+                    color: pc,
+                    dashed: false,
+                    points: pts(s, &|j| s.tension[j]),
+                });
+                out.push(Curve {
+                    label: None,
+                    color: pc,
+                    dashed: true,
+                    points: pts(s, &|j| s.tension_d[j]),
+                });
+            }
+            Panel::Links => {
+                let n = s.links.first().map_or(0, |l| l.len());
+                for (m, i) in selected_links(n).into_iter().enumerate() {
+                    let color = PALETTE[(r * 3 + m) % PALETTE.len()];
+                    for k in 0..3 {
+                        out.push(Curve {
+                            label: (k == 0)
+                                .then(|| name(&format!("x_{i} (x, y, z: solid, dashed, dashed)"))),
+                            color,
+                            dashed: k > 0,
+                            points: pts(s, &|j| s.links[j][i - 1][k]),
+                        });
+                    }
+                }
+            }
+            Panel::Lateral => {
+                let n = s.links.first().map_or(0, |l| l.len());
+                for (m, i) in [1usize, 3].into_iter().filter(|&i| i < n).enumerate() {
+                    out.push(Curve {
+                        label: Some(name(&format!("x_{i}"))),
+                        color: PALETTE[(r * 2 + m) % PALETTE.len()],
+                        dashed: false,
+                        points: pts(s, &|j| lateral(&s.links[j], &s.x[j], i)),
+                    });
+                }
+            }
+            Panel::Snapshots => {}
+        }
+    }
+    let unit = match panel {
+        Panel::Position | Panel::Links | Panel::Lateral => "m",
+        Panel::Tension => "N",
+        _ => "",
+    };
+    (out, unit)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: Panel,
+    runs: &[Series],
+) -> Result<PanelLayout>
+where
+    DB::ErrorType: 'static,
+{
+    let (curves, unit) = curves(panel, runs);
+    let (mut t0, mut t1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for c in &curves {
+        for &(t, y) in &c.points {
+            t0 = t0.min(t);
+            t1 = t1.max(t);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    if !t0.is_finite() {
+        (t0, t1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    // Errors and deviations are ≥ 0: show 0.
+    if matches!(panel, Panel::Eq | Panel::Er | Panel::Lateral) {
+        y0 = 0.0;
+    }
+    let pad = ((y1 - y0) * 0.05).max(1e-9);
+    let (y0, y1) = (if y0 == 0.0 { 0.0 } else { y0 - pad }, y1 + pad);
+    if t1 <= t0 {
+        t1 = t0 + 1.0;
+    }
+    let ylabel = match panel {
+        Panel::Eq => "e_q".to_string(),
+        Panel::Er => "e_R".to_string(),
+        _ => format!("({unit})"),
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(panel.caption(), ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(38)
+        .y_label_area_size(62)
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(ylabel)
+        .label_style(("sans-serif", 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    let mut labelled = false;
+    for c in &curves {
+        let style = ShapeStyle::from(&c.color).stroke_width(2);
+        let anno = if c.dashed {
+            chart.draw_series(DashedLineSeries::new(c.points.iter().copied(), 6, 4, style))
+        } else {
+            chart.draw_series(LineSeries::new(c.points.iter().copied(), style))
+        }
+        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        if let Some(l) = &c.label {
+            let color = c.color;
+            anno.label(l.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+            labelled = true;
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    Ok(PanelLayout {
+        panel,
+        area: (xr.start, yr.start, xr.end, yr.end),
+        x_range: (t0, t1),
+        y_range: (y0, y1),
+    })
+}
+
+/// Renders the snapshot strip (PNG only) into `area`.
+fn draw_snapshots(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    runs: &[Series],
+    times: &[f64],
+) -> Result<()> {
+    let Some(sc) = runs.iter().find_map(|r| r.scenario.as_ref()) else {
+        bail!("the snapshots panel needs a scenario input (not only CSV files)");
+    };
+    let (w, h) = area.dim_in_pixel();
+    let k = times.len().max(1) as u32;
+    let cell_w = (w / k).max(16);
+    let cell_h = h.saturating_sub(30).max(16);
+    area.draw(&Text::new(
+        Panel::Snapshots.caption(),
+        (10, 4),
+        ("sans-serif", 18),
+    ))
+    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    let mut sim = crate::cli::simulate::simulation_of(sc)?;
+    let view = crate::view::ScenarioView::new(sc);
+    let mut r =
+        crate::render::offscreen::Offscreen::new(crate::render::offscreen::OffscreenOptions {
+            width: cell_w - 6,
+            height: cell_h,
+            prefer_software: false,
+            no_msaa: false,
+        })?;
+    let mut trail = crate::view::Trail::new(400);
+    let mut sorted: Vec<f64> = times.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    for (j, &t) in sorted.iter().enumerate() {
+        while sim.t < t - 1e-9 {
+            sim.step()?;
+            if sim.steps % 20 == 0 {
+                trail.push(crate::view::v(&sim.state.position(&sim.model.link_len)));
+            }
+        }
+        let s = sim.sample();
+        let scene = view.scene(
+            &s,
+            &trail,
+            0.0,
+            &crate::view::ViewOptions::default(),
+            view.default_camera(),
+        );
+        let mut ov = view.overlay(&s);
+        ov.lines.truncate(1);
+        let frame = r.render(&scene, Some(&ov))?;
+        let rgb: Vec<u8> = frame
+            .rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        let elem = BitMapElement::with_owned_buffer(
+            (j as i32 * cell_w as i32 + 3, 28),
+            (frame.width, frame.height),
+            rgb,
+        )
+        .context("snapshot buffer")?;
+        area.draw(&elem).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    }
+    Ok(())
+}
+
+/// Options of the `plot` command.
+#[derive(Clone, Debug)]
+pub struct PlotArgs {
+    pub inputs: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub panels: Vec<Panel>,
+    pub snapshots: Vec<f64>,
+    /// Width of the figure; the height follows from the panel count.
+    pub width: u32,
+    pub panel_height: u32,
+}
+
+/// Draws the figure; returns where each panel went.
+pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
+    fonts();
+    if a.inputs.is_empty() {
+        bail!("plot needs at least one scenario or CSV file");
+    }
+    let runs: Vec<Series> = a
+        .inputs
+        .iter()
+        .map(|p| load_input(p))
+        .collect::<Result<_>>()?;
+    let svg = match a
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("svg") => true,
+        Some("png") => false,
+        _ => bail!("--out must end in .png or .svg, got {}", a.out.display()),
+    };
+    let mut panels = a.panels.clone();
+    if svg && panels.contains(&Panel::Snapshots) {
+        eprintln!("tetherquad: note: the snapshots panel is drawn in PNG figures only");
+        panels.retain(|p| *p != Panel::Snapshots);
+    }
+    let has_snap = panels.contains(&Panel::Snapshots);
+    let charts: Vec<Panel> = panels
+        .iter()
+        .copied()
+        .filter(|p| *p != Panel::Snapshots)
+        .collect();
+    let rows = charts.len().div_ceil(2) as u32;
+    let snap_h = if has_snap { a.panel_height } else { 0 };
+    let (w, h) = (a.width, rows * a.panel_height + snap_h);
+    if w < 200 || h < 100 || w > 10000 || h > 20000 {
+        bail!("figure size {w}x{h} is out of range");
+    }
+    let tmp = crate::cli::atomic::temp_name(&a.out);
+    crate::cli::interrupt::register_temp(&tmp);
+    let result = (|| -> Result<Vec<PanelLayout>> {
+        let mut layouts = Vec::new();
+        if svg {
+            let root = SVGBackend::new(&tmp, (w, h)).into_drawing_area();
+            root.fill(&WHITE)
+                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            let areas = root.split_evenly((rows as usize, 2));
+            for (p, area) in charts.iter().zip(areas.iter()) {
+                layouts.push(draw_panel(area, *p, &runs)?);
+            }
+            root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        } else {
+            let mut buf = vec![255u8; (w * h * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                root.fill(&WHITE)
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                let (top, rest) = root.split_vertically(snap_h);
+                if has_snap {
+                    draw_snapshots(&top, &runs, &a.snapshots)?;
+                }
+                let areas = rest.split_evenly((rows as usize, 2));
+                for (p, area) in charts.iter().zip(areas.iter()) {
+                    layouts.push(draw_panel(area, *p, &runs)?);
+                }
+                root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            }
+            let img = image::RgbImage::from_raw(w, h, buf).context("figure buffer")?;
+            img.save_with_format(&tmp, image::ImageFormat::Png)
+                .with_context(|| format!("cannot write {}", a.out.display()))?;
+        }
+        Ok(layouts)
+    })();
+    match result {
+        Ok(l) => {
+            std::fs::rename(&tmp, &a.out)
+                .with_context(|| format!("cannot write {}", a.out.display()))?;
+            crate::cli::interrupt::unregister_temp(&tmp);
+            Ok(l)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            crate::cli::interrupt::unregister_temp(&tmp);
+            Err(e)
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! `tetherquad plot`: valid PNG and SVG of the expected size, and a known
+//! constant signal drawn where it must be.
+
+use std::process::Command;
+use tetherquad::plot::{Panel, PlotArgs, plot};
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetherquad");
+
+fn short_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 1.0");
+    let p = dir.join("short.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn plot_writes_png_and_svg_of_the_expected_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = short_scenario(dir.path());
+    let png = dir.path().join("f.png");
+    let o = Command::new(BIN)
+        .arg("plot")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&png)
+        .args([
+            "--width",
+            "900",
+            "--panel-height",
+            "250",
+            "--snapshots",
+            "0,0.5,1",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&png).unwrap();
+    // snapshots + 6 charts in 2 columns: 1 + 3 rows.
+    assert_eq!((img.width(), img.height()), (900, 4 * 250));
+    let svg = dir.path().join("f.svg");
+    let o = Command::new(BIN)
+        .arg("plot")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&svg)
+        .args(["--panels", "eq,tension"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg")
+            && text.contains("width=\"1400\"")
+            && text.contains("height=\"330\""),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+    assert!(text.contains("Tension") && text.trim_end().ends_with("</svg>"));
+    // Bad requests are one-line errors, and leave nothing.
+    let bad = dir.path().join("g.jpg");
+    let o = Command::new(BIN)
+        .arg("plot")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert!(!o.status.success() && !bad.exists());
+    let o = Command::new(BIN)
+        .arg("plot")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&png)
+        .args(["--panels", "eq,nope"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("nope"));
+}
+
+#[test]
+fn a_constant_signal_is_drawn_where_expected() {
+    // A CSV with e_q ≡ 0.6 over 0..2 s.
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = tetherquad::csv::header(1);
+    for k in 0..=200 {
+        let t = k as f64 * 0.01;
+        let mut row = vec![0.0f64; 29];
+        row[0] = t;
+        row[7] = 0.6;
+        row[11] = 5.0;
+        let mut line: Vec<String> = row.iter().map(|v| v.to_string()).collect();
+        line.extend([
+            "1".into(),
+            "0".into(),
+            "0".into(),
+            "0".into(),
+            "0".into(),
+            "0".into(),
+            "5".into(),
+            "0".into(),
+        ]);
+        csv.push_str(&line.join(","));
+        csv.push('\n');
+    }
+    let input = dir.path().join("const.csv");
+    std::fs::write(&input, csv).unwrap();
+    let out = dir.path().join("const.png");
+    let layouts = plot(&PlotArgs {
+        inputs: vec![input],
+        out: out.clone(),
+        panels: vec![Panel::Eq, Panel::Tension],
+        snapshots: vec![],
+        width: 1000,
+        panel_height: 400,
+    })
+    .unwrap();
+    let img = image::open(&out).unwrap().to_rgb8();
+    let l = layouts.iter().find(|l| l.panel == Panel::Eq).unwrap();
+    let (left, top, right, bottom) = l.area;
+    let (y0, y1) = l.y_range;
+    assert_eq!(y0, 0.0, "errors start at 0");
+    let row = top as f64 + (y1 - 0.6) / (y1 - y0) * (bottom - top) as f64;
+    let x = (left + right) / 2;
+    // The line is blue (first palette colour), within a pixel or two of the expected row.
+    let hit = (row.round() as i32 - 2..=row.round() as i32 + 2).any(|y| {
+        let p = img.get_pixel(x as u32, y as u32);
+        p[2] > 150 && p[0] < 90
+    });
+    assert!(hit, "no line at row {row:.1} (x = {x})");
+    // And nothing of it far from there.
+    let far = img.get_pixel(x as u32, ((top + bottom) / 2 + (bottom - top) / 4) as u32);
+    assert!(
+        !(far[2] > 150 && far[0] < 90),
+        "line found away from its value"
+    );
+}
