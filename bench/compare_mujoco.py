@@ -18,7 +18,9 @@ import numpy as np
 import mujoco
 from mujoco import rollout
 
-M, J = 0.755, (0.0043, 0.0043, 0.0103)
+# MuJoCo rejects the paper's J (J33 > J11 + J22); with Omega = 0 and M = 0 the
+# attitude stays still and J does not enter the translation, so both use a valid one.
+M, J = 0.755, (0.0043, 0.0043, 0.0080)
 TETHER_MASS, TETHER_LEN = 0.3, 5.0
 TILT = (0.3, 0.0, 1.0)  # initial direction of every link, tetherquad frame (e3 down)
 
