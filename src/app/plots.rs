@@ -9,7 +9,7 @@ use std::collections::VecDeque;
 pub const HISTORY: usize = (60.0 / PLOT_INTERVAL) as usize + 1;
 
 /// At most this many points are drawn per curve (decimation).
-pub const MAX_DRAWN: usize = 1500;
+pub const MAX_DRAWN: usize = 1000;
 
 #[derive(Default)]
 pub struct History {

@@ -89,7 +89,15 @@ impl Gfx {
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&device, &config);
-        let samples = crate::render::gpu::msaa_samples(&adapter, config.format);
+        // MSAA costs a quarter of the frame on a software rasterizer: 4× on
+        // hardware, off on a CPU adapter; TETHERQUAD_MSAA=1|4 overrides.
+        let software = adapter.get_info().device_type == wgpu::DeviceType::Cpu;
+        let samples = match std::env::var("TETHERQUAD_MSAA").ok().as_deref() {
+            Some("1") => 1,
+            Some("4") => crate::render::gpu::msaa_samples(&adapter, config.format),
+            _ if software => 1,
+            _ => crate::render::gpu::msaa_samples(&adapter, config.format),
+        };
         let scene = SceneRenderer::new(&device, config.format, samples);
         let egui = egui_wgpu::Renderer::new(
             &device,
@@ -176,6 +184,8 @@ struct App {
     last_t: f64,
     viewport: egui::Rect,
     fatal: Option<anyhow::Error>,
+    /// When frame 10 was drawn: the frame rate reported at exit is measured after warm-up.
+    warm: Option<Instant>,
 }
 
 impl App {
@@ -202,6 +212,7 @@ impl App {
             last_t: 0.0,
             viewport: egui::Rect::NOTHING,
             fatal: None,
+            warm: None,
             opts,
         })
     }
@@ -428,6 +439,9 @@ impl App {
         }
         delta.clear();
         self.frames += 1;
+        if self.frames == 10 {
+            self.warm = Some(Instant::now());
+        }
         let shot_frame = self.opts.exit_after_frames.unwrap_or(300);
         let take_shot = self.opts.screenshot.is_some() && self.frames == shot_frame;
         let readback = if take_shot {
@@ -621,6 +635,16 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
     event_loop
         .run_app(&mut app)
         .context("the event loop failed")?;
+    if let Some(w) = app.warm
+        && app.frames > 10
+    {
+        let secs = w.elapsed().as_secs_f64();
+        eprintln!(
+            "tetherquad: {} frames in {secs:.2} s after warm-up: {:.1} fps",
+            app.frames - 10,
+            (app.frames - 10) as f64 / secs
+        );
+    }
     match app.fatal.take() {
         Some(e) => Err(e),
         None => Ok(()),
