@@ -401,43 +401,19 @@ impl App {
             }
         }
         // egui, single-sample, on the resolved image.
-        let mut delta = std::mem::take(&mut full.textures_delta);
-        let prims = self
-            .egui_ctx
-            .tessellate(std::mem::take(&mut full.shapes), ppp);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [gfx.config.width, gfx.config.height],
-            pixels_per_point: ppp,
+        let target_info = crate::render::egui_pass::Target {
+            device: &gfx.device,
+            queue: &gfx.queue,
+            view: &target,
+            size: [gfx.config.width, gfx.config.height],
         };
-        for (id, deltas) in &delta.set {
-            for d in deltas {
-                gfx.egui.update_texture(&gfx.device, &gfx.queue, *id, d);
-            }
-        }
-        let mut cmds =
-            gfx.egui
-                .update_buffers(&gfx.device, &gfx.queue, &mut encoder, &prims, &screen);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target,
-                    resolve_target: None,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
-            gfx.egui
-                .render(&mut pass.forget_lifetime(), &prims, &screen);
-        }
-        for id in &delta.free {
-            gfx.egui.free_texture(id);
-        }
-        delta.clear();
+        let mut cmds = crate::render::egui_pass::paint(
+            &target_info,
+            &mut gfx.egui,
+            &self.egui_ctx,
+            &mut encoder,
+            full,
+        );
         self.frames += 1;
         if self.frames == 10 {
             self.warm = Some(Instant::now());
@@ -451,22 +427,29 @@ impl App {
                     gfx.adapter
                 ));
             }
-            Some(copy_to_buffer(
+            let r = crate::render::readback::Readback::new(
                 &gfx.device,
-                &mut encoder,
-                &surface_tex.texture,
-            ))
+                gfx.config.width,
+                gfx.config.height,
+            );
+            r.copy(&mut encoder, &surface_tex.texture);
+            Some(r)
         } else {
             None
         };
         cmds.push(encoder.finish());
-        gfx.queue.submit(cmds);
-        if let (Some((buf, padded)), Some(path)) = (readback, self.opts.screenshot.clone()) {
-            let (w, h) = (gfx.config.width, gfx.config.height);
-            let rgba = read_buffer(&gfx.device, &buf, padded, w, h, gfx.config.format)?;
+        let index = gfx.queue.submit(cmds);
+        if let (Some(r), Some(path)) = (readback, self.opts.screenshot.clone()) {
+            let bgra = matches!(
+                gfx.config.format,
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+            );
+            let mut rgba = r.read(&gfx.device, index, bgra)?;
+            // The surface's alpha is not meaningful: store an opaque image.
+            rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
             let frame = crate::render::offscreen::Frame {
-                width: w,
-                height: h,
+                width: gfx.config.width,
+                height: gfx.config.height,
                 rgba,
             };
             let bytes = crate::cli::render::encode_png(&frame)?;
@@ -485,78 +468,6 @@ impl App {
         gfx.queue.present(surface_tex);
         Ok(())
     }
-}
-
-fn copy_to_buffer(
-    device: &wgpu::Device,
-    encoder: &mut wgpu::CommandEncoder,
-    tex: &wgpu::Texture,
-) -> (wgpu::Buffer, u32) {
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let padded = (4 * tex.width()).div_ceil(align) * align;
-    let buf = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("screenshot"),
-        size: padded as u64 * tex.height() as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    encoder.copy_texture_to_buffer(
-        tex.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buf,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: None,
-            },
-        },
-        wgpu::Extent3d {
-            width: tex.width(),
-            height: tex.height(),
-            depth_or_array_layers: 1,
-        },
-    );
-    (buf, padded)
-}
-
-fn read_buffer(
-    device: &wgpu::Device,
-    buf: &wgpu::Buffer,
-    padded: u32,
-    w: u32,
-    h: u32,
-    format: wgpu::TextureFormat,
-) -> Result<Vec<u8>> {
-    let slice = buf.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| drop(tx.send(r)));
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: Some(std::time::Duration::from_secs(60)),
-        })
-        .map_err(|e| anyhow!("poll: {e}"))?;
-    rx.recv()
-        .map_err(|_| anyhow!("screenshot readback failed"))?
-        .map_err(|e| anyhow!("screenshot readback: {e}"))?;
-    let data = slice
-        .get_mapped_range()
-        .map_err(|e| anyhow!("screenshot map: {e}"))?;
-    let bgra = matches!(
-        format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    let mut out = Vec::with_capacity((4 * w * h) as usize);
-    for row in data.chunks_exact(padded as usize).take(h as usize) {
-        for px in row[..4 * w as usize].chunks_exact(4) {
-            if bgra {
-                out.extend_from_slice(&[px[2], px[1], px[0], 255]);
-            } else {
-                out.extend_from_slice(&[px[0], px[1], px[2], 255]);
-            }
-        }
-    }
-    Ok(out)
 }
 
 impl ApplicationHandler for App {

@@ -7,11 +7,12 @@
 //! software rasterizers). Readback rows are padded to 256 bytes and the
 //! padding stripped.
 
+use super::egui_pass::{self, Target};
 use super::gpu::{self, GpuError};
 use super::overlay::{self, Overlay};
+use super::readback::Readback;
 use super::renderer::{DEPTH_FORMAT, SceneRenderer};
 use super::scene::Scene;
-use std::time::Duration;
 
 /// The output format: non-sRGB (egui's preference); the scene shader encodes.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -62,8 +63,7 @@ pub struct Offscreen {
     target_view: wgpu::TextureView,
     msaa_view: Option<wgpu::TextureView>,
     depth_view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    padded_row: u32,
+    readback: Readback,
     overlay_warm: bool,
 }
 
@@ -133,14 +133,7 @@ impl Offscreen {
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         )
         .create_view(&Default::default());
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (4 * w).div_ceil(align) * align;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: padded_row as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let readback = Readback::new(&device, w, h);
         let egui_ctx = egui::Context::default();
         egui_ctx.all_styles_mut(|s| s.animation_time = 0.0);
         Ok(Self {
@@ -158,7 +151,6 @@ impl Offscreen {
             msaa_view,
             depth_view,
             readback,
-            padded_row,
             overlay_warm: false,
         })
     }
@@ -219,47 +211,10 @@ impl Offscreen {
         if let Some(ov) = overlay.filter(|o| !o.lines.is_empty()) {
             extra = self.paint_overlay(&mut encoder, ov);
         }
-        encoder.copy_texture_to_buffer(
-            self.target.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: None,
-                },
-            },
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
-        );
+        self.readback.copy(&mut encoder, &self.target);
         extra.push(encoder.finish());
         let index = self.queue.submit(extra);
-        let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| drop(tx.send(r)));
-        // lavapipe is slow: a generous timeout.
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: Some(Duration::from_secs(60)),
-            })
-            .map_err(|e| GpuError::Render(format!("device poll failed: {e}")))?;
-        rx.recv()
-            .map_err(|_| GpuError::Render("readback never completed".into()))?
-            .map_err(|e| GpuError::Render(format!("readback failed: {e}")))?;
-        let mut rgba = Vec::with_capacity((4 * self.width * self.height) as usize);
-        {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Render(format!("readback map: {e}")))?;
-            for row in data.chunks_exact(self.padded_row as usize) {
-                rgba.extend_from_slice(&row[..4 * self.width as usize]);
-            }
-        }
-        self.readback.unmap();
+        let rgba = self.readback.read(&self.device, index, false)?;
         Ok(Frame {
             width: self.width,
             height: self.height,
@@ -282,57 +237,20 @@ impl Offscreen {
             )),
             ..Default::default()
         };
+        let target = Target {
+            device: &self.device,
+            queue: &self.queue,
+            view: &self.target_view,
+            size: [self.width, self.height],
+        };
         if !self.overlay_warm {
             // egui lays a new area out invisibly in its first pass: run that
             // pass once so that every frame, the first too, shows the text.
             let mut first = self.egui_ctx.run_ui(raw(), |ui| overlay::paint(ui, ov));
-            for (id, deltas) in &first.textures_delta.set {
-                for delta in deltas {
-                    self.egui
-                        .update_texture(&self.device, &self.queue, *id, delta);
-                }
-            }
-            first.textures_delta.clear();
+            egui_pass::apply_textures(&target, &mut self.egui, &mut first);
             self.overlay_warm = true;
         }
-        let mut out = self.egui_ctx.run_ui(raw(), |ui| overlay::paint(ui, ov));
-        // Drained and cleared: egui's debug builds panic on unapplied deltas.
-        let mut delta = std::mem::take(&mut out.textures_delta);
-        let prims = self.egui_ctx.tessellate(out.shapes, out.pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [self.width, self.height],
-            pixels_per_point: out.pixels_per_point,
-        };
-        for (id, deltas) in &delta.set {
-            for delta in deltas {
-                self.egui
-                    .update_texture(&self.device, &self.queue, *id, delta);
-            }
-        }
-        let extra = self
-            .egui
-            .update_buffers(&self.device, &self.queue, encoder, &prims, &screen);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("overlay"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.target_view,
-                    resolve_target: None,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
-            let mut pass = pass.forget_lifetime();
-            self.egui.render(&mut pass, &prims, &screen);
-        }
-        for id in &delta.free {
-            self.egui.free_texture(id);
-        }
-        delta.clear();
-        extra
+        let out = self.egui_ctx.run_ui(raw(), |ui| overlay::paint(ui, ov));
+        egui_pass::paint(&target, &mut self.egui, &self.egui_ctx, encoder, out)
     }
 }
