@@ -10,6 +10,7 @@ pub mod csv;
 pub mod physics;
 pub mod plot;
 pub mod render;
+pub mod ring;
 pub mod view;
 
 pub mod app;

@@ -10,7 +10,6 @@ use crate::physics::trajectory::{DirectionTrajectory, PositionRef};
 use crate::render::overlay::Overlay;
 use crate::render::scene::{Arrow, Ball, Camera, Color, Ground, Polyline, Scene, Segment, Vehicle};
 use glam::{Mat3, Vec3};
-use std::collections::VecDeque;
 
 /// World "up" in the renderer: `−e3` (e3 points down).
 pub const UP: Vec3 = Vec3::new(0.0, 0.0, -1.0);
@@ -45,36 +44,8 @@ pub fn tension_color(t: f64, t_ref: f64) -> Color {
     [c[0], c[1], c[2], 1.0]
 }
 
-/// Recent quadrotor positions, bounded (a ring buffer).
-#[derive(Clone, Debug)]
-pub struct Trail {
-    points: VecDeque<Vec3>,
-    cap: usize,
-}
-
-impl Trail {
-    pub fn new(cap: usize) -> Self {
-        Self {
-            points: VecDeque::with_capacity(cap),
-            cap: cap.max(2),
-        }
-    }
-    pub fn push(&mut self, p: Vec3) {
-        if self.points.len() == self.cap {
-            self.points.pop_front();
-        }
-        self.points.push_back(p);
-    }
-    pub fn clear(&mut self) {
-        self.points.clear();
-    }
-    pub fn len(&self) -> usize {
-        self.points.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
-    }
-}
+/// Recent quadrotor positions, bounded.
+pub type Trail = crate::ring::Ring<Vec3>;
 
 /// What the view shows besides the state.
 #[derive(Clone, Debug)]
@@ -240,7 +211,7 @@ impl ScenarioView {
         }
         if opts.show_trail && trail.len() > 1 {
             scene.lines.push(Polyline {
-                points: trail.points.iter().copied().collect(),
+                points: trail.items().iter().copied().collect(),
                 color: [0.4, 0.8, 1.0, 0.9],
                 fade: true,
             });

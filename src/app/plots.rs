@@ -1,8 +1,8 @@
 //! Live plots (egui_plot) over a rolling window, from a bounded history.
 
 use super::physics_thread::{PLOT_INTERVAL, PlotPoint};
+use crate::ring::Ring;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
-use std::collections::VecDeque;
 
 /// The most history kept: 60 s at the plot interval. A ring buffer, so a
 /// long run's memory stays flat.
@@ -11,17 +11,21 @@ pub const HISTORY: usize = (60.0 / PLOT_INTERVAL) as usize + 1;
 /// At most this many points are drawn per curve (decimation).
 pub const MAX_DRAWN: usize = 1000;
 
-#[derive(Default)]
 pub struct History {
-    points: VecDeque<PlotPoint>,
+    points: Ring<PlotPoint>,
+}
+
+impl Default for History {
+    fn default() -> Self {
+        Self {
+            points: Ring::new(HISTORY),
+        }
+    }
 }
 
 impl History {
     pub fn push(&mut self, p: PlotPoint) {
-        if self.points.len() == HISTORY {
-            self.points.pop_front();
-        }
-        self.points.push_back(p);
+        self.points.push(p);
     }
 
     pub fn clear(&mut self) {
@@ -38,18 +42,15 @@ impl History {
 
     /// The points of the last `window` seconds, decimated to ≤ [`MAX_DRAWN`].
     pub fn recent(&self, window: f64) -> Vec<PlotPoint> {
-        let Some(last) = self.points.back() else {
+        let points = self.points.items();
+        let Some(last) = points.back() else {
             return Vec::new();
         };
         let t0 = last.t - window;
-        let start = self.points.partition_point(|p| p.t < t0);
-        let n = self.points.len() - start;
+        let start = points.partition_point(|p| p.t < t0);
+        let n = points.len() - start;
         let stride = n.div_ceil(MAX_DRAWN).max(1);
-        self.points
-            .range(start..)
-            .step_by(stride)
-            .copied()
-            .collect()
+        points.range(start..).step_by(stride).copied().collect()
     }
 }
 
@@ -116,6 +117,6 @@ mod tests {
         let r = h.recent(60.0);
         assert!(r.len() <= MAX_DRAWN && r.len() > MAX_DRAWN / 2);
         let r10 = h.recent(10.0);
-        assert!(r10.first().unwrap().t >= h.points.back().unwrap().t - 10.0 - 1e-9);
+        assert!(r10.first().unwrap().t >= h.points.items().back().unwrap().t - 10.0 - 1e-9);
     }
 }

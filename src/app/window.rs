@@ -368,33 +368,13 @@ impl App {
                     vp.width().max(1.0) / vp.height().max(1.0),
                 );
             }
-            let (view, resolve) = match &gfx.msaa {
-                Some(m) => (m, Some(&target)),
-                None => (&target, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    resolve_target: resolve,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &gfx.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = crate::render::renderer::begin_scene_pass(
+                &mut encoder,
+                &target,
+                gfx.msaa.as_ref(),
+                &gfx.depth,
+                clear,
+            );
             if scene.is_some() && vp.width() >= 1.0 && vp.height() >= 1.0 {
                 pass.set_viewport(vp.min.x, vp.min.y, vp.width(), vp.height(), 0.0, 1.0);
                 gfx.scene.draw(&mut pass);

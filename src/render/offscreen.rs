@@ -11,7 +11,7 @@ use super::egui_pass::{self, Target};
 use super::gpu::{self, GpuError};
 use super::overlay::{self, Overlay};
 use super::readback::Readback;
-use super::renderer::{DEPTH_FORMAT, SceneRenderer};
+use super::renderer::{DEPTH_FORMAT, SceneRenderer, begin_scene_pass};
 use super::scene::Scene;
 
 /// The output format: non-sRGB (egui's preference); the scene shader encodes.
@@ -174,37 +174,14 @@ impl Offscreen {
         self.scene.prepare(&self.device, &self.queue, scene, aspect);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         {
-            let (view, resolve) = match &self.msaa_view {
-                Some(m) => (m, Some(&self.target_view)),
-                None => (&self.target_view, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    resolve_target: resolve,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(self.scene.clear_color(scene)),
-                        store: if resolve.is_some() {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let clear = self.scene.clear_color(scene);
+            let mut pass = begin_scene_pass(
+                &mut encoder,
+                &self.target_view,
+                self.msaa_view.as_ref(),
+                &self.depth_view,
+                clear,
+            );
             self.scene.draw(&mut pass);
         }
         let mut extra = Vec::new();
