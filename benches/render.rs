@@ -36,16 +36,33 @@ fn render(c: &mut Criterion) {
     let mut g = c.benchmark_group("offscreen");
     g.sample_size(10);
     for (w, h) in [(1280u32, 720u32), (640, 360)] {
+        // What each part costs: without MSAA, without the egui overlay.
+        let mut plain = Offscreen::new(OffscreenOptions {
+            width: w,
+            height: h,
+            prefer_software: false,
+            msaa: tetherquad::render::gpu::Msaa::Off,
+        })
+        .unwrap();
+        g.bench_function(format!("no-msaa render+readback {w}x{h}"), |b| {
+            b.iter(|| plain.render(&scene, Some(&overlay)).unwrap())
+        });
+        g.bench_function(format!("no-msaa no-overlay render+readback {w}x{h}"), |b| {
+            b.iter(|| plain.render(&scene, None).unwrap())
+        });
         let mut r = Offscreen::new(OffscreenOptions {
             width: w,
             height: h,
             prefer_software: false,
-            no_msaa: false,
+            msaa: tetherquad::render::gpu::Msaa::On,
         })
         .unwrap();
         eprintln!("adapter: {} (MSAA {}×)", r.adapter_info(), r.samples());
         g.bench_function(format!("render+readback {w}x{h}"), |b| {
             b.iter(|| r.render(&scene, Some(&overlay)).unwrap())
+        });
+        g.bench_function(format!("no-overlay render+readback {w}x{h}"), |b| {
+            b.iter(|| r.render(&scene, None).unwrap())
         });
         g.bench_function(format!("render+readback+png {w}x{h}"), |b| {
             b.iter(|| {

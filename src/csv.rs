@@ -55,15 +55,15 @@ pub fn row(s: &Sample, out: &mut String) {
         if k > 0 {
             out.push(',');
         }
-        let _ = write!(out, "{v}");
+        let _ = write!(out, "{v:?}");
     }
     for p in &s.link_ends {
-        let _ = write!(out, ",{},{},{}", p.x, p.y, p.z);
+        let _ = write!(out, ",{:?},{:?},{:?}", p.x, p.y, p.z);
     }
     let xd = c.x_d.unwrap_or_default();
     let _ = write!(
         out,
-        ",{},{},{},{},{}",
+        ",{:?},{:?},{:?},{:?},{}",
         xd.x,
         xd.y,
         xd.z,

@@ -2,7 +2,30 @@ use clap::Parser;
 use std::process::ExitCode;
 use tetherquad::cli::{Cli, Command};
 
+/// Mesa's lavapipe prints an error on every start when XDG_RUNTIME_DIR is
+/// unset (common in containers and CI): give it a private one.
+fn ensure_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{MetadataExt, PermissionsExt};
+        let uid = std::fs::metadata("/proc/self")
+            .map(|m| m.uid())
+            .unwrap_or(0);
+        let dir = std::env::temp_dir().join(format!("tetherquad-runtime-{uid}"));
+        if std::fs::create_dir_all(&dir).is_ok()
+            && std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok()
+        {
+            // SAFETY: called first thing in main, before any thread exists.
+            unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    ensure_runtime_dir();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -13,12 +36,16 @@ fn main() -> ExitCode {
             }
             // One line, as every other error (SPEC §4).
             let text = e.render().to_string();
-            let first = text
+            // clap's message, without its usage block, on one line.
+            let msg: Vec<&str> = text
                 .lines()
-                .next()
-                .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ");
-            eprintln!("tetherquad: error: {first} (see tetherquad --help)");
+                .take_while(|l| !l.starts_with("Usage:"))
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+                .collect();
+            let msg = msg.join(" ");
+            let msg = msg.trim_start_matches("error: ");
+            eprintln!("tetherquad: error: {msg} (see tetherquad --help)");
             return ExitCode::from(2);
         }
     };
@@ -52,6 +79,7 @@ fn main() -> ExitCode {
             video,
             gif,
             verbose,
+            msaa,
         }) => tetherquad::cli::render::render(&tetherquad::cli::render::RenderArgs {
             scenario,
             out,
@@ -61,6 +89,7 @@ fn main() -> ExitCode {
             video,
             gif,
             verbose,
+            msaa,
         }),
         None => tetherquad::app::run_default(
             cli.scenario.as_deref(),

@@ -92,8 +92,15 @@ pub fn read_csv(path: &Path) -> Result<Series> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().context("empty CSV")?.split(',').collect();
-    let c = |n: &str| col(&header, n);
+    let header: Vec<&str> = lines
+        .next()
+        .with_context(|| format!("{}: empty CSV", path.display()))?
+        .split(',')
+        .collect();
+    let c = |n: &str| {
+        col(&header, n)
+            .with_context(|| format!("{}: not a CSV written by `simulate`", path.display()))
+    };
     let (ct, cx, cy, cz, ceq, cer, cten) = (
         c("t")?,
         c("x")?,
@@ -322,7 +329,7 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                     points: pts(s, &|j| s.tension[j]),
                 });
                 out.push(Curve {
-                    label: None,
+                    label: Some(name("T_d")),
                     color: pc,
                     dashed: true,
                     points: pts(s, &|j| s.tension_d[j]),
@@ -403,7 +410,9 @@ where
     let ylabel = match panel {
         Panel::Eq => "e_q".to_string(),
         Panel::Er => "e_R".to_string(),
-        _ => format!("({unit})"),
+        Panel::Tension => "tension (N)".to_string(),
+        Panel::Lateral => "deviation (m)".to_string(),
+        _ => format!("position ({unit})"),
     };
     let mut chart = ChartBuilder::on(area)
         .caption(panel.caption(), ("sans-serif", 18))
@@ -475,6 +484,12 @@ fn draw_snapshots(
         ("sans-serif", 18),
     ))
     .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+    if let Some(t) = times.iter().find(|t| **t > sc.duration + 1e-9) {
+        bail!(
+            "--snapshots: t = {t} s is past the end of the run ({} s)",
+            sc.duration
+        );
+    }
     let mut sim = crate::cli::simulate::simulation_of(sc)?;
     let view = crate::view::ScenarioView::new(sc);
     let mut r =
@@ -482,9 +497,17 @@ fn draw_snapshots(
             width: cell_w - 6,
             height: cell_h,
             prefer_software: false,
-            no_msaa: false,
+            msaa: crate::render::gpu::Msaa::Auto,
         })?;
     let mut trail = crate::view::Trail::new(400);
+    // The default camera frames the reach for a 16:9 picture: back off for
+    // narrower cells so that nothing is cut at their sides.
+    let mut camera = view.default_camera();
+    let aspect = (cell_w - 6) as f32 / cell_h as f32;
+    if aspect < 16.0 / 9.0 {
+        camera.eye =
+            camera.target + (camera.eye - camera.target) * ((16.0 / 9.0) / aspect).min(3.0);
+    }
     let mut sorted: Vec<f64> = times.to_vec();
     sorted.sort_by(f64::total_cmp);
     for (j, &t) in sorted.iter().enumerate() {
@@ -500,7 +523,7 @@ fn draw_snapshots(
             &trail,
             0.0,
             &crate::view::ViewOptions::default(),
-            view.default_camera(),
+            camera,
         );
         let mut ov = view.overlay(&s);
         ov.lines.truncate(1);
@@ -566,6 +589,11 @@ pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
         .copied()
         .filter(|p| *p != Panel::Snapshots)
         .collect();
+    if charts.is_empty() && !has_snap {
+        bail!(
+            "nothing to draw: choose at least one panel (the snapshots panel is drawn in PNG figures only)"
+        );
+    }
     let rows = charts.len().div_ceil(2) as u32;
     let snap_h = if has_snap { a.panel_height } else { 0 };
     let (w, h) = (a.width, rows * a.panel_height + snap_h);

@@ -20,7 +20,7 @@ fn offscreen() -> Offscreen {
         width: W,
         height: H,
         prefer_software: true,
-        no_msaa: false,
+        msaa: tetherquad::render::gpu::Msaa::On,
     })
     .expect("a software adapter (mesa-vulkan-drivers or Mesa's EGL) must be installed")
 }

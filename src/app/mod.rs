@@ -29,6 +29,11 @@ pub fn run_default(
         None => default_scenario()?,
     };
     if !window::display_available() {
+        if screenshot.is_some() {
+            anyhow::bail!(
+                "--screenshot needs a display (no DISPLAY/WAYLAND_DISPLAY): run under xvfb-run, or use `tetherquad render`"
+            );
+        }
         let out = PathBuf::from("tetherquad-frames");
         eprintln!(
             "tetherquad: no display (DISPLAY/WAYLAND_DISPLAY unset): rendering \"{}\" headless to {}/ instead",
@@ -52,7 +57,8 @@ pub fn run_default(
             frames: None,
             video: None,
             gif: None,
-            verbose: true,
+            verbose: false,
+            msaa: Default::default(),
         });
         let _ = std::fs::remove_file(&scenario_file);
         return result;

@@ -294,7 +294,7 @@ impl Panel {
         });
         ui.horizontal(|ui| {
             let l = ui.label("save as");
-            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(110.0))
+            ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(140.0))
                 .labelled_by(l.id);
             if ui.button("save scenario").clicked() {
                 self.save();

@@ -90,14 +90,12 @@ impl Gfx {
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&device, &config);
         // MSAA costs a quarter of the frame on a software rasterizer: 4× on
-        // hardware, off on a CPU adapter; TETHERQUAD_MSAA=1|4 overrides.
-        let software = adapter.get_info().device_type == wgpu::DeviceType::Cpu;
-        let samples = match std::env::var("TETHERQUAD_MSAA").ok().as_deref() {
-            Some("1") => 1,
-            Some("4") => crate::render::gpu::msaa_samples(&adapter, config.format),
-            _ if software => 1,
-            _ => crate::render::gpu::msaa_samples(&adapter, config.format),
-        };
+        // hardware, off on a CPU adapter; TETHERQUAD_MSAA=auto|on|off overrides.
+        let msaa = std::env::var("TETHERQUAD_MSAA")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_default();
+        let samples = crate::render::gpu::msaa_samples(&adapter, config.format, msaa);
         let scene = SceneRenderer::new(&device, config.format, samples);
         let egui = egui_wgpu::Renderer::new(
             &device,

@@ -27,7 +27,9 @@ pub fn install() {
                 let _ = std::fs::remove_dir_all(p);
             }
         }
-        eprintln!("tetherquad: interrupted; no output was written");
+        eprintln!(
+            "tetherquad: interrupted; unfinished files were removed (files completed before, such as earlier frames, are kept)"
+        );
         std::process::exit(130);
     });
 }

@@ -35,6 +35,7 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario headless, as fast as possible, and write CSV.
     Simulate {
+        /// Scenario file (TOML, see the README).
         scenario: PathBuf,
         /// Output CSV file, or - for stdout.
         #[arg(long)]
@@ -45,9 +46,10 @@ pub enum Command {
     },
     /// Run a scenario over a grid of values on all cores; one summary row per run.
     Sweep {
+        /// Scenario file (TOML) the grid varies.
         scenario: PathBuf,
         /// KEY=V1,V2,… with KEY a dotted TOML path (repeatable), e.g. controller.taut.tension=5,10,20.
-        #[arg(long = "set", required = true, value_parser = sweep::parse_axis)]
+        #[arg(long = "set", required = true, value_name = "KEY=V1,V2,…", value_parser = sweep::parse_axis)]
         axes: Vec<sweep::Axis>,
         /// Output CSV.
         #[arg(long)]
@@ -55,11 +57,13 @@ pub enum Command {
     },
     /// Run scenarios and print a Markdown table of what they produce.
     Summary {
+        /// Scenario files (TOML).
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
     /// Draw the paper's figure panels for scenarios or simulate CSV files (PNG or SVG).
     Plot {
+        /// Scenario files (run here) or CSV files written by `simulate`.
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
         /// Output figure, .png or .svg.
@@ -81,12 +85,13 @@ pub enum Command {
     },
     /// Render the run offscreen (no window, no display) to DIR/frame_00000.png …
     Render {
+        /// Scenario file (TOML).
         scenario: PathBuf,
         /// Output directory (created if missing).
         #[arg(long)]
         out: PathBuf,
         /// Frames per second of simulated time.
-        #[arg(long, default_value_t = 30.0)]
+        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
         fps: f64,
         /// Frame size WxH in pixels.
         #[arg(long, default_value = "640x360", value_parser = render::parse_size)]
@@ -103,6 +108,9 @@ pub enum Command {
         /// Print the adapter chosen and the scenario's warnings.
         #[arg(long)]
         verbose: bool,
+        /// Multisampling: auto (4× on hardware adapters, off on software ones), on, off.
+        #[arg(long, default_value = "auto")]
+        msaa: crate::render::gpu::Msaa,
     },
 }
 

@@ -28,6 +28,7 @@ pub struct RenderArgs {
     pub video: Option<PathBuf>,
     pub gif: Option<PathBuf>,
     pub verbose: bool,
+    pub msaa: crate::render::gpu::Msaa,
 }
 
 /// Parses `WxH`.
@@ -85,6 +86,7 @@ pub fn render_frames(
     size: (u32, u32),
     max_frames: Option<u64>,
     verbose: bool,
+    msaa: crate::render::gpu::Msaa,
     mut sink: impl FnMut(u64, &Frame) -> Result<()>,
 ) -> Result<u64> {
     let mut sim = simulation_of(scenario)?;
@@ -92,7 +94,7 @@ pub fn render_frames(
         width: size.0,
         height: size.1,
         prefer_software: false,
-        no_msaa: false,
+        msaa: msaa,
     })?;
     if verbose {
         eprintln!(
@@ -150,20 +152,22 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     }
     let scenario = Scenario::load(&a.scenario)?;
     for w in &scenario.warnings {
-        if a.verbose {
-            eprintln!("tetherquad: warning: {}: {w}", a.scenario.display());
+        eprintln!("tetherquad: warning: {}: {w}", a.scenario.display());
+    }
+    if a.verbose {
+        for n in &scenario.notes {
+            eprintln!("tetherquad: note: {}: {n}", a.scenario.display());
         }
     }
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
-    // Fail early on an unwritable directory.
-    let probe = a
-        .out
-        .join(format!(".tetherquad-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("cannot write into {}", a.out.display()))?;
-    let _ = std::fs::remove_file(&probe);
-
+    // Check every output before rendering anything.
+    for (flag, p) in [("--gif", &a.gif), ("--video", &a.video)] {
+        if let Some(p) = p {
+            let probe = crate::cli::atomic::temp_name(p);
+            std::fs::write(&probe, b"")
+                .with_context(|| format!("{flag}: cannot write {}", p.display()))?;
+            let _ = std::fs::remove_file(&probe);
+        }
+    }
     let mut video = match &a.video {
         Some(path) => Some(VideoSink::start(path, a.size, a.fps)?),
         None => None,
@@ -172,6 +176,34 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         Some(path) => Some(GifSink::start(path, a.fps)?),
         None => None,
     };
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
+    let probe = a
+        .out
+        .join(format!(".tetherquad-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("cannot write into {}", a.out.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    // Frames of an earlier render would mix with this one's.
+    let mut stale = 0;
+    for e in std::fs::read_dir(&a.out)?.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let is_frame = name.len() == "frame_00000.png".len()
+            && name.starts_with("frame_")
+            && name.ends_with(".png")
+            && name
+                .get(6..11)
+                .is_some_and(|d| d.bytes().all(|b| b.is_ascii_digit()));
+        if is_frame && std::fs::remove_file(e.path()).is_ok() {
+            stale += 1;
+        }
+    }
+    if stale > 0 {
+        eprintln!(
+            "tetherquad: removed {stale} frames of an earlier render from {}",
+            a.out.display()
+        );
+    }
 
     // PNG workers.
     let (tx, rx) = mpsc::sync_channel::<(PathBuf, Frame)>(8);
@@ -197,17 +229,25 @@ pub fn render(a: &RenderArgs) -> Result<()> {
             })
         })
         .collect();
-    let result = render_frames(&scenario, a.fps, a.size, a.frames, a.verbose, |k, frame| {
-        if let Some(v) = &mut video {
-            v.push(frame)?;
-        }
-        if let Some(g) = &mut gif {
-            g.push(frame)?;
-        }
-        tx.send((a.out.join(format!("frame_{k:05}.png")), frame.clone()))
-            .map_err(|_| anyhow::anyhow!("PNG writer stopped"))?;
-        Ok(())
-    });
+    let result = render_frames(
+        &scenario,
+        a.fps,
+        a.size,
+        a.frames,
+        a.verbose,
+        a.msaa,
+        |k, frame| {
+            if let Some(v) = &mut video {
+                v.push(frame)?;
+            }
+            if let Some(g) = &mut gif {
+                g.push(frame)?;
+            }
+            tx.send((a.out.join(format!("frame_{k:05}.png")), frame.clone()))
+                .map_err(|_| anyhow::anyhow!("PNG writer stopped"))?;
+            Ok(())
+        },
+    );
     drop(tx);
     for w in workers {
         w.join()
@@ -220,7 +260,11 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     if let Some(g) = gif {
         g.finish()?;
     }
-    eprintln!("tetherquad: wrote {n} frames to {}", a.out.display());
+    eprintln!(
+        "tetherquad: wrote {n} frame{} to {}",
+        if n == 1 { "" } else { "s" },
+        a.out.display()
+    );
     Ok(())
 }
 

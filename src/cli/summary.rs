@@ -6,7 +6,7 @@ use crate::cli::simulate::simulation_of;
 use crate::physics::controller::Mode;
 use crate::physics::scenario::Scenario;
 use crate::physics::so3::{E3, V3};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -97,13 +97,20 @@ fn fmt(v: f64) -> String {
 
 /// The `summary` command.
 pub fn summary(paths: &[PathBuf]) -> Result<()> {
+    // Every input is loaded and run before anything is printed.
+    let scenarios: Vec<Scenario> = paths
+        .iter()
+        .map(|p| Scenario::load(p))
+        .collect::<Result<_, _>>()?;
+    let mut rows = Vec::new();
+    for (p, s) in paths.iter().zip(&scenarios) {
+        rows.push(summarize(s).with_context(|| p.display().to_string())?);
+    }
     println!(
         "| scenario | final e_q | final e_R | final \\|T − T_d\\| (N) | max T (N) | RMS lateral x_1 / x_3 after 5 s (m) | final \\|x − x_d\\| (m) | e_q last above 0.02 at (s) | run time (s) for simulated (s) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    for p in paths {
-        let s = Scenario::load(p)?;
-        let r = summarize(&s)?;
+    for (p, r) in paths.iter().zip(rows) {
         let file = p
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())

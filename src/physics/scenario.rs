@@ -291,32 +291,32 @@ pub struct Scenario {
     pub duration: f64,
     /// The file it came from, for editing and saving.
     pub file: ScenarioFile,
-    /// Things that are allowed but worth knowing (e.g. the paper's `J`
-    /// violates the triangle inequality of a rigid body).
+    /// Allowed, but likely to go wrong (e.g. attitude poles past RK4's
+    /// stability bound at this dt): printed by every command.
     pub warnings: Vec<String>,
+    /// Facts worth a `--verbose` line, not a warning (the paper's own `J`
+    /// violates the rigid-body triangle inequality: accepted, SPEC §1).
+    pub notes: Vec<String>,
 }
 
 /// Loading a scenario file failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error("{path}: cannot read: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
-    #[error("{path}: {source}")]
-    Invalid { path: String, source: ScenarioError },
+    #[error("{path}: {cause}")]
+    Invalid { path: String, cause: ScenarioError },
 }
 
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self, LoadError> {
         let shown = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+        let bytes = std::fs::read(path).map_err(|cause| LoadError::Io {
             path: shown.clone(),
-            source,
+            cause,
         })?;
         let text = String::from_utf8(bytes).map_err(|_| LoadError::Parse {
             path: shown.clone(),
@@ -327,10 +327,7 @@ impl Scenario {
                 path: shown,
                 message,
             },
-            FromTomlError::Invalid(source) => LoadError::Invalid {
-                path: shown,
-                source,
-            },
+            FromTomlError::Invalid(cause) => LoadError::Invalid { path: shown, cause },
         })
     }
 
@@ -344,6 +341,7 @@ impl Scenario {
     /// Validates the parsed form.
     pub fn from_file(file: ScenarioFile) -> Result<Self, ScenarioError> {
         let mut warnings = Vec::new();
+        let mut notes = Vec::new();
         let q = &file.quadrotor;
         let m = positive("[quadrotor] mass", q.mass)?;
         let mut inertia = [0.0; 3];
@@ -353,7 +351,7 @@ impl Scenario {
         for k in 0..3 {
             let (a, b, c) = (inertia[k], inertia[(k + 1) % 3], inertia[(k + 2) % 3]);
             if a > b + c + 1e-15 {
-                warnings.push(format!(
+                notes.push(format!(
                     "[quadrotor] inertia: J{0}{0} = {a} > J{1}{1} + J{2}{2} violates the rigid-body triangle inequality (accepted: Euler's equations do not need it)",
                     k + 1,
                     (k + 1) % 3 + 1,
@@ -650,6 +648,7 @@ impl Scenario {
             duration,
             file,
             warnings,
+            notes,
         })
     }
 

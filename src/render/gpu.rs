@@ -73,12 +73,43 @@ pub fn request_device(adapter: &Adapter) -> Result<(Device, Queue), GpuError> {
         .map_err(|e| GpuError::Device(describe(adapter), e.to_string()))
 }
 
-/// The largest MSAA count ≤ 4 the adapter supports for `format`.
-pub fn msaa_samples(adapter: &Adapter, format: wgpu::TextureFormat) -> u32 {
-    let flags = adapter.get_texture_format_features(format).flags;
-    if flags.sample_count_supported(4) {
-        4
-    } else {
-        1
+/// Multisampling choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Msaa {
+    /// 4× on hardware adapters, off on software ones: there 4× costs about
+    /// 2.7× the frame (1280×720 on lavapipe: 28 ms against 10.6 ms).
+    #[default]
+    Auto,
+    Off,
+    /// 4× wherever the adapter supports it for the format.
+    On,
+}
+
+impl std::str::FromStr for Msaa {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Msaa::Auto),
+            "off" | "1" => Ok(Msaa::Off),
+            "on" | "4" => Ok(Msaa::On),
+            other => Err(format!(
+                "MSAA must be auto, on (4) or off (1), got {other:?}"
+            )),
+        }
+    }
+}
+
+/// The sample count for `format` on `adapter` under the choice `m`.
+pub fn msaa_samples(adapter: &Adapter, format: wgpu::TextureFormat, m: Msaa) -> u32 {
+    let supported = adapter
+        .get_texture_format_features(format)
+        .flags
+        .sample_count_supported(4);
+    let software = adapter.get_info().device_type == DeviceType::Cpu;
+    match m {
+        Msaa::Off => 1,
+        Msaa::On if supported => 4,
+        Msaa::Auto if supported && !software => 4,
+        _ => 1,
     }
 }

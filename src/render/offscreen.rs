@@ -24,8 +24,8 @@ pub struct OffscreenOptions {
     pub height: u32,
     /// Prefer the software adapter even where hardware exists (tests).
     pub prefer_software: bool,
-    /// Turn MSAA off (1 sample) even where supported.
-    pub no_msaa: bool,
+    /// Multisampling (`Auto`: 4× on hardware, off on software adapters).
+    pub msaa: gpu::Msaa,
 }
 
 /// An RGBA8 image, rows top to bottom, no padding.
@@ -85,11 +85,7 @@ impl Offscreen {
                 opts.width, opts.height
             )));
         }
-        let samples = if opts.no_msaa {
-            1
-        } else {
-            gpu::msaa_samples(&adapter, FORMAT)
-        };
+        let samples = gpu::msaa_samples(&adapter, FORMAT, opts.msaa);
         let scene = SceneRenderer::new(&device, FORMAT, samples);
         let egui = egui_wgpu::Renderer::new(&device, FORMAT, egui_wgpu::RendererOptions::default());
         let (w, h) = (opts.width, opts.height);
