@@ -94,7 +94,7 @@ pub fn render_frames(
         width: size.0,
         height: size.1,
         prefer_software: false,
-        msaa: msaa,
+        msaa,
     })?;
     if verbose {
         eprintln!(
