@@ -565,3 +565,39 @@ fn sweep_writes_one_row_per_grid_point_in_order() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("tension"));
     assert!(!dir.path().join("bad.csv").exists());
 }
+
+#[test]
+fn without_a_display_the_main_command_renders_headless() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("0.2"));
+    let sc = dir.path().join("short.toml");
+    std::fs::write(&sc, text).unwrap();
+    let o = Command::new(BIN)
+        .arg(&sc)
+        .current_dir(dir.path())
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    let first = e.lines().next().unwrap_or("");
+    assert!(
+        first.contains("no display") && first.contains("tetherquad-frames"),
+        "{e}"
+    );
+    let frames = std::fs::read_dir(dir.path().join("tetherquad-frames"))
+        .unwrap()
+        .count();
+    assert_eq!(frames, 7, "0.2 s at 30 fps plus the first frame");
+    // --screenshot cannot work without a display: a one-line error.
+    let o = Command::new(BIN)
+        .arg("--screenshot")
+        .arg(dir.path().join("s.png"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+}

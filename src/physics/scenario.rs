@@ -675,7 +675,12 @@ pub enum FromTomlError {
 /// toml's messages span several lines with a source excerpt; SPEC §4 wants
 /// one line naming the key: "line L: [table] key: reason".
 fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().trim().replace('\n', " ");
+    let msg = e
+        .message()
+        .trim()
+        .replace('\n', " ")
+        .replace("expected f64", "expected a number")
+        .replace("expected i64", "expected an integer");
     let Some(span) = e.span() else { return msg };
     let start = span.start.min(text.len());
     let line_no = text[..start].matches('\n').count() + 1;
