@@ -6,7 +6,7 @@ use tetherquad::physics::scenario::Scenario;
 const BASE: &str = include_str!("../assets/scenarios/fig5-flexible-n5.toml");
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
