@@ -181,14 +181,6 @@ fn frames_differ_in_time_and_repeat_exactly() {
             .filter(|(p, q)| p != q)
             .count()
     };
-    if std::env::var("DUMP_FRAMES").is_ok() {
-        for (k, fr) in f.iter().enumerate() {
-            image::RgbaImage::from_raw(fr.width, fr.height, fr.rgba.clone())
-                .unwrap()
-                .save(format!("/tmp/dump{k}.png"))
-                .unwrap();
-        }
-    }
     assert_eq!(
         differing(&f[0], &f[1]),
         0,
