@@ -5,30 +5,15 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;
 use tetherquad::physics::controller::{
-    AttitudeGains, Controller, ControllerConfig, FlexibleGains, Limits, Mode, ModelKind, OpenLoop,
-    TautGains,
+    Controller, ControllerConfig, FlexibleGains, Mode, ModelKind, OpenLoop, TautGains,
 };
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::state::State;
 use tetherquad::physics::trajectory::DirectionTrajectory;
 
-fn att() -> AttitudeGains {
-    AttitudeGains {
-        k_r: 0.5,
-        k_omega: 0.12,
-        eps: 0.2,
-        b1d: Vector3::y(),
-    }
-}
-
 fn config(mode: Mode) -> ControllerConfig {
-    ControllerConfig {
-        mode,
-        model: ModelKind::Full,
-        attitude: att(),
-        limits: Limits::default(),
-    }
+    ControllerConfig::new(mode, ModelKind::Full)
 }
 
 fn taut() -> Mode {

@@ -4,9 +4,7 @@
 
 use plotters::prelude::*;
 use std::time::Instant;
-use tetherquad::physics::controller::{
-    AttitudeGains, Controller, ControllerConfig, Limits, Mode, ModelKind,
-};
+use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::state::State;
@@ -17,17 +15,7 @@ fn step_time(n: usize) -> f64 {
     for (i, q) in s.q.iter_mut().enumerate() {
         *q = nalgebra::Vector3::new(1.0, 0.1 * (i as f64).sin(), -0.5).normalize();
     }
-    let cfg = ControllerConfig {
-        mode: Mode::None,
-        model: ModelKind::Full,
-        attitude: AttitudeGains {
-            k_r: 1.0,
-            k_omega: 1.0,
-            eps: 1.0,
-            b1d: nalgebra::Vector3::y(),
-        },
-        limits: Limits::default(),
-    };
+    let cfg = ControllerConfig::new(Mode::None, ModelKind::Full);
     let c = Controller::new(cfg, &model, &s).unwrap();
     let mut sim = Simulation::new(model, c, s, 1e-5);
     let steps = (200_000 / n).clamp(200, 20_000);

@@ -1,11 +1,14 @@
 //! The app without a window: the panel (egui_kittest) and the physics thread.
 
+mod common;
+use common::{shipped, wait_for};
+
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
-use tetherquad::app::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
+use tetherquad::app::physics_thread::{Command, PhysicsThread, Rate};
 use tetherquad::physics::controller::Mode;
 use tetherquad::physics::scenario::Scenario;
 
@@ -21,27 +24,6 @@ fn harness(scenario: &Scenario) -> Harness<'static, State> {
             },
             (Panel::new(scenario), Vec::new()),
         )
-}
-
-fn shipped(k: usize) -> Scenario {
-    Scenario::from_toml(SHIPPED[k].1).unwrap()
-}
-
-/// Waits for a snapshot satisfying `pred`.
-fn wait_for(p: &PhysicsThread, what: &str, pred: impl Fn(&Snapshot) -> bool) -> Box<Snapshot> {
-    let start = Instant::now();
-    loop {
-        if let Some(s) = p.take_snapshot()
-            && pred(&s)
-        {
-            return s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
 }
 
 #[test]

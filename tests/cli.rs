@@ -360,6 +360,22 @@ fn render_writes_the_expected_non_blank_frames_for_the_paper_scenarios() {
                 drawn > 96 * 64 / 50,
                 "{name} frame {k} is blank ({drawn} pixels drawn)"
             );
+            // The grey grid alone would pass the check above: the tether
+            // (tension colours) or the vehicle must be there too.
+            let colored = img
+                .pixels()
+                .filter(|p| {
+                    let (hi, lo) = (
+                        p[0].max(p[1]).max(p[2]) as i32,
+                        p[0].min(p[1]).min(p[2]) as i32,
+                    );
+                    hi - lo > 80 || lo > 180
+                })
+                .count();
+            assert!(
+                colored >= 8,
+                "{name} frame {k}: no tether or vehicle ({colored} pixels)"
+            );
         }
     }
 }

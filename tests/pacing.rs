@@ -1,30 +1,12 @@
 //! The physics thread's pacing against the wall clock, in a test binary of
 //! its own: nothing else competes for the 2 cores while it measures.
 
+mod common;
+use common::{shipped, wait_for};
+
 use std::time::{Duration, Instant};
 use tetherquad::app::panel::SHIPPED;
-use tetherquad::app::physics_thread::{PhysicsThread, Rate, Snapshot};
-use tetherquad::physics::scenario::Scenario;
-
-fn shipped(k: usize) -> Scenario {
-    Scenario::from_toml(SHIPPED[k].1).unwrap()
-}
-
-fn wait_for(p: &PhysicsThread, what: &str, pred: impl Fn(&Snapshot) -> bool) -> Box<Snapshot> {
-    let start = Instant::now();
-    loop {
-        if let Some(s) = p.take_snapshot()
-            && pred(&s)
-        {
-            return s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
-}
+use tetherquad::app::physics_thread::{PhysicsThread, Rate};
 
 fn measured_rate(k: usize) -> f64 {
     let physics = PhysicsThread::spawn(shipped(k), Rate::Factor(1.0)).unwrap();

@@ -3,9 +3,7 @@
 
 use nalgebra::Vector3;
 use tetherquad::cli::simulate::simulation_of;
-use tetherquad::physics::controller::{
-    AttitudeGains, Controller, ControllerConfig, Limits, Mode, ModelKind, TautGains,
-};
+use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, TautGains};
 use tetherquad::physics::dynamics::{ChainAccel, Dynamics, dense_omega_dot};
 use tetherquad::physics::energy::{total_energy, total_energy_paper};
 use tetherquad::physics::model::Model;
@@ -135,17 +133,7 @@ fn energy_formulas_agree() {
 }
 
 fn free_config() -> ControllerConfig {
-    ControllerConfig {
-        mode: Mode::None,
-        model: ModelKind::Full,
-        attitude: AttitudeGains {
-            k_r: 1.0,
-            k_omega: 1.0,
-            eps: 1.0,
-            b1d: Vector3::y(),
-        },
-        limits: Limits::default(),
-    }
+    ControllerConfig::new(Mode::None, ModelKind::Full)
 }
 
 /// Energy drift of the chain released at rest from horizontal (q_i = e1),

@@ -1,9 +1,7 @@
 //! Render tests on the software adapter: real pixels of real frames.
 
 use glam::Vec3;
-use tetherquad::physics::controller::{
-    AttitudeGains, Controller, ControllerConfig, Limits, Mode, ModelKind, OpenLoop,
-};
+use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, OpenLoop};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation};
 use tetherquad::physics::state::State;
@@ -29,21 +27,14 @@ fn offscreen() -> Offscreen {
 fn upright_sample(thrust_up: f64) -> (Sample, ScenarioView) {
     let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 3, 0.3, 5.0).unwrap();
     let s = State::upright(3);
-    let config = ControllerConfig {
-        mode: Mode::OpenLoop(OpenLoop {
+    let config = ControllerConfig::new(
+        Mode::OpenLoop(OpenLoop {
             thrust: nalgebra::Vector3::new(0.0, 0.0, -thrust_up),
             f: 0.0,
             moment: nalgebra::Vector3::zeros(),
         }),
-        model: ModelKind::Simplified,
-        attitude: AttitudeGains {
-            k_r: 1.0,
-            k_omega: 1.0,
-            eps: 1.0,
-            b1d: nalgebra::Vector3::y(),
-        },
-        limits: Limits::default(),
-    };
+        ModelKind::Simplified,
+    );
     let controller = Controller::new(config, &model, &s).unwrap();
     let mut sim = Simulation::new(model, controller, s, 1e-3);
     let sample = sim.sample();

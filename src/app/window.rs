@@ -8,7 +8,7 @@ use super::panel::{Action, Panel};
 use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
 use super::plots::{History, plots_ui};
 use crate::physics::scenario::Scenario;
-use crate::render::renderer::{DEPTH_FORMAT, SceneRenderer};
+use crate::render::renderer::SceneRenderer;
 use crate::view::{ScenarioView, Trail, v};
 use anyhow::{Context, Result, anyhow};
 use std::path::PathBuf;
@@ -124,29 +124,7 @@ impl Gfx {
         c: &wgpu::SurfaceConfiguration,
         samples: u32,
     ) -> (Option<wgpu::TextureView>, wgpu::TextureView) {
-        let size = wgpu::Extent3d {
-            width: c.width,
-            height: c.height,
-            depth_or_array_layers: 1,
-        };
-        let tex = |format, label| {
-            device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size,
-                    mip_level_count: 1,
-                    sample_count: samples,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                    view_formats: &[],
-                })
-                .create_view(&Default::default())
-        };
-        (
-            (samples > 1).then(|| tex(c.format, "msaa")),
-            tex(DEPTH_FORMAT, "depth"),
-        )
+        crate::render::renderer::scene_attachments(device, c.width, c.height, c.format, samples)
     }
 
     fn resize(&mut self, w: u32, h: u32) {

@@ -84,34 +84,7 @@ pub enum Command {
         panel_height: u32,
     },
     /// Render the run offscreen (no window, no display) to DIR/frame_00000.png …
-    Render {
-        /// Scenario file (TOML).
-        scenario: PathBuf,
-        /// Output directory (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Frames per second of simulated time.
-        #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
-        fps: f64,
-        /// Frame size WxH in pixels.
-        #[arg(long, default_value = "640x360", value_parser = render::parse_size)]
-        size: (u32, u32),
-        /// Render at most N frames.
-        #[arg(long)]
-        frames: Option<u64>,
-        /// Also stream the frames to ffmpeg into an MP4 file.
-        #[arg(long)]
-        video: Option<PathBuf>,
-        /// Also write an animated GIF.
-        #[arg(long)]
-        gif: Option<PathBuf>,
-        /// Print the adapter chosen and the scenario's warnings.
-        #[arg(long)]
-        verbose: bool,
-        /// Multisampling: auto (4× on hardware adapters, off on software ones), on, off.
-        #[arg(long, default_value = "auto")]
-        msaa: crate::render::gpu::Msaa,
-    },
+    Render(render::RenderArgs),
 }
 
 /// The `plot` command: parses the lists, picks default panels, draws.

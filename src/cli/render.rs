@@ -18,16 +18,33 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 
 /// Options of the `render` command.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, clap::Args)]
 pub struct RenderArgs {
+    /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long)]
     pub out: PathBuf,
+    /// Frames per second of simulated time.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub fps: f64,
+    /// Frame size WxH in pixels.
+    #[arg(long, default_value = "640x360", value_parser = parse_size)]
     pub size: (u32, u32),
+    /// Render at most N frames.
+    #[arg(long)]
     pub frames: Option<u64>,
+    /// Also stream the frames to ffmpeg into an MP4 file.
+    #[arg(long)]
     pub video: Option<PathBuf>,
+    /// Also write an animated GIF.
+    #[arg(long)]
     pub gif: Option<PathBuf>,
+    /// Print the adapter chosen and notes on the scenario.
+    #[arg(long)]
     pub verbose: bool,
+    /// Multisampling: auto (4× on hardware adapters, off on software ones), on, off.
+    #[arg(long, default_value = "auto")]
     pub msaa: crate::render::gpu::Msaa,
 }
 

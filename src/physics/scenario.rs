@@ -174,16 +174,17 @@ fn d_tension() -> f64 {
     5.0
 }
 fn d_kr() -> f64 {
-    0.5
+    AttitudeGains::default().k_r
 }
 fn d_komega() -> f64 {
-    0.12
+    AttitudeGains::default().k_omega
 }
 fn d_eps() -> f64 {
-    0.2
+    AttitudeGains::default().eps
 }
 fn d_b1d() -> [f64; 3] {
-    [0.0, 1.0, 0.0]
+    let b = AttitudeGains::default().b1d;
+    [b.x, b.y, b.z]
 }
 fn d_kx() -> f64 {
     4.0

@@ -11,7 +11,7 @@ use super::egui_pass::{self, Target};
 use super::gpu::{self, GpuError};
 use super::overlay::{self, Overlay};
 use super::readback::Readback;
-use super::renderer::{DEPTH_FORMAT, SceneRenderer, begin_scene_pass};
+use super::renderer::{SceneRenderer, begin_scene_pass, scene_attachments};
 use super::scene::Scene;
 
 /// The output format: non-sRGB (egui's preference); the scene shader encodes.
@@ -89,46 +89,22 @@ impl Offscreen {
         let scene = SceneRenderer::new(&device, FORMAT, samples);
         let egui = egui_wgpu::Renderer::new(&device, FORMAT, egui_wgpu::RendererOptions::default());
         let (w, h) = (opts.width, opts.height);
-        let size = wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        };
-        let tex = |label, format, samples, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let target = tex(
-            "target",
-            FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
-        let target_view = target.create_view(&Default::default());
-        let msaa_view = (samples > 1).then(|| {
-            tex(
-                "msaa",
-                FORMAT,
-                samples,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            )
-            .create_view(&Default::default())
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("target"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
         });
-        let depth_view = tex(
-            "depth",
-            DEPTH_FORMAT,
-            samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        )
-        .create_view(&Default::default());
+        let target_view = target.create_view(&Default::default());
+        let (msaa_view, depth_view) = scene_attachments(&device, w, h, FORMAT, samples);
         let readback = Readback::new(&device, w, h);
         let egui_ctx = egui::Context::default();
         egui_ctx.all_styles_mut(|s| s.animation_time = 0.0);

@@ -562,3 +562,36 @@ pub fn begin_scene_pass<'a>(
         multiview_mask: None,
     })
 }
+
+/// The scene pass's own attachments for a `width × height` target of
+/// `format`: the MSAA colour buffer (none at 1 sample) and the depth buffer.
+pub fn scene_attachments(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+    samples: u32,
+) -> (Option<wgpu::TextureView>, wgpu::TextureView) {
+    let tex = |format, label| {
+        device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+            .create_view(&Default::default())
+    };
+    (
+        (samples > 1).then(|| tex(format, "msaa")),
+        tex(DEPTH_FORMAT, "depth"),
+    )
+}

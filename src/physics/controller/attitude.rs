@@ -25,6 +25,19 @@ pub struct AttitudeGains {
     pub b1d: V3,
 }
 
+impl Default for AttitudeGains {
+    /// Roll/pitch poles at −25 and −114 s⁻¹ for the paper's vehicle, well
+    /// inside RK4's bound at dt = 1e-3; `b1d = e2` (see the README).
+    fn default() -> Self {
+        Self {
+            k_r: 0.5,
+            k_omega: 0.12,
+            eps: 0.2,
+            b1d: V3::y(),
+        }
+    }
+}
+
 /// Eqns (b3i), (Rc): the commanded attitude for thrust `u`.
 ///
 /// Singular cases, handled without NaN: if `‖u‖ < 1e-9` the body axis is

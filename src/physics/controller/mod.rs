@@ -74,6 +74,19 @@ pub struct ControllerConfig {
     pub limits: Limits,
 }
 
+impl ControllerConfig {
+    /// `mode` through `model`, with the default attitude gains and no
+    /// actuator limits.
+    pub fn new(mode: Mode, model: ModelKind) -> Self {
+        Self {
+            mode,
+            model,
+            attitude: AttitudeGains::default(),
+            limits: Limits::default(),
+        }
+    }
+}
+
 /// One evaluation of the controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlOutput {
