@@ -20,9 +20,10 @@
 
 use super::model::Model;
 use super::so3::{E3, M3, V3, hat};
-use nalgebra::{DMatrix, DVector, SMatrix};
+use nalgebra::{DMatrix, DVector};
 
-type Cols<const K: usize> = SMatrix<f64, 3, K>;
+/// K right-hand sides, one 3-vector each.
+type Cols<const K: usize> = [V3; K];
 
 /// Scratch space of the O(n) sweep for K right-hand sides at once: K = 1 for
 /// the dynamics, K = 4 for the affine map `ẍ(u) = ẍ(0) + B u` that the
@@ -30,87 +31,222 @@ type Cols<const K: usize> = SMatrix<f64, 3, K>;
 /// step: no heap allocation inside a physics step.
 #[derive(Clone, Debug)]
 pub struct ChainSolver<const K: usize> {
-    /// `ω̇_i = D_i ẍ_{i−1} + d_i`.
-    d_mat: Vec<M3>,
-    d_vec: Vec<Cols<K>>,
-    /// `q̈_i = S_i ẍ_{i−1} + σ_i`.
-    s_mat: Vec<M3>,
+    /// `q̈_i = −nh_i ẍ_{i−1} + σ_i`, with `nh_i = N_i h_i` (see [`Self::backward`]).
+    nh: Vec<Mat3>,
     sigma: Vec<Cols<K>>,
     /// `a_hat[j]`, `c_hat[j]`: the articulated inertia of everything above
     /// joint j, `G_j = −a_hat[j] ẍ_j + c_hat[j]` (j = n: the quadrotor alone,
     /// j = 0: the whole tether seen from the pivot).
-    a_hat: Vec<M3>,
+    a_hat: Vec<Sym3>,
     c_hat: Vec<Cols<K>>,
 }
 
 impl<const K: usize> ChainSolver<K> {
     pub fn new(n: usize) -> Self {
         Self {
-            d_mat: vec![M3::zeros(); n],
-            d_vec: vec![Cols::<K>::zeros(); n],
-            s_mat: vec![M3::zeros(); n],
-            sigma: vec![Cols::<K>::zeros(); n],
-            a_hat: vec![M3::zeros(); n + 1],
-            c_hat: vec![Cols::<K>::zeros(); n + 1],
+            nh: vec![Mat3::default(); n],
+            sigma: vec![[V3::zeros(); K]; n],
+            a_hat: vec![Sym3::default(); n + 1],
+            c_hat: vec![[V3::zeros(); K]; n + 1],
         }
     }
 
     fn resize(&mut self, n: usize) {
-        if self.d_mat.len() != n {
+        if self.nh.len() != n {
             *self = Self::new(n);
         }
     }
 
     /// Backward pass from the quadrotor to the pivot. `top` is `ĉ_{n+1}`;
     /// gravity and the centripetal terms are added to column 0 only.
+    ///
+    /// Link i's equation `K ω̇ = q̂ (ĉ + bias − h a)` with
+    /// `K = α I − l q̂ Â q̂`, `α = m l/3`, `h = Â + (m/2) I` only ever needs
+    /// `N = −q̂ K⁻¹ q̂`, because `q̈ = −q̂ ω̇ − ‖ω‖² q`. K is block diagonal
+    /// in (q, q⊥), and on q⊥ the quarter turn q̂ turns a symmetric 2 × 2 `X`
+    /// into `q̂ᵀ X q̂ = adj X`. Hence, with `P = I − q qᵀ`, `Â_⊥ = P Â P`,
+    /// `τ = tr Â_⊥` and `β = α + l τ`, no 3 × 3 inverse is needed:
+    /// `N = (β P − l Â_⊥) / det K_⊥`, `det K_⊥ = α β + l² det Â_⊥`,
+    /// `det Â_⊥ = (τ² − ‖Â_⊥‖²_F) / 2`. Every symmetric matrix is kept as its
+    /// 6 entries. This takes about a third of the flops of inverting K with
+    /// general 3 × 3 products.
     fn backward(&mut self, model: &Model, q: &[V3], omega: &[V3], top: Cols<K>) {
         let n = q.len();
         self.resize(n);
-        let mut a = M3::identity() * model.m;
+        let mut a = Sym3::scalar(model.m);
         let mut c = top;
         self.a_hat[n] = a;
         self.c_hat[n] = c;
         for i in (0..n).rev() {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);
-            let qh = hat(&q[i]);
+            let qi = q[i];
             let w2 = omega[i].norm_squared();
-            let k = M3::identity() * (mi * li / 3.0) - qh * a * qh * li;
-            // K is SPD for m_i > 0 (the model guarantees it): this cannot fail
-            // on a valid state; a NaN state propagates and is caught upstream.
-            let k_inv = k
-                .try_inverse()
-                .unwrap_or_else(|| M3::from_element(f64::NAN));
-            let h = a + M3::identity() * (0.5 * mi);
+            // Â q, its q-component s, and its part u normal to q.
+            let v = a.mul(&qi);
+            let s = qi.dot(&v);
+            let u = v - qi * s;
+            // Â_⊥ = Â − q uᵀ − v qᵀ, symmetric.
+            let ap = Sym3 {
+                xx: a.xx - qi.x * (u.x + v.x),
+                yy: a.yy - qi.y * (u.y + v.y),
+                zz: a.zz - qi.z * (u.z + v.z),
+                xy: a.xy - qi.x * u.y - v.x * qi.y,
+                xz: a.xz - qi.x * u.z - v.x * qi.z,
+                yz: a.yz - qi.y * u.z - v.y * qi.z,
+            };
+            let tau = a.trace() - s;
+            let det_a = 0.5 * (tau * tau - ap.frobenius_sq());
+            let alpha = mi * li / 3.0;
+            let beta = alpha + li * tau;
+            // det K_⊥ > 0 for m_i > 0 (the model guarantees it); a NaN state
+            // propagates and is caught upstream.
+            let inv = 1.0 / (alpha * beta + li * li * det_a);
+            let (bp, la) = (beta * inv, li * inv);
+            let nn = Sym3 {
+                xx: bp * (1.0 - qi.x * qi.x) - la * ap.xx,
+                yy: bp * (1.0 - qi.y * qi.y) - la * ap.yy,
+                zz: bp * (1.0 - qi.z * qi.z) - la * ap.zz,
+                xy: -bp * qi.x * qi.y - la * ap.xy,
+                xz: -bp * qi.x * qi.z - la * ap.xz,
+                yz: -bp * qi.y * qi.z - la * ap.yz,
+            };
+            let h = a.add_scalar(0.5 * mi);
+            let nh = nn.mul_sym(&h);
             let mut rhs = c;
-            let bias = a * q[i] * (li * w2) + E3 * (0.5 * mi * model.g);
-            {
-                let mut col = rhs.column_mut(0);
-                col += bias;
+            rhs[0] += v * (li * w2) + E3 * (0.5 * mi * model.g);
+            let mut sigma = rhs.map(|r| nn.mul(&r));
+            sigma[0] -= qi * w2;
+            // Â ← Â + m I − l h N h; h N h = h (N h) is symmetric.
+            let hnh = Sym3::product_symmetric(&h, &nh);
+            a = Sym3 {
+                xx: a.xx + mi - li * hnh.xx,
+                yy: a.yy + mi - li * hnh.yy,
+                zz: a.zz + mi - li * hnh.zz,
+                xy: a.xy - li * hnh.xy,
+                xz: a.xz - li * hnh.xz,
+                yz: a.yz - li * hnh.yz,
+            };
+            for (ck, sk) in c.iter_mut().zip(&sigma) {
+                *ck -= h.mul(sk) * li;
             }
-            let kq = k_inv * qh;
-            let d_mat = -(kq * h);
-            let d_vec = kq * rhs;
-            let s_mat = -(qh * d_mat);
-            let mut sigma = -(qh * d_vec);
-            {
-                let mut col = sigma.column_mut(0);
-                col -= q[i] * w2;
-            }
-            a += M3::identity() * mi + h * s_mat * li;
-            // Symmetrise: Â is symmetric in exact arithmetic.
-            a = (a + a.transpose()) * 0.5;
-            c -= h * sigma * li;
-            {
-                let mut col = c.column_mut(0);
-                col += E3 * (mi * model.g);
-            }
-            self.d_mat[i] = d_mat;
-            self.d_vec[i] = d_vec;
-            self.s_mat[i] = s_mat;
+            c[0] += E3 * (mi * model.g);
+            self.nh[i] = nh;
             self.sigma[i] = sigma;
             self.a_hat[i] = a;
             self.c_hat[i] = c;
         }
+    }
+}
+
+/// A symmetric 3 × 3 matrix as its 6 distinct entries: the articulated
+/// inertias and `N` of the sweep are symmetric, and the sweep is bound by
+/// the number of floating-point operations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Sym3 {
+    #[inline(always)]
+    fn scalar(s: f64) -> Self {
+        Self {
+            xx: s,
+            yy: s,
+            zz: s,
+            ..Self::default()
+        }
+    }
+
+    #[inline(always)]
+    fn add_scalar(&self, s: f64) -> Self {
+        Self {
+            xx: self.xx + s,
+            yy: self.yy + s,
+            zz: self.zz + s,
+            ..*self
+        }
+    }
+
+    #[inline(always)]
+    fn trace(&self) -> f64 {
+        self.xx + self.yy + self.zz
+    }
+
+    #[inline(always)]
+    fn frobenius_sq(&self) -> f64 {
+        self.xx * self.xx
+            + self.yy * self.yy
+            + self.zz * self.zz
+            + 2.0 * (self.xy * self.xy + self.xz * self.xz + self.yz * self.yz)
+    }
+
+    #[inline(always)]
+    fn mul(&self, v: &V3) -> V3 {
+        V3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
+
+    /// `self · o`, a general matrix.
+    #[inline(always)]
+    fn mul_sym(&self, o: &Sym3) -> Mat3 {
+        let (rx, ry, rz) = self.rows();
+        let (cx, cy, cz) = o.rows(); // rows of a symmetric matrix are its columns
+        let d = |r: [f64; 3], c: [f64; 3]| r[0] * c[0] + r[1] * c[1] + r[2] * c[2];
+        Mat3([
+            [d(rx, cx), d(rx, cy), d(rx, cz)],
+            [d(ry, cx), d(ry, cy), d(ry, cz)],
+            [d(rz, cx), d(rz, cy), d(rz, cz)],
+        ])
+    }
+
+    /// `h · m` where the product is known to be symmetric (m = N h): only
+    /// the upper triangle is computed.
+    #[inline(always)]
+    fn product_symmetric(h: &Sym3, m: &Mat3) -> Sym3 {
+        let m = &m.0;
+        let d = |r: [f64; 3], col: usize| r[0] * m[0][col] + r[1] * m[1][col] + r[2] * m[2][col];
+        let (rx, ry, rz) = h.rows();
+        Sym3 {
+            xx: d(rx, 0),
+            yy: d(ry, 1),
+            zz: d(rz, 2),
+            xy: d(rx, 1),
+            xz: d(rx, 2),
+            yz: d(ry, 2),
+        }
+    }
+
+    #[inline(always)]
+    fn rows(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        (
+            [self.xx, self.xy, self.xz],
+            [self.xy, self.yy, self.yz],
+            [self.xz, self.yz, self.zz],
+        )
+    }
+}
+
+/// A general 3 × 3 matrix, row-major, for `N h` of the sweep.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Mat3([[f64; 3]; 3]);
+
+impl Mat3 {
+    #[inline(always)]
+    fn mul(&self, v: &V3) -> V3 {
+        let m = &self.0;
+        V3::new(
+            m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
+        )
     }
 }
 
@@ -171,18 +307,17 @@ impl Dynamics {
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
-        let top = u + E3 * (model.m * model.g);
+        let top = [u + E3 * (model.m * model.g)];
         let s = &mut self.one;
         s.backward(model, q, omega, top);
         // Forward pass from the fixed pivot.
         let mut a = V3::zeros();
-        out.joint_force[0] = s.c_hat[0];
+        out.joint_force[0] = s.c_hat[0][0];
         for i in 0..n {
-            let wd = s.d_mat[i] * a + s.d_vec[i];
-            let qdd = s.s_mat[i] * a + s.sigma[i];
+            let qdd = s.sigma[i][0] - s.nh[i].mul(&a);
             a += qdd * model.link_len[i];
-            out.omega_dot[i] = wd;
-            out.joint_force[i + 1] = -(s.a_hat[i + 1] * a) + s.c_hat[i + 1];
+            out.omega_dot[i] = q[i].cross(&qdd);
+            out.joint_force[i + 1] = s.c_hat[i + 1][0] - s.a_hat[i + 1].mul(&a);
         }
         out.x_ddot = a;
     }
@@ -190,19 +325,17 @@ impl Dynamics {
     /// Eqn (xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
-        let mut top = SMatrix::<f64, 3, 4>::zeros();
-        top.set_column(0, &(E3 * (model.m * model.g)));
-        top.fixed_view_mut::<3, 3>(0, 1).copy_from(&M3::identity());
+        let top = [E3 * (model.m * model.g), V3::x(), V3::y(), V3::z()];
         let s = &mut self.affine;
         s.backward(model, q, omega, top);
-        let mut a = SMatrix::<f64, 3, 4>::zeros();
+        let mut a = [V3::zeros(); 4];
         for i in 0..q.len() {
-            let qdd = s.s_mat[i] * a + s.sigma[i];
-            a += qdd * model.link_len[i];
+            for (ak, sk) in a.iter_mut().zip(&s.sigma[i]) {
+                let qdd = sk - s.nh[i].mul(ak);
+                *ak += qdd * model.link_len[i];
+            }
         }
-        let x0 = a.column(0).into_owned();
-        let b = a.fixed_view::<3, 3>(0, 1).into_owned();
-        (x0, b)
+        (a[0], M3::from_columns(&[a[1], a[2], a[3]]))
     }
 }
 
