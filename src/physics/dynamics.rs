@@ -23,7 +23,10 @@ use super::so3::{E3, M3, V3, hat};
 use nalgebra::{DMatrix, DVector};
 
 /// K right-hand sides, one 3-vector each.
-type Cols<const K: usize> = [V3; K];
+type Cols<const K: usize> = [L4; K];
+
+/// A 3 × 3 matrix as its three columns.
+type Cols3 = [L4; 3];
 
 /// Scratch space of the O(n) sweep for K right-hand sides at once: K = 1 for
 /// the dynamics, K = 4 for the affine map `ẍ(u) = ẍ(0) + B u` that the
@@ -32,22 +35,22 @@ type Cols<const K: usize> = [V3; K];
 #[derive(Clone, Debug)]
 pub struct ChainSolver<const K: usize> {
     /// `q̈_i = −nh_i ẍ_{i−1} + σ_i`, with `nh_i = N_i h_i` (see [`Self::backward`]).
-    nh: Vec<Mat3>,
+    nh: Vec<Cols3>,
     sigma: Vec<Cols<K>>,
     /// `a_hat[j]`, `c_hat[j]`: the articulated inertia of everything above
     /// joint j, `G_j = −a_hat[j] ẍ_j + c_hat[j]` (j = n: the quadrotor alone,
     /// j = 0: the whole tether seen from the pivot).
-    a_hat: Vec<Sym3>,
+    a_hat: Vec<Cols3>,
     c_hat: Vec<Cols<K>>,
 }
 
 impl<const K: usize> ChainSolver<K> {
     pub fn new(n: usize) -> Self {
         Self {
-            nh: vec![Mat3::default(); n],
-            sigma: vec![[V3::zeros(); K]; n],
-            a_hat: vec![Sym3::default(); n + 1],
-            c_hat: vec![[V3::zeros(); K]; n + 1],
+            nh: vec![[L4::ZERO; 3]; n],
+            sigma: vec![[L4::ZERO; K]; n],
+            a_hat: vec![[L4::ZERO; 3]; n + 1],
+            c_hat: vec![[L4::ZERO; K]; n + 1],
         }
     }
 
@@ -67,187 +70,214 @@ impl<const K: usize> ChainSolver<K> {
     /// into `q̂ᵀ X q̂ = adj X`. Hence, with `P = I − q qᵀ`, `Â_⊥ = P Â P`,
     /// `τ = tr Â_⊥` and `β = α + l τ`, no 3 × 3 inverse is needed:
     /// `N = (β P − l Â_⊥) / det K_⊥`, `det K_⊥ = α β + l² det Â_⊥`,
-    /// `det Â_⊥ = (τ² − ‖Â_⊥‖²_F) / 2`. Every symmetric matrix is kept as its
-    /// 6 entries. This takes about a third of the flops of inverting K with
-    /// general 3 × 3 products.
+    /// `det Â_⊥ = (τ² − ‖Â_⊥‖²_F) / 2`. This takes about half the flops
+    /// of inverting K, and the matrices are kept as columns of 4 lanes so
+    /// that each matrix–vector product is three lane-wise multiply–adds.
+    #[inline(always)]
     fn backward(&mut self, model: &Model, q: &[V3], omega: &[V3], top: Cols<K>) {
         let n = q.len();
         self.resize(n);
-        let mut a = Sym3::scalar(model.m);
+        let m = model.m;
+        let mut a = [L4::E[0] * m, L4::E[1] * m, L4::E[2] * m];
         let mut c = top;
         self.a_hat[n] = a;
         self.c_hat[n] = c;
+        let g = model.g;
         for i in (0..n).rev() {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);
-            let qi = q[i];
+            let (qx, qy, qz) = (q[i].x, q[i].y, q[i].z);
+            let qv = L4::new(qx, qy, qz);
             let w2 = omega[i].norm_squared();
             // Â q, its q-component s, and its part u normal to q.
-            let v = a.mul(&qi);
-            let s = qi.dot(&v);
-            let u = v - qi * s;
-            // Â_⊥ = Â − q uᵀ − v qᵀ, symmetric.
-            let ap = Sym3 {
-                xx: a.xx - qi.x * (u.x + v.x),
-                yy: a.yy - qi.y * (u.y + v.y),
-                zz: a.zz - qi.z * (u.z + v.z),
-                xy: a.xy - qi.x * u.y - v.x * qi.y,
-                xz: a.xz - qi.x * u.z - v.x * qi.z,
-                yz: a.yz - qi.y * u.z - v.y * qi.z,
-            };
-            let tau = a.trace() - s;
-            let det_a = 0.5 * (tau * tau - ap.frobenius_sq());
+            let v = mat_vec(&a, &qv);
+            let s = qv.dot(&v);
+            let u = v - qv * s;
+            // det Â_⊥ from invariants of Â: with ‖Â_⊥‖²_F = ‖Â‖²_F − 2‖Â q‖² + s²
+            // it is σ₂(Â) − s tr Â + ‖Â q‖², σ₂ = (tr² − ‖·‖²_F)/2. This
+            // keeps the division, the longest latency, close to the top.
+            let tr = a[0].x() + a[1].y() + a[2].z();
+            let sigma2 = 0.5 * (tr * tr - (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sum3());
+            let det_a = sigma2 - s * tr + v.dot(&v);
+            let tau = tr - s;
             let alpha = mi * li / 3.0;
             let beta = alpha + li * tau;
             // det K_⊥ > 0 for m_i > 0 (the model guarantees it); a NaN state
             // propagates and is caught upstream.
             let inv = 1.0 / (alpha * beta + li * li * det_a);
-            let (bp, la) = (beta * inv, li * inv);
-            let nn = Sym3 {
-                xx: bp * (1.0 - qi.x * qi.x) - la * ap.xx,
-                yy: bp * (1.0 - qi.y * qi.y) - la * ap.yy,
-                zz: bp * (1.0 - qi.z * qi.z) - la * ap.zz,
-                xy: -bp * qi.x * qi.y - la * ap.xy,
-                xz: -bp * qi.x * qi.z - la * ap.xz,
-                yz: -bp * qi.y * qi.z - la * ap.yz,
-            };
-            let h = a.add_scalar(0.5 * mi);
-            let nh = nn.mul_sym(&h);
+            // Ñ = N det K_⊥ = β P − l Â_⊥, with Â_⊥ = Â − q uᵀ − v qᵀ
+            // (column k: a_k − q u_k − v q_k). Everything up to the
+            // products with h is computed from Ñ, in parallel with the
+            // division.
+            let nt = [
+                (L4::E[0] - qv * qx) * beta - (a[0] - qv * u.x() - v * qx) * li,
+                (L4::E[1] - qv * qy) * beta - (a[1] - qv * u.y() - v * qy) * li,
+                (L4::E[2] - qv * qz) * beta - (a[2] - qv * u.z() - v * qz) * li,
+            ];
+            let half = 0.5 * mi;
+            let h = [
+                a[0] + L4::E[0] * half,
+                a[1] + L4::E[1] * half,
+                a[2] + L4::E[2] * half,
+            ];
+            let nth = [
+                mat_vec(&nt, &h[0]),
+                mat_vec(&nt, &h[1]),
+                mat_vec(&nt, &h[2]),
+            ];
+            // h Ñ h is symmetric; its upper triangle is mirrored so that Â
+            // stays exactly symmetric.
+            let hnh = [
+                mat_vec(&h, &nth[0]),
+                mat_vec(&h, &nth[1]),
+                mat_vec(&h, &nth[2]),
+            ];
+            let hnh = [
+                L4::new(hnh[0].x(), hnh[1].x(), hnh[2].x()),
+                L4::new(hnh[1].x(), hnh[1].y(), hnh[2].y()),
+                hnh[2],
+            ];
             let mut rhs = c;
-            rhs[0] += v * (li * w2) + E3 * (0.5 * mi * model.g);
-            let mut sigma = rhs.map(|r| nn.mul(&r));
-            sigma[0] -= qi * w2;
-            // Â ← Â + m I − l h N h; h N h = h (N h) is symmetric.
-            let hnh = Sym3::product_symmetric(&h, &nh);
-            a = Sym3 {
-                xx: a.xx + mi - li * hnh.xx,
-                yy: a.yy + mi - li * hnh.yy,
-                zz: a.zz + mi - li * hnh.zz,
-                xy: a.xy - li * hnh.xy,
-                xz: a.xz - li * hnh.xz,
-                yz: a.yz - li * hnh.yz,
-            };
+            rhs[0] = rhs[0] + v * (li * w2) + L4::E[2] * (half * g);
+            let mut sigma = rhs.map(|r| mat_vec(&nt, &r) * inv);
+            sigma[0] = sigma[0] - qv * w2;
+            let nh = [nth[0] * inv, nth[1] * inv, nth[2] * inv];
+            // Â ← Â + m I − l h N h.
+            let li_inv = li * inv;
+            a = [
+                a[0] + L4::E[0] * mi - hnh[0] * li_inv,
+                a[1] + L4::E[1] * mi - hnh[1] * li_inv,
+                a[2] + L4::E[2] * mi - hnh[2] * li_inv,
+            ];
             for (ck, sk) in c.iter_mut().zip(&sigma) {
-                *ck -= h.mul(sk) * li;
+                *ck = *ck - mat_vec(&h, sk) * li;
             }
-            c[0] += E3 * (mi * model.g);
+            c[0] = c[0] + L4::E[2] * (mi * g);
             self.nh[i] = nh;
             self.sigma[i] = sigma;
             self.a_hat[i] = a;
             self.c_hat[i] = c;
         }
     }
+
+    /// Forward pass from the fixed pivot (`ẍ_0 = 0`): the joint
+    /// accelerations for every right-hand side; `link` sees each link's
+    /// index, `q̈_i` and `ẍ_i` of column 0.
+    #[inline(always)]
+    fn forward(&self, model: &Model, mut link: impl FnMut(usize, &L4, &L4)) -> Cols<K> {
+        let mut acc = [L4::ZERO; K];
+        for i in 0..self.nh.len() {
+            let li = model.link_len[i];
+            for (k, ak) in acc.iter_mut().enumerate() {
+                let qdd = self.sigma[i][k] - mat_vec(&self.nh[i], ak);
+                *ak = *ak + qdd * li;
+                if k == 0 {
+                    link(i, &qdd, ak);
+                }
+            }
+        }
+        acc
+    }
 }
 
-/// A symmetric 3 × 3 matrix as its 6 distinct entries: the articulated
-/// inertias and `N` of the sweep are symmetric, and the sweep is bound by
-/// the number of floating-point operations.
+/// Four f64 lanes holding a 3-vector (the fourth lane is padding and never
+/// read), so that the compiler keeps each vector in two SSE registers and
+/// each matrix–vector product of the sweep is three lane-wise multiplies and
+/// two adds. (Compiling the same code for AVX at run time was tried: no
+/// faster, the sweep is bound by its scalar and shuffle instructions.)
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Sym3 {
-    xx: f64,
-    yy: f64,
-    zz: f64,
-    xy: f64,
-    xz: f64,
-    yz: f64,
-}
+#[repr(C, align(32))]
+struct L4([f64; 4]);
 
-impl Sym3 {
+impl L4 {
+    const ZERO: L4 = L4([0.0; 4]);
+    /// The columns of the identity.
+    const E: [L4; 3] = [
+        L4([1.0, 0.0, 0.0, 0.0]),
+        L4([0.0, 1.0, 0.0, 0.0]),
+        L4([0.0, 0.0, 1.0, 0.0]),
+    ];
+
     #[inline(always)]
-    fn scalar(s: f64) -> Self {
-        Self {
-            xx: s,
-            yy: s,
-            zz: s,
-            ..Self::default()
-        }
+    fn new(x: f64, y: f64, z: f64) -> Self {
+        L4([x, y, z, 0.0])
     }
 
     #[inline(always)]
-    fn add_scalar(&self, s: f64) -> Self {
-        Self {
-            xx: self.xx + s,
-            yy: self.yy + s,
-            zz: self.zz + s,
-            ..*self
-        }
+    fn from_v3(v: &V3) -> Self {
+        L4::new(v.x, v.y, v.z)
     }
 
     #[inline(always)]
-    fn trace(&self) -> f64 {
-        self.xx + self.yy + self.zz
+    fn v3(&self) -> V3 {
+        V3::new(self.0[0], self.0[1], self.0[2])
     }
 
     #[inline(always)]
-    fn frobenius_sq(&self) -> f64 {
-        self.xx * self.xx
-            + self.yy * self.yy
-            + self.zz * self.zz
-            + 2.0 * (self.xy * self.xy + self.xz * self.xz + self.yz * self.yz)
+    fn x(&self) -> f64 {
+        self.0[0]
     }
 
     #[inline(always)]
-    fn mul(&self, v: &V3) -> V3 {
-        V3::new(
-            self.xx * v.x + self.xy * v.y + self.xz * v.z,
-            self.xy * v.x + self.yy * v.y + self.yz * v.z,
-            self.xz * v.x + self.yz * v.y + self.zz * v.z,
-        )
-    }
-
-    /// `self · o`, a general matrix.
-    #[inline(always)]
-    fn mul_sym(&self, o: &Sym3) -> Mat3 {
-        let (rx, ry, rz) = self.rows();
-        let (cx, cy, cz) = o.rows(); // rows of a symmetric matrix are its columns
-        let d = |r: [f64; 3], c: [f64; 3]| r[0] * c[0] + r[1] * c[1] + r[2] * c[2];
-        Mat3([
-            [d(rx, cx), d(rx, cy), d(rx, cz)],
-            [d(ry, cx), d(ry, cy), d(ry, cz)],
-            [d(rz, cx), d(rz, cy), d(rz, cz)],
-        ])
-    }
-
-    /// `h · m` where the product is known to be symmetric (m = N h): only
-    /// the upper triangle is computed.
-    #[inline(always)]
-    fn product_symmetric(h: &Sym3, m: &Mat3) -> Sym3 {
-        let m = &m.0;
-        let d = |r: [f64; 3], col: usize| r[0] * m[0][col] + r[1] * m[1][col] + r[2] * m[2][col];
-        let (rx, ry, rz) = h.rows();
-        Sym3 {
-            xx: d(rx, 0),
-            yy: d(ry, 1),
-            zz: d(rz, 2),
-            xy: d(rx, 1),
-            xz: d(rx, 2),
-            yz: d(ry, 2),
-        }
+    fn y(&self) -> f64 {
+        self.0[1]
     }
 
     #[inline(always)]
-    fn rows(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
-        (
-            [self.xx, self.xy, self.xz],
-            [self.xy, self.yy, self.yz],
-            [self.xz, self.yz, self.zz],
-        )
+    fn z(&self) -> f64 {
+        self.0[2]
+    }
+
+    #[inline(always)]
+    fn sum3(&self) -> f64 {
+        self.0[0] + self.0[1] + self.0[2]
+    }
+
+    #[inline(always)]
+    fn dot(&self, o: &L4) -> f64 {
+        (*self * *o).sum3()
     }
 }
 
-/// A general 3 × 3 matrix, row-major, for `N h` of the sweep.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Mat3([[f64; 3]; 3]);
-
-impl Mat3 {
+impl std::ops::Add for L4 {
+    type Output = L4;
     #[inline(always)]
-    fn mul(&self, v: &V3) -> V3 {
-        let m = &self.0;
-        V3::new(
-            m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
-        )
+    fn add(self, o: L4) -> L4 {
+        let (a, b) = (self.0, o.0);
+        L4([a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]])
     }
+}
+
+impl std::ops::Sub for L4 {
+    type Output = L4;
+    #[inline(always)]
+    fn sub(self, o: L4) -> L4 {
+        let (a, b) = (self.0, o.0);
+        L4([a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]])
+    }
+}
+
+impl std::ops::Mul for L4 {
+    type Output = L4;
+    #[inline(always)]
+    fn mul(self, o: L4) -> L4 {
+        let (a, b) = (self.0, o.0);
+        L4([a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]])
+    }
+}
+
+impl std::ops::Mul<f64> for L4 {
+    type Output = L4;
+    #[inline(always)]
+    fn mul(self, s: f64) -> L4 {
+        let a = self.0;
+        L4([a[0] * s, a[1] * s, a[2] * s, a[3] * s])
+    }
+}
+
+/// `M v` for M given by its columns.
+#[inline(always)]
+fn mat_vec(m: &Cols3, v: &L4) -> L4 {
+    m[0] * v.x() + m[1] * v.y() + m[2] * v.z()
 }
 
 /// Accelerations and internal forces of the chain for one thrust `u`.
@@ -307,35 +337,38 @@ impl Dynamics {
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
-        let top = [u + E3 * (model.m * model.g)];
         let s = &mut self.one;
+        let top = [L4::from_v3(&(u + E3 * (model.m * model.g)))];
         s.backward(model, q, omega, top);
-        // Forward pass from the fixed pivot.
-        let mut a = V3::zeros();
-        out.joint_force[0] = s.c_hat[0][0];
-        for i in 0..n {
-            let qdd = s.sigma[i][0] - s.nh[i].mul(&a);
-            a += qdd * model.link_len[i];
-            out.omega_dot[i] = q[i].cross(&qdd);
-            out.joint_force[i + 1] = s.c_hat[i + 1][0] - s.a_hat[i + 1].mul(&a);
-        }
-        out.x_ddot = a;
+        out.joint_force[0] = s.c_hat[0][0].v3();
+        let s = &*s;
+        let acc = s.forward(
+            model,
+            #[inline(always)]
+            |i, qdd, acc| {
+                out.omega_dot[i] = q[i].cross(&qdd.v3());
+                out.joint_force[i + 1] = (s.c_hat[i + 1][0] - mat_vec(&s.a_hat[i + 1], acc)).v3();
+            },
+        );
+        out.x_ddot = acc[0].v3();
     }
 
     /// Eqn (xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
-        let top = [E3 * (model.m * model.g), V3::x(), V3::y(), V3::z()];
         let s = &mut self.affine;
+        let top = [
+            L4::from_v3(&(E3 * (model.m * model.g))),
+            L4::E[0],
+            L4::E[1],
+            L4::E[2],
+        ];
         s.backward(model, q, omega, top);
-        let mut a = [V3::zeros(); 4];
-        for i in 0..q.len() {
-            for (ak, sk) in a.iter_mut().zip(&s.sigma[i]) {
-                let qdd = sk - s.nh[i].mul(ak);
-                *ak += qdd * model.link_len[i];
-            }
-        }
-        (a[0], M3::from_columns(&[a[1], a[2], a[3]]))
+        let a = s.forward(model, |_, _, _| {});
+        (
+            a[0].v3(),
+            M3::from_columns(&[a[1].v3(), a[2].v3(), a[3].v3()]),
+        )
     }
 }
 
