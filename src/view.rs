@@ -159,10 +159,14 @@ impl ScenarioView {
                 radius,
                 color: tension_color(t, self.tension_ref),
             });
-            if i + 1 < s.link_ends.len() {
+            // A joint ball wider than the rod, but never so wide that the
+            // balls of short links hide the rods' tension colours: with many
+            // links the joints are left out.
+            let joint = (radius * 1.5).min(0.25 * (b - prev).length());
+            if i + 1 < s.link_ends.len() && joint > radius * 1.2 {
                 scene.balls.push(Ball {
                     center: b,
-                    radius: radius * 1.5,
+                    radius: joint,
                     color: [0.8, 0.8, 0.85, 1.0],
                 });
             }

@@ -8,8 +8,10 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 /// long run's memory stays flat.
 pub const HISTORY: usize = (60.0 / PLOT_INTERVAL) as usize + 1;
 
-/// At most this many points are drawn per curve (decimation).
-pub const MAX_DRAWN: usize = 1000;
+/// Points drawn per curve per pixel of plot width, at most. Two (the
+/// minimum and the maximum of each one-pixel bucket) are all a line can show,
+/// and every segment is triangles that a software rasterizer pays for.
+pub const POINTS_PER_PIXEL: f64 = 2.0;
 
 pub struct History {
     points: Ring<PlotPoint>,
@@ -40,7 +42,7 @@ impl History {
         self.points.is_empty()
     }
 
-    /// The points of the last `window` seconds, decimated to ≤ [`MAX_DRAWN`].
+    /// The points of the last `window` seconds.
     pub fn recent(&self, window: f64) -> Vec<PlotPoint> {
         let points = self.points.items();
         let Some(last) = points.back() else {
@@ -48,22 +50,64 @@ impl History {
         };
         let t0 = last.t - window;
         let start = points.partition_point(|p| p.t < t0);
-        let n = points.len() - start;
-        let stride = n.div_ceil(MAX_DRAWN).max(1);
-        points.range(start..).step_by(stride).copied().collect()
+        points.range(start..).copied().collect()
     }
 }
 
-fn line<'a>(name: &str, pts: &[PlotPoint], f: impl Fn(&PlotPoint) -> f64) -> Line<'a> {
-    Line::new(
-        name.to_string(),
-        PlotPoints::from_iter(pts.iter().map(|p| [p.t, f(p)]).filter(|p| p[1].is_finite())),
-    )
+/// Min/max decimation of one curve to `buckets` buckets: each bucket keeps
+/// its lowest and its highest sample, in time order, so that a spike of a
+/// single sample is still drawn (plain striding would drop it). Non-finite
+/// values are left out.
+pub fn envelope(pts: &[PlotPoint], buckets: usize, f: impl Fn(&PlotPoint) -> f64) -> Vec<[f64; 2]> {
+    let finite = |p: &PlotPoint| {
+        let y = f(p);
+        y.is_finite().then_some([p.t, y])
+    };
+    let buckets = buckets.max(1);
+    if pts.len() <= 2 * buckets {
+        return pts.iter().filter_map(finite).collect();
+    }
+    let size = pts.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets);
+    for chunk in pts.chunks(size) {
+        let mut lo: Option<(usize, [f64; 2])> = None;
+        let mut hi: Option<(usize, [f64; 2])> = None;
+        for (k, p) in chunk.iter().enumerate() {
+            let Some(xy) = finite(p) else { continue };
+            if lo.is_none_or(|(_, l)| xy[1] < l[1]) {
+                lo = Some((k, xy));
+            }
+            if hi.is_none_or(|(_, h)| xy[1] > h[1]) {
+                hi = Some((k, xy));
+            }
+        }
+        match (lo, hi) {
+            (Some((a, l)), Some((b, h))) if a < b => out.extend([l, h]),
+            (Some((a, l)), Some((b, h))) if a > b => out.extend([h, l]),
+            (Some((_, l)), _) => out.push(l),
+            _ => {}
+        }
+    }
+    out
+}
+
+fn line<'a>(
+    name: &str,
+    pts: &[PlotPoint],
+    buckets: usize,
+    f: impl Fn(&PlotPoint) -> f64,
+) -> Line<'a> {
+    Line::new(name.to_string(), PlotPoints::new(envelope(pts, buckets, f)))
 }
 
 /// Five stacked plots with a linked time axis.
 pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
     let pts = history.recent(window);
+    // One min/max pair per pixel column of the plot.
+    let buckets = (ui.available_width() as f64 * ui.pixels_per_point() as f64 * POINTS_PER_PIXEL
+        / 2.0)
+        .ceil()
+        .max(16.0) as usize;
     let group = egui::Id::unique("tetherquad-time");
     let h = ((ui.available_height() - 20.0) / 5.0).max(60.0);
     let plot = |id: &str| {
@@ -75,28 +119,28 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
             .allow_scroll(false)
     };
     plot("errors_link").show(ui, |p| {
-        p.line(line("e_q", &pts, |p| p.e_q));
-        p.line(line("e_ω", &pts, |p| p.e_w));
+        p.line(line("e_q", &pts, buckets, |p| p.e_q));
+        p.line(line("e_ω", &pts, buckets, |p| p.e_w));
     });
     plot("errors_attitude").show(ui, |p| {
-        p.line(line("e_R", &pts, |p| p.e_r));
-        p.line(line("e_Ω", &pts, |p| p.e_big_omega));
+        p.line(line("e_R", &pts, buckets, |p| p.e_r));
+        p.line(line("e_Ω", &pts, buckets, |p| p.e_big_omega));
     });
     plot("tension").show(ui, |p| {
-        p.line(line("T, N", &pts, |p| p.tension));
-        p.line(line("T_d, N", &pts, |p| p.tension_d));
+        p.line(line("T, N", &pts, buckets, |p| p.tension));
+        p.line(line("T_d, N", &pts, buckets, |p| p.tension_d));
     });
     plot("position").show(ui, |p| {
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
-            p.line(line(name, &pts, |q| q.x[k]));
+            p.line(line(name, &pts, buckets, |q| q.x[k]));
             p.line(
-                line(&format!("{name}_d"), &pts, |q| q.x_d[k])
+                line(&format!("{name}_d"), &pts, buckets, |q| q.x_d[k])
                     .style(egui_plot::LineStyle::dashed_dense()),
             );
         }
     });
     plot("thrust").show(ui, |p| {
-        p.line(line("f, N", &pts, |p| p.f));
+        p.line(line("f, N", &pts, buckets, |p| p.f));
     });
 }
 
@@ -115,8 +159,38 @@ mod tests {
         }
         assert_eq!(h.len(), HISTORY);
         let r = h.recent(60.0);
-        assert!(r.len() <= MAX_DRAWN && r.len() > MAX_DRAWN / 2);
+        assert!(r.len() >= HISTORY - 2);
         let r10 = h.recent(10.0);
         assert!(r10.first().unwrap().t >= h.points.items().back().unwrap().t - 10.0 - 1e-9);
+        let drawn = envelope(&r, 300, |p| p.t.sin());
+        assert!(drawn.len() <= 600 && drawn.len() > 300, "{}", drawn.len());
+    }
+
+    #[test]
+    fn envelope_keeps_a_one_sample_spike_and_time_order() {
+        let pts: Vec<PlotPoint> = (0..6000)
+            .map(|k| PlotPoint {
+                t: k as f64 * PLOT_INTERVAL,
+                tension: if k == 4321 {
+                    50.0
+                } else if k == 1234 {
+                    f64::NAN
+                } else {
+                    5.0
+                },
+                ..Default::default()
+            })
+            .collect();
+        let drawn = envelope(&pts, 200, |p| p.tension);
+        assert!(drawn.len() <= 400);
+        let peak = drawn
+            .iter()
+            .find(|p| p[1] == 50.0)
+            .expect("the spike is drawn");
+        assert!((peak[0] - 43.21).abs() < 1e-9);
+        assert!(drawn.windows(2).all(|w| w[0][0] < w[1][0]), "time order");
+        assert!(drawn.iter().all(|p| p[1].is_finite()));
+        // Few points: drawn as they are.
+        assert_eq!(envelope(&pts[..100], 200, |p| p.tension).len(), 100);
     }
 }

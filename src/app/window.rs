@@ -43,6 +43,8 @@ struct Gfx {
     depth: wgpu::TextureView,
     can_copy: bool,
     adapter: String,
+    /// A CPU rasterizer (lavapipe, llvmpipe, WARP).
+    software: bool,
 }
 
 impl Gfx {
@@ -116,6 +118,7 @@ impl Gfx {
             depth,
             can_copy,
             adapter: crate::render::gpu::describe(&adapter),
+            software: adapter.get_info().device_type == wgpu::DeviceType::Cpu,
         })
     }
 
@@ -259,13 +262,21 @@ impl App {
             self.frame_ms,
         );
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
+            // The side panels have no fill of their own: they sit on the
+            // scene's clear colour, which is close to egui's dark panel grey.
+            // Their fill was 60 % of the pixels egui draws, and pixels are
+            // what a software rasterizer pays for (lavapipe, 1280 × 800:
+            // 16 → 25 fps).
+            let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
             egui::Panel::left("controls")
+                .frame(side)
                 .resizable(true)
                 .default_size(300.0)
                 .show(ui, |ui| {
                     actions = panel.ui(ui, snap, frame_ms);
                 });
             egui::Panel::right("plots")
+                .frame(side)
                 .resizable(true)
                 .default_size(360.0)
                 .show(ui, |ui| {
@@ -433,6 +444,13 @@ impl ApplicationHandler for App {
         }
         match Gfx::new(event_loop, self.opts.size) {
             Ok(g) => {
+                if g.software {
+                    // egui's anti-aliasing feathers every edge with extra thin
+                    // triangles: a fifth of the frame on a CPU rasterizer
+                    // (13 → 16 fps at 1280 × 800 on lavapipe).
+                    self.egui_ctx
+                        .tessellation_options_mut(|o| o.feathering = false);
+                }
                 let max = g.device.limits().max_texture_dimension_2d as usize;
                 self.egui_state = Some(egui_winit::State::new(
                     self.egui_ctx.clone(),
