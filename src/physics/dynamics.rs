@@ -18,15 +18,13 @@
 //! the rod's Newton equation `m_i (a + l_i q̈_i/2) = G_i − G_{i−1} + m_i g e3`,
 //! with `q̈_i = ω̇_i × q_i − ‖ω_i‖² q_i`.
 
+use super::lanes::{Cols3, Fast, L4, Lanes, mat_vec, mirror_upper};
 use super::model::Model;
 use super::so3::{E3, M3, V3, hat};
 use nalgebra::{DMatrix, DVector};
 
 /// K right-hand sides, one 3-vector each.
-type Cols<const K: usize> = [L4; K];
-
-/// A 3 × 3 matrix as its three columns.
-type Cols3 = [L4; 3];
+type Cols<T, const K: usize> = [T; K];
 
 /// Scratch space of the O(n) sweep for K right-hand sides at once: K = 1 for
 /// the dynamics, K = 4 for the affine map `ẍ(u) = ẍ(0) + B u` that the
@@ -35,13 +33,13 @@ type Cols3 = [L4; 3];
 #[derive(Clone, Debug)]
 pub struct ChainSolver<const K: usize> {
     /// `q̈_i = −nh_i ẍ_{i−1} + σ_i`, with `nh_i = N_i h_i` (see [`Self::backward`]).
-    nh: Vec<Cols3>,
-    sigma: Vec<Cols<K>>,
+    nh: Vec<Cols3<L4>>,
+    sigma: Vec<Cols<L4, K>>,
     /// `a_hat[j]`, `c_hat[j]`: the articulated inertia of everything above
     /// joint j, `G_j = −a_hat[j] ẍ_j + c_hat[j]` (j = n: the quadrotor alone,
     /// j = 0: the whole tether seen from the pivot).
-    a_hat: Vec<Cols3>,
-    c_hat: Vec<Cols<K>>,
+    a_hat: Vec<Cols3<L4>>,
+    c_hat: Vec<Cols<L4, K>>,
 }
 
 impl<const K: usize> ChainSolver<K> {
@@ -74,19 +72,20 @@ impl<const K: usize> ChainSolver<K> {
     /// of inverting K, and the matrices are kept as columns of 4 lanes so
     /// that each matrix–vector product is three lane-wise multiply–adds.
     #[inline(always)]
-    fn backward(&mut self, model: &Model, q: &[V3], omega: &[V3], top: Cols<K>) {
+    fn backward<T: Lanes>(&mut self, model: &Model, q: &[V3], omega: &[V3], top: Cols<T, K>) {
         let n = q.len();
         self.resize(n);
         let m = model.m;
-        let mut a = [L4::E[0] * m, L4::E[1] * m, L4::E[2] * m];
+        let e = [T::e(0), T::e(1), T::e(2)];
+        let mut a = [e[0] * m, e[1] * m, e[2] * m];
         let mut c = top;
-        self.a_hat[n] = a;
-        self.c_hat[n] = c;
+        self.a_hat[n] = a.map(T::store);
+        self.c_hat[n] = c.map(T::store);
         let g = model.g;
         for i in (0..n).rev() {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);
             let (qx, qy, qz) = (q[i].x, q[i].y, q[i].z);
-            let qv = L4::new(qx, qy, qz);
+            let qv = T::new(qx, qy, qz);
             let w2 = omega[i].norm_squared();
             // Â q, its q-component s, and its part u normal to q.
             let v = mat_vec(&a, &qv);
@@ -109,16 +108,12 @@ impl<const K: usize> ChainSolver<K> {
             // products with h is computed from Ñ, in parallel with the
             // division.
             let nt = [
-                (L4::E[0] - qv * qx) * beta - (a[0] - qv * u.x() - v * qx) * li,
-                (L4::E[1] - qv * qy) * beta - (a[1] - qv * u.y() - v * qy) * li,
-                (L4::E[2] - qv * qz) * beta - (a[2] - qv * u.z() - v * qz) * li,
+                (e[0] - qv * qx) * beta - (a[0] - qv * u.x() - v * qx) * li,
+                (e[1] - qv * qy) * beta - (a[1] - qv * u.y() - v * qy) * li,
+                (e[2] - qv * qz) * beta - (a[2] - qv * u.z() - v * qz) * li,
             ];
             let half = 0.5 * mi;
-            let h = [
-                a[0] + L4::E[0] * half,
-                a[1] + L4::E[1] * half,
-                a[2] + L4::E[2] * half,
-            ];
+            let h = [a[0] + e[0] * half, a[1] + e[1] * half, a[2] + e[2] * half];
             let nth = [
                 mat_vec(&nt, &h[0]),
                 mat_vec(&nt, &h[1]),
@@ -131,31 +126,27 @@ impl<const K: usize> ChainSolver<K> {
                 mat_vec(&h, &nth[1]),
                 mat_vec(&h, &nth[2]),
             ];
-            let hnh = [
-                L4::new(hnh[0].x(), hnh[1].x(), hnh[2].x()),
-                L4::new(hnh[1].x(), hnh[1].y(), hnh[2].y()),
-                hnh[2],
-            ];
+            let hnh = mirror_upper(&hnh);
             let mut rhs = c;
-            rhs[0] = rhs[0] + v * (li * w2) + L4::E[2] * (half * g);
+            rhs[0] = rhs[0] + v * (li * w2) + e[2] * (half * g);
             let mut sigma = rhs.map(|r| mat_vec(&nt, &r) * inv);
             sigma[0] = sigma[0] - qv * w2;
             let nh = [nth[0] * inv, nth[1] * inv, nth[2] * inv];
             // Â ← Â + m I − l h N h.
             let li_inv = li * inv;
             a = [
-                a[0] + L4::E[0] * mi - hnh[0] * li_inv,
-                a[1] + L4::E[1] * mi - hnh[1] * li_inv,
-                a[2] + L4::E[2] * mi - hnh[2] * li_inv,
+                a[0] + e[0] * mi - hnh[0] * li_inv,
+                a[1] + e[1] * mi - hnh[1] * li_inv,
+                a[2] + e[2] * mi - hnh[2] * li_inv,
             ];
             for (ck, sk) in c.iter_mut().zip(&sigma) {
                 *ck = *ck - mat_vec(&h, sk) * li;
             }
-            c[0] = c[0] + L4::E[2] * (mi * g);
-            self.nh[i] = nh;
-            self.sigma[i] = sigma;
-            self.a_hat[i] = a;
-            self.c_hat[i] = c;
+            c[0] = c[0] + e[2] * (mi * g);
+            self.nh[i] = nh.map(T::store);
+            self.sigma[i] = sigma.map(T::store);
+            self.a_hat[i] = a.map(T::store);
+            self.c_hat[i] = c.map(T::store);
         }
     }
 
@@ -163,12 +154,13 @@ impl<const K: usize> ChainSolver<K> {
     /// accelerations for every right-hand side; `link` sees each link's
     /// index, `q̈_i` and `ẍ_i` of column 0.
     #[inline(always)]
-    fn forward(&self, model: &Model, mut link: impl FnMut(usize, &L4, &L4)) -> Cols<K> {
-        let mut acc = [L4::ZERO; K];
+    fn forward<T: Lanes>(&self, model: &Model, mut link: impl FnMut(usize, &T, &T)) -> Cols<T, K> {
+        let mut acc = [T::load(&L4::ZERO); K];
         for i in 0..self.nh.len() {
             let li = model.link_len[i];
+            let nh = self.nh[i].map(|c| T::load(&c));
             for (k, ak) in acc.iter_mut().enumerate() {
-                let qdd = self.sigma[i][k] - mat_vec(&self.nh[i], ak);
+                let qdd = T::load(&self.sigma[i][k]) - mat_vec(&nh, ak);
                 *ak = *ak + qdd * li;
                 if k == 0 {
                     link(i, &qdd, ak);
@@ -177,107 +169,6 @@ impl<const K: usize> ChainSolver<K> {
         }
         acc
     }
-}
-
-/// Four f64 lanes holding a 3-vector (the fourth lane is padding and never
-/// read), so that the compiler keeps each vector in two SSE registers and
-/// each matrix–vector product of the sweep is three lane-wise multiplies and
-/// two adds. (Compiling the same code for AVX at run time was tried: no
-/// faster, the sweep is bound by its scalar and shuffle instructions.)
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(32))]
-struct L4([f64; 4]);
-
-impl L4 {
-    const ZERO: L4 = L4([0.0; 4]);
-    /// The columns of the identity.
-    const E: [L4; 3] = [
-        L4([1.0, 0.0, 0.0, 0.0]),
-        L4([0.0, 1.0, 0.0, 0.0]),
-        L4([0.0, 0.0, 1.0, 0.0]),
-    ];
-
-    #[inline(always)]
-    fn new(x: f64, y: f64, z: f64) -> Self {
-        L4([x, y, z, 0.0])
-    }
-
-    #[inline(always)]
-    fn from_v3(v: &V3) -> Self {
-        L4::new(v.x, v.y, v.z)
-    }
-
-    #[inline(always)]
-    fn v3(&self) -> V3 {
-        V3::new(self.0[0], self.0[1], self.0[2])
-    }
-
-    #[inline(always)]
-    fn x(&self) -> f64 {
-        self.0[0]
-    }
-
-    #[inline(always)]
-    fn y(&self) -> f64 {
-        self.0[1]
-    }
-
-    #[inline(always)]
-    fn z(&self) -> f64 {
-        self.0[2]
-    }
-
-    #[inline(always)]
-    fn sum3(&self) -> f64 {
-        self.0[0] + self.0[1] + self.0[2]
-    }
-
-    #[inline(always)]
-    fn dot(&self, o: &L4) -> f64 {
-        (*self * *o).sum3()
-    }
-}
-
-impl std::ops::Add for L4 {
-    type Output = L4;
-    #[inline(always)]
-    fn add(self, o: L4) -> L4 {
-        let (a, b) = (self.0, o.0);
-        L4([a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]])
-    }
-}
-
-impl std::ops::Sub for L4 {
-    type Output = L4;
-    #[inline(always)]
-    fn sub(self, o: L4) -> L4 {
-        let (a, b) = (self.0, o.0);
-        L4([a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]])
-    }
-}
-
-impl std::ops::Mul for L4 {
-    type Output = L4;
-    #[inline(always)]
-    fn mul(self, o: L4) -> L4 {
-        let (a, b) = (self.0, o.0);
-        L4([a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]])
-    }
-}
-
-impl std::ops::Mul<f64> for L4 {
-    type Output = L4;
-    #[inline(always)]
-    fn mul(self, s: f64) -> L4 {
-        let a = self.0;
-        L4([a[0] * s, a[1] * s, a[2] * s, a[3] * s])
-    }
-}
-
-/// `M v` for M given by its columns.
-#[inline(always)]
-fn mat_vec(m: &Cols3, v: &L4) -> L4 {
-    m[0] * v.x() + m[1] * v.y() + m[2] * v.z()
 }
 
 /// Accelerations and internal forces of the chain for one thrust `u`.
@@ -332,44 +223,66 @@ impl Dynamics {
 
     /// Eqn (widot) for every link, with the inertial thrust `u` on the
     /// quadrotor, solved in O(n). Also fills the joint forces and `ẍ`.
+    /// Four-wide AVX2 lanes in a build for such a CPU, bit for bit the same.
     pub fn chain(&mut self, model: &Model, q: &[V3], omega: &[V3], u: &V3, out: &mut ChainAccel) {
         let n = q.len();
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
-        let s = &mut self.one;
-        let top = [L4::from_v3(&(u + E3 * (model.m * model.g)))];
-        s.backward(model, q, omega, top);
-        out.joint_force[0] = s.c_hat[0][0].v3();
-        let s = &*s;
-        let acc = s.forward(
-            model,
-            #[inline(always)]
-            |i, qdd, acc| {
-                out.omega_dot[i] = q[i].cross(&qdd.v3());
-                out.joint_force[i + 1] = (s.c_hat[i + 1][0] - mat_vec(&s.a_hat[i + 1], acc)).v3();
-            },
-        );
-        out.x_ddot = acc[0].v3();
+        chain_with::<Fast>(&mut self.one, model, q, omega, u, out)
     }
 
     /// Eqn (xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
-        let s = &mut self.affine;
-        let top = [
-            L4::from_v3(&(E3 * (model.m * model.g))),
-            L4::E[0],
-            L4::E[1],
-            L4::E[2],
-        ];
-        s.backward(model, q, omega, top);
-        let a = s.forward(model, |_, _, _| {});
-        (
-            a[0].v3(),
-            M3::from_columns(&[a[1].v3(), a[2].v3(), a[3].v3()]),
-        )
+        affine_with::<Fast>(&mut self.affine, model, q, omega)
     }
+}
+
+#[inline(always)]
+fn chain_with<T: Lanes>(
+    s: &mut ChainSolver<1>,
+    model: &Model,
+    q: &[V3],
+    omega: &[V3],
+    u: &V3,
+    out: &mut ChainAccel,
+) {
+    let top = [T::from_v3(&(u + E3 * (model.m * model.g)))];
+    s.backward(model, q, omega, top);
+    out.joint_force[0] = s.c_hat[0][0].v3();
+    let s = &*s;
+    let acc = s.forward(
+        model,
+        #[inline(always)]
+        |i, qdd: &T, acc: &T| {
+            out.omega_dot[i] = q[i].cross(&qdd.v3());
+            let a_hat = s.a_hat[i + 1].map(|c| T::load(&c));
+            out.joint_force[i + 1] = (T::load(&s.c_hat[i + 1][0]) - mat_vec(&a_hat, acc)).v3();
+        },
+    );
+    out.x_ddot = acc[0].v3();
+}
+
+#[inline(always)]
+fn affine_with<T: Lanes>(
+    s: &mut ChainSolver<4>,
+    model: &Model,
+    q: &[V3],
+    omega: &[V3],
+) -> (V3, M3) {
+    let top = [
+        T::from_v3(&(E3 * (model.m * model.g))),
+        T::e(0),
+        T::e(1),
+        T::e(2),
+    ];
+    s.backward(model, q, omega, top);
+    let a = s.forward(model, |_, _: &T, _: &T| {});
+    (
+        a[0].v3(),
+        M3::from_columns(&[a[1].v3(), a[2].v3(), a[3].v3()]),
+    )
 }
 
 /// Eqn (Wdot): `Ω̇ = J⁻¹ (M − Ω × JΩ)`.
@@ -407,4 +320,38 @@ pub fn dense_omega_dot(model: &Model, q: &[V3], omega: &[V3], u: &V3) -> Vec<V3>
     (0..n)
         .map(|i| q[i].cross(&qdd.fixed_rows::<3>(3 * i).into_owned()))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In a build with AVX2 lanes this compares them with the portable ones:
+    /// same operations in the same order, so the same bits. (In a portable
+    /// build both are the same type.)
+    #[test]
+    fn fast_and_portable_lanes_agree_bit_for_bit() {
+        let n = 37;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let q: Vec<V3> = (0..n)
+            .map(|i| V3::new((1.7 * i as f64).sin(), (2.3 * i as f64).cos(), -0.4).normalize())
+            .collect();
+        let w: Vec<V3> = q
+            .iter()
+            .map(|qi| V3::new(0.3, -0.2, 0.5).cross(qi))
+            .collect();
+        let u = V3::new(0.4, -0.3, -9.0);
+        let (mut s1, mut s2) = (ChainSolver::<1>::new(n), ChainSolver::<1>::new(n));
+        let (mut a1, mut a2) = (ChainAccel::new(n), ChainAccel::new(n));
+        chain_with::<Fast>(&mut s1, &model, &q, &w, &u, &mut a1);
+        chain_with::<L4>(&mut s2, &model, &q, &w, &u, &mut a2);
+        assert_eq!(a1.omega_dot, a2.omega_dot);
+        assert_eq!(a1.joint_force, a2.joint_force);
+        assert_eq!(a1.x_ddot, a2.x_ddot);
+        let (mut f1, mut f2) = (ChainSolver::<4>::new(n), ChainSolver::<4>::new(n));
+        assert_eq!(
+            affine_with::<Fast>(&mut f1, &model, &q, &w),
+            affine_with::<L4>(&mut f2, &model, &q, &w)
+        );
+    }
 }

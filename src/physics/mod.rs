@@ -5,6 +5,7 @@ pub mod controller;
 pub mod dynamics;
 pub mod energy;
 pub mod hanging;
+mod lanes;
 pub mod linearization;
 pub mod lqr;
 pub mod model;
