@@ -72,7 +72,16 @@ impl<const K: usize> ChainSolver<K> {
     /// of inverting K, and the matrices are kept as columns of 4 lanes so
     /// that each matrix–vector product is three lane-wise multiply–adds.
     #[inline(always)]
-    fn backward<T: Lanes>(&mut self, model: &Model, q: &[V3], omega: &[V3], top: Cols<T, K>) {
+    ///
+    /// `FORCES`: keep `Â_j, ĉ_j` for the joint forces (not needed for the
+    /// accelerations alone).
+    fn backward<T: Lanes, const FORCES: bool>(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        top: Cols<T, K>,
+    ) {
         let n = q.len();
         self.resize(n);
         let m = model.m;
@@ -145,8 +154,10 @@ impl<const K: usize> ChainSolver<K> {
             c[0] = c[0] + e[2] * (mi * g);
             self.nh[i] = nh.map(T::store);
             self.sigma[i] = sigma.map(T::store);
-            self.a_hat[i] = a.map(T::store);
-            self.c_hat[i] = c.map(T::store);
+            if FORCES {
+                self.a_hat[i] = a.map(T::store);
+                self.c_hat[i] = c.map(T::store);
+            }
         }
     }
 
@@ -229,7 +240,28 @@ impl Dynamics {
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
-        chain_with::<Fast>(&mut self.one, model, q, omega, u, out)
+        out.x_ddot = chain_with::<Fast, true>(
+            &mut self.one,
+            model,
+            q,
+            omega,
+            u,
+            &mut out.omega_dot,
+            &mut out.joint_force,
+        );
+    }
+
+    /// [`Dynamics::chain`] without the joint forces, which the integrator
+    /// does not need: `ω̇_i` into `omega_dot` (length n), `ẍ` returned.
+    pub fn omega_dot(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        u: &V3,
+        omega_dot: &mut [V3],
+    ) -> V3 {
+        chain_with::<Fast, false>(&mut self.one, model, q, omega, u, omega_dot, &mut [])
     }
 
     /// Eqn (xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
@@ -240,28 +272,33 @@ impl Dynamics {
 }
 
 #[inline(always)]
-fn chain_with<T: Lanes>(
+fn chain_with<T: Lanes, const FORCES: bool>(
     s: &mut ChainSolver<1>,
     model: &Model,
     q: &[V3],
     omega: &[V3],
     u: &V3,
-    out: &mut ChainAccel,
-) {
+    omega_dot: &mut [V3],
+    joint_force: &mut [V3],
+) -> V3 {
     let top = [T::from_v3(&(u + E3 * (model.m * model.g)))];
-    s.backward(model, q, omega, top);
-    out.joint_force[0] = s.c_hat[0][0].v3();
+    s.backward::<T, FORCES>(model, q, omega, top);
+    if FORCES {
+        joint_force[0] = s.c_hat[0][0].v3();
+    }
     let s = &*s;
     let acc = s.forward(
         model,
         #[inline(always)]
         |i, qdd: &T, acc: &T| {
-            out.omega_dot[i] = q[i].cross(&qdd.v3());
-            let a_hat = s.a_hat[i + 1].map(|c| T::load(&c));
-            out.joint_force[i + 1] = (T::load(&s.c_hat[i + 1][0]) - mat_vec(&a_hat, acc)).v3();
+            omega_dot[i] = q[i].cross(&qdd.v3());
+            if FORCES {
+                let a_hat = s.a_hat[i + 1].map(|c| T::load(&c));
+                joint_force[i + 1] = (T::load(&s.c_hat[i + 1][0]) - mat_vec(&a_hat, acc)).v3();
+            }
         },
     );
-    out.x_ddot = acc[0].v3();
+    acc[0].v3()
 }
 
 #[inline(always)]
@@ -277,7 +314,7 @@ fn affine_with<T: Lanes>(
         T::e(1),
         T::e(2),
     ];
-    s.backward(model, q, omega, top);
+    s.backward::<T, false>(model, q, omega, top);
     let a = s.forward(model, |_, _: &T, _: &T| {});
     (
         a[0].v3(),
@@ -343,11 +380,32 @@ mod tests {
         let u = V3::new(0.4, -0.3, -9.0);
         let (mut s1, mut s2) = (ChainSolver::<1>::new(n), ChainSolver::<1>::new(n));
         let (mut a1, mut a2) = (ChainAccel::new(n), ChainAccel::new(n));
-        chain_with::<Fast>(&mut s1, &model, &q, &w, &u, &mut a1);
-        chain_with::<L4>(&mut s2, &model, &q, &w, &u, &mut a2);
+        let x1 = chain_with::<Fast, true>(
+            &mut s1,
+            &model,
+            &q,
+            &w,
+            &u,
+            &mut a1.omega_dot,
+            &mut a1.joint_force,
+        );
+        let x2 = chain_with::<L4, true>(
+            &mut s2,
+            &model,
+            &q,
+            &w,
+            &u,
+            &mut a2.omega_dot,
+            &mut a2.joint_force,
+        );
         assert_eq!(a1.omega_dot, a2.omega_dot);
         assert_eq!(a1.joint_force, a2.joint_force);
-        assert_eq!(a1.x_ddot, a2.x_ddot);
+        assert_eq!(x1, x2);
+        // Without the joint forces: the same accelerations.
+        let mut wd = vec![V3::zeros(); n];
+        let x3 = Dynamics::new(n).omega_dot(&model, &q, &w, &u, &mut wd);
+        assert_eq!(wd, a1.omega_dot);
+        assert_eq!(x3, x1);
         let (mut f1, mut f2) = (ChainSolver::<4>::new(n), ChainSolver::<4>::new(n));
         assert_eq!(
             affine_with::<Fast>(&mut f1, &model, &q, &w),

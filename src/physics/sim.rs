@@ -117,12 +117,11 @@ impl Simulation {
         let s = if from_stage { &self.stage } else { &self.state };
         let c = self.controller.evaluate(&self.model, t, s);
         let force = c.u + self.disturbance_at(t);
-        self.dynamics
-            .chain(&self.model, &s.q, &s.omega, &force, &mut self.accel);
         let k = &mut self.k[which];
+        self.dynamics
+            .omega_dot(&self.model, &s.q, &s.omega, &force, &mut k.omega);
         for i in 0..s.n() {
             k.q[i] = s.omega[i].cross(&s.q[i]);
-            k.omega[i] = self.accel.omega_dot[i];
         }
         match self.controller.config().model {
             ModelKind::Full => {
@@ -184,7 +183,7 @@ impl Simulation {
             .omega
             .iter()
             .enumerate()
-            .find(|(_, w)| w.norm() > MAX_RATE)
+            .find(|(_, w)| w.norm_squared() > MAX_RATE * MAX_RATE)
         {
             return fail(format!(
                 "link {} spins at {:.3e} rad/s (> {MAX_RATE:.0e})",
