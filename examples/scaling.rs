@@ -1,6 +1,6 @@
 //! Cost of one full-model RK4 step against n, on a log–log plot:
 //! `cargo run --release --example scaling` writes docs/figures/scaling.png
-//! and prints the times and the fitted slope.
+//! and prints the times (best of 7 rounds each) and the fitted slope.
 
 use plotters::prelude::*;
 use std::time::Instant;
@@ -22,11 +22,17 @@ fn step_time(n: usize) -> f64 {
     for _ in 0..steps / 10 {
         sim.step().unwrap();
     }
-    let t0 = Instant::now();
-    for _ in 0..steps {
-        sim.step().unwrap();
-    }
-    t0.elapsed().as_secs_f64() / steps as f64
+    // The best of 7 rounds: on a shared (virtual) machine the others are
+    // slowed by neighbours, not by the code.
+    (0..7)
+        .map(|_| {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                sim.step().unwrap();
+            }
+            t0.elapsed().as_secs_f64() / steps as f64
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
