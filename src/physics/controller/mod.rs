@@ -220,10 +220,14 @@ impl Controller {
                 out.x_d = Some(r.q * self.link.l);
                 out.tension_d = Some(g.tension);
                 let (um, up) = match predict {
-                    Some(h) => (
-                        taut::predicted_thrust(&g, &self.link, &q, &w, t, -h),
-                        taut::predicted_thrust(&g, &self.link, &q, &w, t, h),
-                    ),
+                    Some(h) => {
+                        let at = |h: f64| {
+                            let (half, end) =
+                                (g.trajectory.at(t + h / 2.0), g.trajectory.at(t + h));
+                            taut::predicted_thrust(&g, &self.link, &q, &w, [&r, &half, &end], h)
+                        };
+                        (at(-h), at(h))
+                    }
                     None => (out.u_cmd, out.u_cmd),
                 };
                 Some((out, um, up))

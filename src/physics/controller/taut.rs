@@ -79,19 +79,29 @@ pub fn thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef
 
 /// The thrust a time `h` ahead (or behind, h < 0) along the reduced closed
 /// loop (eqns dotqi, dotwu), predicted by one RK4 step: what the attitude
-/// controller differentiates to get `Ω_c`, `Ω̇_c`.
-pub fn predicted_thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, t: f64, h: f64) -> V3 {
-    let f = |q: &V3, w: &V3, t: f64| -> (V3, V3) {
-        let r = g.trajectory.at(t);
-        (w.cross(q), closed_loop_omega_dot(g, q, w, &r))
+/// controller differentiates to get `Ω_c`, `Ω̇_c`. `refs` are the desired
+/// direction at `t`, `t + h/2` and `t + h`: the caller has the first one
+/// already, and the trigonometry of the figure-eight is most of the
+/// controller's cost.
+pub fn predicted_thrust(
+    g: &TautGains,
+    c: &LinkConstants,
+    q: &V3,
+    w: &V3,
+    refs: [&DirectionRef; 3],
+    h: f64,
+) -> V3 {
+    let [r0, r_half, r1] = refs;
+    let f = |q: &V3, w: &V3, r: &DirectionRef| -> (V3, V3) {
+        (w.cross(q), closed_loop_omega_dot(g, q, w, r))
     };
-    let (k1q, k1w) = f(q, w, t);
-    let (k2q, k2w) = f(&(q + k1q * (h / 2.0)), &(w + k1w * (h / 2.0)), t + h / 2.0);
-    let (k3q, k3w) = f(&(q + k2q * (h / 2.0)), &(w + k2w * (h / 2.0)), t + h / 2.0);
-    let (k4q, k4w) = f(&(q + k3q * h), &(w + k3w * h), t + h);
+    let (k1q, k1w) = f(q, w, r0);
+    let (k2q, k2w) = f(&(q + k1q * (h / 2.0)), &(w + k1w * (h / 2.0)), r_half);
+    let (k3q, k3w) = f(&(q + k2q * (h / 2.0)), &(w + k2w * (h / 2.0)), r_half);
+    let (k4q, k4w) = f(&(q + k3q * h), &(w + k3w * h), r1);
     let mut qn = q + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
     let mut wn = w + (k1w + k2w * 2.0 + k3w * 2.0 + k4w) * (h / 6.0);
     qn /= qn.norm();
     wn -= qn * wn.dot(&qn);
-    thrust(g, c, &qn, &wn, &g.trajectory.at(t + h))
+    thrust(g, c, &qn, &wn, r1)
 }
