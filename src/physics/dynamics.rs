@@ -71,10 +71,10 @@ impl<const K: usize> ChainSolver<K> {
     /// `det Â_⊥ = (τ² − ‖Â_⊥‖²_F) / 2`. This takes about half the flops
     /// of inverting K, and the matrices are kept as columns of 4 lanes so
     /// that each matrix–vector product is three lane-wise multiply–adds.
-    #[inline(always)]
     ///
     /// `FORCES`: keep `Â_j, ĉ_j` for the joint forces (not needed for the
     /// accelerations alone).
+    #[inline(always)]
     fn backward<T: Lanes, const FORCES: bool>(
         &mut self,
         model: &Model,
