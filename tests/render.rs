@@ -248,3 +248,38 @@ fn golden_frame_matches_within_tolerance() {
         "t = 3 s passes as t = 1 s ({mean2:.2}, {bad2})"
     );
 }
+
+/// Joint balls are wider than the rods, but at most a quarter of a link
+/// long, and left out when that would not be wider than the rod: with many
+/// short links they would hide the tension colours.
+#[test]
+fn joint_balls_never_hide_short_links() {
+    for (n, expected) in [(3usize, 2usize), (5, 4), (20, 19), (100, 0)] {
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let s = State::upright(n);
+        let config = ControllerConfig::new(Mode::None, ModelKind::Simplified);
+        let controller = Controller::new(config, &model, &s).unwrap();
+        let sample = Simulation::new(model, controller, s, 1e-3).sample();
+        let (_, view) = upright_sample(0.0);
+        let opts = ViewOptions {
+            show_axes: false,
+            show_path: false,
+            show_trail: false,
+            show_thrust: false,
+        };
+        let scene = view.scene(&sample, &Trail::new(2), 0.0, &opts, side_camera());
+        let rod = scene.segments[0].radius;
+        let joints: Vec<_> = scene
+            .balls
+            .iter()
+            .filter(|b| b.center.length() > 1e-6)
+            .collect();
+        assert_eq!(joints.len(), expected, "n = {n}");
+        for b in joints {
+            assert!(
+                b.radius > rod && b.radius <= 0.25 * 5.0 / n as f32 + 1e-6,
+                "n = {n}"
+            );
+        }
+    }
+}
