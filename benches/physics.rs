@@ -10,31 +10,17 @@ use tetherquad::physics::controller::{
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::state::State;
-use tetherquad::physics::trajectory::DirectionTrajectory;
 
 fn config(mode: Mode) -> ControllerConfig {
     ControllerConfig::new(mode, ModelKind::Full)
 }
 
 fn taut() -> Mode {
-    Mode::Taut(TautGains {
-        kq: 4.0,
-        kw: 4.0,
-        tension: 5.0,
-        trajectory: DirectionTrajectory::FigureEight,
-    })
+    Mode::Taut(TautGains::default())
 }
 
 fn flexible() -> Mode {
-    Mode::Flexible(FlexibleGains {
-        kx: 4.0,
-        kv: 4.0,
-        delta: 0.01,
-        gamma: 1.0,
-        switch_time: 3.0,
-        lqr_q: 1.0,
-        lqr_r: 1.0,
-    })
+    Mode::Flexible(FlexibleGains::default())
 }
 
 fn state(n: usize) -> State {

@@ -329,15 +329,7 @@ fn flexible_thrust_stays_finite_on_a_taut_tether() {
         *q = Vector3::new(1.0, 0.0, -1.0).normalize();
     }
     let config = ControllerConfig {
-        mode: Mode::Flexible(tetherquad::physics::controller::FlexibleGains {
-            kx: 4.0,
-            kv: 4.0,
-            delta: 0.01,
-            gamma: 1.0,
-            switch_time: 3.0,
-            lqr_q: 1.0,
-            lqr_r: 1.0,
-        }),
+        mode: Mode::Flexible(tetherquad::physics::controller::FlexibleGains::default()),
         model: ModelKind::Full,
         ..free_config()
     };
@@ -384,4 +376,17 @@ fn actuator_limits_are_applied_and_logged() {
         sim.step().unwrap();
     }
     assert!(saturated > 0, "the initial manoeuvre needs more than 12 N");
+}
+
+/// The window's n = 100 benchmark scenario stays a valid scenario that runs.
+#[test]
+fn benchmark_scenario_loads() {
+    let path = format!("{}/bench/taut-n100.toml", env!("CARGO_MANIFEST_DIR"));
+    let sc = Scenario::load(std::path::Path::new(&path)).expect("bench/taut-n100.toml");
+    assert_eq!(sc.model.n(), 100);
+    let mut sim = simulation_of(&sc).unwrap();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    assert!(sim.state.is_finite());
 }

@@ -42,15 +42,13 @@ impl History {
         self.points.is_empty()
     }
 
-    /// The points of the last `window` seconds.
-    pub fn recent(&self, window: f64) -> Vec<PlotPoint> {
+    /// The points of the last `window` seconds, oldest first, borrowed (a
+    /// 60 s window is 6000 points: not copied every frame).
+    pub fn recent(&self, window: f64) -> std::collections::vec_deque::Iter<'_, PlotPoint> {
         let points = self.points.items();
-        let Some(last) = points.back() else {
-            return Vec::new();
-        };
-        let t0 = last.t - window;
+        let t0 = points.back().map_or(0.0, |last| last.t - window);
         let start = points.partition_point(|p| p.t < t0);
-        points.range(start..).copied().collect()
+        points.range(start..)
     }
 }
 
@@ -58,46 +56,57 @@ impl History {
 /// its lowest and its highest sample, in time order, so that a spike of a
 /// single sample is still drawn (plain striding would drop it). Non-finite
 /// values are left out.
-pub fn envelope(pts: &[PlotPoint], buckets: usize, f: impl Fn(&PlotPoint) -> f64) -> Vec<[f64; 2]> {
+pub fn envelope<'a>(
+    pts: impl ExactSizeIterator<Item = &'a PlotPoint>,
+    buckets: usize,
+    f: impl Fn(&PlotPoint) -> f64,
+) -> Vec<[f64; 2]> {
     let finite = |p: &PlotPoint| {
         let y = f(p);
         y.is_finite().then_some([p.t, y])
     };
     let buckets = buckets.max(1);
     if pts.len() <= 2 * buckets {
-        return pts.iter().filter_map(finite).collect();
+        return pts.filter_map(finite).collect();
     }
     let size = pts.len().div_ceil(buckets);
     let mut out = Vec::with_capacity(2 * buckets);
-    for chunk in pts.chunks(size) {
-        let mut lo: Option<(usize, [f64; 2])> = None;
-        let mut hi: Option<(usize, [f64; 2])> = None;
-        for (k, p) in chunk.iter().enumerate() {
-            let Some(xy) = finite(p) else { continue };
-            if lo.is_none_or(|(_, l)| xy[1] < l[1]) {
-                lo = Some((k, xy));
-            }
-            if hi.is_none_or(|(_, h)| xy[1] > h[1]) {
-                hi = Some((k, xy));
-            }
+    // The lowest and the highest sample of the current bucket, with their
+    // indices so that they are emitted in time order.
+    type Extreme = Option<(usize, [f64; 2])>;
+    let flush = |out: &mut Vec<[f64; 2]>, lo: Extreme, hi: Extreme| match (lo, hi) {
+        (Some((a, l)), Some((b, h))) if a < b => out.extend([l, h]),
+        (Some((a, l)), Some((b, h))) if a > b => out.extend([h, l]),
+        (Some((_, l)), _) => out.push(l),
+        _ => {}
+    };
+    let (mut lo, mut hi): (Extreme, Extreme) = (None, None);
+    for (k, p) in pts.enumerate() {
+        if k % size == 0 {
+            flush(&mut out, lo.take(), hi.take());
         }
-        match (lo, hi) {
-            (Some((a, l)), Some((b, h))) if a < b => out.extend([l, h]),
-            (Some((a, l)), Some((b, h))) if a > b => out.extend([h, l]),
-            (Some((_, l)), _) => out.push(l),
-            _ => {}
+        let Some(xy) = finite(p) else { continue };
+        if lo.is_none_or(|(_, l)| xy[1] < l[1]) {
+            lo = Some((k, xy));
+        }
+        if hi.is_none_or(|(_, h)| xy[1] > h[1]) {
+            hi = Some((k, xy));
         }
     }
+    flush(&mut out, lo, hi);
     out
 }
 
 fn line<'a>(
     name: &str,
-    pts: &[PlotPoint],
+    pts: &std::collections::vec_deque::Iter<'_, PlotPoint>,
     buckets: usize,
     f: impl Fn(&PlotPoint) -> f64,
 ) -> Line<'a> {
-    Line::new(name.to_string(), PlotPoints::new(envelope(pts, buckets, f)))
+    Line::new(
+        name.to_string(),
+        PlotPoints::new(envelope(pts.clone(), buckets, f)),
+    )
 }
 
 /// Five stacked plots with a linked time axis.
@@ -160,9 +169,13 @@ mod tests {
         assert_eq!(h.len(), HISTORY);
         let r = h.recent(60.0);
         assert!(r.len() >= HISTORY - 2);
-        let r10 = h.recent(10.0);
-        assert!(r10.first().unwrap().t >= h.points.items().back().unwrap().t - 10.0 - 1e-9);
-        let drawn = envelope(&r, 300, |p| p.t.sin());
+        let mut r10 = h.recent(10.0);
+        assert!(r10.next().unwrap().t >= h.points.items().back().unwrap().t - 10.0 - 1e-9);
+        assert!(
+            (999..=1001).contains(&r10.len()),
+            "10 s at the plot interval"
+        );
+        let drawn = envelope(r, 300, |p| p.t.sin());
         assert!(drawn.len() <= 600 && drawn.len() > 300, "{}", drawn.len());
     }
 
@@ -181,7 +194,7 @@ mod tests {
                 ..Default::default()
             })
             .collect();
-        let drawn = envelope(&pts, 200, |p| p.tension);
+        let drawn = envelope(pts.iter(), 200, |p| p.tension);
         assert!(drawn.len() <= 400);
         let peak = drawn
             .iter()
@@ -191,6 +204,9 @@ mod tests {
         assert!(drawn.windows(2).all(|w| w[0][0] < w[1][0]), "time order");
         assert!(drawn.iter().all(|p| p[1].is_finite()));
         // Few points: drawn as they are.
-        assert_eq!(envelope(&pts[..100], 200, |p| p.tension).len(), 100);
+        assert_eq!(envelope(pts[..100].iter(), 200, |p| p.tension).len(), 100);
+        // The last, partial bucket is drawn too.
+        let tail = envelope(pts[..601].iter(), 200, |p| p.t);
+        assert_eq!(tail.last().unwrap()[0], pts[600].t);
     }
 }

@@ -88,8 +88,10 @@ impl<const K: usize> ChainSolver<K> {
         let e = [T::e(0), T::e(1), T::e(2)];
         let mut a = [e[0] * m, e[1] * m, e[2] * m];
         let mut c = top;
-        self.a_hat[n] = a.map(T::store);
-        self.c_hat[n] = c.map(T::store);
+        if FORCES {
+            self.a_hat[n] = a.map(T::store);
+            self.c_hat[n] = c.map(T::store);
+        }
         let g = model.g;
         for i in (0..n).rev() {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);

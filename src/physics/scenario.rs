@@ -140,9 +140,9 @@ pub struct FlexibleSection {
     pub gamma: f64,
     #[serde(default = "d_switch")]
     pub switch_time: f64,
-    #[serde(default = "d_one")]
+    #[serde(default = "d_lqr_q")]
     pub lqr_q: f64,
-    #[serde(default = "d_one")]
+    #[serde(default = "d_lqr_r")]
     pub lqr_r: f64,
 }
 
@@ -165,13 +165,13 @@ pub struct SimulationSection {
 }
 
 fn d_kq() -> f64 {
-    4.0
+    TautGains::default().kq
 }
 fn d_kw() -> f64 {
-    4.0
+    TautGains::default().kw
 }
 fn d_tension() -> f64 {
-    5.0
+    TautGains::default().tension
 }
 fn d_kr() -> f64 {
     AttitudeGains::default().k_r
@@ -187,22 +187,25 @@ fn d_b1d() -> [f64; 3] {
     [b.x, b.y, b.z]
 }
 fn d_kx() -> f64 {
-    4.0
+    FlexibleGains::default().kx
 }
 fn d_kv() -> f64 {
-    4.0
+    FlexibleGains::default().kv
 }
 fn d_delta() -> f64 {
-    0.01
+    FlexibleGains::default().delta
 }
 fn d_gamma() -> f64 {
-    1.0
+    FlexibleGains::default().gamma
 }
 fn d_switch() -> f64 {
-    3.0
+    FlexibleGains::default().switch_time
 }
-fn d_one() -> f64 {
-    1.0
+fn d_lqr_q() -> f64 {
+    FlexibleGains::default().lqr_q
+}
+fn d_lqr_r() -> f64 {
+    FlexibleGains::default().lqr_r
 }
 
 impl Default for TautSection {
@@ -234,8 +237,8 @@ impl Default for FlexibleSection {
             delta: d_delta(),
             gamma: d_gamma(),
             switch_time: d_switch(),
-            lqr_q: d_one(),
-            lqr_r: d_one(),
+            lqr_q: d_lqr_q(),
+            lqr_r: d_lqr_r(),
         }
     }
 }

@@ -27,6 +27,21 @@ pub struct FlexibleGains {
     pub lqr_r: f64,
 }
 
+impl Default for FlexibleGains {
+    /// The scenario defaults (SPEC §3), those of the Fig. 5 scenario.
+    fn default() -> Self {
+        Self {
+            kx: 4.0,
+            kv: 4.0,
+            delta: 0.01,
+            gamma: 1.0,
+            switch_time: 3.0,
+            lqr_q: 1.0,
+            lqr_r: 1.0,
+        }
+    }
+}
+
 /// Relative damping of the inverse of `𝓑` (Assumption 1): singular values
 /// below `1e-6 σ_max` are damped (Tikhonov), so a taut tether, where `𝓑`
 /// loses rank along `q`, gives a bounded thrust instead of NaN or ∞.

@@ -21,6 +21,19 @@ pub struct TautGains {
     pub trajectory: DirectionTrajectory,
 }
 
+impl Default for TautGains {
+    /// The scenario defaults (SPEC §3): link poles at s = −2 (double), the
+    /// paper's figure-eight, `T_d` = 5 N.
+    fn default() -> Self {
+        Self {
+            kq: 4.0,
+            kw: 4.0,
+            tension: 5.0,
+            trajectory: DirectionTrajectory::FigureEight,
+        }
+    }
+}
+
 /// The constants `α`, `β` of eqn (wdot0) for the (virtual) single link.
 #[derive(Clone, Copy, Debug)]
 pub struct LinkConstants {
