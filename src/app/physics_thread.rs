@@ -207,7 +207,11 @@ impl Worker {
             Command::Quit => return false,
             Command::SetController(cfg) => {
                 let (model, state) = (self.sim.model.clone(), self.sim.state.clone());
-                if let Err(e) = self.sim.controller.set_config(cfg, &model, &state) {
+                if let Err(e) = self
+                    .sim
+                    .controller
+                    .set_config(cfg, &model, &state, self.sim.t)
+                {
                     self.error = Some(format!("controller: {e}"));
                 }
             }

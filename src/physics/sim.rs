@@ -118,8 +118,14 @@ impl Simulation {
         let c = self.controller.evaluate(&self.model, t, s);
         let force = c.u + self.disturbance_at(t);
         let k = &mut self.k[which];
-        self.dynamics
-            .omega_dot(&self.model, &s.q, &s.omega, &force, &mut k.omega);
+        // The attitude feedforward swept the chain with this very force.
+        match self.controller.omega_dot_for(&force) {
+            Some(omega_dot) => k.omega.copy_from_slice(omega_dot),
+            None => {
+                self.dynamics
+                    .omega_dot(&self.model, &s.q, &s.omega, &force, &mut k.omega);
+            }
+        }
         for i in 0..s.n() {
             k.q[i] = s.omega[i].cross(&s.q[i]);
         }
@@ -149,6 +155,7 @@ impl Simulation {
     /// reported and left in place (the caller decides what to show).
     pub fn step(&mut self) -> Result<(), SimError> {
         let (t, h) = (self.t, self.dt);
+        self.controller.begin_step(t);
         self.eval(t, 0, false);
         self.set_stage(0, h / 2.0);
         self.eval(t + h / 2.0, 1, true);
@@ -203,6 +210,7 @@ impl Simulation {
     /// Records the current instant (evaluates the controller and the
     /// dynamics once more; nothing is changed).
     pub fn sample(&mut self) -> Sample {
+        self.controller.begin_step(self.t);
         let mut out = Sample {
             t: 0.0,
             x: V3::zeros(),
@@ -221,6 +229,8 @@ impl Simulation {
 
     /// [`Simulation::sample`] into an existing sample, reusing its buffers.
     pub fn sample_into(&mut self, out: &mut Sample) {
+        // What the step that starts now will apply.
+        self.controller.begin_step(self.t);
         let c = self.controller.evaluate(&self.model, self.t, &self.state);
         let force = c.u + self.disturbance_at(self.t);
         let s = &self.state;

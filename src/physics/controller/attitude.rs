@@ -2,10 +2,9 @@
 //! turns the desired thrust `u` of an outer loop into `(f, M)`.
 //!
 //! `Ω_c = (R_cᵀ Ṙ_c)^∨` and `Ω̇_c` are computed, not set to zero: the outer
-//! loop predicts its thrust at `t ± h` along its own reduced closed loop
-//! (the simplified model, where the thrust is what it commands; one RK4 step
-//! each way), `R_c` is formed at the three times, and `Ṙ_c`, `R̈_c` are central
-//! differences: `Ω_c = (R_cᵀ (R_c⁺ − R_c⁻)/2h)^∨`,
+//! loop's thrust is predicted at `t ± h` along the actual closed loop of the
+//! chain ([`super::feedforward`]), `R_c` is formed at the three times, and
+//! `Ṙ_c`, `R̈_c` are central differences: `Ω_c = (R_cᵀ (R_c⁺ − R_c⁻)/2h)^∨`,
 //! `Ω̇_c = (R_cᵀ (R_c⁺ − 2R_c + R_c⁻)/h²)^∨` (the symmetric part of
 //! `R_cᵀR̈_c` drops out under vee). Errors are O(h²); h = [`FEEDFORWARD_H`].
 
@@ -13,7 +12,7 @@ use crate::physics::model::Model;
 use crate::physics::so3::{E3, M3, V3, hat, vee};
 
 /// Time step of the feedforward differences, s.
-pub const FEEDFORWARD_H: f64 = 1e-3;
+pub const FEEDFORWARD_H: f64 = 3e-5;
 
 /// Attitude gains: poles of `J s² + (k_Ω/ε) s + k_R/ε²`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,7 @@
 //! (eqn uFT with `𝓕`, `𝓑` of eqn xddotFT); afterwards the linear stabilizer
 //! of eqn (uLC) with LQR gains for eqn (LEOM) damps the whole chain.
 
-use crate::physics::dynamics::{ChainAccel, Dynamics};
+use crate::physics::dynamics::Dynamics;
 use crate::physics::linearization::{lqr_gain, xi_of};
 use crate::physics::lqr::LqrError;
 use crate::physics::model::Model;
@@ -51,8 +51,11 @@ pub const B_DAMPING: f64 = 1e-6;
 #[derive(Clone, Debug)]
 pub struct FlexibleLaw {
     pub gains: FlexibleGains,
-    /// `y_d(t)`; `x0` is the quadrotor position at t = 0.
+    /// `y_d(t − t0)`; `x0` is the quadrotor position at `t0`.
     pub reference: PositionRef,
+    /// When this law took over (0 for a run that starts in it): `y_d` and
+    /// `switch_time` count from here.
+    pub t0: f64,
     /// Per link, the 3 × 2 blocks of the LQR gain for `Cᵀξ_i` and `Cᵀω_i`.
     k_x: Vec<SMatrix<f64, 3, 2>>,
     k_v: Vec<SMatrix<f64, 3, 2>>,
@@ -73,7 +76,8 @@ pub struct FlexibleOutput {
 }
 
 impl FlexibleLaw {
-    pub fn new(model: &Model, gains: FlexibleGains, x0: V3) -> Result<Self, LqrError> {
+    /// The law taking over at time `t0` with the quadrotor at `x0`.
+    pub fn new(model: &Model, gains: FlexibleGains, x0: V3, t0: f64) -> Result<Self, LqrError> {
         let n = model.n();
         let mut law = Self {
             gains,
@@ -83,6 +87,7 @@ impl FlexibleLaw {
                 delta: gains.delta,
                 gamma: gains.gamma,
             },
+            t0,
             k_x: vec![SMatrix::zeros(); n],
             k_v: vec![SMatrix::zeros(); n],
             lqr_weights: (f64::NAN, f64::NAN),
@@ -117,9 +122,24 @@ impl FlexibleLaw {
         self.update_lqr(model)
     }
 
-    /// Eqn (uFT) before `switch_time`, eqn (uLC) after.
-    pub fn thrust(&mut self, model: &Model, t: f64, q: &[V3], w: &[V3]) -> FlexibleOutput {
-        if t >= self.gains.switch_time {
+    /// Whether a step starting at `t` belongs to the linear stabilizer: the
+    /// switch is decided once per step, at its start, so that every stage
+    /// and every feedforward prediction of the step uses the same law.
+    pub fn stabilizing_at(&self, t: f64) -> bool {
+        t - self.t0 >= self.gains.switch_time
+    }
+
+    /// Eqn (uFT) while tracking, eqn (uLC) when `stabilizing`
+    /// (see [`FlexibleLaw::stabilizing_at`]).
+    pub fn thrust(
+        &mut self,
+        model: &Model,
+        t: f64,
+        q: &[V3],
+        w: &[V3],
+        stabilizing: bool,
+    ) -> FlexibleOutput {
+        if stabilizing {
             // Eqn (uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
             let mut u = -E3 * self.total_mass_g;
             for i in 0..q.len() {
@@ -139,7 +159,7 @@ impl FlexibleLaw {
             x += qi * *li;
             v += wi.cross(qi) * *li;
         }
-        let (yd, yd_dot, yd_ddot) = self.reference.at(t);
+        let (yd, yd_dot, yd_ddot) = self.reference.at(t - self.t0);
         let (e_x, e_v) = (x - yd, v - yd_dot);
         // Eqn (xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
         let (x0dd, b_x) = self.affine.x_ddot_affine(model, q, w);
@@ -173,74 +193,4 @@ pub fn damped_solve(b: &M3, r: &V3) -> (V3, f64) {
         y[k] = ut_r[k] * s[k] / (s[k] * s[k] + mu2);
     }
     (vt.transpose() * y, s.min() / smax)
-}
-
-/// Predicts the chain under the simplified closed loop by one RK4 step, for
-/// the attitude feedforward. Owns its scratch: no allocation per call.
-#[derive(Clone, Debug)]
-pub struct ChainPredictor {
-    dynamics: Dynamics,
-    accel: ChainAccel,
-    q: Vec<V3>,
-    w: Vec<V3>,
-    kq: [Vec<V3>; 4],
-    kw: [Vec<V3>; 4],
-}
-
-impl ChainPredictor {
-    pub fn new(n: usize) -> Self {
-        let z = vec![V3::zeros(); n];
-        Self {
-            dynamics: Dynamics::new(n),
-            accel: ChainAccel::new(n),
-            q: z.clone(),
-            w: z.clone(),
-            kq: [z.clone(), z.clone(), z.clone(), z.clone()],
-            kw: [z.clone(), z.clone(), z.clone(), z],
-        }
-    }
-
-    /// The thrust of `law` at `t + h` along the predicted closed loop.
-    pub fn predicted_thrust(
-        &mut self,
-        law: &mut FlexibleLaw,
-        model: &Model,
-        q0: &[V3],
-        w0: &[V3],
-        t: f64,
-        h: f64,
-    ) -> V3 {
-        let n = q0.len();
-        let coef = [0.0, 0.5, 0.5, 1.0];
-        for (stage, &c) in coef.iter().enumerate() {
-            for i in 0..n {
-                if stage == 0 {
-                    self.q[i] = q0[i];
-                    self.w[i] = w0[i];
-                } else {
-                    self.q[i] = q0[i] + self.kq[stage - 1][i] * (c * h);
-                    self.w[i] = w0[i] + self.kw[stage - 1][i] * (c * h);
-                }
-            }
-            let ts = t + c * h;
-            let u = law.thrust(model, ts, &self.q, &self.w).u;
-            self.dynamics
-                .chain(model, &self.q, &self.w, &u, &mut self.accel);
-            for i in 0..n {
-                self.kq[stage][i] = self.w[i].cross(&self.q[i]);
-                self.kw[stage][i] = self.accel.omega_dot[i];
-            }
-        }
-        for i in 0..n {
-            let dq = self.kq[0][i] + self.kq[1][i] * 2.0 + self.kq[2][i] * 2.0 + self.kq[3][i];
-            let dw = self.kw[0][i] + self.kw[1][i] * 2.0 + self.kw[2][i] * 2.0 + self.kw[3][i];
-            let mut qn = q0[i] + dq * (h / 6.0);
-            qn /= qn.norm();
-            let mut wn = w0[i] + dw * (h / 6.0);
-            wn -= qn * wn.dot(&qn);
-            self.q[i] = qn;
-            self.w[i] = wn;
-        }
-        law.thrust(model, t + h, &self.q, &self.w).u
-    }
 }

@@ -7,6 +7,7 @@
 //! errors and desired values, for the CSV, the plots and the renderer.
 
 pub mod attitude;
+pub mod feedforward;
 pub mod flexible;
 pub mod taut;
 
@@ -111,6 +112,8 @@ pub struct ControlOutput {
     pub tension_d: Option<f64>,
     /// Commanded attitude (full model with an outer loop).
     pub r_c: Option<M3>,
+    /// Its rate `Ω_c = (R_cᵀṘ_c)^∨` (body frame), the feedforward of eqn (Mi).
+    pub omega_c: Option<V3>,
     /// Flexible mode: the linear stabilizer (eqn uLC) is active.
     pub stabilizing: bool,
     /// An actuator limit clipped the input.
@@ -134,7 +137,10 @@ pub enum ControllerError {
 pub struct Controller {
     config: ControllerConfig,
     link: taut::LinkConstants,
-    flexible: Option<(flexible::FlexibleLaw, flexible::ChainPredictor)>,
+    flexible: Option<flexible::FlexibleLaw>,
+    feedforward: feedforward::Feedforward,
+    /// Flexible mode: the law of the current step (see [`Controller::begin_step`]).
+    stabilizing: bool,
 }
 
 impl Controller {
@@ -144,73 +150,74 @@ impl Controller {
         model: &Model,
         initial: &State,
     ) -> Result<Self, ControllerError> {
-        let flexible = match config.mode {
-            Mode::Flexible(g) => {
-                if model.n() < 2 {
-                    return Err(ControllerError::FlexibleNeedsTwoLinks);
-                }
-                let x0 = initial.position(&model.link_len);
-                Some((
-                    flexible::FlexibleLaw::new(model, g, x0)?,
-                    flexible::ChainPredictor::new(model.n()),
-                ))
-            }
-            _ => None,
-        };
-        Ok(Self {
+        let mut c = Self {
             config,
             link: taut::LinkConstants::of(model),
-            flexible,
-        })
+            flexible: None,
+            feedforward: feedforward::Feedforward::new(model.n()),
+            stabilizing: false,
+        };
+        c.set_config(config, model, initial, 0.0)?;
+        c.begin_step(0.0);
+        Ok(c)
     }
 
     pub fn config(&self) -> &ControllerConfig {
         &self.config
     }
 
-    /// Changes gains live. Switching *into* the flexible mode keeps `x(0)`
-    /// of the original run when there is one, else uses `state`.
+    /// Changes gains live at time `t`. Switching *into* the flexible mode
+    /// starts its `y_d` (and counts its `switch_time`) from the quadrotor's
+    /// position in `state` at `t`; changing flexible gains keeps both.
     pub fn set_config(
         &mut self,
         config: ControllerConfig,
         model: &Model,
         state: &State,
+        t: f64,
     ) -> Result<(), ControllerError> {
         if let Mode::Flexible(g) = config.mode {
-            match &mut self.flexible {
-                Some((law, _)) => law.set_gains(model, g)?,
-                None => {
-                    if model.n() < 2 {
-                        return Err(ControllerError::FlexibleNeedsTwoLinks);
-                    }
+            if model.n() < 2 {
+                return Err(ControllerError::FlexibleNeedsTwoLinks);
+            }
+            match (&mut self.flexible, self.config.mode) {
+                (Some(law), Mode::Flexible(_)) => law.set_gains(model, g)?,
+                _ => {
                     let x0 = state.position(&model.link_len);
-                    self.flexible = Some((
-                        flexible::FlexibleLaw::new(model, g, x0)?,
-                        flexible::ChainPredictor::new(model.n()),
-                    ));
+                    self.flexible = Some(flexible::FlexibleLaw::new(model, g, x0, t)?);
                 }
             }
+        } else {
+            self.flexible = None;
         }
         self.config = config;
         Ok(())
     }
 
-    /// The outer loop at `t`, with its thrust at `t ± h` when `predict`.
-    fn outer(
-        &mut self,
-        model: &Model,
-        t: f64,
-        s: &State,
-        predict: Option<f64>,
-    ) -> Option<(ControlOutput, V3, V3)> {
+    /// Decides what holds for the whole step that starts at `t`: the
+    /// flexible mode's law (eqn uFT or uLC). Every stage of the step and
+    /// every feedforward prediction uses it, so that a switch makes `R_c`
+    /// jump once, at a step boundary, where `e_R` absorbs it.
+    pub fn begin_step(&mut self, t: f64) {
+        self.stabilizing = self
+            .flexible
+            .as_ref()
+            .is_some_and(|law| law.stabilizing_at(t));
+    }
+
+    /// `ω̇_i` that the last [`Controller::evaluate`] computed for its
+    /// feedforward, when the plant's force is exactly `force` (the full
+    /// model's thrust without a disturbance): the integrator reuses it.
+    pub fn omega_dot_for(&self, force: &V3) -> Option<&[V3]> {
+        self.feedforward.omega_dot_for(force)
+    }
+
+    /// The outer loop at `(t, s)`: its output, or None without one.
+    fn outer(&mut self, model: &Model, t: f64, s: &State) -> Option<ControlOutput> {
         let mut out = ControlOutput::zero();
         match self.config.mode {
             Mode::Taut(g) => {
-                let (q, w) = if s.n() == 1 {
-                    (s.q[0], s.omega[0])
-                } else {
-                    taut::virtual_link(&s.position(&model.link_len), &s.velocity(&model.link_len))
-                };
+                let (q, w) = taut::link_state(&model.link_len, &s.q, &s.omega);
                 let r = g.trajectory.at(t);
                 let (e_q, e_w) = taut::errors(&q, &w, &r);
                 out.u_cmd = taut::thrust(&g, &self.link, &q, &w, &r);
@@ -219,22 +226,10 @@ impl Controller {
                 out.q_d = Some(r.q);
                 out.x_d = Some(r.q * self.link.l);
                 out.tension_d = Some(g.tension);
-                let (um, up) = match predict {
-                    Some(h) => {
-                        let at = |h: f64| {
-                            let (half, end) =
-                                (g.trajectory.at(t + h / 2.0), g.trajectory.at(t + h));
-                            taut::predicted_thrust(&g, &self.link, &q, &w, [&r, &half, &end], h)
-                        };
-                        (at(-h), at(h))
-                    }
-                    None => (out.u_cmd, out.u_cmd),
-                };
-                Some((out, um, up))
             }
             Mode::Flexible(_) => {
-                let (law, pred) = self.flexible.as_mut()?;
-                let fo = law.thrust(model, t, &s.q, &s.omega);
+                let law = self.flexible.as_mut()?;
+                let fo = law.thrust(model, t, &s.q, &s.omega, self.stabilizing);
                 out.u_cmd = fo.u;
                 out.x_d = Some(fo.x_ref);
                 out.stabilizing = fo.stabilizing;
@@ -245,27 +240,65 @@ impl Controller {
                         .sum::<f64>()
                         .sqrt();
                 out.e_w = s.omega.iter().map(|w| w.norm_squared()).sum::<f64>().sqrt();
-                let (um, up) = match predict {
-                    Some(h) => (
-                        pred.predicted_thrust(law, model, &s.q, &s.omega, t, -h),
-                        pred.predicted_thrust(law, model, &s.q, &s.omega, t, h),
-                    ),
-                    None => (out.u_cmd, out.u_cmd),
-                };
-                Some((out, um, up))
             }
-            Mode::OpenLoop(_) | Mode::None => None,
+            Mode::OpenLoop(_) | Mode::None => return None,
+        }
+        Some(out)
+    }
+
+    /// The outer loop's thrust at `t ± h` along the actual closed loop of
+    /// the chain ([`feedforward`]), given its thrust `u0` at `t`.
+    fn predicted_thrusts(
+        &mut self,
+        model: &Model,
+        t: f64,
+        s: &State,
+        u0: &V3,
+        thrust: feedforward::AppliedThrust,
+        h: f64,
+    ) -> [V3; 2] {
+        let Self {
+            config,
+            link,
+            flexible,
+            feedforward,
+            stabilizing,
+        } = self;
+        match config.mode {
+            Mode::Taut(g) => {
+                let refs = [g.trajectory.at(t - h), g.trajectory.at(t + h)];
+                feedforward.predict(model, s, u0, thrust, h, |tau, q, w| {
+                    let (ql, wl) = taut::link_state(&model.link_len, q, w);
+                    taut::thrust(&g, link, &ql, &wl, &refs[usize::from(tau > 0.0)])
+                })
+            }
+            Mode::Flexible(_) => match flexible.as_mut() {
+                Some(law) => feedforward.predict(model, s, u0, thrust, h, |tau, q, w| {
+                    law.thrust(model, t + tau, q, w, *stabilizing).u
+                }),
+                None => [*u0; 2],
+            },
+            Mode::OpenLoop(_) | Mode::None => [*u0; 2],
         }
     }
 
     /// Evaluates the controller at `(t, s)`.
     pub fn evaluate(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {
+        self.feedforward.invalidate();
         let limits = self.config.limits;
         let full = self.config.model == ModelKind::Full;
-        let h = attitude::FEEDFORWARD_H;
-        let mut out = match self.outer(model, t, s, full.then_some(h)) {
-            Some((mut out, um, up)) => {
+        let mut out = match self.outer(model, t, s) {
+            Some(mut out) => {
                 if full {
+                    // Eqn (fi), as the plant will apply it.
+                    let f = -out.u_cmd.dot(&(s.r * E3));
+                    let bounded = limits.max_thrust.map_or(f, |max| f.clamp(-max, max));
+                    let thrust = feedforward::AppliedThrust {
+                        f: bounded,
+                        clipped: bounded != f,
+                    };
+                    let h = attitude::FEEDFORWARD_H;
+                    let [um, up] = self.predicted_thrusts(model, t, s, &out.u_cmd, thrust, h);
                     let a = attitude::control(
                         &self.config.attitude,
                         model,
@@ -279,6 +312,7 @@ impl Controller {
                     out.e_r = a.e_r.norm();
                     out.e_big_omega = a.e_omega.norm();
                     out.r_c = Some(a.r_c);
+                    out.omega_c = Some(a.omega_c);
                 } else {
                     out.u = out.u_cmd;
                 }
@@ -342,6 +376,7 @@ impl ControlOutput {
             x_d: None,
             tension_d: None,
             r_c: None,
+            omega_c: None,
             stabilizing: false,
             saturated: false,
         }

@@ -66,14 +66,27 @@ pub fn virtual_link(x: &V3, v: &V3) -> (V3, V3) {
     (q, q.cross(v) / r)
 }
 
+/// The (virtual) link the law acts on, from the chain state: for n = 1 the
+/// link itself, else [`virtual_link`] of the quadrotor's position and velocity.
+pub fn link_state(link_len: &[f64], q: &[V3], w: &[V3]) -> (V3, V3) {
+    if q.len() == 1 {
+        return (q[0], w[0]);
+    }
+    let (mut x, mut v) = (V3::zeros(), V3::zeros());
+    for ((qi, wi), li) in q.iter().zip(w).zip(link_len) {
+        x += qi * *li;
+        v += wi.cross(qi) * *li;
+    }
+    virtual_link(&x, &v)
+}
+
 /// Errors `e_q = q_d × q`, `e_ω = ω + q̂² ω_d`.
 pub fn errors(q: &V3, w: &V3, r: &DirectionRef) -> (V3, V3) {
     (r.q.cross(q), w + q.cross(&q.cross(&r.omega)))
 }
 
 /// Eqn (dotwu): the closed-loop link acceleration that the controller
-/// imposes on the simplified model. Also the reduced model that the
-/// attitude controller's feedforward is predicted with.
+/// imposes on the simplified model.
 pub fn closed_loop_omega_dot(g: &TautGains, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
     let (e_q, e_w) = errors(q, w, r);
     let qdot = w.cross(q);
@@ -88,33 +101,4 @@ pub fn thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef
     let inner = closed_loop_omega_dot(g, q, w, r) - q.cross(&E3) * c.alpha;
     let u_perp = -q.cross(&inner) / c.beta;
     u_par + u_perp
-}
-
-/// The thrust a time `h` ahead (or behind, h < 0) along the reduced closed
-/// loop (eqns dotqi, dotwu), predicted by one RK4 step: what the attitude
-/// controller differentiates to get `Ω_c`, `Ω̇_c`. `refs` are the desired
-/// direction at `t`, `t + h/2` and `t + h`: the caller has the first one
-/// already, and the trigonometry of the figure-eight is most of the
-/// controller's cost.
-pub fn predicted_thrust(
-    g: &TautGains,
-    c: &LinkConstants,
-    q: &V3,
-    w: &V3,
-    refs: [&DirectionRef; 3],
-    h: f64,
-) -> V3 {
-    let [r0, r_half, r1] = refs;
-    let f = |q: &V3, w: &V3, r: &DirectionRef| -> (V3, V3) {
-        (w.cross(q), closed_loop_omega_dot(g, q, w, r))
-    };
-    let (k1q, k1w) = f(q, w, r0);
-    let (k2q, k2w) = f(&(q + k1q * (h / 2.0)), &(w + k1w * (h / 2.0)), r_half);
-    let (k3q, k3w) = f(&(q + k2q * (h / 2.0)), &(w + k2w * (h / 2.0)), r_half);
-    let (k4q, k4w) = f(&(q + k3q * h), &(w + k3w * h), r1);
-    let mut qn = q + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (h / 6.0);
-    let mut wn = w + (k1w + k2w * 2.0 + k3w * 2.0 + k4w) * (h / 6.0);
-    qn /= qn.norm();
-    wn -= qn * wn.dot(&qn);
-    thrust(g, c, &qn, &wn, r1)
 }

@@ -1,0 +1,165 @@
+//! The attitude feedforward of Section III-C along the **actual** closed loop.
+//!
+//! The attitude controller (eqn Mi) needs `Ω_c = (R_cᵀṘ_c)^∨` and `Ω̇_c`,
+//! and `R_c` is a function of the outer loop's thrust `u(t, s)` (eqns b3i,
+//! Rc), which depends on the whole chain state `s = (q_i, ω_i)`. So `Ṙ_c`
+//! and `R̈_c` need `u̇` and `ü` along the flow of the real chain (eqns
+//! qiddot_M / widot) under the thrust the vehicle actually applies,
+//! `u_a = −f R e3` with `f = −u·R e3` (eqn fi), not under the thrust the
+//! outer loop commands.
+//!
+//! Method: the second-order Taylor path of that flow is computed from the
+//! state, and the outer loop is evaluated on it at `t ± h`:
+//! 1. `ω̇_i` by one O(n) sweep with `u_a` (the integrator reuses it);
+//! 2. `u̇ = (u(t+h, s+hṡ) − u(t−h, s−hṡ)) / 2h`, hence `ḟ` and
+//!    `u̇_a = −ḟ R e3 − f R Ω̂ e3` (eqn dotR);
+//! 3. `ω̈_i` by a forward difference of the sweep along `(ṡ, u̇_a)` with step
+//!    [`JERK_EPS`] (one more sweep; the truncation error is `ε/2 ‖ω⃛‖`,
+//!    about 1e-6 relative here, the rounding error `‖ω̇‖ 1e-16/ε`);
+//! 4. `u(t ± h, s ± hṡ + h²s̈/2)`: the thrusts that
+//!    [`super::attitude::control`] differences into `Ω_c`, `Ω̇_c`.
+//!
+//! Each step is exact up to the O(h²) of the central differences, for any n
+//! and any outer loop: two sweeps and four outer-loop evaluations per
+//! controller call, O(n). The controller knows neither external
+//! disturbances nor actuator limits beyond the thrust bound.
+
+use crate::physics::dynamics::Dynamics;
+use crate::physics::model::Model;
+use crate::physics::so3::{E3, V3};
+use crate::physics::state::State;
+
+/// Step of the forward difference that gives `ω̈_i`, s.
+pub const JERK_EPS: f64 = 1e-6;
+
+/// Scratch of the feedforward; allocated once.
+#[derive(Clone, Debug)]
+pub struct Feedforward {
+    dynamics: Dynamics,
+    omega_dot: Vec<V3>,
+    omega_dot_eps: Vec<V3>,
+    q_dot: Vec<V3>,
+    q_ddot: Vec<V3>,
+    omega_ddot: Vec<V3>,
+    q_path: Vec<V3>,
+    w_path: Vec<V3>,
+    /// The thrust `omega_dot` was computed with, until the next evaluation.
+    force: Option<V3>,
+}
+
+/// The vehicle's thrust magnitude as the plant will apply it.
+#[derive(Clone, Copy, Debug)]
+pub struct AppliedThrust {
+    /// `f` after the thrust bound.
+    pub f: f64,
+    /// The bound clipped `f`, so `ḟ = 0`.
+    pub clipped: bool,
+}
+
+impl Feedforward {
+    pub fn new(n: usize) -> Self {
+        let z = vec![V3::zeros(); n];
+        Self {
+            dynamics: Dynamics::new(n),
+            omega_dot: z.clone(),
+            omega_dot_eps: z.clone(),
+            q_dot: z.clone(),
+            q_ddot: z.clone(),
+            omega_ddot: z.clone(),
+            q_path: z.clone(),
+            w_path: z,
+            force: None,
+        }
+    }
+
+    fn resize(&mut self, n: usize) {
+        if self.q_dot.len() != n {
+            *self = Self::new(n);
+        }
+    }
+
+    /// Forgets the last evaluation's accelerations.
+    pub fn invalidate(&mut self) {
+        self.force = None;
+    }
+
+    /// `ω̇_i` of the last [`Feedforward::predict`], if it was computed with
+    /// exactly the thrust `force` (the integrator then need not sweep again).
+    pub fn omega_dot_for(&self, force: &V3) -> Option<&[V3]> {
+        (self.force.as_ref() == Some(force)).then_some(&self.omega_dot[..])
+    }
+
+    /// The state on the Taylor path of the flow at time offset `tau`: first
+    /// order, or second order once `q̈`, `ω̈` are known.
+    fn path(&mut self, s: &State, tau: f64, second: bool) {
+        let c = if second { 0.5 * tau * tau } else { 0.0 };
+        for i in 0..s.n() {
+            self.q_path[i] = s.q[i] + self.q_dot[i] * tau + self.q_ddot[i] * c;
+            self.w_path[i] = s.omega[i] + self.omega_dot[i] * tau + self.omega_ddot[i] * c;
+        }
+    }
+
+    /// The outer loop's thrust at `t − h` and `t + h` along the actual closed
+    /// loop. `u0` is its thrust at `(t, s)`; `outer(τ, q, ω)` evaluates it at
+    /// `t + τ` for the chain state `(q, ω)`.
+    pub fn predict(
+        &mut self,
+        model: &Model,
+        s: &State,
+        u0: &V3,
+        thrust: AppliedThrust,
+        h: f64,
+        mut outer: impl FnMut(f64, &[V3], &[V3]) -> V3,
+    ) -> [V3; 2] {
+        let n = s.n();
+        self.resize(n);
+        let b3 = s.r * E3;
+        // Eqn (dotR): d/dt (R e3) = R Ω̂ e3.
+        let b3_dot = s.r * s.big_omega.cross(&E3);
+        let f = thrust.f;
+        // The integrator's force is `−(R e3) f` too: the same bits.
+        let u_a = -b3 * f;
+        self.dynamics
+            .omega_dot(model, &s.q, &s.omega, &u_a, &mut self.omega_dot);
+        self.force = Some(u_a);
+        for i in 0..n {
+            self.q_dot[i] = s.omega[i].cross(&s.q[i]);
+        }
+
+        self.path(s, h, false);
+        let u_plus = outer(h, &self.q_path, &self.w_path);
+        self.path(s, -h, false);
+        let u_minus = outer(-h, &self.q_path, &self.w_path);
+        let u_dot = (u_plus - u_minus) / (2.0 * h);
+        let f_dot = if thrust.clipped {
+            0.0
+        } else {
+            -(u_dot.dot(&b3) + u0.dot(&b3_dot))
+        };
+        let u_a_dot = -(b3 * f_dot + b3_dot * f);
+
+        let e = JERK_EPS;
+        for i in 0..n {
+            self.q_path[i] = s.q[i] + self.q_dot[i] * e;
+            self.w_path[i] = s.omega[i] + self.omega_dot[i] * e;
+        }
+        self.dynamics.omega_dot(
+            model,
+            &self.q_path,
+            &self.w_path,
+            &(u_a + u_a_dot * e),
+            &mut self.omega_dot_eps,
+        );
+        for i in 0..n {
+            self.omega_ddot[i] = (self.omega_dot_eps[i] - self.omega_dot[i]) / e;
+            // q̈ = ω̇ × q + ω × q̇.
+            self.q_ddot[i] = self.omega_dot[i].cross(&s.q[i]) + s.omega[i].cross(&self.q_dot[i]);
+        }
+
+        self.path(s, -h, true);
+        let um = outer(-h, &self.q_path, &self.w_path);
+        self.path(s, h, true);
+        let up = outer(h, &self.q_path, &self.w_path);
+        [um, up]
+    }
+}

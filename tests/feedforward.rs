@@ -1,0 +1,255 @@
+//! The attitude feedforward along the actual closed loop (issue: fidelity)
+//! and the once-per-step switch of the flexible controller. No GPU.
+
+use tetherquad::physics::controller::{Controller, ControllerConfig, Mode};
+use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::{Sample, Simulation};
+use tetherquad::physics::so3::{M3, V3, vee};
+
+fn shipped_text(name: &str) -> String {
+    std::fs::read_to_string(format!(
+        "{}/assets/scenarios/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+/// A shipped scenario with some `key = value` lines replaced (the key must exist).
+fn edited(name: &str, edits: &[(&str, &str)]) -> Scenario {
+    let mut text = shipped_text(name);
+    for (key, value) in edits {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{key} =")))
+            .unwrap_or_else(|| panic!("{name} has no line `{key} = …`"))
+            .to_owned();
+        text = text.replacen(&line, &format!("{key} = {value}"), 1);
+    }
+    Scenario::from_toml(&text).unwrap()
+}
+
+fn simulation(s: &Scenario) -> Simulation {
+    let c = Controller::new(s.controller, &s.model, &s.initial).unwrap();
+    Simulation::new(s.model.clone(), c, s.initial.clone(), s.dt)
+}
+
+/// Runs `s` for `duration` s, calling `each` on every step's sample.
+fn run(s: &Scenario, duration: f64, mut each: impl FnMut(&Sample)) -> Sample {
+    let mut sim = simulation(s);
+    let mut sample = sim.sample();
+    each(&sample);
+    let steps = (duration / s.dt).round() as u64;
+    for _ in 0..steps {
+        sim.step().unwrap();
+        sim.sample_into(&mut sample);
+        each(&sample);
+    }
+    sample
+}
+
+#[test]
+fn the_section_iv_switch_happens_once_at_a_step_boundary() {
+    for switch in [1.5, 3.0, 10.0] {
+        let s = edited(
+            "fig5-flexible-n5.toml",
+            &[("switch_time", &format!("{switch:?}"))],
+        );
+        let (mut max_m, mut max_ew, mut max_m_switch) = (0.0f64, 0.0f64, 0.0f64);
+        let mut f = Vec::new();
+        run(&s, switch + 2.0, |smp| {
+            let c = &smp.control;
+            max_m = max_m.max(c.moment.norm());
+            if (smp.t - switch).abs() < 0.05 {
+                max_m_switch = max_m_switch.max(c.moment.norm());
+            }
+            max_ew = max_ew.max(c.e_big_omega);
+            // The law of the step that starts at t.
+            assert_eq!(
+                c.stabilizing,
+                smp.t >= switch,
+                "switch {switch}: mode at t = {}",
+                smp.t
+            );
+            f.push((smp.t, c.f));
+        });
+        // Before the fix, ‖M‖ reached 949 N m at the switch (Ω_c ≈ 88 rad/s).
+        assert!(
+            max_m_switch <= 5.0,
+            "switch {switch}: ‖M‖ = {max_m_switch} N m at the switch"
+        );
+        // Switching at 1.5 s, with the vehicle still 1.4 m below x_d, the
+        // LQR overshoots and the tether snaps taut at t ≈ 2.33 s (T: 3 → 23
+        // N in 50 ms); R_c turns fast there and tracking it (e_R ≈ 2e-6)
+        // takes 6.6 N m. That is the demand of the closed loop, not a fling.
+        let bound = if switch < 2.0 { 7.0 } else { 5.0 };
+        assert!(max_m <= bound, "switch {switch}: max ‖M‖ = {max_m} N m");
+        assert!(max_ew <= 10.0, "switch {switch}: max e_Ω = {max_ew} rad/s");
+        // f jumps once, at the first step of the stabilizer: a jump is a
+        // change over one step that is 5x larger than over the steps beside
+        // it (f also moves fast where it is smooth, up to 1.3 N/ms while the
+        // linearizing law holds a nearly straight tether at switch 10 s).
+        let d: Vec<f64> = f.windows(2).map(|w| (w[1].1 - w[0].1).abs()).collect();
+        let jumps: Vec<f64> = (1..d.len() - 1)
+            .filter(|&k| d[k] > 0.1 && d[k] > 5.0 * d[k - 1].max(d[k + 1]))
+            .map(|k| f[k + 1].0)
+            .collect();
+        assert_eq!(jumps.len(), 1, "switch {switch}: f jumps at {jumps:?}");
+        assert!((jumps[0] - switch).abs() < 1e-9, "jump at {}", jumps[0]);
+        eprintln!(
+            "switch {switch}: max ‖M‖ {max_m:.2} N m ({max_m_switch:.2} at the switch), max e_Ω {max_ew:.2} rad/s, jump of f {:.2} N",
+            d.iter().fold(0.0f64, |a, b| a.max(*b))
+        );
+    }
+}
+
+#[test]
+fn attitude_error_converges_for_the_flexible_tether_figures() {
+    for (name, bound) in [
+        ("fig3-taut-n5-T10.toml", 1e-6),
+        ("fig4-taut-n5-T20.toml", 1e-6),
+        ("fig2-taut-n1.toml", 6.9e-9),
+    ] {
+        let s = edited(name, &[]);
+        let last = run(&s, 10.0, |_| {});
+        assert!(
+            last.control.e_r < bound,
+            "{name}: e_R(10 s) = {:e}",
+            last.control.e_r
+        );
+    }
+}
+
+#[test]
+fn attitude_error_vanishes_for_a_fixed_direction_with_three_links() {
+    let mut text = shipped_text("fig3-taut-n5-T10.toml")
+        .replace("links = 5", "links = 3")
+        .replace(
+            "trajectory = \"figure-eight\"",
+            "direction = [0.5, 0.0, -0.8660254037844386]",
+        );
+    // Start from a tilted, straight tether.
+    let start = text.find("[initial]").unwrap();
+    let end = start + text[start..].find("\n[").unwrap();
+    text.replace_range(
+        start..end,
+        "[initial]\ndirections = [[0.0, 0.6, -0.8], [0.0, 0.6, -0.8], [0.0, 0.6, -0.8]]\n",
+    );
+    let s = Scenario::from_toml(&text).unwrap();
+    let last = run(&s, 6.0, |_| {});
+    assert!(last.control.e_r < 1e-8, "e_R(6 s) = {:e}", last.control.e_r);
+}
+
+/// The controller's `Ω_c` against `R_c` recorded along the run at dt = 1e-4
+/// and differenced: `Ω_c ≈ (R_cᵀ Ṙ_c)^∨` with `Ṙ_c` from the five-point
+/// stencil (error O(dt⁴)).
+fn check_omega_c(s: &Scenario, duration: f64) -> f64 {
+    let mut s = s.clone();
+    s.dt = 1e-4;
+    let mut rc: Vec<M3> = Vec::new();
+    let mut oc: Vec<V3> = Vec::new();
+    run(&s, duration, |smp| {
+        rc.push(smp.control.r_c.unwrap());
+        oc.push(smp.control.omega_c.unwrap());
+    });
+    let scale = oc.iter().map(|w| w.norm()).fold(0.0, f64::max);
+    assert!(scale > 0.03, "the run barely turns: max |Ω_c| = {scale}");
+    let mut worst = 0.0f64;
+    for k in 2..rc.len() - 2 {
+        // Fourth-order central difference of the recorded R_c.
+        let rc_dot = (rc[k - 2] - rc[k - 1] * 8.0 + rc[k + 1] * 8.0 - rc[k + 2]) / (12.0 * s.dt);
+        let fd = vee(&(rc[k].transpose() * rc_dot));
+        let rel = (fd - oc[k]).norm() / oc[k].norm().max(0.01 * scale);
+        worst = worst.max(rel);
+    }
+    worst
+}
+
+#[test]
+fn omega_c_matches_the_recorded_commanded_attitude() {
+    // Fig. 3 with n links, all starting horizontal along e1.
+    let taut = |n: usize| {
+        let dirs = vec!["[1.0, 0.0, 0.0]"; n].join(", ");
+        let zeros = vec!["[0.0, 0.0, 0.0]"; n].join(", ");
+        edited(
+            "fig3-taut-n5-T10.toml",
+            &[
+                ("links", &n.to_string()),
+                ("directions", &format!("[{dirs}]")),
+                ("angular_velocities", &format!("[{zeros}]")),
+            ],
+        )
+    };
+    let mut cases = vec![
+        (
+            "taut n = 1".to_string(),
+            edited("fig2-taut-n1.toml", &[]),
+            1.5,
+        ),
+        ("taut n = 3".into(), taut(3), 1.5),
+        ("taut n = 5".into(), taut(5), 1.5),
+    ];
+    for n in [3usize, 5] {
+        cases.push((
+            format!("flexible n = {n}"),
+            edited("fig5-flexible-n5.toml", &[("links", &n.to_string())]),
+            1.5,
+        ));
+    }
+    for (what, s, duration) in &cases {
+        let worst = check_omega_c(s, *duration);
+        eprintln!("{what}: Ω_c agrees to {worst:.1e} relative");
+        assert!(worst < 1e-4, "{what}: Ω_c off by {worst:e} relative");
+    }
+}
+
+#[test]
+fn switching_into_flexible_mid_run_starts_y_d_where_the_vehicle_is() {
+    // Fig. 5's hanging chain held by a constant thrust for 2 s, then the
+    // flexible controller takes over (as from the window's mode selector).
+    let s = edited("fig5-flexible-n5.toml", &[("mode", "\"open-loop\"")]);
+    let mut sim = simulation(&s);
+    let hover = tetherquad::physics::controller::OpenLoop {
+        thrust: V3::zeros(),
+        f: (s.model.m + 0.5 * s.model.tether_mass()) * s.model.g,
+        moment: V3::zeros(),
+    };
+    let (model, state) = (sim.model.clone(), sim.state.clone());
+    let open = ControllerConfig {
+        mode: Mode::OpenLoop(hover),
+        ..*sim.controller.config()
+    };
+    sim.controller
+        .set_config(open, &model, &state, 0.0)
+        .unwrap();
+    for _ in 0..2000 {
+        sim.step().unwrap();
+    }
+    let x_now = sim.state.position(&sim.model.link_len);
+    let flexible = ControllerConfig {
+        mode: Mode::Flexible(Default::default()),
+        ..*sim.controller.config()
+    };
+    let (model, state, t) = (sim.model.clone(), sim.state.clone(), sim.t);
+    sim.controller
+        .set_config(flexible, &model, &state, t)
+        .unwrap();
+    let smp = sim.sample();
+    assert!(
+        (smp.control.x_d.unwrap() - x_now).norm() < 1e-12,
+        "y_d(t0) = {} but x = {x_now}",
+        smp.control.x_d.unwrap()
+    );
+    // switch_time (3 s) counts from the switch at t = 2 s.
+    assert!(!smp.control.stabilizing);
+    for _ in 0..2999 {
+        sim.step().unwrap();
+    }
+    let smp = sim.sample();
+    assert!(!smp.control.stabilizing, "t = {}", sim.t);
+    // It tracked: at the end of the manoeuvre x is within 4 cm of y_d (it
+    // started with the hover's velocity, not ẏ_d: 0.038 m measured).
+    let e_x = (smp.x - smp.control.x_d.unwrap()).norm();
+    assert!(e_x < 0.05, "|x − y_d| = {e_x} m at t = {}", smp.t);
+    sim.step().unwrap();
+    assert!(sim.sample().control.stabilizing, "t = {}", sim.t);
+}
