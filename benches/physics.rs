@@ -38,27 +38,43 @@ fn sim(n: usize, mode: Mode) -> Simulation {
     Simulation::new(model, c, s, if n >= 1000 { 1e-4 } else { 1e-3 })
 }
 
+/// Simulated steps between restarts from the initial state: the free chain
+/// whips and, at a coarse step, diverges after some seconds; the window
+/// stays well inside the time it runs cleanly.
+const WINDOW: u32 = 200;
+
+/// Times `sim.step()`. A diverged step fails the benchmark: a run that only
+/// measured how fast NaN propagates would be a lie.
+fn bench_steps(b: &mut criterion::Bencher, sim: Simulation) {
+    let start = sim.clone();
+    let mut s = sim;
+    let mut k = 0;
+    b.iter(|| {
+        if k == WINDOW {
+            s = start.clone();
+            k = 0;
+        }
+        k += 1;
+        if let Err(e) = s.step() {
+            panic!("the benchmark's run diverged: {e}");
+        }
+    });
+}
+
 fn steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4_step_full_model");
     for n in [1usize, 5, 20, 100, 1000] {
         g.bench_with_input(BenchmarkId::new("none", n), &n, |b, &n| {
-            let mut s = sim(n, Mode::None);
-            let snapshot = s.state.clone();
-            b.iter(|| {
-                if s.step().is_err() {
-                    s.state = snapshot.clone();
-                }
-            });
+            bench_steps(b, sim(n, Mode::None))
         });
         if n <= 100 {
             g.bench_with_input(BenchmarkId::new("taut", n), &n, |b, &n| {
-                let mut s = sim(n, taut());
-                let snapshot = s.state.clone();
-                b.iter(|| {
-                    if s.step().is_err() {
-                        s.state = snapshot.clone();
-                    }
-                });
+                bench_steps(b, sim(n, taut()))
+            });
+        }
+        if (5..=100).contains(&n) {
+            g.bench_with_input(BenchmarkId::new("flexible", n), &n, |b, &n| {
+                bench_steps(b, sim(n, flexible()))
             });
         }
     }

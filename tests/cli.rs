@@ -523,8 +523,41 @@ fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
         .arg("-version")
         .output()
         .is_ok_and(|o| o.status.success());
+    // .ci/run installs ffmpeg: there the video path always runs.
+    assert!(
+        has_ffmpeg || std::env::var_os("CI").is_none(),
+        "CI must have ffmpeg (apt-get install ffmpeg)"
+    );
     if has_ffmpeg {
-        assert!(o.status.success() && std::fs::metadata(&mp4).unwrap().len() > 0);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // ffprobe, not our own code, counts the frames and reads the size.
+        let probe = Command::new("ffprobe")
+            .args([
+                "-v",
+                "error",
+                "-select_streams",
+                "v:0",
+                "-count_frames",
+                "-show_entries",
+                "stream=width,height,nb_read_frames",
+                "-of",
+                "default=noprint_wrappers=1",
+            ])
+            .arg(&mp4)
+            .output()
+            .expect("ffprobe comes with ffmpeg");
+        let text = String::from_utf8_lossy(&probe.stdout).into_owned();
+        let field = |k: &str| {
+            text.lines()
+                .find_map(|l| l.strip_prefix(&format!("{k}=")))
+                .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
+                .to_owned()
+        };
+        assert_eq!(
+            (field("width"), field("height"), field("nb_read_frames")),
+            ("64".into(), "48".into(), "4".into()),
+            "ffprobe: {text}"
+        );
     } else {
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(

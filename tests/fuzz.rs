@@ -1,9 +1,99 @@
-//! Property test: the scenario parser never panics, whatever it is fed.
+//! Property tests of the scenario parser: it never panics, whatever it is
+//! fed, and a file it accepts is fully valid ("parse, don't validate").
 
 use proptest::prelude::*;
+use tetherquad::physics::controller::{Controller, Mode};
 use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::Simulation;
 
-const BASE: &str = include_str!("../assets/scenarios/fig5-flexible-n5.toml");
+/// Every shipped scenario, so that every section's keys get mutated.
+const BASES: [&str; 5] = [
+    include_str!("../assets/scenarios/fig2-taut-n1.toml"),
+    include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
+    include_str!("../assets/scenarios/fig4-taut-n5-T20.toml"),
+    include_str!("../assets/scenarios/fig5-flexible-n5.toml"),
+    include_str!("../bench/taut-n100.toml"),
+];
+
+/// The `key = value` lines of a file (comments and section headers are not
+/// mutated: they would mostly test the TOML crate).
+fn value_lines(text: &str) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if !t.starts_with('#') && !t.starts_with('[') && t.contains('=') {
+            out.push((start, start + line.trim_end_matches('\n').len()));
+        }
+        start += line.len();
+    }
+    out
+}
+
+fn finite_positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+/// What "valid" means for a scenario that exists: every number finite,
+/// every physical quantity positive, the state on (S²)ⁿ × SO(3), gains
+/// positive; and it builds a controller and runs without panicking (a run
+/// may diverge: that is reported, not a crash).
+fn assert_fully_valid(s: &Scenario) -> Result<(), TestCaseError> {
+    let m = &s.model;
+    prop_assert!(finite_positive(s.dt) && finite_positive(s.duration));
+    prop_assert!(finite_positive(m.m) && m.n() >= 1);
+    prop_assert!(
+        m.link_mass
+            .iter()
+            .chain(&m.link_len)
+            .all(|&v| finite_positive(v))
+    );
+    prop_assert!((0..3).all(|k| finite_positive(m.j[(k, k)])));
+    prop_assert!(m.j_inv.iter().all(|v| v.is_finite()));
+    prop_assert_eq!(s.initial.n(), m.n());
+    prop_assert!(s.initial.is_finite());
+    for (q, w) in s.initial.q.iter().zip(&s.initial.omega) {
+        prop_assert!((q.norm() - 1.0).abs() < 1e-12 && w.dot(q).abs() < 1e-9 * (1.0 + w.norm()));
+    }
+    let r = s.initial.r;
+    prop_assert!((r.transpose() * r - nalgebra::Matrix3::identity()).norm() < 1e-12);
+    let a = &s.controller.attitude;
+    prop_assert!(finite_positive(a.k_r) && finite_positive(a.k_omega) && finite_positive(a.eps));
+    prop_assert!((a.b1d.norm() - 1.0).abs() < 1e-12);
+    match s.controller.mode {
+        Mode::Taut(g) => {
+            prop_assert!(finite_positive(g.kq) && finite_positive(g.kw));
+            prop_assert!(g.tension.is_finite());
+        }
+        Mode::Flexible(g) => {
+            prop_assert!(finite_positive(g.kx) && finite_positive(g.kv));
+            prop_assert!(finite_positive(g.lqr_q) && finite_positive(g.lqr_r));
+            prop_assert!(g.delta.is_finite() && g.gamma.is_finite());
+            prop_assert!(g.switch_time.is_finite() && g.switch_time >= 0.0);
+        }
+        Mode::OpenLoop(o) => {
+            prop_assert!(
+                o.thrust
+                    .iter()
+                    .chain(o.moment.iter())
+                    .all(|v| v.is_finite())
+            );
+            prop_assert!(o.f.is_finite());
+        }
+        Mode::None => {}
+    }
+    // A controller that cannot be built (e.g. an LQR that fails) is an
+    // error the front ends report; a panic here is a bug.
+    if let Ok(c) = Controller::new(s.controller, m, &s.initial) {
+        let mut sim = Simulation::new(m.clone(), c, s.initial.clone(), s.dt);
+        for _ in 0..5 {
+            if sim.step().is_err() {
+                break;
+            }
+        }
+    }
+    Ok(())
+}
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
@@ -15,36 +105,46 @@ proptest! {
     }
 
     #[test]
-    fn mutated_numbers_never_panic(
-        pos in 0usize..BASE.len(),
+    fn mutated_values_are_rejected_or_fully_valid(
+        base in 0usize..BASES.len(),
+        line in any::<prop::sample::Index>(),
         value in prop_oneof![
             Just("nan".to_string()), Just("-inf".to_string()), Just("0".to_string()),
             Just("-1e308".to_string()), Just("1e308".to_string()), Just("\"x\"".to_string()),
-            Just("[]".to_string()), Just("[[1.0]]".to_string()),
+            Just("[]".to_string()), Just("[[1.0]]".to_string()), Just("[0.0, 0.0, 0.0]".to_string()),
+            Just("-1".to_string()), Just("1e-300".to_string()), Just("true".to_string()),
             any::<f64>().prop_map(|v| format!("{v:?}")), any::<i64>().prop_map(|v| v.to_string()),
+            (-100.0f64..100.0).prop_map(|v| format!("{v:?}")),
         ],
     ) {
-        // Replace the value of the line containing `pos`.
-        let mut pos = pos;
-        while !BASE.is_char_boundary(pos) {
-            pos -= 1;
-        }
-        let start = BASE[..pos].rfind('\n').map(|p| p + 1).unwrap_or(0);
-        let end = BASE[pos..].find('\n').map(|p| p + pos).unwrap_or(BASE.len());
-        let line = &BASE[start..end];
-        if let Some((key, _)) = line.split_once('=') {
-            let text = format!("{}{key}= {value}{}", &BASE[..start], &BASE[end..]);
-            if let Ok(s) = Scenario::from_toml(&text) {
-                // A scenario that parses is valid: its numbers are finite.
-                prop_assert!(s.dt > 0.0 && s.model.m > 0.0 && s.initial.is_finite());
+        let text = BASES[base];
+        let lines = value_lines(text);
+        let (start, end) = lines[line.index(lines.len())];
+        let key = text[start..end].split_once('=').map(|(k, _)| k).unwrap_or_default();
+        let mutated = format!("{}{key}= {value}{}", &text[..start], &text[end..]);
+        match Scenario::from_toml(&mutated) {
+            Ok(s) => assert_fully_valid(&s)?,
+            // One line that names the key (SPEC §3).
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(!msg.contains('\n'), "{}", msg);
+                // It names the key, or the derived quantity that the new
+                // value makes impossible (the hanging shape of a chain).
+                prop_assert!(
+                    msg.contains(key.trim()) || msg.starts_with("[initial] hanging"),
+                    "{} does not name `{}`", msg, key.trim()
+                );
             }
         }
     }
 
     #[test]
-    fn truncated_files_never_panic(cut in 0usize..BASE.len()) {
-        if let Some(head) = BASE.get(..cut) {
-            let _ = Scenario::from_toml(head);
+    fn truncated_files_never_panic(base in 0usize..BASES.len(), cut in any::<prop::sample::Index>()) {
+        let text = BASES[base];
+        if let Some(head) = text.get(..cut.index(text.len()))
+            && let Ok(s) = Scenario::from_toml(head)
+        {
+            assert_fully_valid(&s)?;
         }
     }
 }

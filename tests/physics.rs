@@ -161,27 +161,34 @@ fn energy_drift(n: usize, dt: f64, duration: f64) -> Result<f64, String> {
 
 #[test]
 fn energy_is_conserved_with_zero_input() {
-    for n in [1usize, 2, 5] {
-        let drift = energy_drift(n, 1e-4, 20.0).unwrap();
-        println!("energy drift n={n} dt=1e-4 over 20 s: {drift:.3e} m_T g L");
-        assert!(drift < 1e-6, "n={n}: relative energy drift {drift:e}");
-    }
-    // Reported (README), with loose bounds: the coarse step lets the whipping
-    // tip of a long chain lose accuracy, not stability.
-    for (n, dt) in [(5usize, 1e-3), (20, 1e-4)] {
+    // Bounds at about 10x what the README reports (largest error over 20 s,
+    // relative to m_T g L): a wrong sign or factor anywhere in the dynamics
+    // or the energy is orders of magnitude above them.
+    for (n, dt, measured) in [
+        (1usize, 1e-4, 5.0e-14),
+        (2, 1e-4, 8.8e-14),
+        (5, 1e-4, 2.4e-8),
+        (5, 1e-3, 1.3e-4),
+        (20, 1e-4, 8.0e-5),
+    ] {
         let d = energy_drift(n, dt, 20.0).unwrap();
         println!("energy drift n={n} dt={dt:e} over 20 s: {d:.3e} m_T g L");
-        assert!(d < 5e-2, "n={n} dt={dt}: {d:e}");
+        assert!(
+            d < 10.0 * measured,
+            "n={n} dt={dt}: relative energy drift {d:e} (README: {measured:e})"
+        );
     }
     // n = 20 at dt = 1e-3 is too coarse for the whipping tip: the run must
-    // be stopped and reported, not produce NaN.
-    match energy_drift(20, 1e-3, 20.0) {
-        Ok(d) => println!("energy drift n=20 dt=1e-3 over 20 s: {d:.3e} m_T g L"),
-        Err(e) => {
-            println!("n=20 dt=1e-3: {e}");
-            assert!(e.contains("diverged"));
-        }
-    }
+    // be stopped and reported (at t ≈ 8.2 s), not produce NaN.
+    let e = energy_drift(20, 1e-3, 20.0).expect_err("n = 20 at dt = 1e-3 diverges");
+    println!("n=20 dt=1e-3: {e}");
+    assert!(e.starts_with("simulation diverged at t = "), "{e}");
+    let t: f64 = e["simulation diverged at t = ".len()..]
+        .split(' ')
+        .next()
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    assert!((7.0..9.5).contains(&t), "diverged at t = {t}");
 }
 
 #[test]

@@ -7,8 +7,14 @@ use std::process::Command;
 #[test]
 fn window_under_xvfb_shows_the_view_and_the_panel() {
     if Command::new("xvfb-run").arg("--help").output().is_err() {
-        // .ci/run installs xvfb; a developer machine may not have it.
-        eprintln!("SKIPPED: xvfb-run is not installed (apt-get install xvfb xauth)");
+        // .ci/run installs xvfb, so there this test always runs; a
+        // developer without it opts out explicitly.
+        assert!(
+            std::env::var_os("TETHERQUAD_SKIP_WINDOW_TEST").is_some(),
+            "xvfb-run is not installed: apt-get install xvfb xauth, or set \
+             TETHERQUAD_SKIP_WINDOW_TEST=1 to skip the window test"
+        );
+        println!("skipped: xvfb-run is not installed and TETHERQUAD_SKIP_WINDOW_TEST is set");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

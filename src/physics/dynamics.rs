@@ -365,11 +365,18 @@ pub fn dense_omega_dot(model: &Model, q: &[V3], omega: &[V3], u: &V3) -> Vec<V3>
 mod tests {
     use super::*;
 
-    /// In a build with AVX2 lanes this compares them with the portable ones:
-    /// same operations in the same order, so the same bits. (In a portable
-    /// build both are the same type.)
+    /// The AVX2 lanes against the portable ones: the same operations in
+    /// the same order, so the same bits. Two different implementations in
+    /// every build (the AVX2 one is compiled for tests on any x86-64); on a
+    /// CPU without AVX2 the test says that it was skipped.
+    #[cfg(target_arch = "x86_64")]
     #[test]
-    fn fast_and_portable_lanes_agree_bit_for_bit() {
+    fn avx_and_portable_lanes_agree_bit_for_bit() {
+        use crate::physics::lanes::avx::Avx;
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            println!("skipped: this CPU has no AVX2, only the portable lanes run");
+            return;
+        }
         let n = 37;
         let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
         let q: Vec<V3> = (0..n)
@@ -382,7 +389,7 @@ mod tests {
         let u = V3::new(0.4, -0.3, -9.0);
         let (mut s1, mut s2) = (ChainSolver::<1>::new(n), ChainSolver::<1>::new(n));
         let (mut a1, mut a2) = (ChainAccel::new(n), ChainAccel::new(n));
-        let x1 = chain_with::<Fast, true>(
+        let x1 = chain_with::<Avx, true>(
             &mut s1,
             &model,
             &q,
@@ -403,14 +410,14 @@ mod tests {
         assert_eq!(a1.omega_dot, a2.omega_dot);
         assert_eq!(a1.joint_force, a2.joint_force);
         assert_eq!(x1, x2);
-        // Without the joint forces: the same accelerations.
+        // The build's lanes without the joint forces: the same accelerations.
         let mut wd = vec![V3::zeros(); n];
         let x3 = Dynamics::new(n).omega_dot(&model, &q, &w, &u, &mut wd);
         assert_eq!(wd, a1.omega_dot);
         assert_eq!(x3, x1);
         let (mut f1, mut f2) = (ChainSolver::<4>::new(n), ChainSolver::<4>::new(n));
         assert_eq!(
-            affine_with::<Fast>(&mut f1, &model, &q, &w),
+            affine_with::<Avx>(&mut f1, &model, &q, &w),
             affine_with::<L4>(&mut f2, &model, &q, &w)
         );
     }

@@ -187,10 +187,14 @@ pub(crate) type Fast = avx::Avx;
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
 pub(crate) type Fast = L4;
 
-#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-mod avx {
-    //! Safety: this module is compiled only for targets with AVX2, so the
-    //! CPU has every intrinsic used here.
+#[cfg(all(target_arch = "x86_64", any(test, target_feature = "avx2")))]
+pub(crate) mod avx {
+    //! AVX2 lanes: the build's `Fast` type when it targets AVX2; in a test
+    //! build for any x86-64 too, so that the tests compare them with the
+    //! portable lanes wherever the CPU has AVX2 (a run-time check there).
+    //!
+    //! Safety: `Avx` is used only where the CPU has AVX2: in a build that
+    //! targets it (the type `Fast`), or in tests after a run-time check.
 
     use super::{L4, Lanes};
     use std::arch::x86_64::*;
@@ -202,7 +206,7 @@ mod avx {
     impl Lanes for Avx {
         #[inline(always)]
         fn load(v: &L4) -> Self {
-            // SAFETY: AVX is present (module note); L4 is 32-byte aligned.
+            // SAFETY: AVX2 is present (module note); L4 is 32-byte aligned.
             Avx(unsafe { _mm256_load_pd(v.0.as_ptr()) })
         }
 
@@ -335,8 +339,13 @@ mod tests {
         check::<L4>();
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[test]
-    fn fast_lanes_compute_what_they_say() {
-        check::<Fast>();
+    fn avx_lanes_compute_what_they_say() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            println!("skipped: this CPU has no AVX2");
+            return;
+        }
+        check::<avx::Avx>();
     }
 }

@@ -34,13 +34,13 @@ pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
 
 /// First-order state space of eqn (LEOM), `z = [𝐱; 𝐱̇]`:
 /// `ż = [[0, I], [−𝐌⁻¹𝐆, 0]] z + [0; 𝐌⁻¹𝐁] δu`.
-pub fn state_space(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
+///
+/// `𝐌 = M ⊗ I₂` is SPD (a kinetic-energy matrix); with extreme but finite
+/// masses and lengths rounding can still break that, which is an error.
+pub fn state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
     let n2 = 2 * model.n();
     let (mm, gg, bb) = paper_leom(model);
-    // 𝐌 = M ⊗ I₂ is SPD (a kinetic-energy matrix): Cholesky never fails on a valid model.
-    let chol = mm
-        .cholesky()
-        .expect("the inertia matrix of a valid model is SPD");
+    let chol = mm.cholesky().ok_or(LqrError::NotPositiveDefinite)?;
     let mg = chol.solve(&gg);
     let mb = chol.solve(&bb);
     let mut a = DMatrix::zeros(2 * n2, 2 * n2);
@@ -48,12 +48,12 @@ pub fn state_space(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
     a.view_mut((n2, 0), (n2, n2)).copy_from(&(-mg));
     let mut b = DMatrix::zeros(2 * n2, 3);
     b.view_mut((n2, 0), (n2, 3)).copy_from(&mb);
-    (a, b)
+    Ok((a, b))
 }
 
 /// LQR gain for eqn (uLC), `δu = −K z` with `Q = q I`, `R = r I`.
 pub fn lqr_gain(model: &Model, q_weight: f64, r_weight: f64) -> Result<Lqr, LqrError> {
-    let (a, b) = state_space(model);
+    let (a, b) = state_space(model)?;
     let nz = a.nrows();
     care(
         &a,
@@ -173,7 +173,7 @@ mod tests {
     fn lqr_makes_the_linear_chain_hurwitz() {
         for n in [2usize, 5, 10] {
             let m = model(n);
-            let (a, b) = state_space(&m);
+            let (a, b) = state_space(&m).unwrap();
             let lqr = lqr_gain(&m, 1.0, 1.0).unwrap();
             let closed = &a - &b * &lqr.k;
             let abscissa = crate::physics::lqr::spectral_abscissa(&closed);

@@ -22,6 +22,8 @@ pub enum LqrError {
     NoConvergence,
     #[error("the Riccati solution is not accurate (residual {0:.2e})")]
     Inaccurate(f64),
+    #[error("the inertia matrix 𝐌 of eqn (LEOM) is not positive definite in floating point")]
+    NotPositiveDefinite,
 }
 
 /// Solution of the CARE and the optimal gain `K = R⁻¹ Bᵀ X` (`δu = −K z`).

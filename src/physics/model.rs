@@ -38,6 +38,8 @@ pub enum ModelError {
     NonPositive { what: String, value: f64 },
     #[error("the inertia matrix must be symmetric positive definite")]
     BadInertia,
+    #[error("masses and lengths this large overflow (m_T g L = {0:e})")]
+    TooLarge(f64),
 }
 
 fn positive(what: impl Into<String>, value: f64) -> Result<f64, ModelError> {
@@ -72,6 +74,12 @@ impl Model {
         for (i, (mi, li)) in link_mass.iter().zip(&link_len).enumerate() {
             positive(format!("mass of link {}", i + 1), *mi)?;
             positive(format!("length of link {}", i + 1), *li)?;
+        }
+        // Every term of the dynamics is a product of a few of these: keep
+        // the largest such scale (and its square, in the LQR) finite.
+        let scale = (m + link_mass.iter().sum::<f64>()) * GRAVITY * link_len.iter().sum::<f64>();
+        if !(scale * scale).is_finite() {
+            return Err(ModelError::TooLarge(scale));
         }
         let j = Matrix3::from_diagonal(&V3::new(inertia_diag[0], inertia_diag[1], inertia_diag[2]));
         let j_inv = j.try_inverse().ok_or(ModelError::BadInertia)?;

@@ -1,5 +1,6 @@
-//! The attitude feedforward along the actual closed loop (issue: fidelity)
-//! and the once-per-step switch of the flexible controller. No GPU.
+//! The controllers in the loop: the attitude feedforward along the actual
+//! closed loop, the once-per-step switch of the flexible controller, live
+//! changes of its gains. No GPU.
 
 use tetherquad::physics::controller::{Controller, ControllerConfig, Mode};
 use tetherquad::physics::scenario::Scenario;
@@ -252,4 +253,43 @@ fn switching_into_flexible_mid_run_starts_y_d_where_the_vehicle_is() {
     assert!(e_x < 0.05, "|x − y_d| = {e_x} m at t = {}", smp.t);
     sim.step().unwrap();
     assert!(sim.sample().control.stabilizing, "t = {}", sim.t);
+}
+
+#[test]
+fn a_live_change_of_the_lqr_weights_recomputes_the_gain() {
+    let s = edited("fig5-flexible-n5.toml", &[("switch_time", "0.0")]);
+    // A perturbed upright chain, where eqn (uLC) acts.
+    let mut state = s.initial.clone();
+    for (i, q) in state.q.iter_mut().enumerate() {
+        *q = V3::new(0.05 * (i as f64 + 1.0), -0.02, -1.0).normalize();
+    }
+    let thrust = |c: &mut Controller| {
+        c.begin_step(1.0);
+        let out = c.evaluate(&s.model, 1.0, &state);
+        assert!(out.stabilizing);
+        out.u_cmd
+    };
+    let gains = |lqr_q: f64| {
+        let Mode::Flexible(g) = s.controller.mode else {
+            unreachable!()
+        };
+        ControllerConfig {
+            mode: Mode::Flexible(tetherquad::physics::controller::FlexibleGains { lqr_q, ..g }),
+            ..s.controller
+        }
+    };
+    let mut live = Controller::new(gains(1.0), &s.model, &state).unwrap();
+    let before = thrust(&mut live);
+    live.set_config(gains(100.0), &s.model, &state, 1.0)
+        .unwrap();
+    let after = thrust(&mut live);
+    let fresh = thrust(&mut Controller::new(gains(100.0), &s.model, &state).unwrap());
+    assert!(
+        (after - before).norm() > 0.1,
+        "Q = 100 I must act harder than Q = I: {before} vs {after}"
+    );
+    assert_eq!(
+        after, fresh,
+        "the live gain is the one a new controller computes"
+    );
 }
