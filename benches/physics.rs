@@ -72,7 +72,8 @@ fn steps(c: &mut Criterion) {
                 bench_steps(b, sim(n, taut()))
             });
         }
-        if (5..=100).contains(&n) {
+        // The LQR of eqn (LEOM) does not converge for n = 100 (a 400-state CARE).
+        if (5..=20).contains(&n) {
             g.bench_with_input(BenchmarkId::new("flexible", n), &n, |b, &n| {
                 bench_steps(b, sim(n, flexible()))
             });
