@@ -59,16 +59,17 @@ fn side_camera() -> Camera {
     }
 }
 
-fn project(scene: &Scene, p: Vec3) -> (u32, u32) {
-    let vp = SceneRenderer::view_proj(scene, W as f32 / H as f32);
-    let c = vp * p.extend(1.0);
-    let ndc = c.truncate() / c.w;
-    let x = ((ndc.x + 1.0) * 0.5 * W as f32) as u32;
-    let y = ((1.0 - ndc.y) * 0.5 * H as f32) as u32;
-    (x.min(W - 1), y.min(H - 1))
+fn frame_of(sample: &Sample, view: &ScenarioView, camera: Camera) -> (Frame, Scene) {
+    frame_sized(sample, view, camera, W, H)
 }
 
-fn frame_of(sample: &Sample, view: &ScenarioView, camera: Camera) -> (Frame, Scene) {
+fn frame_sized(
+    sample: &Sample,
+    view: &ScenarioView,
+    camera: Camera,
+    w: u32,
+    h: u32,
+) -> (Frame, Scene) {
     let opts = ViewOptions {
         show_axes: false,
         show_path: false,
@@ -76,7 +77,13 @@ fn frame_of(sample: &Sample, view: &ScenarioView, camera: Camera) -> (Frame, Sce
         show_thrust: false,
     };
     let scene = view.scene(sample, &Trail::new(2), 0.0, &opts, camera);
-    let mut r = offscreen();
+    let mut r = Offscreen::new(OffscreenOptions {
+        width: w,
+        height: h,
+        prefer_software: true,
+        msaa: tetherquad::render::gpu::Msaa::On,
+    })
+    .expect("a software adapter (mesa-vulkan-drivers or Mesa's EGL) must be installed");
     (r.render(&scene, None).unwrap(), scene)
 }
 
@@ -87,29 +94,88 @@ fn dist(a: [u8; 4], b: [u8; 3]) -> f32 {
     .sqrt()
 }
 
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Whether `pixel` is `base` (an sRGB colour) lit by some shade: in linear
+/// light `pixel = k base + s` with `k` in the shader's band [ambient, 1] and
+/// a small white highlight `s`. Returns `(k, s, residual)` of the fit.
+fn shade_fit(pixel: [u8; 4], base: [f32; 4]) -> (f32, f32, f32) {
+    let p: Vec<f32> = (0..3)
+        .map(|i| srgb_to_linear(pixel[i] as f32 / 255.0))
+        .collect();
+    let b: Vec<f32> = (0..3).map(|i| srgb_to_linear(base[i])).collect();
+    // Least squares for p = k b + s·1.
+    let (sb, sbb, sp, sbp) = (
+        b.iter().sum::<f32>(),
+        b.iter().map(|v| v * v).sum::<f32>(),
+        p.iter().sum::<f32>(),
+        b.iter().zip(&p).map(|(x, y)| x * y).sum::<f32>(),
+    );
+    let det = 3.0 * sbb - sb * sb;
+    let k = (3.0 * sbp - sb * sp) / det;
+    let s = (sp - k * sb) / 3.0;
+    let res = (0..3)
+        .map(|i| (p[i] - k * b[i] - s).abs())
+        .fold(0.0, f32::max);
+    (k, s, res)
+}
+
+/// Pixel positions worked out by hand, not with the renderer's matrix: a
+/// level camera `d` in front of the vehicle and aimed at it puts the vehicle
+/// at the image centre, and a point `Δ` straight below it at
+/// `Δ f / d` pixels under the centre, `f = (H/2) / tan(fov/2)`. The tether
+/// pixel there has the colour `tension_color` gives its link, shaded.
 #[test]
-fn known_pose_puts_vehicle_tether_and_background_where_expected() {
+fn hand_computed_pixels_show_vehicle_tether_colour_and_background() {
+    let (w, h) = (400u32, 300u32);
+    let (d, fov) = (8.0f32, 0.8f32);
     let (sample, view) = upright_sample(30.0);
-    let (frame, scene) = frame_of(&sample, &view, side_camera());
-    let bg = [
-        (scene.background[0] * 255.0) as u8,
-        (scene.background[1] * 255.0) as u8,
-        (scene.background[2] * 255.0) as u8,
-    ];
+    // Upright 3-link chain of 5 m: the vehicle at x = (0, 0, −5).
+    assert!((sample.x - nalgebra::Vector3::new(0.0, 0.0, -5.0)).norm() < 1e-12);
+    let vehicle = Vec3::new(0.0, 0.0, -5.0);
+    let camera = Camera {
+        eye: vehicle + Vec3::new(0.0, -d, 0.0),
+        target: vehicle,
+        up: UP,
+        fov_y: fov,
+    };
+    let (frame, scene) = frame_sized(&sample, &view, camera, w, h);
+    let f = (h as f32 / 2.0) / (fov / 2.0).tan();
+    let bg = scene.background.map(|c| (c * 255.0) as u8);
+    let bg = [bg[0], bg[1], bg[2]];
     // The vehicle's centre: its light grey body.
-    let (vx, vy) = project(&scene, Vec3::new(0.0, 0.0, -5.0));
-    let pv = frame.pixel(vx, vy);
+    let pv = frame.pixel(w / 2, h / 2);
     assert!(
         pv[0] > 120 && pv[1] > 120 && pv[2] > 120,
-        "vehicle pixel {pv:?} at ({vx},{vy})"
+        "vehicle pixel {pv:?} at the centre"
     );
-    // The tether's midpoint: the link colour (a taut tether, T > 0: green-to-red, not blue).
-    let (tx, ty) = project(&scene, Vec3::new(0.0, 0.0, -2.5));
-    let pt = frame.pixel(tx, ty);
-    assert!(dist(pt, bg) > 60.0, "tether pixel {pt:?} is background");
+    // Link 2's middle, 2.5 m below the vehicle: on the centre column.
+    let y = (h as f32 / 2.0 + 2.5 * f / d) as u32;
+    let pt = frame.pixel(w / 2, y);
     assert!(
-        pt[1] > pt[2] || pt[0] > pt[2],
-        "taut tether should not be blue: {pt:?}"
+        dist(pt, bg) > 60.0,
+        "tether pixel {pt:?} at (200, {y}) is background"
+    );
+    let colour = tension_color(sample.link_tension[1], view.tension_ref);
+    let (k, s, res) = shade_fit(pt, colour);
+    assert!(
+        res < 0.03 && (0.3..=1.05).contains(&k) && (-0.02..0.3).contains(&s),
+        "pixel {pt:?} is not tension_color {colour:?} shaded: k = {k}, s = {s}, residual {res}"
+    );
+    // The fit tells colours apart: the slack colour does not fit there.
+    let (_, _, res_blue) = shade_fit(pt, tension_color(-1.0, view.tension_ref));
+    assert!(res_blue > 0.1, "the slack colour fits too ({res_blue})");
+    // Half a metre to the side of the tether: background.
+    let side = frame.pixel(w / 2 + (0.5 * f / d) as u32, y);
+    assert!(
+        dist(side, bg) < 6.0,
+        "{side:?} beside the tether vs background {bg:?}"
     );
     // Far from both: background.
     let far = frame.pixel(5, 5);
@@ -123,13 +189,20 @@ fn slack_and_taut_tethers_have_different_colors() {
     assert!(taut.link_tension[1] > 0.0 && slack.link_tension[1] < 0.0);
     let (ft, scene) = frame_of(&taut, &view, side_camera());
     let (fs, _) = frame_of(&slack, &view, side_camera());
-    let (x, y) = project(&scene, Vec3::new(0.0, 0.0, -2.5));
+    // The side camera looks level at z = −3.5 from 6 m: z = −2.5 is 1 m
+    // below the centre, f/6 pixels lower.
+    let f = (H as f32 / 2.0) / (scene.camera.fov_y / 2.0).tan();
+    let (x, y) = (W / 2, (H as f32 / 2.0 + f / 6.0) as u32);
     let (a, b) = (ft.pixel(x, y), fs.pixel(x, y));
     assert!(
         dist(a, [b[0], b[1], b[2]]) > 60.0,
         "taut {a:?} vs slack {b:?}"
     );
-    assert!(b[2] > b[0] && b[2] > b[1], "slack tether is blue: {b:?}");
+    let (_, _, res) = shade_fit(b, tension_color(slack.link_tension[1], view.tension_ref));
+    assert!(
+        res < 0.03 && b[2] > b[0] && b[2] > b[1],
+        "slack tether is blue: {b:?}"
+    );
     // The scale itself: blue at T ≤ 0, green at T_d, red at 2 T_d.
     assert_eq!(tension_color(-1.0, 5.0)[2], 1.0);
     let g = tension_color(5.0, 5.0);
@@ -205,30 +278,38 @@ fn compare(golden: &image::RgbaImage, frame: &Frame) -> (f64, usize) {
     (sum / (frame.width * frame.height) as f64, bad)
 }
 
-#[test]
-fn golden_frame_matches_within_tolerance() {
-    let frames = scenario_frames("fig2-taut-n1.toml", &[1.0, 3.0]);
-    let frame = &frames[0];
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/fig2_t1.png");
-    let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1");
-    if update || !path.exists() {
+/// The golden image `tests/golden/NAME`: a missing one fails, with the
+/// command that writes it (CI never writes goldens).
+fn golden(name: &str, frame: &Frame) -> image::RgbaImage {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden")
+        .join(name);
+    if std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1") {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         image::RgbaImage::from_raw(frame.width, frame.height, frame.rgba.clone())
             .unwrap()
             .save(&path)
             .unwrap();
         eprintln!(
-            "golden image written to {} (it was {})",
-            path.display(),
-            if update {
-                "updated: UPDATE_GOLDEN=1"
-            } else {
-                "missing"
-            }
+            "golden image written to {} (UPDATE_GOLDEN=1)",
+            path.display()
         );
-        return;
     }
-    let golden = image::open(&path).unwrap().to_rgba8();
+    match image::open(&path) {
+        Ok(img) => img.to_rgba8(),
+        Err(e) => panic!(
+            "golden image {} is missing or unreadable ({e}); after checking the frame by eye, \
+             write it with: UPDATE_GOLDEN=1 cargo test --test render golden",
+            path.display()
+        ),
+    }
+}
+
+#[test]
+fn golden_frame_matches_within_tolerance() {
+    let frames = scenario_frames("fig2-taut-n1.toml", &[1.0, 3.0]);
+    let frame = &frames[0];
+    let golden = golden("fig2_t1.png", frame);
     let n = (frame.width * frame.height) as f64;
     // Mean error threshold plus a failing-pixel budget (drivers differ in
     // rasterization and MSAA resolve; never byte equality).
@@ -246,6 +327,132 @@ fn golden_frame_matches_within_tolerance() {
     assert!(
         mean2 >= 0.8 || (bad2 as f64) >= 0.003 * n,
         "t = 3 s passes as t = 1 s ({mean2:.2}, {bad2})"
+    );
+}
+
+/// Mean error (max over channels) and pixels off by > 48 levels, over the
+/// pixels where `mask` holds.
+fn compare_in(
+    golden: &image::RgbaImage,
+    frame: &Frame,
+    mask: impl Fn(u32, u32) -> bool,
+) -> (f64, usize, usize) {
+    let (mut sum, mut bad, mut count) = (0.0f64, 0usize, 0usize);
+    for y in 0..frame.height {
+        for x in 0..frame.width {
+            if !mask(x, y) {
+                continue;
+            }
+            let (a, b) = (golden.get_pixel(x, y).0, frame.pixel(x, y));
+            let d = (0..3)
+                .map(|k| (a[k] as f64 - b[k] as f64).abs())
+                .fold(0.0, f64::max);
+            sum += d;
+            bad += usize::from(d > 48.0);
+            count += 1;
+        }
+    }
+    (sum / count.max(1) as f64, bad, count)
+}
+
+/// Distance from pixel `p` to the segment `a`–`b` (pixels).
+fn to_segment(p: (f32, f32), a: (f32, f32), b: (f32, f32)) -> f32 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = (dx * dx + dy * dy).max(1e-6);
+    let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0);
+    ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+}
+
+/// Fig. 5 (n = 5, a sagging chain whose links are coloured by their
+/// tension, joint balls, the overlay), with tight budgets where it matters:
+/// on the tether and in the overlay's text.
+#[test]
+fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
+    let path = format!(
+        "{}/assets/scenarios/fig5-flexible-n5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    let mut sim = tetherquad::cli::simulate::simulation_of(&sc).unwrap();
+    while sim.t < 1.0 - 1e-9 {
+        sim.step().unwrap();
+    }
+    let s = sim.sample();
+    // Tensions along the chain differ: the frame shows several colours.
+    let colours: Vec<_> = s
+        .link_tension
+        .iter()
+        .map(|&t| tension_color(t, ScenarioView::new(&sc).tension_ref))
+        .collect();
+    assert!(
+        colours.windows(2).any(|w| w[0] != w[1]),
+        "{:?}",
+        s.link_tension
+    );
+    let view = ScenarioView::new(&sc);
+    let scene = view.scene(
+        &s,
+        &Trail::new(2),
+        0.0,
+        &ViewOptions::default(),
+        view.default_camera(),
+    );
+    let (w, h) = (320u32, 240u32);
+    let mut r = Offscreen::new(OffscreenOptions {
+        width: w,
+        height: h,
+        prefer_software: true,
+        msaa: tetherquad::render::gpu::Msaa::On,
+    })
+    .unwrap();
+    let frame = r.render(&scene, Some(&view.overlay(&s))).unwrap();
+    let golden = golden("fig5_t1.png", &frame);
+    assert_eq!((golden.width(), golden.height()), (w, h));
+    // The tether: within 4 px of a projected link (the renderer's matrix
+    // only picks the region; what is in it is compared with the golden).
+    let vp = SceneRenderer::view_proj(&scene, w as f32 / h as f32);
+    let px = |p: Vec3| {
+        let c = vp * p.extend(1.0);
+        let ndc = c.truncate() / c.w;
+        (
+            (ndc.x + 1.0) * 0.5 * w as f32,
+            (1.0 - ndc.y) * 0.5 * h as f32,
+        )
+    };
+    let segs: Vec<_> = scene.segments.iter().map(|g| (px(g.a), px(g.b))).collect();
+    let on_tether = |x: u32, y: u32| {
+        let p = (x as f32 + 0.5, y as f32 + 0.5);
+        y > 70 && segs.iter().any(|&(a, b)| to_segment(p, a, b) < 4.0)
+    };
+    let (mean, bad, count) = compare_in(&golden, &frame, on_tether);
+    assert!(count > 300, "only {count} tether pixels");
+    assert!(
+        mean < 1.0 && (bad as f64) < 0.005 * count as f64,
+        "tether: mean error {mean:.2}, {bad} of {count} pixels off by > 48"
+    );
+    // The overlay's text box in the top-left corner.
+    let (mean, bad, count) = compare_in(&golden, &frame, |x, y| x < 260 && y < 64);
+    assert!(
+        mean < 1.0 && (bad as f64) < 0.005 * count as f64,
+        "overlay: mean error {mean:.2}, {bad} of {count} pixels off by > 48"
+    );
+    // And it can fail: the frame 1 s later differs on the tether.
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    let s2 = sim.sample();
+    let scene2 = view.scene(
+        &s2,
+        &Trail::new(2),
+        0.0,
+        &ViewOptions::default(),
+        view.default_camera(),
+    );
+    let later = r.render(&scene2, Some(&view.overlay(&s2))).unwrap();
+    let (mean2, bad2, count2) = compare_in(&golden, &later, on_tether);
+    assert!(
+        mean2 >= 1.0 || (bad2 as f64) >= 0.005 * count2 as f64,
+        "t = 2 s passes as t = 1 s on the tether ({mean2:.2}, {bad2})"
     );
 }
 
