@@ -11,7 +11,7 @@ use tetherquad::view::{ScenarioView, Trail, ViewOptions};
 fn render(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig3-taut-n5-T10.toml");
     let sc = Scenario::load(&path).unwrap();
-    let mut sim = tetherquad::cli::simulate::simulation_of(&sc).unwrap();
+    let mut sim = tetherquad::physics::sim::Simulation::from_scenario(&sc).unwrap();
     for _ in 0..1500 {
         sim.step().unwrap();
     }
@@ -66,8 +66,7 @@ fn render(c: &mut Criterion) {
         });
         g.bench_function(format!("render+readback+png {w}x{h}"), |b| {
             b.iter(|| {
-                tetherquad::cli::render::encode_png(&r.render(&scene, Some(&overlay)).unwrap())
-                    .unwrap()
+                tetherquad::io::encode_png(&r.render(&scene, Some(&overlay)).unwrap()).unwrap()
             })
         });
     }

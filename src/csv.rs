@@ -1,6 +1,7 @@
 //! The CSV of `tetherquad simulate` (SPEC §4): the column contract, one row
 //! per recorded [`Sample`], numbers in Rust's shortest round-trip form (so
-//! equal runs give byte-identical files).
+//! equal runs give byte-identical files), and the reader of such files
+//! ([`Table`]), built from the same column names.
 
 use crate::physics::sim::Sample;
 use std::fmt::Write as _;
@@ -16,11 +17,20 @@ pub const COLUMNS: [&str; 29] = [
 /// desired tension `T_d` (0 where none) and whether a limit clipped the input.
 pub const EXTRA_COLUMNS: [&str; 5] = ["xd_x", "xd_y", "xd_z", "tension_d", "saturated"];
 
+/// The column of coordinate `axis` (0, 1, 2: x, y, z) of the end point of
+/// link `i` (1-based): `link{i}_x` ….
+pub fn link_column(i: usize, axis: usize) -> String {
+    format!("link{i}_{}", ["x", "y", "z"][axis])
+}
+
 /// The header line for n links (with the trailing newline).
 pub fn header(n: usize) -> String {
     let mut h = COLUMNS.join(",");
     for i in 1..=n {
-        let _ = write!(h, ",link{i}_x,link{i}_y,link{i}_z");
+        for axis in 0..3 {
+            h.push(',');
+            h.push_str(&link_column(i, axis));
+        }
     }
     for c in EXTRA_COLUMNS {
         h.push(',');
@@ -71,4 +81,157 @@ pub fn row(s: &Sample, out: &mut String) {
         u8::from(c.saturated)
     );
     out.push('\n');
+}
+
+/// Reading a CSV failed; the caller names the file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CsvError {
+    #[error("empty CSV")]
+    Empty,
+    #[error("not a CSV written by `simulate`: it has no column {0:?}")]
+    MissingColumn(String),
+    #[error("line {line}: {value:?} is not a number")]
+    NotANumber { line: usize, value: String },
+    #[error("line {line}: {got} values for {want} columns")]
+    WrongLength {
+        line: usize,
+        got: usize,
+        want: usize,
+    },
+    #[error("the CSV has no rows")]
+    NoRows,
+}
+
+/// A CSV written by [`header`] and [`row`], read back: its column names and
+/// every row's values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Parses the text of a CSV written by `simulate`: the header has every
+    /// column of [`COLUMNS`]; each row has one number per column.
+    pub fn parse(text: &str) -> Result<Self, CsvError> {
+        let mut lines = text.lines();
+        let columns: Vec<String> = lines
+            .next()
+            .ok_or(CsvError::Empty)?
+            .split(',')
+            .map(str::to_owned)
+            .collect();
+        let table = Self {
+            columns,
+            rows: Vec::new(),
+        };
+        for name in COLUMNS {
+            table.column(name)?;
+        }
+        let mut rows = Vec::new();
+        for (k, line) in lines.enumerate() {
+            let line_no = k + 2;
+            let values = line
+                .split(',')
+                .map(|v| {
+                    v.parse::<f64>().map_err(|_| CsvError::NotANumber {
+                        line: line_no,
+                        value: v.to_owned(),
+                    })
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            if values.len() != table.columns.len() {
+                return Err(CsvError::WrongLength {
+                    line: line_no,
+                    got: values.len(),
+                    want: table.columns.len(),
+                });
+            }
+            rows.push(values);
+        }
+        if rows.is_empty() {
+            return Err(CsvError::NoRows);
+        }
+        Ok(Self { rows, ..table })
+    }
+
+    /// The index of the column `name`.
+    pub fn column(&self, name: &str) -> Result<usize, CsvError> {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| CsvError::MissingColumn(name.to_owned()))
+    }
+
+    /// The columns of the link end points, `[x, y, z]` per link, in order.
+    pub fn link_columns(&self) -> Vec<[usize; 3]> {
+        (1..)
+            .map_while(|i| {
+                let c = |axis| self.column(&link_column(i, axis)).ok();
+                Some([c(0)?, c(1)?, c(2)?])
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::scenario::Scenario;
+
+    #[test]
+    fn the_reader_reads_what_the_writer_writes() {
+        let text = include_str!("../assets/scenarios/fig3-taut-n5-T10.toml");
+        let mut sc = Scenario::from_toml(text).unwrap();
+        sc.duration = 0.01;
+        let mut csv = header(sc.model.n());
+        let mut samples = Vec::new();
+        crate::physics::run::run::<crate::physics::controller::ControllerError>(&sc, 1, |s| {
+            row(s, &mut csv);
+            samples.push(s.clone());
+            Ok(())
+        })
+        .unwrap();
+        let table = Table::parse(&csv).unwrap();
+        assert_eq!(table.rows.len(), samples.len());
+        let links = table.link_columns();
+        assert_eq!(links.len(), 5);
+        let (t, z, tension) = (
+            table.column("t").unwrap(),
+            table.column("z").unwrap(),
+            table.column("tension").unwrap(),
+        );
+        for (r, s) in table.rows.iter().zip(&samples) {
+            assert_eq!(r[t], s.t);
+            assert_eq!(r[z], s.x.z);
+            assert_eq!(r[tension], s.tension);
+            assert_eq!(r[links[4][1]], s.link_ends[4].y);
+        }
+    }
+
+    #[test]
+    fn the_reader_names_what_is_wrong() {
+        assert_eq!(Table::parse(""), Err(CsvError::Empty));
+        assert_eq!(
+            Table::parse("a,b\n1,2\n"),
+            Err(CsvError::MissingColumn("t".into()))
+        );
+        let h = header(1);
+        assert_eq!(Table::parse(&h), Err(CsvError::NoRows));
+        let n = h.split(',').count();
+        let bad = format!("{h}{}\n", vec!["1"; n - 1].join(","));
+        assert_eq!(
+            Table::parse(&bad),
+            Err(CsvError::WrongLength {
+                line: 2,
+                got: n - 1,
+                want: n
+            })
+        );
+        let nan = format!("{h}x{}\n", ",1".repeat(n - 1));
+        assert!(matches!(
+            Table::parse(&nan),
+            Err(CsvError::NotANumber { line: 2, .. })
+        ));
+    }
 }

@@ -7,8 +7,8 @@
 
 pub mod cli;
 pub mod csv;
+pub mod io;
 pub mod physics;
-pub mod plot;
 pub mod render;
 pub mod ring;
 pub mod view;

@@ -26,7 +26,12 @@ fn ensure_runtime_dir() {
 
 fn main() -> ExitCode {
     ensure_runtime_dir();
-    let cli = match Cli::try_parse() {
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if let Some(msg) = tetherquad::cli::unknown_command(&args) {
+        eprintln!("tetherquad: error: {msg} (see tetherquad --help)");
+        return ExitCode::from(2);
+    }
+    let cli = match Cli::try_parse_from(&args) {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -35,16 +40,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             // One line, as every other error (SPEC §4).
-            let text = e.render().to_string();
-            // clap's message, without its usage block, on one line.
-            let msg: Vec<&str> = text
-                .lines()
-                .take_while(|l| !l.starts_with("Usage:"))
-                .map(str::trim)
-                .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
-                .collect();
-            let msg = msg.join(" ");
-            let msg = msg.trim_start_matches("error: ");
+            let msg = tetherquad::cli::one_line(&e.render().to_string());
             eprintln!("tetherquad: error: {msg} (see tetherquad --help)");
             return ExitCode::from(2);
         }
@@ -63,7 +59,9 @@ fn main() -> ExitCode {
             snapshots,
             width,
             panel_height,
-        }) => tetherquad::cli::plot_command(inputs, out, panels, snapshots, width, panel_height),
+        }) => {
+            tetherquad::cli::plot::plot_command(inputs, out, panels, snapshots, width, panel_height)
+        }
         Some(Command::Sweep {
             scenario,
             axes,
@@ -71,7 +69,7 @@ fn main() -> ExitCode {
         }) => tetherquad::cli::sweep::sweep(&scenario, &axes, &out),
         Some(Command::Summary { scenarios }) => tetherquad::cli::summary::summary(&scenarios),
         Some(Command::Render(args)) => tetherquad::cli::render::render(&args),
-        None => tetherquad::app::run_default(
+        None => tetherquad::cli::window(
             cli.scenario.as_deref(),
             cli.screenshot,
             cli.exit_after_frames,

@@ -29,7 +29,7 @@ fn physics_steps_do_not_allocate() {
         let path = format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
         let sc =
             tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
-        let mut sim = tetherquad::cli::simulate::simulation_of(&sc).unwrap();
+        let mut sim = tetherquad::physics::sim::Simulation::from_scenario(&sc).unwrap();
         sim.step().unwrap();
         // Across the flexible controller's switch at 3 s too.
         let before = ALLOCS.load(Ordering::SeqCst);

@@ -39,7 +39,7 @@ fn moving_a_gain_slider_changes_the_gain_the_physics_uses() {
         .1
         .iter()
         .find_map(|a| match a {
-            Action::Apply(c) => Some(*c),
+            Action::Physics(Command::SetController(c)) => Some(*c),
             _ => None,
         })
         .expect("an Apply action");
@@ -66,7 +66,10 @@ fn mode_switch_is_applied_or_refused_with_a_message() {
     h.get_by_label("flexible").click();
     h.run();
     assert!(
-        !h.state().1.iter().any(|a| matches!(a, Action::Apply(_))),
+        !h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::SetController(_)))),
         "flexible with n = 1 must not be applied"
     );
     let (msg, is_err) = h.state().0.message.clone().expect("an error message");
@@ -80,7 +83,7 @@ fn mode_switch_is_applied_or_refused_with_a_message() {
         h.state()
             .1
             .iter()
-            .any(|a| matches!(a, Action::Apply(c) if matches!(c.mode, Mode::Taut(_))))
+            .any(|a| matches!(a, Action::Physics(Command::SetController(c)) if matches!(c.mode, Mode::Taut(_))))
     );
 }
 
@@ -92,10 +95,20 @@ fn pause_and_single_step() {
     h.run();
     h.get_by_label("pause").click();
     h.run();
-    assert!(h.state().1.iter().any(|a| matches!(a, Action::Pause(true))));
+    assert!(
+        h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::Pause(true))))
+    );
     h.get_by_label("step").click();
     h.run();
-    assert!(h.state().1.iter().any(|a| matches!(a, Action::Step)));
+    assert!(
+        h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::Step)))
+    );
 
     let physics = PhysicsThread::spawn(sc, Rate::Factor(1.0)).unwrap();
     physics.send(Command::Pause(true));
@@ -125,7 +138,10 @@ fn an_invalid_scenario_file_shows_an_error_and_keeps_the_run() {
         "{msg}"
     );
     assert!(
-        !h.state().1.iter().any(|a| matches!(a, Action::Reset(_))),
+        !h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::Reset(_)))),
         "the run must be kept"
     );
     assert_eq!(h.state().0.file, sc.file);
@@ -151,7 +167,7 @@ fn window_physics_matches_simulate() {
     let points: Vec<_> = physics.drain_plots().collect();
     assert!(points.len() > 150);
     let mut reference = Vec::new();
-    tetherquad::cli::simulate::run(&sc, 10, |s| {
+    tetherquad::physics::run::run::<anyhow::Error>(&sc, 10, |s| {
         reference.push((s.t, s.x));
         Ok(())
     })
@@ -188,4 +204,14 @@ fn a_diverging_run_stops_with_a_reason_and_can_reset() {
         s.error.is_none() && s.generation == 1 && s.sample.t > 0.1
     });
     assert!(s.sample.t.is_finite());
+}
+
+#[test]
+fn a_crashed_physics_thread_is_reported_in_the_panel() {
+    let mut h = harness(&shipped(0));
+    h.run();
+    assert!(h.query_by_label_contains("crashed").is_none());
+    h.state_mut().0.physics_failure = Some("index out of bounds".into());
+    h.run();
+    h.get_by_label_contains("the physics thread crashed: index out of bounds");
 }

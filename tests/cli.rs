@@ -617,3 +617,180 @@ fn without_a_display_the_main_command_renders_headless() {
     assert!(!o.status.success());
     assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
 }
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(BIN).args(args).output().unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_mistyped_command_is_named_in_one_line() {
+    let (code, _, e) = run(&["simulte", "x.toml", "--out", "a.csv"]);
+    assert_eq!(code, 2);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("unknown command 'simulte' (did you mean 'simulate'?)"),
+        "{e}"
+    );
+    // A scenario file still opens the window (here: its error, since the
+    // file is missing), not "unknown command".
+    let (code, _, e) = run(&["/nonexistent/s.toml"]);
+    assert_ne!(code, 0);
+    assert!(
+        e.contains("/nonexistent/s.toml") && !e.contains("unknown command"),
+        "{e}"
+    );
+}
+
+#[test]
+fn clap_errors_are_one_line_without_the_help_hint() {
+    for args in [
+        &["render", "s.toml", "--out", "d", "--fps", "abc"][..],
+        &["simulate", "x.toml", "--out", "y.csv", "--frobnicate"],
+        &["plot", "x.toml", "--out", "f.png", "--panels", "eq,nope"],
+        &["plot", "x.toml", "--out", "f.png", "--snapshots", "1,-2"],
+    ] {
+        let (code, _, e) = run(args);
+        assert_eq!(code, 2, "{args:?}");
+        assert_eq!(e.lines().count(), 1, "{args:?}: {e}");
+        assert!(!e.contains("For more information"), "{args:?}: {e}");
+    }
+    let (_, _, e) = run(&["plot", "x.toml", "--out", "f.png", "--panels", "eq,nope"]);
+    assert!(e.contains("unknown panel \"nope\""), "{e}");
+    let (_, _, e) = run(&["plot", "x.toml", "--out", "f.png", "--snapshots", "1,-2"]);
+    assert!(e.contains("times must be ≥ 0, got -2"), "{e}");
+}
+
+#[test]
+fn summary_marks_a_diverged_run_and_prints_the_others() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("1.0"));
+    let good = dir.path().join("good.toml");
+    std::fs::write(&good, &text).unwrap();
+    // Attitude gains far past RK4's bound at dt = 1e-3: diverges.
+    let text = with(&text, "controller.attitude", "kR", Some("1.0"));
+    let text = with(&text, "controller.attitude", "kOmega", Some("1.0"));
+    let text = with(&text, "controller.attitude", "eps", Some("0.05"));
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, &text).unwrap();
+    let o = Command::new(BIN)
+        .arg("summary")
+        .arg(&bad)
+        .arg(&good)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Vec<&str> = out.lines().skip(2).collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    assert!(
+        rows[0].starts_with("| `bad.toml` (diverged at t = "),
+        "{out}"
+    );
+    assert!(rows[1].starts_with("| `good.toml` |"), "{out}");
+    // A CSV is not a scenario.
+    let csv = dir.path().join("run.csv");
+    std::fs::write(&csv, "t\n0\n").unwrap();
+    let o = Command::new(BIN).arg("summary").arg(&csv).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.lines().count() == 1, "{e}");
+    assert!(e.contains("run.csv") && e.contains("scenario files"), "{e}");
+}
+
+#[test]
+fn sweep_spells_nan_one_way_and_small_numbers_with_an_exponent() {
+    let dir = tempfile::tempdir().unwrap();
+    // n = 1: no lateral columns (NaN); eps = 0.005 puts the attitude poles
+    // past RK4's bound: diverges (a NaN row).
+    let text = with(&base(), "simulation", "duration", Some("1.0"));
+    let sc = dir.path().join("s.toml");
+    std::fs::write(&sc, &text).unwrap();
+    let out = dir.path().join("sweep.csv");
+    let o = Command::new(BIN)
+        .arg("sweep")
+        .arg(&sc)
+        .args(["--set", "controller.attitude.eps=0.2,0.005", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    let status = rows[0].len() - 1;
+    assert_eq!(rows[1][status], "ok", "{text}");
+    assert_ne!(rows[2][status], "ok", "{text}");
+    let numbers: Vec<&str> = rows[1..]
+        .iter()
+        .flat_map(|r| r[2..status].iter().copied())
+        .collect();
+    assert!(numbers.contains(&"NaN"), "{text}");
+    for v in &numbers {
+        assert!(v.parse::<f64>().is_ok(), "{v}");
+        assert!(!v.eq_ignore_ascii_case("nan") || *v == "NaN", "{text}");
+        // Shortest round-trip form: no long runs of zeros.
+        assert!(!v.contains("0.0000"), "{v} should have an exponent");
+    }
+}
+
+#[test]
+fn gif_frame_delays_average_exactly_one_over_fps() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let gif = dir.path().join("run.gif");
+    let o = Command::new(BIN)
+        .args([
+            "render", &sc, "--fps", "30", "--frames", "6", "--size", "32x24", "--out",
+        ])
+        .arg(dir.path().join("frames"))
+        .arg("--gif")
+        .arg(&gif)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    let frames = image::AnimationDecoder::into_frames(decoder)
+        .collect_frames()
+        .unwrap();
+    let delays_ms: Vec<u32> = frames
+        .iter()
+        .map(|f| {
+            let (n, d) = f.delay().numer_denom_ms();
+            n / d
+        })
+        .collect();
+    // 6 frames at 30 fps: 200 ms, as 30, 40, 30, 30, 40, 30 ms.
+    assert_eq!(delays_ms.iter().sum::<u32>(), 200, "{delays_ms:?}");
+    assert!(
+        delays_ms.iter().all(|d| *d == 30 || *d == 40),
+        "{delays_ms:?}"
+    );
+}
+
+#[test]
+fn the_readmes_install_command_updates_the_package_lists_first() {
+    let readme =
+        std::fs::read_to_string(format!("{}/README.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let installs: Vec<&str> = readme
+        .lines()
+        .filter(|l| l.contains("apt-get install"))
+        .collect();
+    assert!(!installs.is_empty());
+    for l in installs {
+        let (update, install) = (l.find("apt-get update"), l.find("apt-get install"));
+        assert!(
+            update.is_some_and(|u| install.is_some_and(|i| u < i)),
+            "a fresh Debian machine has no package lists: {l}"
+        );
+    }
+}

@@ -2,7 +2,7 @@
 //! constant signal drawn where it must be.
 
 use std::process::Command;
-use tetherquad::plot::{Panel, PlotArgs, plot};
+use tetherquad::cli::plot::{PlotArgs, PlotPanel, plot};
 
 const BIN: &str = env!("CARGO_BIN_EXE_tetherquad");
 
@@ -113,14 +113,14 @@ fn a_constant_signal_is_drawn_where_expected() {
     let layouts = plot(&PlotArgs {
         inputs: vec![input],
         out: out.clone(),
-        panels: vec![Panel::Eq, Panel::Tension],
+        panels: vec![PlotPanel::Eq, PlotPanel::Tension],
         snapshots: vec![],
         width: 1000,
         panel_height: 400,
     })
     .unwrap();
     let img = image::open(&out).unwrap().to_rgb8();
-    let l = layouts.iter().find(|l| l.panel == Panel::Eq).unwrap();
+    let l = layouts.iter().find(|l| l.panel == PlotPanel::Eq).unwrap();
     let (left, top, right, bottom) = l.area;
     let (y0, y1) = l.y_range;
     assert_eq!(y0, 0.0, "errors start at 0");

@@ -141,7 +141,7 @@ fn slack_and_taut_tethers_have_different_colors() {
 fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
     let path = format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
     let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
-    let mut sim = tetherquad::cli::simulate::simulation_of(&sc).unwrap();
+    let mut sim = tetherquad::physics::sim::Simulation::from_scenario(&sc).unwrap();
     let view = ScenarioView::new(&sc);
     let mut r = offscreen();
     let mut out = Vec::new();

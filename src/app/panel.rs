@@ -3,8 +3,7 @@
 //! and status. It edits a [`ScenarioFile`] and turns edits into [`Action`]s;
 //! it never touches the physics itself, so tests can drive it headless.
 
-use super::physics_thread::{Rate, Snapshot};
-use crate::physics::controller::ControllerConfig;
+use super::physics_thread::{Command, Rate, Snapshot};
 use crate::physics::scenario::{
     AttitudeSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile, TautSection,
 };
@@ -35,17 +34,10 @@ pub const SHIPPED: [(&str, &str); 4] = [
 /// What the panel asks the app to do.
 #[derive(Clone, Debug)]
 pub enum Action {
-    /// New gains / mode / model, live.
-    Apply(ControllerConfig),
-    /// Restart the run with this scenario.
-    Reset(Box<Scenario>),
-    Pause(bool),
-    Step,
-    Rate(Rate),
-    Disturb {
-        force: V3,
-        duration: f64,
-    },
+    /// A command for the physics thread, passed on as it is (a reset also
+    /// changes what the view shows).
+    Physics(Command),
+    /// The camera back to its default.
     ResetView,
 }
 
@@ -68,6 +60,9 @@ pub struct Panel {
     pub gust_duration: f64,
     pub open_path: String,
     pub save_path: String,
+    /// Why the physics thread stopped, if it panicked: shown until the
+    /// window is closed (nothing runs any more).
+    pub physics_failure: Option<String>,
 }
 
 impl Panel {
@@ -86,6 +81,7 @@ impl Panel {
             gust_duration: 1.0,
             open_path: String::new(),
             save_path: "my-scenario.toml".into(),
+            physics_failure: None,
         }
     }
 
@@ -103,7 +99,7 @@ impl Panel {
     fn apply(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
-            out.push(Action::Apply(s.controller));
+            out.push(Action::Physics(Command::SetController(s.controller)));
         }
     }
 
@@ -111,7 +107,7 @@ impl Panel {
     fn reset(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
-            out.push(Action::Reset(Box::new(s)));
+            out.push(Action::Physics(Command::Reset(Box::new(s))));
         }
     }
 
@@ -123,7 +119,7 @@ impl Panel {
                 self.file = s.file.clone();
                 self.baseline = s.file.clone();
                 self.message = Some((format!("loaded {origin}"), false));
-                out.push(Action::Reset(Box::new(s)));
+                out.push(Action::Physics(Command::Reset(Box::new(s))));
             }
             Err(e) => self.message = Some((format!("{origin}: {e}"), true)),
         }
@@ -170,6 +166,12 @@ impl Panel {
 
     fn status_ui(&self, ui: &mut egui::Ui, snap: Option<&Snapshot>, frame_ms: f64) {
         ui.heading("tetherquad");
+        if let Some(e) = &self.physics_failure {
+            ui.colored_label(
+                egui::Color32::from_rgb(255, 110, 90),
+                format!("the physics thread crashed: {e}"),
+            );
+        }
         let Some(s) = snap else {
             ui.label("starting…");
             return;
@@ -232,13 +234,13 @@ impl Panel {
             let label = if self.paused { "resume" } else { "pause" };
             if ui.button(label).clicked() {
                 self.paused = !self.paused;
-                out.push(Action::Pause(self.paused));
+                out.push(Action::Physics(Command::Pause(self.paused)));
             }
             if ui
                 .add_enabled(self.paused, egui::Button::new("step"))
                 .clicked()
             {
-                out.push(Action::Step);
+                out.push(Action::Physics(Command::Step));
             }
             if ui.button("reset").clicked() {
                 self.reset(out);
@@ -255,11 +257,13 @@ impl Panel {
             .checkbox(&mut self.as_fast_as_possible, "as fast as possible")
             .changed();
         if changed {
-            out.push(Action::Rate(if self.as_fast_as_possible {
-                Rate::Max
-            } else {
-                Rate::Factor(self.rate_factor)
-            }));
+            out.push(Action::Physics(Command::SetRate(
+                if self.as_fast_as_possible {
+                    Rate::Max
+                } else {
+                    Rate::Factor(self.rate_factor)
+                },
+            )));
         }
     }
 
@@ -309,7 +313,7 @@ impl Panel {
         }
         let text = Scenario::to_toml(&self.file);
         let path = PathBuf::from(self.save_path.trim());
-        let res = crate::cli::atomic::AtomicFile::create(&path).and_then(|mut f| {
+        let res = crate::io::AtomicFile::create(&path).and_then(|mut f| {
             std::io::Write::write_all(&mut f, text.as_bytes())?;
             f.commit()
         });
@@ -465,10 +469,10 @@ impl Panel {
 
     fn disturbance_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
         if ui.button("impulse (2 N·s along e1)").clicked() {
-            out.push(Action::Disturb {
+            out.push(Action::Physics(Command::Disturb {
                 force: V3::new(40.0, 0.0, 0.0),
                 duration: 0.05,
-            });
+            }));
         }
         ui.horizontal(|ui| {
             ui.label("gust force, N");
@@ -480,10 +484,10 @@ impl Panel {
         if ui.button("gust").clicked() {
             let f = V3::new(self.gust_force[0], self.gust_force[1], self.gust_force[2]);
             if f.iter().all(|v| v.is_finite()) {
-                out.push(Action::Disturb {
+                out.push(Action::Physics(Command::Disturb {
                     force: f,
                     duration: self.gust_duration,
-                });
+                }));
             }
         }
     }

@@ -8,7 +8,7 @@ use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Sample, Simulation};
 use crate::physics::so3::V3;
-use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
+use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -98,27 +98,86 @@ pub struct PhysicsThread {
     commands: Sender<Command>,
     snapshot: Arc<Mutex<Option<Box<Snapshot>>>>,
     plots: Receiver<PlotPoint>,
+    /// Why the thread stopped, if it panicked.
+    failure: FailureSlot,
     handle: Option<std::thread::JoinHandle<()>>,
 }
 
 /// Interval of simulated time between plot points, s.
 pub const PLOT_INTERVAL: f64 = 0.01;
 
+/// Plot points queued for the UI at most: 10 s of simulated time at
+/// [`PLOT_INTERVAL`]. A UI that stops reading (a minimized window) does not
+/// grow the queue without bound: points beyond it are dropped.
+pub const PLOT_QUEUE: usize = 1000;
+
+/// At a real-time factor, the most wall time spent stepping before the
+/// commands are looked at again; a backlog beyond it is dropped (the clock
+/// is rebased) rather than chased, which would spiral.
+pub const FACTOR_WORK_BUDGET: Duration = Duration::from_millis(30);
+
+/// As fast as possible: wall time spent stepping between two looks at the
+/// commands.
+pub const MAX_RATE_WORK_SLICE: Duration = Duration::from_millis(15);
+
+/// Wall time between two published snapshots (about 120 per second: more
+/// than any display shows).
+pub const PUBLISH_INTERVAL: Duration = Duration::from_millis(8);
+
+/// Sleep between two rounds while paused, stopped or paced at a factor.
+pub const IDLE_SLEEP: Duration = Duration::from_millis(1);
+
+/// Wall time over which the measured rates are averaged.
+pub const METER_WINDOW: Duration = Duration::from_secs(1);
+
+/// The text of a panic's payload.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Where a thread leaves the message of its panic.
+type FailureSlot = Arc<Mutex<Option<String>>>;
+
+/// Runs `body` on a thread named `name`; a panic in it is caught and its
+/// message left in the returned slot (the UI shows it).
+fn supervised(
+    name: &str,
+    body: impl FnOnce() + Send + 'static,
+) -> std::io::Result<(std::thread::JoinHandle<()>, FailureSlot)> {
+    let failure = Arc::new(Mutex::new(None));
+    let slot = failure.clone();
+    let handle = std::thread::Builder::new()
+        .name(name.into())
+        .spawn(move || {
+            if let Err(payload) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(body))
+                && let Ok(mut f) = slot.lock()
+            {
+                *f = Some(panic_message(payload.as_ref()));
+            }
+        })?;
+    Ok((handle, failure))
+}
+
 impl PhysicsThread {
     /// Starts the thread on a validated scenario.
     pub fn spawn(scenario: Scenario, rate: Rate) -> anyhow::Result<Self> {
-        let sim = crate::cli::simulate::simulation_of(&scenario)?;
+        let sim = Simulation::from_scenario(&scenario)?;
         let (ctx, crx) = mpsc::channel();
-        let (ptx, prx) = mpsc::channel();
+        let (ptx, prx) = mpsc::sync_channel(PLOT_QUEUE);
         let snapshot = Arc::new(Mutex::new(None));
         let shared = snapshot.clone();
-        let handle = std::thread::Builder::new()
-            .name("physics".into())
-            .spawn(move || Worker::new(sim, rate, shared, ptx).run(crx))?;
+        let (handle, failure) = supervised("physics", move || {
+            Worker::new(sim, rate, shared, ptx).run(crx)
+        })?;
         Ok(Self {
             commands: ctx,
             snapshot,
             plots: prx,
+            failure,
             handle: Some(handle),
         })
     }
@@ -130,6 +189,12 @@ impl PhysicsThread {
     /// The newest snapshot, if one arrived since the last call.
     pub fn take_snapshot(&self) -> Option<Box<Snapshot>> {
         self.snapshot.lock().ok().and_then(|mut s| s.take())
+    }
+
+    /// Why the thread stopped, if it panicked (the window shows it; the
+    /// last snapshot stays on screen).
+    pub fn failure(&self) -> Option<String> {
+        self.failure.lock().ok().and_then(|f| f.clone())
     }
 
     /// Plot points published since the last call.
@@ -153,7 +218,7 @@ struct Worker {
     paused: bool,
     error: Option<String>,
     shared: Arc<Mutex<Option<Box<Snapshot>>>>,
-    plots: Sender<PlotPoint>,
+    plots: SyncSender<PlotPoint>,
     sample: Sample,
     generation: u64,
     // Pacing: simulated time `anchor_sim` at wall time `anchor_wall`.
@@ -173,7 +238,7 @@ impl Worker {
         mut sim: Simulation,
         rate: Rate,
         shared: Arc<Mutex<Option<Box<Snapshot>>>>,
-        plots: Sender<PlotPoint>,
+        plots: SyncSender<PlotPoint>,
     ) -> Self {
         let sample = sim.sample();
         let now = Instant::now();
@@ -215,7 +280,7 @@ impl Worker {
                     self.error = Some(format!("controller: {e}"));
                 }
             }
-            Command::Reset(s) => match crate::cli::simulate::simulation_of(&s) {
+            Command::Reset(s) => match Simulation::from_scenario(&s) {
                 Ok(sim) => {
                     self.sim = sim;
                     // A run stopped by divergence restarts running.
@@ -268,7 +333,8 @@ impl Worker {
     /// [`PLOT_INTERVAL`] (the same instants as `simulate --record-every`).
     fn send_plot_point(&mut self) {
         self.sim.sample_into(&mut self.sample);
-        let _ = self.plots.send(PlotPoint::of(&self.sample));
+        // A full queue drops the point: the UI is not reading.
+        let _ = self.plots.try_send(PlotPoint::of(&self.sample));
         self.next_plot = ((self.sim.t / PLOT_INTERVAL + 1e-6).floor() + 1.0) * PLOT_INTERVAL;
     }
 
@@ -292,7 +358,7 @@ impl Worker {
 
     fn run(mut self, commands: Receiver<Command>) {
         self.send_plot_point();
-        let mut last_publish = Instant::now() - Duration::from_secs(1);
+        let mut last_publish = Instant::now() - PUBLISH_INTERVAL;
         loop {
             loop {
                 match commands.try_recv() {
@@ -300,7 +366,7 @@ impl Worker {
                         if !self.handle(c) {
                             return;
                         }
-                        last_publish = Instant::now() - Duration::from_secs(1);
+                        last_publish = Instant::now() - PUBLISH_INTERVAL;
                     }
                     Err(TryRecvError::Empty) => break,
                     Err(TryRecvError::Disconnected) => return,
@@ -313,38 +379,49 @@ impl Worker {
                         let target = self.anchor_sim + f * self.anchor_wall.elapsed().as_secs_f64();
                         while self.sim.t + 0.5 * self.sim.dt < target && self.error.is_none() {
                             self.step_once();
-                            // Never work more than 30 ms without looking at commands;
-                            // if we cannot keep up, drop the backlog instead of spiralling.
-                            if work_start.elapsed() > Duration::from_millis(30) {
+                            if work_start.elapsed() > FACTOR_WORK_BUDGET {
                                 self.rebase();
                                 break;
                             }
                         }
                     }
                     Rate::Max => {
-                        while work_start.elapsed() < Duration::from_millis(15)
-                            && self.error.is_none()
-                        {
+                        while work_start.elapsed() < MAX_RATE_WORK_SLICE && self.error.is_none() {
                             self.step_once();
                         }
                     }
                 }
             }
             let m = self.meter_wall.elapsed().as_secs_f64();
-            if m >= 1.0 {
+            if m >= METER_WINDOW.as_secs_f64() {
                 self.measured_rate = (self.sim.t - self.meter_sim) / m;
                 self.steps_per_second = self.meter_steps as f64 / m;
                 self.meter_wall = Instant::now();
                 self.meter_sim = self.sim.t;
                 self.meter_steps = 0;
             }
-            if last_publish.elapsed() >= Duration::from_millis(8) {
+            if last_publish.elapsed() >= PUBLISH_INTERVAL {
                 self.publish();
                 last_publish = Instant::now();
             }
             if self.paused || self.error.is_some() || matches!(self.rate, Rate::Factor(_)) {
-                std::thread::sleep(Duration::from_millis(1));
+                std::thread::sleep(IDLE_SLEEP);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_of_the_thread_is_reported() {
+        let (handle, failure) = supervised("test", || panic!("boom at t = 1.5")).unwrap();
+        let _ = handle.join();
+        assert_eq!(failure.lock().unwrap().as_deref(), Some("boom at t = 1.5"));
+        let (handle, failure) = supervised("test", || {}).unwrap();
+        let _ = handle.join();
+        assert_eq!(*failure.lock().unwrap(), None);
     }
 }

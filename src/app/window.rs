@@ -9,7 +9,7 @@ use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
 use super::plots::{History, plots_ui};
 use crate::physics::scenario::Scenario;
 use crate::render::renderer::SceneRenderer;
-use crate::view::{ScenarioView, Trail, v};
+use crate::view::{Playback, ScenarioView, v};
 use anyhow::{Context, Result, anyhow};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -130,6 +130,60 @@ impl Gfx {
         crate::render::renderer::scene_attachments(device, c.width, c.height, c.format, samples)
     }
 
+    /// The scene pass: clears the target and draws `scene` (if any) into
+    /// the viewport `vp` (physical pixels).
+    fn draw_scene(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        vp: egui::Rect,
+        scene: Option<&crate::render::scene::Scene>,
+    ) {
+        let clear = scene
+            .map(|s| self.scene.clear_color(s))
+            .unwrap_or(wgpu::Color::BLACK);
+        if let Some(sc) = scene {
+            self.scene.prepare(
+                &self.device,
+                &self.queue,
+                sc,
+                vp.width().max(1.0) / vp.height().max(1.0),
+            );
+        }
+        let mut pass = crate::render::renderer::begin_scene_pass(
+            encoder,
+            target,
+            self.msaa.as_ref(),
+            &self.depth,
+            clear,
+        );
+        if scene.is_some() && vp.width() >= 1.0 && vp.height() >= 1.0 {
+            pass.set_viewport(vp.min.x, vp.min.y, vp.width(), vp.height(), 0.0, 1.0);
+            self.scene.draw(&mut pass);
+        }
+    }
+
+    /// Queues a copy of the frame for the screenshot.
+    fn readback(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+    ) -> Result<crate::render::readback::Readback> {
+        if !self.can_copy {
+            return Err(anyhow!(
+                "--screenshot: this surface cannot be read back on {}",
+                self.adapter
+            ));
+        }
+        let r = crate::render::readback::Readback::new(
+            &self.device,
+            self.config.width,
+            self.config.height,
+        );
+        r.copy(encoder, texture);
+        Ok(r)
+    }
+
     fn resize(&mut self, w: u32, h: u32) {
         if w == 0 || h == 0 {
             return;
@@ -151,7 +205,7 @@ struct App {
     snapshot: Option<Box<Snapshot>>,
     generation: u64,
     view: ScenarioView,
-    trail: Trail,
+    playback: Playback,
     camera: OrbitCamera,
     egui_ctx: egui::Context,
     egui_state: Option<egui_winit::State>,
@@ -159,8 +213,6 @@ struct App {
     frames: u64,
     last_frame: Instant,
     frame_ms: f64,
-    rotor: f32,
-    last_t: f64,
     viewport: egui::Rect,
     fatal: Option<anyhow::Error>,
     /// When frame 10 was drawn: the frame rate reported at exit is measured after warm-up.
@@ -178,7 +230,7 @@ impl App {
             history: History::default(),
             snapshot: None,
             generation: 0,
-            trail: Trail::new(1500),
+            playback: Playback::new(),
             camera,
             view,
             egui_ctx: egui::Context::default(),
@@ -187,8 +239,6 @@ impl App {
             frames: 0,
             last_frame: Instant::now(),
             frame_ms: 0.0,
-            rotor: 0.0,
-            last_t: 0.0,
             viewport: egui::Rect::NOTHING,
             fatal: None,
             warm: None,
@@ -199,16 +249,11 @@ impl App {
     fn apply(&mut self, actions: Vec<Action>) {
         for a in actions {
             match a {
-                Action::Apply(c) => self.physics.send(Command::SetController(c)),
-                Action::Reset(s) => {
-                    self.view = ScenarioView::new(&s);
-                    self.physics.send(Command::Reset(s));
-                }
-                Action::Pause(p) => self.physics.send(Command::Pause(p)),
-                Action::Step => self.physics.send(Command::Step),
-                Action::Rate(r) => self.physics.send(Command::SetRate(r)),
-                Action::Disturb { force, duration } => {
-                    self.physics.send(Command::Disturb { force, duration })
+                Action::Physics(c) => {
+                    if let Command::Reset(s) = &c {
+                        self.view = ScenarioView::new(s);
+                    }
+                    self.physics.send(c);
                 }
                 Action::ResetView => self.camera.reset(),
             }
@@ -216,18 +261,16 @@ impl App {
     }
 
     fn pull_physics(&mut self) {
+        if self.panel.physics_failure.is_none() {
+            self.panel.physics_failure = self.physics.failure();
+        }
         if let Some(s) = self.physics.take_snapshot() {
             if s.generation != self.generation {
                 self.generation = s.generation;
                 self.history.clear();
-                self.trail.clear();
+                self.playback.clear();
             }
-            if s.sample.t > self.last_t {
-                self.trail.push(v(&s.sample.x));
-            }
-            self.rotor +=
-                (s.sample.control.f.abs() * 3.0 * (s.sample.t - self.last_t).max(0.0)) as f32;
-            self.last_t = s.sample.t;
+            self.playback.observe(&s.sample);
             self.snapshot = Some(s);
         }
         // After a reset, points of the old run may still be queued: drop
@@ -237,20 +280,30 @@ impl App {
         }
     }
 
+    /// One frame: the newest physics, the UI, then the picture.
     fn frame(&mut self) -> Result<()> {
+        let dt = self.tick();
+        self.pull_physics();
+        match self.ui(dt) {
+            Some(full) => self.render(full),
+            None => Ok(()),
+        }
+    }
+
+    /// Wall seconds since the last frame (and the smoothed frame time).
+    fn tick(&mut self) -> f32 {
         let now = Instant::now();
         let dt = now.duration_since(self.last_frame).as_secs_f32();
         self.frame_ms = self.frame_ms * 0.9 + dt as f64 * 1000.0 * 0.1;
         self.last_frame = now;
-        self.pull_physics();
-        let Some(gfx) = self.gfx.as_mut() else {
-            return Ok(());
-        };
-        let Some(state) = self.egui_state.as_mut() else {
-            return Ok(());
-        };
+        dt
+    }
 
-        // UI.
+    /// Runs egui (panel, plots, the 3D view's input), moves the camera and
+    /// sends what the panel asked for. `None` before the window exists.
+    fn ui(&mut self, dt: f32) -> Option<egui::FullOutput> {
+        let gfx = self.gfx.as_mut()?;
+        let state = self.egui_state.as_mut()?;
         let raw = state.take_egui_input(&gfx.window);
         let mut actions = Vec::new();
         let mut viewport = self.viewport;
@@ -311,9 +364,14 @@ impl App {
         }
         self.camera.update(dt.min(0.1));
         self.apply(actions);
-        let gfx = self.gfx.as_mut().ok_or_else(|| anyhow!("no graphics"))?;
+        Some(full)
+    }
 
-        // Render.
+    /// Draws the scene into the 3D view and egui over it, writes the
+    /// screenshot if this is its frame, presents.
+    fn render(&mut self, full: egui::FullOutput) -> Result<()> {
+        let viewport = self.viewport;
+        let gfx = self.gfx.as_mut().ok_or_else(|| anyhow!("no graphics"))?;
         let surface_tex = match gfx.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -333,40 +391,15 @@ impl App {
             ),
         );
         let scene = self.snapshot.as_ref().map(|s| {
-            self.view.scene(
+            self.playback.scene(
+                &self.view,
                 &s.sample,
-                &self.trail,
-                self.rotor,
                 &self.panel.view,
                 self.camera.camera(),
             )
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
-        {
-            let clear = scene
-                .as_ref()
-                .map(|s| gfx.scene.clear_color(s))
-                .unwrap_or(wgpu::Color::BLACK);
-            if let Some(sc) = &scene {
-                gfx.scene.prepare(
-                    &gfx.device,
-                    &gfx.queue,
-                    sc,
-                    vp.width().max(1.0) / vp.height().max(1.0),
-                );
-            }
-            let mut pass = crate::render::renderer::begin_scene_pass(
-                &mut encoder,
-                &target,
-                gfx.msaa.as_ref(),
-                &gfx.depth,
-                clear,
-            );
-            if scene.is_some() && vp.width() >= 1.0 && vp.height() >= 1.0 {
-                pass.set_viewport(vp.min.x, vp.min.y, vp.width(), vp.height(), 0.0, 1.0);
-                gfx.scene.draw(&mut pass);
-            }
-        }
+        gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
         // egui, single-sample, on the resolved image.
         let target_info = crate::render::egui_pass::Target {
             device: &gfx.device,
@@ -388,53 +421,52 @@ impl App {
         let shot_frame = self.opts.exit_after_frames.unwrap_or(300);
         let take_shot = self.opts.screenshot.is_some() && self.frames == shot_frame;
         let readback = if take_shot {
-            if !gfx.can_copy {
-                return Err(anyhow!(
-                    "--screenshot: this surface cannot be read back on {}",
-                    gfx.adapter
-                ));
-            }
-            let r = crate::render::readback::Readback::new(
-                &gfx.device,
-                gfx.config.width,
-                gfx.config.height,
-            );
-            r.copy(&mut encoder, &surface_tex.texture);
-            Some(r)
+            Some(gfx.readback(&mut encoder, &surface_tex.texture)?)
         } else {
             None
         };
         cmds.push(encoder.finish());
         let index = gfx.queue.submit(cmds);
-        if let (Some(r), Some(path)) = (readback, self.opts.screenshot.clone()) {
-            let bgra = matches!(
-                gfx.config.format,
-                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-            );
-            let mut rgba = r.read(&gfx.device, index, bgra)?;
-            // The surface's alpha is not meaningful: store an opaque image.
-            rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
-            let frame = crate::render::offscreen::Frame {
-                width: gfx.config.width,
-                height: gfx.config.height,
-                rgba,
-            };
-            let bytes = crate::cli::render::encode_png(&frame)?;
-            let mut f = crate::cli::atomic::AtomicFile::create(&path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            std::io::Write::write_all(&mut f, &bytes)?;
-            f.commit()?;
-            eprintln!(
-                "tetherquad: screenshot of frame {} written to {} ({})",
-                self.frames,
-                path.display(),
-                gfx.adapter
-            );
+        if let (Some(r), Some(path)) = (readback, &self.opts.screenshot) {
+            save_screenshot(gfx, r, index, path, self.frames)?;
         }
         gfx.window.pre_present_notify();
         gfx.queue.present(surface_tex);
         Ok(())
     }
+}
+
+/// Reads the submitted frame back and writes it to `path` as an opaque PNG.
+fn save_screenshot(
+    gfx: &Gfx,
+    r: crate::render::readback::Readback,
+    index: wgpu::SubmissionIndex,
+    path: &std::path::Path,
+    frame: u64,
+) -> Result<()> {
+    let bgra = matches!(
+        gfx.config.format,
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
+    let mut rgba = r.read(&gfx.device, index, bgra)?;
+    // The surface's alpha is not meaningful: store an opaque image.
+    rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+    let image = crate::render::offscreen::Frame {
+        width: gfx.config.width,
+        height: gfx.config.height,
+        rgba,
+    };
+    let bytes = crate::io::encode_png(&image)?;
+    let mut f = crate::io::AtomicFile::create(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    std::io::Write::write_all(&mut f, &bytes)?;
+    f.commit()?;
+    eprintln!(
+        "tetherquad: screenshot of frame {frame} written to {} ({})",
+        path.display(),
+        gfx.adapter
+    );
+    Ok(())
 }
 
 impl ApplicationHandler for App {

@@ -1,14 +1,14 @@
 //! The command line (SPEC §4): argument parsing and the headless commands.
 
-pub mod atomic;
 pub mod interrupt;
+pub mod plot;
 pub mod render;
 pub mod simulate;
 pub mod summary;
 pub mod sweep;
 
-use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use clap::{CommandFactory, Parser, Subcommand};
+use std::path::{Path, PathBuf};
 
 /// Simulator and real-time 3D visualizer of a tethered quadrotor UAV.
 #[derive(Parser, Debug)]
@@ -71,11 +71,11 @@ pub enum Command {
         out: PathBuf,
         /// Comma-separated panels: snapshots, position, eq, er, tension, links, lateral
         /// (default: chosen for the inputs).
-        #[arg(long)]
-        panels: Option<String>,
+        #[arg(long, value_delimiter = ',', value_parser = plot::PlotPanel::parse)]
+        panels: Option<Vec<plot::PlotPanel>>,
         /// Comma-separated times of the 3D snapshots, s (default: spread over the run).
-        #[arg(long)]
-        snapshots: Option<String>,
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = plot::parse_time)]
+        snapshots: Option<Vec<f64>>,
         /// Figure width in pixels.
         #[arg(long, default_value_t = 1400)]
         width: u32,
@@ -87,80 +87,165 @@ pub enum Command {
     Render(render::RenderArgs),
 }
 
-/// The `plot` command: parses the lists, picks default panels, draws.
-pub fn plot_command(
-    inputs: Vec<PathBuf>,
-    out: PathBuf,
-    panels: Option<String>,
-    snapshots: Option<String>,
-    width: u32,
-    panel_height: u32,
+/// `tetherquad [SCENARIO]`: the window, or — with no display — the
+/// scenario rendered headless into `./tetherquad-frames/`.
+pub fn window(
+    path: Option<&Path>,
+    screenshot: Option<PathBuf>,
+    exit_after_frames: Option<u64>,
 ) -> anyhow::Result<()> {
-    use crate::plot::Panel;
-    let panels = match panels {
-        Some(list) => list
-            .split(',')
-            .map(Panel::parse)
-            .collect::<anyhow::Result<Vec<_>>>()?,
-        None => {
-            // One-link runs have no links to show; longer chains have no e_R worth a panel of its own.
-            let scenarios: Vec<_> = inputs
-                .iter()
-                .filter(|p| p.extension().is_none_or(|e| e != "csv"))
-                .filter_map(|p| crate::physics::scenario::Scenario::load(p).ok())
-                .collect();
-            let one_link = !scenarios.is_empty() && scenarios.iter().all(|s| s.model.n() == 1);
-            let mut v = Vec::new();
-            if !scenarios.is_empty() && out.extension().is_some_and(|e| e == "png") {
-                v.push(Panel::Snapshots);
-            }
-            if one_link {
-                v.extend([Panel::Position, Panel::Eq, Panel::Er, Panel::Tension]);
-            } else {
-                v.extend([
-                    Panel::Position,
-                    Panel::Eq,
-                    Panel::Tension,
-                    Panel::Links,
-                    Panel::Lateral,
-                    Panel::Er,
-                ]);
-            }
-            v
-        }
+    use crate::physics::scenario::Scenario;
+    let scenario = match path {
+        Some(p) => Scenario::load(p)?,
+        None => crate::app::default_scenario()?,
     };
-    let snapshots = match snapshots {
-        Some(list) => list
-            .split(',')
-            .map(|t| {
-                let v: f64 = t
-                    .trim()
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("--snapshots: {t:?} is not a time"))?;
-                anyhow::ensure!(
-                    v.is_finite() && v >= 0.0,
-                    "--snapshots: times must be ≥ 0, got {v}"
-                );
-                Ok(v)
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?,
-        None => {
-            let d = inputs
-                .iter()
-                .find_map(|p| crate::physics::scenario::Scenario::load(p).ok())
-                .map(|s| s.duration)
-                .unwrap_or(10.0);
-            [0.0, 0.1, 0.25, 0.6, 1.0].iter().map(|f| f * d).collect()
+    if crate::app::window::display_available() {
+        return crate::app::run(scenario, screenshot, exit_after_frames);
+    }
+    if screenshot.is_some() {
+        anyhow::bail!(
+            "--screenshot needs a display (no DISPLAY/WAYLAND_DISPLAY): run under xvfb-run, or use `tetherquad render`"
+        );
+    }
+    let out = PathBuf::from("tetherquad-frames");
+    eprintln!(
+        "tetherquad: no display (DISPLAY/WAYLAND_DISPLAY unset): rendering \"{}\" headless to {}/ instead",
+        if scenario.name.is_empty() {
+            "the scenario"
+        } else {
+            &scenario.name
+        },
+        out.display()
+    );
+    let scenario_file =
+        std::env::temp_dir().join(format!("tetherquad-default-{}.toml", std::process::id()));
+    std::fs::write(&scenario_file, Scenario::to_toml(&scenario.file))?;
+    let result = render::render(&render::RenderArgs {
+        scenario: path
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| scenario_file.clone()),
+        out,
+        fps: 30.0,
+        size: (960, 540),
+        frames: None,
+        video: None,
+        gif: None,
+        verbose: false,
+        msaa: Default::default(),
+    });
+    let _ = std::fs::remove_file(&scenario_file);
+    result
+}
+
+/// Edit distance (insertions, deletions, substitutions) between two words.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (diag + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
+            diag = row[j + 1];
+            row[j + 1] = next;
         }
-    };
-    crate::plot::plot(&crate::plot::PlotArgs {
-        inputs,
-        out: out.clone(),
-        panels,
-        snapshots,
-        width,
-        panel_height,
-    })?;
-    eprintln!("tetherquad: wrote {}", out.display());
-    Ok(())
+    }
+    row[b.len()]
+}
+
+/// The first argument is either a command or the window's scenario file. A
+/// word that is neither (no file by that name, nothing that looks like a
+/// path) is a mistyped command: `unknown command 'simulte' (did you mean
+/// 'simulate'?)`. `None` when the arguments are for clap to judge.
+pub fn unknown_command(args: &[std::ffi::OsString]) -> Option<String> {
+    let first = args.get(1)?.to_str()?;
+    let looks_like_path = first.contains(['.', '/', std::path::MAIN_SEPARATOR]);
+    if first.is_empty() || first.starts_with('-') || looks_like_path || Path::new(first).exists() {
+        return None;
+    }
+    let cli = Cli::command();
+    let mut names: Vec<&str> = cli.get_subcommands().map(|c| c.get_name()).collect();
+    names.push("help");
+    if names.contains(&first) {
+        return None;
+    }
+    let best = names
+        .iter()
+        .map(|n| (edit_distance(first, n), *n))
+        .min()
+        .filter(|(d, n)| *d <= 2.max(n.len() / 3));
+    Some(match best {
+        Some((_, n)) => format!("unknown command '{first}' (did you mean '{n}'?)"),
+        None => format!(
+            "unknown command '{first}' (commands: {}; or a scenario file)",
+            names.join(", ")
+        ),
+    })
+}
+
+/// clap's error message on one line: the reason without the usage block,
+/// the tips and the "For more information" line.
+pub fn one_line(clap_text: &str) -> String {
+    let parts: Vec<&str> = clap_text
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:"))
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("tip:") && !l.starts_with("For more information")
+        })
+        .collect();
+    parts.join(" ").trim_start_matches("error: ").to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(a: &[&str]) -> Vec<std::ffi::OsString> {
+        a.iter().map(Into::into).collect()
+    }
+
+    #[test]
+    fn a_mistyped_command_is_named_with_the_closest_one() {
+        assert_eq!(
+            unknown_command(&args(&["tq", "simulte", "x.toml"])).as_deref(),
+            Some("unknown command 'simulte' (did you mean 'simulate'?)")
+        );
+        assert_eq!(
+            unknown_command(&args(&["tq", "rendr"])).as_deref(),
+            Some("unknown command 'rendr' (did you mean 'render'?)")
+        );
+        assert!(
+            unknown_command(&args(&["tq", "qwertyuiop"]))
+                .is_some_and(|m| m.starts_with("unknown command 'qwertyuiop' (commands: "))
+        );
+        for ok in [
+            &["tq"][..],
+            &["tq", "simulate", "x.toml"],
+            &["tq", "fig2.toml"],
+            &["tq", "scenarios/x"],
+            &["tq", "--screenshot", "a.png"],
+            &["tq", "help"],
+        ] {
+            assert_eq!(unknown_command(&args(ok)), None, "{ok:?}");
+        }
+    }
+
+    #[test]
+    fn clap_errors_lose_their_usage_and_help_lines() {
+        let e = Cli::try_parse_from(["tq", "render", "s.toml", "--out", "d", "--fps", "abc"])
+            .unwrap_err();
+        let line = one_line(&e.render().to_string());
+        assert!(
+            line.starts_with("invalid value 'abc' for '--fps <FPS>'"),
+            "{line}"
+        );
+        assert!(
+            !line.contains("For more information") && !line.contains("Usage"),
+            "{line}"
+        );
+        assert!(!line.contains('\n'));
+    }
 }

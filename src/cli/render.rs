@@ -7,11 +7,11 @@
 //! than the channel's depth). Every PNG is written under a temporary name
 //! and renamed.
 
-use crate::cli::atomic::AtomicFile;
-use crate::cli::simulate::simulation_of;
+use crate::io::{AtomicFile, encode_png};
 use crate::physics::scenario::Scenario;
+use crate::physics::sim::Simulation;
 use crate::render::offscreen::{Frame, Offscreen, OffscreenOptions};
-use crate::view::{ScenarioView, Trail, ViewOptions};
+use crate::view::{Playback, ScenarioView, ViewOptions};
 use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -69,24 +69,6 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-/// Encodes a frame as PNG bytes.
-pub fn encode_png(frame: &Frame) -> Result<Vec<u8>> {
-    let mut out = Vec::new();
-    let enc = image::codecs::png::PngEncoder::new_with_quality(
-        &mut out,
-        image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Adaptive,
-    );
-    image::ImageEncoder::write_image(
-        enc,
-        &frame.rgba,
-        frame.width,
-        frame.height,
-        image::ExtendedColorType::Rgba8,
-    )?;
-    Ok(out)
-}
-
 fn write_png(path: &Path, frame: &Frame) -> Result<()> {
     let bytes = encode_png(frame)?;
     let mut f =
@@ -106,7 +88,7 @@ pub fn render_frames(
     msaa: crate::render::gpu::Msaa,
     mut sink: impl FnMut(u64, &Frame) -> Result<()>,
 ) -> Result<u64> {
-    let mut sim = simulation_of(scenario)?;
+    let mut sim = Simulation::from_scenario(scenario)?;
     let mut offscreen = Offscreen::new(OffscreenOptions {
         width: size.0,
         height: size.1,
@@ -132,25 +114,15 @@ pub fn render_frames(
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut trail = Trail::new(600);
-    let mut rotor = 0.0f32;
+    let mut playback = Playback::new();
     let mut sample = sim.sample();
-    let mut last_t = 0.0;
     for k in 0..total {
-        let t_frame = k as f64 / fps;
-        while sim.t < t_frame - 1e-9 {
-            sim.step()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", "render"))?;
-            // A trail sample every 20 ms of simulated time.
-            if (sim.steps as f64 * sim.dt / 0.02).fract() < sim.dt / 0.02 {
-                trail.push(crate::view::v(&sim.state.position(&sim.model.link_len)));
-            }
-        }
+        playback
+            .advance(&mut sim, k as f64 / fps)
+            .map_err(|e| anyhow::anyhow!("render: {e}"))?;
         sim.sample_into(&mut sample);
-        // Rotors turn with the thrust (visual only): 3 rad/s per newton.
-        rotor += (sample.control.f.abs() * 3.0 * (sample.t - last_t)) as f32;
-        last_t = sample.t;
-        let scene = view.scene(&sample, &trail, rotor, &opts, camera);
+        playback.observe(&sample);
+        let scene = playback.scene(&view, &sample, &opts, camera);
         let frame = offscreen.render(&scene, Some(&view.overlay(&sample)))?;
         sink(k, &frame)?;
         bar.inc(1);
@@ -179,7 +151,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     // Check every output before rendering anything.
     for (flag, p) in [("--gif", &a.gif), ("--video", &a.video)] {
         if let Some(p) = p {
-            let probe = crate::cli::atomic::temp_name(p);
+            let probe = crate::io::temp_name(p);
             std::fs::write(&probe, b"")
                 .with_context(|| format!("{flag}: cannot write {}", p.display()))?;
             let _ = std::fs::remove_file(&probe);
@@ -294,7 +266,7 @@ struct VideoSink {
 
 impl VideoSink {
     fn start(path: &Path, size: (u32, u32), fps: f64) -> Result<Self> {
-        let tmp = crate::cli::atomic::temp_name(path).with_extension("mp4");
+        let tmp = crate::io::temp_name(path).with_extension("mp4");
         let child = std::process::Command::new("ffmpeg")
             .args([
                 "-loglevel",
@@ -326,7 +298,7 @@ impl VideoSink {
                 ),
                 _ => anyhow::anyhow!("cannot start ffmpeg: {e}"),
             })?;
-        crate::cli::interrupt::register_temp(&tmp);
+        crate::io::temp::register_temp(&tmp);
         Ok(Self {
             child,
             tmp,
@@ -354,7 +326,7 @@ impl VideoSink {
         }
         std::fs::rename(&self.tmp, &self.dest)
             .with_context(|| format!("cannot write {}", self.dest.display()))?;
-        crate::cli::interrupt::unregister_temp(&self.tmp);
+        crate::io::temp::unregister_temp(&self.tmp);
         Ok(())
     }
 }
@@ -382,7 +354,16 @@ struct GifSink {
     enc: image::codecs::gif::GifEncoder<SharedBuf>,
     buf: SharedBuf,
     dest: PathBuf,
-    delay: image::Delay,
+    fps: f64,
+    frames: u64,
+}
+
+/// The delay of GIF frame `k`, in the format's centiseconds: frame k is shown
+/// from `round(100 k / fps)` to `round(100 (k + 1) / fps)`, so the delays
+/// alternate (3, 3, 4 cs at 30 fps) and average exactly 1/fps.
+pub fn gif_delay_cs(k: u64, fps: f64) -> u32 {
+    let at = |k: u64| (k as f64 * 100.0 / fps).round();
+    (at(k + 1) - at(k)) as u32
 }
 
 impl GifSink {
@@ -390,20 +371,22 @@ impl GifSink {
         let buf = SharedBuf::default();
         let mut enc = image::codecs::gif::GifEncoder::new_with_speed(buf.clone(), 20);
         enc.set_repeat(image::codecs::gif::Repeat::Infinite)?;
-        let ms = (1000.0 / fps).round().max(10.0) as u32;
         Ok(Self {
             enc,
             buf,
             dest: path.to_path_buf(),
-            delay: image::Delay::from_numer_denom_ms(ms, 1),
+            fps,
+            frames: 0,
         })
     }
 
     fn push(&mut self, f: &Frame) -> Result<()> {
         let img = image::RgbaImage::from_raw(f.width, f.height, f.rgba.clone())
             .ok_or_else(|| anyhow::anyhow!("frame buffer has the wrong size"))?;
+        let delay = image::Delay::from_numer_denom_ms(10 * gif_delay_cs(self.frames, self.fps), 1);
+        self.frames += 1;
         self.enc
-            .encode_frame(image::Frame::from_parts(img, 0, 0, self.delay))?;
+            .encode_frame(image::Frame::from_parts(img, 0, 0, delay))?;
         Ok(())
     }
 

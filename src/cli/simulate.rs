@@ -1,48 +1,27 @@
 //! `tetherquad simulate SCENARIO --out FILE.csv [--record-every K]`.
 
-use crate::cli::atomic::AtomicFile;
 use crate::csv;
-use crate::physics::controller::Controller;
+use crate::io::AtomicFile;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Sample, SimError, Simulation};
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Builds the simulation a scenario describes.
+/// The simulation a scenario describes (kept for the tests that call it
+/// here; new code calls [`Simulation::from_scenario`]).
 pub fn simulation_of(s: &Scenario) -> Result<Simulation> {
-    let controller = Controller::new(s.controller, &s.model, &s.initial)
-        .map_err(|e| anyhow::anyhow!("[controller]: {e}"))?;
-    Ok(Simulation::new(
-        s.model.clone(),
-        controller,
-        s.initial.clone(),
-        s.dt,
-    ))
+    Simulation::from_scenario(s).map_err(|e| anyhow::anyhow!("[controller]: {e}"))
 }
 
-/// Runs the whole scenario, calling `record` on the initial sample and every
-/// `record_every` steps after it. Returns the error of a diverged run after
-/// recording what came before.
+/// [`crate::physics::run::run`] with the command line's error type (kept for
+/// the tests that call it here).
 pub fn run(
     s: &Scenario,
     record_every: u64,
-    mut record: impl FnMut(&Sample) -> Result<()>,
+    record: impl FnMut(&Sample) -> Result<()>,
 ) -> Result<Option<SimError>> {
-    let mut sim = simulation_of(s)?;
-    let steps = s.steps();
-    let mut sample = sim.sample();
-    record(&sample)?;
-    for k in 1..=steps {
-        if let Err(e) = sim.step() {
-            return Ok(Some(e));
-        }
-        if k % record_every == 0 || k == steps {
-            sim.sample_into(&mut sample);
-            record(&sample)?;
-        }
-    }
-    Ok(None)
+    crate::physics::run::run(s, record_every, record)
 }
 
 /// Name of the partial file a diverged run leaves: `run.csv` → `run.partial.csv`.
@@ -58,6 +37,23 @@ pub fn partial_name(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}.partial{ext}"))
 }
 
+/// Runs the scenario, writing the CSV (header and rows) to `w`; returns the
+/// error of a diverged run after the rows before it.
+fn write_csv(
+    scenario: &Scenario,
+    record_every: u64,
+    w: &mut impl Write,
+) -> Result<Option<SimError>> {
+    w.write_all(csv::header(scenario.model.n()).as_bytes())?;
+    let mut line = String::with_capacity(4096);
+    run(scenario, record_every, |s| {
+        line.clear();
+        csv::row(s, &mut line);
+        w.write_all(line.as_bytes())?;
+        Ok(())
+    })
+}
+
 /// The `simulate` command.
 pub fn simulate(scenario_path: &Path, out: &Path, record_every: u64) -> Result<()> {
     anyhow::ensure!(
@@ -68,18 +64,9 @@ pub fn simulate(scenario_path: &Path, out: &Path, record_every: u64) -> Result<(
     for w in &scenario.warnings {
         eprintln!("tetherquad: warning: {}: {w}", scenario_path.display());
     }
-    let mut line = String::with_capacity(4096);
-    let header = csv::header(scenario.model.n());
     if out == Path::new("-") {
-        let stdout = std::io::stdout();
-        let mut w = std::io::BufWriter::new(stdout.lock());
-        w.write_all(header.as_bytes())?;
-        let diverged = run(&scenario, record_every, |s| {
-            line.clear();
-            csv::row(s, &mut line);
-            w.write_all(line.as_bytes())?;
-            Ok(())
-        })?;
+        let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+        let diverged = write_csv(&scenario, record_every, &mut w)?;
         w.flush()?;
         if let Some(e) = diverged {
             anyhow::bail!("{}: {e}", scenario_path.display());
@@ -88,13 +75,7 @@ pub fn simulate(scenario_path: &Path, out: &Path, record_every: u64) -> Result<(
     }
     let mut file =
         AtomicFile::create(out).with_context(|| format!("cannot write {}", out.display()))?;
-    file.write_all(header.as_bytes())?;
-    let diverged = run(&scenario, record_every, |s| {
-        line.clear();
-        csv::row(s, &mut line);
-        file.write_all(line.as_bytes())?;
-        Ok(())
-    })?;
+    let diverged = write_csv(&scenario, record_every, &mut file)?;
     match diverged {
         None => file
             .commit()

@@ -2,12 +2,12 @@
 //! Markdown table row of what it produced (the README's table comes from
 //! this command).
 
-use crate::cli::simulate::simulation_of;
 use crate::physics::controller::Mode;
 use crate::physics::scenario::Scenario;
+use crate::physics::sim::SimError;
 use crate::physics::so3::{E3, V3};
 use anyhow::{Context, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// What one run produced.
@@ -29,19 +29,26 @@ pub struct Summary {
     pub position_error: f64,
     pub wall_seconds: f64,
     pub simulated_seconds: f64,
+    /// Why the run stopped before its end, if it diverged: the other
+    /// fields then describe the run up to its last good step.
+    pub diverged: Option<SimError>,
 }
 
-/// Runs `s` to its end and summarises it.
+/// Runs `s` to its end (or until it diverges) and summarises it.
 pub fn summarize(s: &Scenario) -> Result<Summary> {
-    let mut sim = simulation_of(s)?;
+    let mut sim = crate::physics::sim::Simulation::from_scenario(s)?;
     let start = Instant::now();
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     let mut max_t = f64::NEG_INFINITY;
     let mut max_lat: f64 = 0.0;
     let mut settle = 0.0;
     let n = s.model.n();
+    let mut diverged = None;
     for step in 1..=s.steps() {
-        sim.step()?;
+        if let Err(e) = sim.step() {
+            diverged = Some(e);
+            break;
+        }
         if step % 10 == 0 {
             let smp = sim.sample();
             max_t = max_t.max(smp.tension);
@@ -84,6 +91,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
         position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
         wall_seconds: wall,
         simulated_seconds: last.t,
+        diverged,
     })
 }
 
@@ -95,39 +103,57 @@ fn fmt(v: f64) -> String {
     }
 }
 
-/// The `summary` command.
-pub fn summary(paths: &[PathBuf]) -> Result<()> {
-    // Every input is loaded and run before anything is printed.
-    let scenarios: Vec<Scenario> = paths
-        .iter()
-        .map(|p| Scenario::load(p))
-        .collect::<Result<_, _>>()?;
-    let mut rows = Vec::new();
-    for (p, s) in paths.iter().zip(&scenarios) {
-        rows.push(summarize(s).with_context(|| p.display().to_string())?);
+/// Loads a summary input: a scenario file; a CSV of `simulate` is refused
+/// with a word on what to give instead (a CSV holds no scenario to run).
+fn load(p: &Path) -> Result<Scenario> {
+    if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+        anyhow::bail!(
+            "{}: summary runs scenario files (TOML), not CSV files: give the scenario the CSV came from",
+            p.display()
+        );
     }
+    Ok(Scenario::load(p)?)
+}
+
+/// One row of the table; a diverged run says so beside its name.
+pub fn row(file: &str, r: &Summary) -> String {
+    let name = match &r.diverged {
+        None => format!("`{file}`"),
+        Some(SimError::Diverged { t, .. }) => format!("`{file}` (diverged at t = {t:.3} s)"),
+    };
+    format!(
+        "| {name} | {} | {} | {} | {:.2} | {} / {} | {} | {:.2} | {:.3} for {:.0} |",
+        fmt(r.e_q),
+        fmt(r.e_r),
+        fmt(r.tension_error),
+        r.max_tension,
+        fmt(r.lateral_rms.0),
+        fmt(r.lateral_rms.1),
+        fmt(r.position_error),
+        r.settling_time,
+        r.wall_seconds,
+        r.simulated_seconds
+    )
+}
+
+/// The `summary` command: every input is loaded before anything runs; every
+/// run is printed, a diverged one marked in its row (and named on stderr).
+pub fn summary(paths: &[PathBuf]) -> Result<()> {
+    let scenarios: Vec<Scenario> = paths.iter().map(|p| load(p)).collect::<Result<_>>()?;
     println!(
         "| scenario | final e_q | final e_R | final \\|T − T_d\\| (N) | max T (N) | RMS lateral x_1 / x_3 after 5 s (m) | final \\|x − x_d\\| (m) | e_q last above 0.02 at (s) | run time (s) for simulated (s) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    for (p, r) in paths.iter().zip(rows) {
+    for (p, s) in paths.iter().zip(&scenarios) {
+        let r = summarize(s).with_context(|| p.display().to_string())?;
         let file = p
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
-        println!(
-            "| `{file}` | {} | {} | {} | {:.2} | {} / {} | {} | {:.2} | {:.3} for {:.0} |",
-            fmt(r.e_q),
-            fmt(r.e_r),
-            fmt(r.tension_error),
-            r.max_tension,
-            fmt(r.lateral_rms.0),
-            fmt(r.lateral_rms.1),
-            fmt(r.position_error),
-            r.settling_time,
-            r.wall_seconds,
-            r.simulated_seconds
-        );
+        println!("{}", row(&file, &r));
+        if let Some(e) = &r.diverged {
+            eprintln!("tetherquad: {}: {e}", p.display());
+        }
     }
     Ok(())
 }

@@ -4,8 +4,8 @@
 //! produced Figs. 3–4. KEY is a dotted TOML path, e.g.
 //! `controller.taut.tension` or `tether.links`.
 
-use crate::cli::atomic::AtomicFile;
 use crate::cli::summary::{Summary, summarize};
+use crate::io::AtomicFile;
 use crate::physics::scenario::{Scenario, ScenarioFile};
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -69,6 +69,12 @@ fn value_text(v: &toml::Value) -> String {
     }
 }
 
+/// A number as the CSV of `simulate` writes it: Rust's shortest round-trip
+/// form, an exponent for very small or large values, `NaN` where none.
+fn number(v: f64) -> String {
+    format!("{v:?}")
+}
+
 /// Runs the sweep; rows come out in grid order whatever the thread timing.
 pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
     let base = Scenario::load(scenario)?;
@@ -119,7 +125,13 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
                     if k >= jobs.len() {
                         break;
                     }
-                    let r = summarize(&jobs[k]).map_err(|e| e.to_string());
+                    let r = match summarize(&jobs[k]) {
+                        Ok(s) => match &s.diverged {
+                            Some(e) => Err(e.to_string()),
+                            None => Ok(s),
+                        },
+                        Err(e) => Err(e.to_string()),
+                    };
                     if let Ok(mut v) = results.lock() {
                         v[k] = Some(r);
                     }
@@ -168,13 +180,13 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
                         s.max_lateral,
                         s.position_error,
                     ]
-                    .map(|v| v.to_string()),
+                    .map(number),
                 );
                 row.push("ok".into());
             }
             Some(Err(e)) => {
                 failed += 1;
-                row.extend(std::iter::repeat_n("nan".to_string(), 8));
+                row.extend(std::iter::repeat_n(number(f64::NAN), 8));
                 row.push(format!("\"{}\"", e.replace('"', "'")));
             }
             None => bail!("a sweep run did not report"),

@@ -1,7 +1,7 @@
-//! Equations of motion of the tethered quadrotor: eqns (qiddot_M) / (widot)
+//! Equations of motion of the tethered quadrotor: (eqn qiddot_M) / (eqn widot)
 //! for the chain and (Wdot) for the attitude.
 //!
-//! The 3n × 3n system of eqn (qiddot_M) is solved in O(n) by an
+//! The 3n × 3n system of (eqn qiddot_M) is solved in O(n) by an
 //! articulated-body sweep along the chain (Featherstone's idea, specialised
 //! to thin rods on ball joints). For the subsystem "link i and everything
 //! above it", the force `G_{i−1}` it exerts on joint i−1 is affine in that
@@ -206,7 +206,7 @@ impl ChainAccel {
     }
 
     /// Tension at the quadrotor joint, `T = −λ · q_n` with `λ = −G_n` the
-    /// force of the tether on the quadrotor (SPEC §1; eqn T for n = 1).
+    /// force of the tether on the quadrotor (SPEC §1; (eqn T) for n = 1).
     pub fn tension(&self, q: &[V3]) -> f64 {
         let n = q.len();
         self.joint_force[n].dot(&q[n - 1])
@@ -234,7 +234,7 @@ impl Dynamics {
         }
     }
 
-    /// Eqn (widot) for every link, with the inertial thrust `u` on the
+    /// (eqn widot) for every link, with the inertial thrust `u` on the
     /// quadrotor, solved in O(n). Also fills the joint forces and `ẍ`.
     /// Four-wide AVX2 lanes in a build for such a CPU, bit for bit the same.
     pub fn chain(&mut self, model: &Model, q: &[V3], omega: &[V3], u: &V3, out: &mut ChainAccel) {
@@ -266,7 +266,7 @@ impl Dynamics {
         chain_with::<Fast, false>(&mut self.one, model, q, omega, u, omega_dot, &mut [])
     }
 
-    /// Eqn (xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
+    /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
         affine_with::<Fast>(&mut self.affine, model, q, omega)
@@ -324,13 +324,13 @@ fn affine_with<T: Lanes>(
     )
 }
 
-/// Eqn (Wdot): `Ω̇ = J⁻¹ (M − Ω × JΩ)`.
+/// (eqn Wdot): `Ω̇ = J⁻¹ (M − Ω × JΩ)`.
 pub fn body_rate_dot(model: &Model, big_omega: &V3, moment: &V3) -> V3 {
     model.j_inv * (moment - big_omega.cross(&(model.j * big_omega)))
 }
 
-/// Reference solution of the paper's dense system, eqn (qiddot_M) with
-/// `𝓜(q)` of eqn (MMq) and `𝓖_i` of eqn (GGi), by LU: O(n³). Returns `ω̇_i =
+/// Reference solution of the paper's dense system, (eqn qiddot_M) with
+/// `𝓜(q)` of (eqn MMq) and `𝓖_i` of (eqn GGi), by LU: O(n³). Returns `ω̇_i =
 /// q_i × q̈_i`. For tests and as documentation; never used in a step.
 pub fn dense_omega_dot(model: &Model, q: &[V3], omega: &[V3], u: &V3) -> Vec<V3> {
     let n = q.len();

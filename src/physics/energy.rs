@@ -1,4 +1,4 @@
-//! Total mechanical energy `E = 𝒯 + 𝒰` (eqns KE, U plus `½ Ω·JΩ`),
+//! Total mechanical energy `E = 𝒯 + 𝒰` ((eqn KE), (eqn U) plus `½ Ω·JΩ`),
 //! conserved when `u = 0`, `M = 0`.
 
 use super::model::Model;
@@ -25,7 +25,7 @@ pub fn total_energy(model: &Model, s: &State) -> f64 {
     e + 0.5 * s.big_omega.dot(&(model.j * s.big_omega))
 }
 
-/// The same energy from the paper's quadratic forms, eqns (KE) and (U):
+/// The same energy from the paper's quadratic forms, (eqn KE) and (eqn U):
 /// `½ Σ M_ij q̇_i·q̇_j + ½ Ω·JΩ − g e3·Σ M_gi l_i q_i`. O(n²): tests only.
 pub fn total_energy_paper(model: &Model, s: &State) -> f64 {
     let n = s.n();

@@ -1,5 +1,5 @@
 //! The linearized chain about the upright equilibrium `q_i = −e3`, `ω_i = 0`,
-//! `u_d = −m_T g e3`: eqn (LEOM) `𝐌 𝐱̈ + 𝐆 𝐱 = 𝐁 δu`, with
+//! `u_d = −m_T g e3`: (eqn LEOM) `𝐌 𝐱̈ + 𝐆 𝐱 = 𝐁 δu`, with
 //! `𝐱 = [Cᵀξ_1; …; Cᵀξ_n]`, `q_i = −exp(ξ̂_i) e3`, `C = [e1, e2]`.
 //! Checked against a finite-difference Jacobian of [`crate::physics::dynamics`]
 //! in the tests: the paper's matrices are right sign by sign.
@@ -9,7 +9,7 @@ use super::model::Model;
 use super::so3::{E3, V3};
 use nalgebra::DMatrix;
 
-/// `(𝐌, 𝐆, 𝐁)` of eqn (LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3.
+/// `(𝐌, 𝐆, 𝐁)` of (eqn LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3.
 pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let n = model.n();
     let mt = model.total_mass();
@@ -32,7 +32,7 @@ pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     (mm, gg, bb)
 }
 
-/// First-order state space of eqn (LEOM), `z = [𝐱; 𝐱̇]`:
+/// First-order state space of (eqn LEOM), `z = [𝐱; 𝐱̇]`:
 /// `ż = [[0, I], [−𝐌⁻¹𝐆, 0]] z + [0; 𝐌⁻¹𝐁] δu`.
 pub fn state_space(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
     let n2 = 2 * model.n();
@@ -51,7 +51,7 @@ pub fn state_space(model: &Model) -> (DMatrix<f64>, DMatrix<f64>) {
     (a, b)
 }
 
-/// LQR gain for eqn (uLC), `δu = −K z` with `Q = q I`, `R = r I`.
+/// LQR gain for (eqn uLC), `δu = −K z` with `Q = q I`, `R = r I`.
 pub fn lqr_gain(model: &Model, q_weight: f64, r_weight: f64) -> Result<Lqr, LqrError> {
     let (a, b) = state_space(model);
     let nz = a.nrows();

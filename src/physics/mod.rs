@@ -9,6 +9,7 @@ mod lanes;
 pub mod linearization;
 pub mod lqr;
 pub mod model;
+pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod so3;

@@ -132,7 +132,7 @@ impl Model {
         self.link_len.iter().sum()
     }
 
-    /// `M_ij` of eqn (KE) (i, j zero-based). O(n); used by tests and the
+    /// `M_ij` of (eqn KE) (i, j zero-based). O(n); used by tests and the
     /// linearization, never inside a step.
     pub fn m_ij(&self, i: usize, j: usize) -> f64 {
         let above: f64 = self.link_mass[i.max(j) + 1..].iter().sum();

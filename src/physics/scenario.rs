@@ -100,13 +100,10 @@ fn default_model() -> String {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct TautSection {
-    #[serde(default = "d_kq")]
     pub kq: f64,
-    #[serde(default = "d_kw")]
     pub kw: f64,
-    #[serde(default = "d_tension")]
     pub tension: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<String>,
@@ -115,34 +112,25 @@ pub struct TautSection {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct AttitudeSection {
-    #[serde(rename = "kR", default = "d_kr")]
+    #[serde(rename = "kR")]
     pub k_r: f64,
-    #[serde(rename = "kOmega", default = "d_komega")]
+    #[serde(rename = "kOmega")]
     pub k_omega: f64,
-    #[serde(default = "d_eps")]
     pub eps: f64,
-    #[serde(default = "d_b1d")]
     pub b1d: [f64; 3],
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct FlexibleSection {
-    #[serde(default = "d_kx")]
     pub kx: f64,
-    #[serde(default = "d_kv")]
     pub kv: f64,
-    #[serde(default = "d_delta")]
     pub delta: f64,
-    #[serde(default = "d_gamma")]
     pub gamma: f64,
-    #[serde(default = "d_switch")]
     pub switch_time: f64,
-    #[serde(default = "d_lqr_q")]
     pub lqr_q: f64,
-    #[serde(default = "d_lqr_r")]
     pub lqr_r: f64,
 }
 
@@ -164,56 +152,16 @@ pub struct SimulationSection {
     pub duration: f64,
 }
 
-fn d_kq() -> f64 {
-    TautGains::default().kq
-}
-fn d_kw() -> f64 {
-    TautGains::default().kw
-}
-fn d_tension() -> f64 {
-    TautGains::default().tension
-}
-fn d_kr() -> f64 {
-    AttitudeGains::default().k_r
-}
-fn d_komega() -> f64 {
-    AttitudeGains::default().k_omega
-}
-fn d_eps() -> f64 {
-    AttitudeGains::default().eps
-}
-fn d_b1d() -> [f64; 3] {
-    let b = AttitudeGains::default().b1d;
-    [b.x, b.y, b.z]
-}
-fn d_kx() -> f64 {
-    FlexibleGains::default().kx
-}
-fn d_kv() -> f64 {
-    FlexibleGains::default().kv
-}
-fn d_delta() -> f64 {
-    FlexibleGains::default().delta
-}
-fn d_gamma() -> f64 {
-    FlexibleGains::default().gamma
-}
-fn d_switch() -> f64 {
-    FlexibleGains::default().switch_time
-}
-fn d_lqr_q() -> f64 {
-    FlexibleGains::default().lqr_q
-}
-fn d_lqr_r() -> f64 {
-    FlexibleGains::default().lqr_r
-}
-
+// The defaults of the gain tables are the controllers' own defaults
+// ([`TautGains::default`] and the others): one source for the scenario, the
+// bench and the tests. serde fills omitted keys from these impls.
 impl Default for TautSection {
     fn default() -> Self {
+        let g = TautGains::default();
         Self {
-            kq: d_kq(),
-            kw: d_kw(),
-            tension: d_tension(),
+            kq: g.kq,
+            kw: g.kw,
+            tension: g.tension,
             trajectory: None,
             direction: None,
         }
@@ -221,24 +169,26 @@ impl Default for TautSection {
 }
 impl Default for AttitudeSection {
     fn default() -> Self {
+        let g = AttitudeGains::default();
         Self {
-            k_r: d_kr(),
-            k_omega: d_komega(),
-            eps: d_eps(),
-            b1d: d_b1d(),
+            k_r: g.k_r,
+            k_omega: g.k_omega,
+            eps: g.eps,
+            b1d: [g.b1d.x, g.b1d.y, g.b1d.z],
         }
     }
 }
 impl Default for FlexibleSection {
     fn default() -> Self {
+        let g = FlexibleGains::default();
         Self {
-            kx: d_kx(),
-            kv: d_kv(),
-            delta: d_delta(),
-            gamma: d_gamma(),
-            switch_time: d_switch(),
-            lqr_q: d_lqr_q(),
-            lqr_r: d_lqr_r(),
+            kx: g.kx,
+            kv: g.kv,
+            delta: g.delta,
+            gamma: g.gamma,
+            switch_time: g.switch_time,
+            lqr_q: g.lqr_q,
+            lqr_r: g.lqr_r,
         }
     }
 }
@@ -342,311 +292,22 @@ impl Scenario {
         Self::from_file(file).map_err(FromTomlError::Invalid)
     }
 
-    /// Validates the parsed form.
+    /// Validates the parsed form, section by section (in the order of the
+    /// file, so the first error reported is the first in the file).
     pub fn from_file(file: ScenarioFile) -> Result<Self, ScenarioError> {
-        let mut warnings = Vec::new();
         let mut notes = Vec::new();
-        let q = &file.quadrotor;
-        let m = positive("[quadrotor] mass", q.mass)?;
-        let mut inertia = [0.0; 3];
-        for (k, (v, raw)) in inertia.iter_mut().zip(q.inertia).enumerate() {
-            *v = positive(&format!("[quadrotor] inertia[{k}]"), raw)?;
-        }
-        for k in 0..3 {
-            let (a, b, c) = (inertia[k], inertia[(k + 1) % 3], inertia[(k + 2) % 3]);
-            if a > b + c + 1e-15 {
-                notes.push(format!(
-                    "[quadrotor] inertia: J{0}{0} = {a} > J{1}{1} + J{2}{2} violates the rigid-body triangle inequality (accepted: Euler's equations do not need it)",
-                    k + 1,
-                    (k + 1) % 3 + 1,
-                    (k + 2) % 3 + 1
-                ));
-            }
-        }
-        let limits = Limits {
-            max_thrust: q
-                .max_thrust
-                .map(|v| positive("[quadrotor] max_thrust", v))
-                .transpose()?,
-            max_moment: q
-                .max_moment
-                .map(|v| positive("[quadrotor] max_moment", v))
-                .transpose()?,
-        };
-
-        let t = &file.tether;
-        if t.links < 1 {
-            return err("[tether] links", format!("must be ≥ 1, got {}", t.links));
-        }
-        if t.links as u64 > MAX_LINKS as u64 {
-            return err(
-                "[tether] links",
-                format!("must be ≤ {MAX_LINKS}, got {}", t.links),
-            );
-        }
-        let n = t.links as usize;
-        let per_link = |total: Option<f64>,
-                        list: &Option<Vec<f64>>,
-                        what: &str|
-         -> Result<Vec<f64>, ScenarioError> {
-            let list_key = format!("[tether] link_{what}s");
-            let total_key = format!("[tether] {what}");
-            match (total, list) {
-                (Some(_), Some(_)) => err(
-                    &total_key,
-                    format!("give either {what} or link_{what}s, not both"),
-                ),
-                (None, None) => err(
-                    &total_key,
-                    format!("is missing (give {what} or link_{what}s)"),
-                ),
-                (Some(v), None) => Ok(vec![positive(&total_key, v)? / n as f64; n]),
-                (None, Some(l)) => {
-                    if l.len() != n {
-                        return err(
-                            &list_key,
-                            format!("needs {n} values (one per link), got {}", l.len()),
-                        );
-                    }
-                    l.iter()
-                        .enumerate()
-                        .map(|(i, v)| positive(&format!("{list_key}[{i}]"), *v))
-                        .collect()
-                }
-            }
-        };
-        let link_mass = per_link(t.mass, &t.link_masses, "mass")?;
-        let link_len = per_link(t.length, &t.link_lengths, "length")?;
-        let model = Model::new(m, inertia, link_mass, link_len).map_err(|e| ScenarioError {
-            key: "[tether]".into(),
-            reason: e.to_string(),
-        })?;
-
-        // Initial state.
-        let init = &file.initial;
-        let mut state = State::upright(n);
-        match (&init.directions, &init.hanging) {
-            (Some(_), Some(_)) => {
-                return err(
-                    "[initial] hanging",
-                    "give either directions or hanging, not both",
-                );
-            }
-            (Some(d), None) => {
-                if d.len() != n {
-                    return err(
-                        "[initial] directions",
-                        format!("needs {n} entries (one per link), got {}", d.len()),
-                    );
-                }
-                for (i, v) in d.iter().enumerate() {
-                    state.q[i] = unit3(&format!("[initial] directions[{i}]"), v)?;
-                }
-            }
-            (None, Some(h)) => {
-                let x = finite3("[initial] hanging", h)?;
-                state.q = hanging_directions(&model, &x).map_err(|e| ScenarioError {
-                    key: "[initial] hanging".into(),
-                    reason: match e {
-                        HangingError::OutOfReach(..) => format!(
-                            "the point {h:?} is outside the tether's reach: |x| = {:.4} m must be < the tether length {:.4} m",
-                            x.norm(),
-                            model.tether_length()
-                        ),
-                        other => other.to_string(),
-                    },
-                })?;
-            }
-            (None, None) => {}
-        }
-        if let Some(w) = &init.angular_velocities {
-            if w.len() != n {
-                return err(
-                    "[initial] angular_velocities",
-                    format!("needs {n} entries (one per link), got {}", w.len()),
-                );
-            }
-            for (i, v) in w.iter().enumerate() {
-                let w = finite3(&format!("[initial] angular_velocities[{i}]"), v)?;
-                // ω_i · q_i = 0 by convention: the spin about the link is dropped.
-                state.omega[i] = w - state.q[i] * w.dot(&state.q[i]);
-            }
-        }
-        if let Some(a) = init.attitude {
-            if a.iter().any(|x| !x.is_finite()) {
-                return err("[initial] attitude", format!("must be finite, got {a:?}"));
-            }
-            let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if (norm - 1.0).abs() > 1e-6 {
-                return err(
-                    "[initial] attitude",
-                    format!("must be a unit quaternion [w, x, y, z], its norm is {norm}"),
-                );
-            }
-            state.r = rotation_from_quaternion(a[0] / norm, a[1] / norm, a[2] / norm, a[3] / norm);
-        }
-        if let Some(b) = init.body_rate {
-            state.big_omega = finite3("[initial] body_rate", &b)?;
-        }
-        state.project();
-
-        // Controller.
-        let c = &file.controller;
-        let kind = match c.model.as_str() {
-            "full" => ModelKind::Full,
-            "simplified" => ModelKind::Simplified,
-            other => {
-                return err(
-                    "[controller] model",
-                    format!("must be \"full\" or \"simplified\", got \"{other}\""),
-                );
-            }
-        };
-        let a = c.attitude.clone().unwrap_or_default();
-        let attitude = AttitudeGains {
-            k_r: positive("[controller.attitude] kR", a.k_r)?,
-            k_omega: positive("[controller.attitude] kOmega", a.k_omega)?,
-            eps: positive("[controller.attitude] eps", a.eps)?,
-            b1d: unit3("[controller.attitude] b1d", &a.b1d)?,
-        };
-        let mode = match c.mode.as_str() {
-            "taut" => {
-                let s = c.taut.clone().unwrap_or_default();
-                let trajectory = match (&s.trajectory, &s.direction) {
-                    (Some(_), Some(_)) => {
-                        return err(
-                            "[controller.taut] direction",
-                            "give either trajectory or direction, not both",
-                        );
-                    }
-                    (Some(name), None) if name == "figure-eight" => {
-                        DirectionTrajectory::FigureEight
-                    }
-                    (Some(name), None) => {
-                        return err(
-                            "[controller.taut] trajectory",
-                            format!("must be \"figure-eight\", got \"{name}\""),
-                        );
-                    }
-                    (None, Some(d)) => {
-                        DirectionTrajectory::Fixed(unit3("[controller.taut] direction", d)?)
-                    }
-                    (None, None) => DirectionTrajectory::FigureEight,
-                };
-                Mode::Taut(TautGains {
-                    kq: positive("[controller.taut] kq", s.kq)?,
-                    kw: positive("[controller.taut] kw", s.kw)?,
-                    tension: positive("[controller.taut] tension", s.tension)?,
-                    trajectory,
-                })
-            }
-            "flexible" => {
-                if n < 2 {
-                    return err(
-                        "[controller] mode",
-                        "\"flexible\" needs [tether] links ≥ 2 (for n = 1, 𝓑(q) of eqn xddotFT is singular)",
-                    );
-                }
-                let s = c.flexible.clone().unwrap_or_default();
-                let delta = s.delta;
-                if !(delta.is_finite() && delta > 0.0 && delta < 1.0) {
-                    return err(
-                        "[controller.flexible] delta",
-                        format!("must be in (0, 1), got {delta}"),
-                    );
-                }
-                if !(s.switch_time.is_finite() && s.switch_time >= 0.0) {
-                    return err(
-                        "[controller.flexible] switch_time",
-                        format!("must be ≥ 0, got {}", s.switch_time),
-                    );
-                }
-                Mode::Flexible(FlexibleGains {
-                    kx: positive("[controller.flexible] kx", s.kx)?,
-                    kv: positive("[controller.flexible] kv", s.kv)?,
-                    delta,
-                    gamma: positive("[controller.flexible] gamma", s.gamma)?,
-                    switch_time: s.switch_time,
-                    lqr_q: positive("[controller.flexible] lqr_q", s.lqr_q)?,
-                    lqr_r: positive("[controller.flexible] lqr_r", s.lqr_r)?,
-                })
-            }
-            "open-loop" => {
-                let s = c.open_loop.clone().unwrap_or_default();
-                let w = model.total_mass() * model.g;
-                let thrust = s
-                    .thrust
-                    .map(|v| finite3("[controller.open_loop] thrust", &v))
-                    .transpose()?;
-                let f = match s.f {
-                    Some(f) if !f.is_finite() => {
-                        return err(
-                            "[controller.open_loop] f",
-                            format!("must be finite, got {f}"),
-                        );
-                    }
-                    Some(f) => f,
-                    None => w,
-                };
-                let moment = s
-                    .moment
-                    .map(|v| finite3("[controller.open_loop] moment", &v))
-                    .transpose()?;
-                Mode::OpenLoop(OpenLoop {
-                    thrust: thrust.unwrap_or(V3::new(0.0, 0.0, -w)),
-                    f,
-                    moment: moment.unwrap_or_else(V3::zeros),
-                })
-            }
-            "none" => Mode::None,
-            other => {
-                return err(
-                    "[controller] mode",
-                    format!(
-                        "must be one of \"taut\", \"flexible\", \"open-loop\", \"none\", got \"{other}\""
-                    ),
-                );
-            }
-        };
-        let controller = ControllerConfig {
-            mode,
-            model: kind,
-            attitude,
-            limits,
-        };
-        if kind == ModelKind::Full && matches!(mode, Mode::Taut(_) | Mode::Flexible(_)) {
-            // RK4's stability bound on the attitude poles (SPEC §1).
-            let jmin = inertia.iter().cloned().fold(f64::INFINITY, f64::min);
-            let (kr, kw) = (
-                attitude.k_r / (attitude.eps * attitude.eps),
-                attitude.k_omega / attitude.eps,
-            );
-            let disc = kw * kw - 4.0 * jmin * kr;
-            let fastest = if disc > 0.0 {
-                (kw + disc.sqrt()) / (2.0 * jmin)
-            } else {
-                (kr / jmin).sqrt()
-            };
-            if fastest * file.simulation.dt > 2.78 {
-                warnings.push(format!(
-                    "[controller.attitude]: the fastest attitude pole ({fastest:.0} s⁻¹) times dt exceeds RK4's stability bound 2.78: the run will diverge"
-                ));
-            }
-        }
-
-        let sim = &file.simulation;
-        let dt = positive("[simulation] dt", sim.dt)?;
-        let duration = positive("[simulation] duration", sim.duration)?;
-        if duration / dt > 1e10 {
-            return err(
-                "[simulation] duration",
-                format!("needs {:.1e} steps of dt = {dt}: too many", duration / dt),
-            );
-        }
+        let (m, inertia, limits) = quadrotor(&file.quadrotor, &mut notes)?;
+        let model = tether(&file.tether, m, inertia)?;
+        let initial = initial_state(&file.initial, &model)?;
+        let controller = controller(&file.controller, &model, limits)?;
+        let warnings = attitude_warning(&controller, &inertia, file.simulation.dt)
+            .into_iter()
+            .collect();
+        let (dt, duration) = simulation(&file.simulation)?;
         Ok(Self {
             name: file.name.clone(),
             model,
-            initial: state,
+            initial,
             controller,
             dt,
             duration,
@@ -665,6 +326,331 @@ impl Scenario {
     pub fn to_toml(file: &ScenarioFile) -> String {
         toml::to_string_pretty(file).unwrap_or_default()
     }
+}
+
+/// `[quadrotor]`: mass, inertia (a note where it breaks the triangle
+/// inequality) and actuator limits.
+fn quadrotor(
+    q: &QuadrotorSection,
+    notes: &mut Vec<String>,
+) -> Result<(f64, [f64; 3], Limits), ScenarioError> {
+    let m = positive("[quadrotor] mass", q.mass)?;
+    let mut inertia = [0.0; 3];
+    for (k, (v, raw)) in inertia.iter_mut().zip(q.inertia).enumerate() {
+        *v = positive(&format!("[quadrotor] inertia[{k}]"), raw)?;
+    }
+    for k in 0..3 {
+        let (a, b, c) = (inertia[k], inertia[(k + 1) % 3], inertia[(k + 2) % 3]);
+        if a > b + c + 1e-15 {
+            notes.push(format!(
+                "[quadrotor] inertia: J{0}{0} = {a} > J{1}{1} + J{2}{2} violates the rigid-body triangle inequality (accepted: Euler's equations do not need it)",
+                k + 1,
+                (k + 1) % 3 + 1,
+                (k + 2) % 3 + 1
+            ));
+        }
+    }
+    let limits = Limits {
+        max_thrust: q
+            .max_thrust
+            .map(|v| positive("[quadrotor] max_thrust", v))
+            .transpose()?,
+        max_moment: q
+            .max_moment
+            .map(|v| positive("[quadrotor] max_moment", v))
+            .transpose()?,
+    };
+    Ok((m, inertia, limits))
+}
+
+/// `[tether]`: n, the link masses and lengths, into the model.
+fn tether(t: &TetherSection, m: f64, inertia: [f64; 3]) -> Result<Model, ScenarioError> {
+    if t.links < 1 {
+        return err("[tether] links", format!("must be ≥ 1, got {}", t.links));
+    }
+    if t.links as u64 > MAX_LINKS as u64 {
+        return err(
+            "[tether] links",
+            format!("must be ≤ {MAX_LINKS}, got {}", t.links),
+        );
+    }
+    let n = t.links as usize;
+    let per_link = |total: Option<f64>,
+                    list: &Option<Vec<f64>>,
+                    what: &str|
+     -> Result<Vec<f64>, ScenarioError> {
+        let list_key = format!("[tether] link_{what}s");
+        let total_key = format!("[tether] {what}");
+        match (total, list) {
+            (Some(_), Some(_)) => err(
+                &total_key,
+                format!("give either {what} or link_{what}s, not both"),
+            ),
+            (None, None) => err(
+                &total_key,
+                format!("is missing (give {what} or link_{what}s)"),
+            ),
+            (Some(v), None) => Ok(vec![positive(&total_key, v)? / n as f64; n]),
+            (None, Some(l)) => {
+                if l.len() != n {
+                    return err(
+                        &list_key,
+                        format!("needs {n} values (one per link), got {}", l.len()),
+                    );
+                }
+                l.iter()
+                    .enumerate()
+                    .map(|(i, v)| positive(&format!("{list_key}[{i}]"), *v))
+                    .collect()
+            }
+        }
+    };
+    let link_mass = per_link(t.mass, &t.link_masses, "mass")?;
+    let link_len = per_link(t.length, &t.link_lengths, "length")?;
+    Model::new(m, inertia, link_mass, link_len).map_err(|e| ScenarioError {
+        key: "[tether]".into(),
+        reason: e.to_string(),
+    })
+}
+
+/// `[initial]`: directions or a hanging point, angular velocities,
+/// attitude, body rate.
+fn initial_state(init: &InitialSection, model: &Model) -> Result<State, ScenarioError> {
+    let n = model.n();
+    let mut state = State::upright(n);
+    match (&init.directions, &init.hanging) {
+        (Some(_), Some(_)) => {
+            return err(
+                "[initial] hanging",
+                "give either directions or hanging, not both",
+            );
+        }
+        (Some(d), None) => {
+            if d.len() != n {
+                return err(
+                    "[initial] directions",
+                    format!("needs {n} entries (one per link), got {}", d.len()),
+                );
+            }
+            for (i, v) in d.iter().enumerate() {
+                state.q[i] = unit3(&format!("[initial] directions[{i}]"), v)?;
+            }
+        }
+        (None, Some(h)) => {
+            let x = finite3("[initial] hanging", h)?;
+            state.q = hanging_directions(model, &x).map_err(|e| ScenarioError {
+                key: "[initial] hanging".into(),
+                reason: match e {
+                    HangingError::OutOfReach(..) => format!(
+                        "the point {h:?} is outside the tether's reach: |x| = {:.4} m must be < the tether length {:.4} m",
+                        x.norm(),
+                        model.tether_length()
+                    ),
+                    other => other.to_string(),
+                },
+            })?;
+        }
+        (None, None) => {}
+    }
+    if let Some(w) = &init.angular_velocities {
+        if w.len() != n {
+            return err(
+                "[initial] angular_velocities",
+                format!("needs {n} entries (one per link), got {}", w.len()),
+            );
+        }
+        for (i, v) in w.iter().enumerate() {
+            let w = finite3(&format!("[initial] angular_velocities[{i}]"), v)?;
+            // ω_i · q_i = 0 by convention: the spin about the link is dropped.
+            state.omega[i] = w - state.q[i] * w.dot(&state.q[i]);
+        }
+    }
+    if let Some(a) = init.attitude {
+        if a.iter().any(|x| !x.is_finite()) {
+            return err("[initial] attitude", format!("must be finite, got {a:?}"));
+        }
+        let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > 1e-6 {
+            return err(
+                "[initial] attitude",
+                format!("must be a unit quaternion [w, x, y, z], its norm is {norm}"),
+            );
+        }
+        state.r = rotation_from_quaternion(a[0] / norm, a[1] / norm, a[2] / norm, a[3] / norm);
+    }
+    if let Some(b) = init.body_rate {
+        state.big_omega = finite3("[initial] body_rate", &b)?;
+    }
+    state.project();
+    Ok(state)
+}
+
+/// `[controller]` and its gain tables.
+fn controller(
+    c: &ControllerSection,
+    model: &Model,
+    limits: Limits,
+) -> Result<ControllerConfig, ScenarioError> {
+    let n = model.n();
+    let kind = match c.model.as_str() {
+        "full" => ModelKind::Full,
+        "simplified" => ModelKind::Simplified,
+        other => {
+            return err(
+                "[controller] model",
+                format!("must be \"full\" or \"simplified\", got \"{other}\""),
+            );
+        }
+    };
+    let a = c.attitude.clone().unwrap_or_default();
+    let attitude = AttitudeGains {
+        k_r: positive("[controller.attitude] kR", a.k_r)?,
+        k_omega: positive("[controller.attitude] kOmega", a.k_omega)?,
+        eps: positive("[controller.attitude] eps", a.eps)?,
+        b1d: unit3("[controller.attitude] b1d", &a.b1d)?,
+    };
+    let mode = match c.mode.as_str() {
+        "taut" => taut_mode(c.taut.clone().unwrap_or_default())?,
+        "flexible" => flexible_mode(c.flexible.clone().unwrap_or_default(), n)?,
+        "open-loop" => open_loop_mode(c.open_loop.clone().unwrap_or_default(), model)?,
+        "none" => Mode::None,
+        other => {
+            return err(
+                "[controller] mode",
+                format!(
+                    "must be one of \"taut\", \"flexible\", \"open-loop\", \"none\", got \"{other}\""
+                ),
+            );
+        }
+    };
+    Ok(ControllerConfig {
+        mode,
+        model: kind,
+        attitude,
+        limits,
+    })
+}
+
+/// `[controller.taut]`: gains, T_d and the desired direction.
+fn taut_mode(s: TautSection) -> Result<Mode, ScenarioError> {
+    let trajectory = match (&s.trajectory, &s.direction) {
+        (Some(_), Some(_)) => {
+            return err(
+                "[controller.taut] direction",
+                "give either trajectory or direction, not both",
+            );
+        }
+        (Some(name), None) if name == "figure-eight" => DirectionTrajectory::FigureEight,
+        (Some(name), None) => {
+            return err(
+                "[controller.taut] trajectory",
+                format!("must be \"figure-eight\", got \"{name}\""),
+            );
+        }
+        (None, Some(d)) => DirectionTrajectory::Fixed(unit3("[controller.taut] direction", d)?),
+        (None, None) => DirectionTrajectory::FigureEight,
+    };
+    Ok(Mode::Taut(TautGains {
+        kq: positive("[controller.taut] kq", s.kq)?,
+        kw: positive("[controller.taut] kw", s.kw)?,
+        tension: positive("[controller.taut] tension", s.tension)?,
+        trajectory,
+    }))
+}
+
+/// `[controller.flexible]` (n ≥ 2: (eqn xddotFT) needs it).
+fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
+    if n < 2 {
+        return err(
+            "[controller] mode",
+            "\"flexible\" needs [tether] links ≥ 2 (for n = 1, 𝓑(q) of (eqn xddotFT) is singular)",
+        );
+    }
+    let delta = s.delta;
+    if !(delta.is_finite() && delta > 0.0 && delta < 1.0) {
+        return err(
+            "[controller.flexible] delta",
+            format!("must be in (0, 1), got {delta}"),
+        );
+    }
+    if !(s.switch_time.is_finite() && s.switch_time >= 0.0) {
+        return err(
+            "[controller.flexible] switch_time",
+            format!("must be ≥ 0, got {}", s.switch_time),
+        );
+    }
+    Ok(Mode::Flexible(FlexibleGains {
+        kx: positive("[controller.flexible] kx", s.kx)?,
+        kv: positive("[controller.flexible] kv", s.kv)?,
+        delta,
+        gamma: positive("[controller.flexible] gamma", s.gamma)?,
+        switch_time: s.switch_time,
+        lqr_q: positive("[controller.flexible] lqr_q", s.lqr_q)?,
+        lqr_r: positive("[controller.flexible] lqr_r", s.lqr_r)?,
+    }))
+}
+
+/// `[controller.open_loop]`: defaults hold the whole weight up.
+fn open_loop_mode(s: OpenLoopSection, model: &Model) -> Result<Mode, ScenarioError> {
+    let w = model.total_mass() * model.g;
+    let thrust = s
+        .thrust
+        .map(|v| finite3("[controller.open_loop] thrust", &v))
+        .transpose()?;
+    let f = match s.f {
+        Some(f) if !f.is_finite() => {
+            return err(
+                "[controller.open_loop] f",
+                format!("must be finite, got {f}"),
+            );
+        }
+        Some(f) => f,
+        None => w,
+    };
+    let moment = s
+        .moment
+        .map(|v| finite3("[controller.open_loop] moment", &v))
+        .transpose()?;
+    Ok(Mode::OpenLoop(OpenLoop {
+        thrust: thrust.unwrap_or(V3::new(0.0, 0.0, -w)),
+        f,
+        moment: moment.unwrap_or_else(V3::zeros),
+    }))
+}
+
+/// RK4's stability bound on the attitude poles (SPEC §1): a warning, not an
+/// error, when `dt` times the fastest pole is past it.
+fn attitude_warning(c: &ControllerConfig, inertia: &[f64; 3], dt: f64) -> Option<String> {
+    if c.model != ModelKind::Full || !matches!(c.mode, Mode::Taut(_) | Mode::Flexible(_)) {
+        return None;
+    }
+    let a = c.attitude;
+    let jmin = inertia.iter().cloned().fold(f64::INFINITY, f64::min);
+    let (kr, kw) = (a.k_r / (a.eps * a.eps), a.k_omega / a.eps);
+    let disc = kw * kw - 4.0 * jmin * kr;
+    let fastest = if disc > 0.0 {
+        (kw + disc.sqrt()) / (2.0 * jmin)
+    } else {
+        (kr / jmin).sqrt()
+    };
+    (fastest * dt > 2.78).then(|| {
+        format!(
+            "[controller.attitude]: the fastest attitude pole ({fastest:.0} s⁻¹) times dt exceeds RK4's stability bound 2.78: the run will diverge"
+        )
+    })
+}
+
+/// `[simulation]`: dt and duration.
+fn simulation(sim: &SimulationSection) -> Result<(f64, f64), ScenarioError> {
+    let dt = positive("[simulation] dt", sim.dt)?;
+    let duration = positive("[simulation] duration", sim.duration)?;
+    if duration / dt > 1e10 {
+        return err(
+            "[simulation] duration",
+            format!("needs {:.1e} steps of dt = {dt}: too many", duration / dt),
+        );
+    }
+    Ok((dt, duration))
 }
 
 /// Parsing TOML text failed.

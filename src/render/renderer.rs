@@ -20,18 +20,29 @@ struct Globals {
     params: [f32; 4],
 }
 
+/// One instance of a mesh: its model matrix (mesh → world) and colour.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct Instance {
-    model: [[f32; 4]; 4],
-    color: [f32; 4],
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Instance {
+    pub model: [[f32; 4]; 4],
+    pub color: [f32; 4],
 }
 
+/// One end of a line segment.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct LineVertex {
-    position: [f32; 3],
-    color: [f32; 4],
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct LineVertex {
+    pub position: [f32; 3],
+    pub color: [f32; 4],
+}
+
+/// What a scene becomes before it is uploaded: the instances of each mesh
+/// kind (indexed by [`CYLINDER`], [`SPHERE`], [`CUBE`], [`CONE`]) and the
+/// line vertices, two per segment. Plain data: a test checks it without a GPU.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DrawData {
+    pub instances: [Vec<Instance>; 4],
+    pub lines: Vec<LineVertex>,
 }
 
 /// A mesh on the GPU with its instance buffer.
@@ -40,7 +51,6 @@ struct MeshKind {
     indices: wgpu::Buffer,
     index_count: u32,
     instances: GrowBuffer,
-    staging: Vec<Instance>,
 }
 
 /// A vertex buffer that is rewritten in place each frame and reallocated
@@ -84,10 +94,188 @@ impl GrowBuffer {
     }
 }
 
-const CYLINDER: usize = 0;
-const SPHERE: usize = 1;
-const CUBE: usize = 2;
-const CONE: usize = 3;
+/// Index of the cylinder instances in [`DrawData::instances`] (links, arms, shafts).
+pub const CYLINDER: usize = 0;
+/// Index of the sphere instances (joints, the pivot, targets).
+pub const SPHERE: usize = 1;
+/// Index of the box instances (the body, the blades).
+pub const CUBE: usize = 2;
+/// Index of the cone instances (arrow heads).
+pub const CONE: usize = 3;
+
+/// The draw data of `scene`: what [`SceneRenderer::prepare`] uploads.
+pub fn instances(scene: &Scene) -> DrawData {
+    let mut d = DrawData::default();
+    d.rebuild(scene);
+    d
+}
+
+impl DrawData {
+    /// Replaces the contents with the draw data of `scene` (keeping the
+    /// allocations).
+    pub fn rebuild(&mut self, scene: &Scene) {
+        for m in &mut self.instances {
+            m.clear();
+        }
+        self.lines.clear();
+        let up = scene.up.normalize_or(Vec3::Z);
+
+        if let Some(g) = scene.ground {
+            let (u, w) = up.any_orthonormal_pair();
+            let n = (g.half_size / g.spacing).floor() as i32;
+            for k in -n..=n {
+                let o = k as f32 * g.spacing;
+                let mut c = g.color;
+                if k == 0 {
+                    c[3] = (c[3] * 1.8).min(1.0);
+                }
+                self.line(u * o - w * g.half_size, u * o + w * g.half_size, c, c);
+                self.line(w * o - u * g.half_size, w * o + u * g.half_size, c, c);
+            }
+        }
+        for s in &scene.segments {
+            self.cylinder(s.a, s.b, s.radius, s.color);
+        }
+        for b in &scene.balls {
+            self.push(
+                SPHERE,
+                Mat4::from_scale_rotation_translation(
+                    Vec3::splat(b.radius),
+                    glam::Quat::IDENTITY,
+                    b.center,
+                ),
+                b.color,
+            );
+        }
+        for a in &scene.arrows {
+            let d = a.to - a.from;
+            let len = d.length();
+            if len < 1e-6 {
+                continue;
+            }
+            let dir = d / len;
+            let head = (a.radius * 5.0).min(len * 0.5);
+            let neck = a.to - dir * head;
+            self.cylinder(a.from, neck, a.radius, a.color);
+            let z = dir * head;
+            let x = dir.any_orthonormal_vector() * a.radius * 2.5;
+            let y = dir.cross(x.normalize()) * a.radius * 2.5;
+            self.push(
+                CONE,
+                Mat4::from_cols(
+                    x.extend(0.0),
+                    y.extend(0.0),
+                    z.extend(0.0),
+                    neck.extend(1.0),
+                ),
+                a.color,
+            );
+        }
+        if let Some(v) = scene.vehicle {
+            let r = v.world_from_body;
+            let s = v.arm_length / 0.25;
+            let (b1, b2, b3) = (r.x_axis, r.y_axis, r.z_axis);
+            self.cube(
+                v.position,
+                r,
+                Vec3::new(0.07, 0.07, 0.035) * s,
+                v.body_color,
+            );
+            // "+" configuration: rotors on ±b1, ±b2; the +b1 arm is marked.
+            for (k, arm) in [b1, b2, -b1, -b2].into_iter().enumerate() {
+                let tip = v.position + arm * v.arm_length;
+                let arm_color = if k == 0 {
+                    [0.95, 0.35, 0.2, 1.0]
+                } else {
+                    v.body_color
+                };
+                self.cylinder(v.position, tip, 0.012 * s, arm_color);
+                // Rotors sit on the thrust side, −b3.
+                let hub = tip - b3 * (0.03 * s);
+                self.cylinder(
+                    hub,
+                    hub - b3 * (0.004 * s),
+                    0.1 * s,
+                    [v.rotor_color[0], v.rotor_color[1], v.rotor_color[2], 0.55],
+                );
+                let dir = if k % 2 == 0 { 1.0 } else { -1.0 };
+                let ang = v.rotor_angle * dir + k as f32 * 0.7;
+                let blade = glam::Mat3::from_axis_angle(b3, ang) * b1;
+                let rot = Mat3::from_cols(blade, b3.cross(blade), b3);
+                self.cube(
+                    hub - b3 * (0.006 * s),
+                    rot,
+                    Vec3::new(0.095, 0.012, 0.003) * s,
+                    [0.15, 0.15, 0.17, 1.0],
+                );
+            }
+            if v.show_axes {
+                let l = v.arm_length * 1.6;
+                let rad = 0.008 * s;
+                self.cylinder(v.position, v.position + b1 * l, rad, [0.9, 0.2, 0.2, 1.0]);
+                self.cylinder(v.position, v.position + b2 * l, rad, [0.2, 0.8, 0.2, 1.0]);
+                self.cylinder(v.position, v.position + b3 * l, rad, [0.25, 0.4, 0.95, 1.0]);
+            }
+        }
+        for pl in &scene.lines {
+            let n = pl.points.len();
+            for k in 1..n {
+                let (mut ca, mut cb) = (pl.color, pl.color);
+                if pl.fade {
+                    ca[3] *= (k - 1) as f32 / (n - 1) as f32;
+                    cb[3] *= k as f32 / (n - 1) as f32;
+                }
+                self.line(pl.points[k - 1], pl.points[k], ca, cb);
+            }
+        }
+    }
+
+    fn push(&mut self, kind: usize, model: Mat4, color: Color) {
+        self.instances[kind].push(Instance {
+            model: model.to_cols_array_2d(),
+            color,
+        });
+    }
+
+    fn cylinder(&mut self, a: Vec3, b: Vec3, radius: f32, color: Color) {
+        let axis = b - a;
+        if axis.length_squared() < 1e-12 {
+            return;
+        }
+        let z = axis.normalize();
+        let x = z.any_orthonormal_vector();
+        let y = z.cross(x);
+        let m = Mat4::from_cols(
+            (x * radius).extend(0.0),
+            (y * radius).extend(0.0),
+            axis.extend(0.0),
+            a.extend(1.0),
+        );
+        self.push(CYLINDER, m, color);
+    }
+
+    /// A box of half extents `half` at `center` with orientation `rot`.
+    fn cube(&mut self, center: Vec3, rot: Mat3, half: Vec3, color: Color) {
+        let m = Mat4::from_cols(
+            (rot.x_axis * half.x).extend(0.0),
+            (rot.y_axis * half.y).extend(0.0),
+            (rot.z_axis * half.z).extend(0.0),
+            center.extend(1.0),
+        );
+        self.push(CUBE, m, color);
+    }
+
+    fn line(&mut self, a: Vec3, b: Vec3, ca: Color, cb: Color) {
+        self.lines.push(LineVertex {
+            position: a.into(),
+            color: ca,
+        });
+        self.lines.push(LineVertex {
+            position: b.into(),
+            color: cb,
+        });
+    }
+}
 
 /// Draws a [`Scene`] into a render pass with a colour target of `format`
 /// (sRGB or not: the shader encodes as needed) and a [`DEPTH_FORMAT`] depth
@@ -99,7 +287,8 @@ pub struct SceneRenderer {
     bind_group: wgpu::BindGroup,
     meshes: Vec<MeshKind>,
     lines: GrowBuffer,
-    line_staging: Vec<LineVertex>,
+    /// The last scene's draw data, kept so that its allocations are reused.
+    data: DrawData,
     encode_srgb: bool,
 }
 
@@ -248,7 +437,6 @@ impl SceneRenderer {
             }),
             index_count: m.indices.len() as u32,
             instances: GrowBuffer::new(device, label, 64 * std::mem::size_of::<Instance>() as u64),
-            staging: Vec::new(),
         };
         let meshes = vec![
             upload(mesh::cylinder(20), "cylinders"),
@@ -267,7 +455,7 @@ impl SceneRenderer {
                 "lines",
                 4096 * std::mem::size_of::<LineVertex>() as u64,
             ),
-            line_staging: Vec::new(),
+            data: DrawData::default(),
             encode_srgb: !format.is_srgb(),
         }
     }
@@ -304,52 +492,6 @@ impl SceneRenderer {
         proj * view
     }
 
-    fn push(&mut self, kind: usize, model: Mat4, color: Color) {
-        self.meshes[kind].staging.push(Instance {
-            model: model.to_cols_array_2d(),
-            color,
-        });
-    }
-
-    fn cylinder(&mut self, a: Vec3, b: Vec3, radius: f32, color: Color) {
-        let axis = b - a;
-        if axis.length_squared() < 1e-12 {
-            return;
-        }
-        let z = axis.normalize();
-        let x = z.any_orthonormal_vector();
-        let y = z.cross(x);
-        let m = Mat4::from_cols(
-            (x * radius).extend(0.0),
-            (y * radius).extend(0.0),
-            axis.extend(0.0),
-            a.extend(1.0),
-        );
-        self.push(CYLINDER, m, color);
-    }
-
-    /// A box of half extents `half` at `center` with orientation `rot`.
-    fn cube(&mut self, center: Vec3, rot: Mat3, half: Vec3, color: Color) {
-        let m = Mat4::from_cols(
-            (rot.x_axis * half.x).extend(0.0),
-            (rot.y_axis * half.y).extend(0.0),
-            (rot.z_axis * half.z).extend(0.0),
-            center.extend(1.0),
-        );
-        self.push(CUBE, m, color);
-    }
-
-    fn line(&mut self, a: Vec3, b: Vec3, ca: Color, cb: Color) {
-        self.line_staging.push(LineVertex {
-            position: a.into(),
-            color: ca,
-        });
-        self.line_staging.push(LineVertex {
-            position: b.into(),
-            color: cb,
-        });
-    }
-
     /// Builds the instance and line data of `scene` and uploads it, with the
     /// globals for a target of `aspect`.
     pub fn prepare(
@@ -359,125 +501,12 @@ impl SceneRenderer {
         scene: &Scene,
         aspect: f32,
     ) {
-        for m in &mut self.meshes {
-            m.staging.clear();
-        }
-        self.line_staging.clear();
+        self.data.rebuild(scene);
         let up = scene.up.normalize_or(Vec3::Z);
-
-        if let Some(g) = scene.ground {
-            let (u, w) = up.any_orthonormal_pair();
-            let n = (g.half_size / g.spacing).floor() as i32;
-            for k in -n..=n {
-                let o = k as f32 * g.spacing;
-                let mut c = g.color;
-                if k == 0 {
-                    c[3] = (c[3] * 1.8).min(1.0);
-                }
-                self.line(u * o - w * g.half_size, u * o + w * g.half_size, c, c);
-                self.line(w * o - u * g.half_size, w * o + u * g.half_size, c, c);
-            }
+        for (m, data) in self.meshes.iter_mut().zip(&self.data.instances) {
+            m.instances.write(device, queue, data);
         }
-        for s in &scene.segments {
-            self.cylinder(s.a, s.b, s.radius, s.color);
-        }
-        for b in &scene.balls {
-            self.push(
-                SPHERE,
-                Mat4::from_scale_rotation_translation(
-                    Vec3::splat(b.radius),
-                    glam::Quat::IDENTITY,
-                    b.center,
-                ),
-                b.color,
-            );
-        }
-        for a in &scene.arrows {
-            let d = a.to - a.from;
-            let len = d.length();
-            if len < 1e-6 {
-                continue;
-            }
-            let dir = d / len;
-            let head = (a.radius * 5.0).min(len * 0.5);
-            let neck = a.to - dir * head;
-            self.cylinder(a.from, neck, a.radius, a.color);
-            let z = dir * head;
-            let x = dir.any_orthonormal_vector() * a.radius * 2.5;
-            let y = dir.cross(x.normalize()) * a.radius * 2.5;
-            self.push(
-                CONE,
-                Mat4::from_cols(
-                    x.extend(0.0),
-                    y.extend(0.0),
-                    z.extend(0.0),
-                    neck.extend(1.0),
-                ),
-                a.color,
-            );
-        }
-        if let Some(v) = scene.vehicle {
-            let r = v.world_from_body;
-            let s = v.arm_length / 0.25;
-            let (b1, b2, b3) = (r.x_axis, r.y_axis, r.z_axis);
-            self.cube(
-                v.position,
-                r,
-                Vec3::new(0.07, 0.07, 0.035) * s,
-                v.body_color,
-            );
-            // "+" configuration: rotors on ±b1, ±b2; the +b1 arm is marked.
-            for (k, arm) in [b1, b2, -b1, -b2].into_iter().enumerate() {
-                let tip = v.position + arm * v.arm_length;
-                let arm_color = if k == 0 {
-                    [0.95, 0.35, 0.2, 1.0]
-                } else {
-                    v.body_color
-                };
-                self.cylinder(v.position, tip, 0.012 * s, arm_color);
-                // Rotors sit on the thrust side, −b3.
-                let hub = tip - b3 * (0.03 * s);
-                self.cylinder(
-                    hub,
-                    hub - b3 * (0.004 * s),
-                    0.1 * s,
-                    [v.rotor_color[0], v.rotor_color[1], v.rotor_color[2], 0.55],
-                );
-                let dir = if k % 2 == 0 { 1.0 } else { -1.0 };
-                let ang = v.rotor_angle * dir + k as f32 * 0.7;
-                let blade = glam::Mat3::from_axis_angle(b3, ang) * b1;
-                let rot = Mat3::from_cols(blade, b3.cross(blade), b3);
-                self.cube(
-                    hub - b3 * (0.006 * s),
-                    rot,
-                    Vec3::new(0.095, 0.012, 0.003) * s,
-                    [0.15, 0.15, 0.17, 1.0],
-                );
-            }
-            if v.show_axes {
-                let l = v.arm_length * 1.6;
-                let rad = 0.008 * s;
-                self.cylinder(v.position, v.position + b1 * l, rad, [0.9, 0.2, 0.2, 1.0]);
-                self.cylinder(v.position, v.position + b2 * l, rad, [0.2, 0.8, 0.2, 1.0]);
-                self.cylinder(v.position, v.position + b3 * l, rad, [0.25, 0.4, 0.95, 1.0]);
-            }
-        }
-        for pl in &scene.lines {
-            let n = pl.points.len();
-            for k in 1..n {
-                let (mut ca, mut cb) = (pl.color, pl.color);
-                if pl.fade {
-                    ca[3] *= (k - 1) as f32 / (n - 1) as f32;
-                    cb[3] *= k as f32 / (n - 1) as f32;
-                }
-                self.line(pl.points[k - 1], pl.points[k], ca, cb);
-            }
-        }
-
-        for m in &mut self.meshes {
-            m.instances.write(device, queue, &m.staging);
-        }
-        self.lines.write(device, queue, &self.line_staging);
+        self.lines.write(device, queue, &self.data.lines);
 
         let light = (up * 1.0
             + (scene.camera.eye - scene.camera.target).normalize_or_zero() * 0.6
@@ -594,4 +623,100 @@ pub fn scene_attachments(
         (samples > 1).then(|| tex(format, "msaa")),
         tex(DEPTH_FORMAT, "depth"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::scene::{Arrow, Ball, Ground, Polyline, Segment, Vehicle};
+
+    const RED: Color = [1.0, 0.0, 0.0, 1.0];
+
+    fn scene() -> Scene {
+        let mut s = Scene::empty(Vec3::Z);
+        s.segments = vec![
+            Segment {
+                a: Vec3::ZERO,
+                b: Vec3::new(0.0, 0.0, 1.0),
+                radius: 0.1,
+                color: RED,
+            },
+            Segment {
+                a: Vec3::new(0.0, 0.0, 1.0),
+                b: Vec3::new(1.0, 0.0, 1.0),
+                radius: 0.1,
+                color: RED,
+            },
+        ];
+        s.balls = vec![Ball {
+            center: Vec3::new(1.0, 2.0, 3.0),
+            radius: 0.5,
+            color: RED,
+        }];
+        s.arrows = vec![Arrow {
+            from: Vec3::ZERO,
+            to: Vec3::new(0.0, 1.0, 0.0),
+            radius: 0.01,
+            color: RED,
+        }];
+        s.lines = vec![Polyline {
+            points: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            color: [0.0, 0.0, 1.0, 0.8],
+            fade: true,
+        }];
+        s
+    }
+
+    #[test]
+    fn each_scene_item_becomes_its_instances() {
+        let d = instances(&scene());
+        let counts = d.instances.each_ref().map(Vec::len);
+        // 2 links + 1 arrow shaft; 1 ball; no body; 1 arrow head.
+        assert_eq!(counts, [3, 1, 0, 1]);
+        // A link: the cylinder's z column spans a → b, its origin is a.
+        let link = d.instances[CYLINDER][1].model;
+        assert_eq!(link[2][..3], [1.0, 0.0, 0.0]);
+        assert_eq!(link[3], [0.0, 0.0, 1.0, 1.0]);
+        // A ball: scaled by its radius, at its centre.
+        let ball = d.instances[SPHERE][0].model;
+        assert_eq!((ball[0][0], ball[1][1], ball[2][2]), (0.5, 0.5, 0.5));
+        assert_eq!(ball[3], [1.0, 2.0, 3.0, 1.0]);
+        // A faded polyline of 3 points: 2 segments, alpha 0 → 0.8.
+        assert_eq!(d.lines.len(), 4);
+        assert_eq!(d.lines[0].color[3], 0.0);
+        assert!((d.lines[3].color[3] - 0.8).abs() < 1e-6);
+        assert_eq!(d.lines[3].position, [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn the_vehicle_and_the_ground_have_their_parts() {
+        let mut s = Scene::empty(Vec3::Z);
+        s.vehicle = Some(Vehicle {
+            position: Vec3::new(0.0, 0.0, 2.0),
+            world_from_body: Mat3::IDENTITY,
+            arm_length: 0.25,
+            rotor_angle: 0.3,
+            body_color: RED,
+            rotor_color: RED,
+            show_axes: false,
+        });
+        s.ground = Some(Ground {
+            half_size: 1.0,
+            spacing: 0.5,
+            color: RED,
+        });
+        let d = instances(&s);
+        // 4 arms and 4 rotor discs; a body and 4 blades.
+        assert_eq!(d.instances.each_ref().map(Vec::len), [8, 0, 5, 0]);
+        // Ground: lines at −1, −0.5, 0, 0.5, 1 in both directions.
+        assert_eq!(d.lines.len(), 5 * 2 * 2);
+        if let Some(v) = &mut s.vehicle {
+            v.show_axes = true;
+        }
+        assert_eq!(instances(&s).instances[CYLINDER].len(), 8 + 3);
+        // Rebuilding replaces, it does not append.
+        let mut again = d.clone();
+        again.rebuild(&scene());
+        assert_eq!(again, instances(&scene()));
+    }
 }

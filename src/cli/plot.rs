@@ -30,7 +30,7 @@ pub struct Series {
 
 /// The panels, in the order they are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Panel {
+pub enum PlotPanel {
     Snapshots,
     Position,
     Eq,
@@ -40,31 +40,34 @@ pub enum Panel {
     Lateral,
 }
 
-impl Panel {
-    pub fn parse(s: &str) -> Result<Self> {
+impl PlotPanel {
+    /// Parses one name of `--panels` (clap's value parser).
+    pub fn parse(s: &str) -> Result<Self, String> {
         Ok(match s.trim() {
-            "snapshots" => Panel::Snapshots,
-            "position" => Panel::Position,
-            "eq" => Panel::Eq,
-            "er" | "eR" => Panel::Er,
-            "tension" => Panel::Tension,
-            "links" => Panel::Links,
-            "lateral" => Panel::Lateral,
-            other => bail!(
-                "unknown panel {other:?} (choose from snapshots, position, eq, er, tension, links, lateral)"
-            ),
+            "snapshots" => PlotPanel::Snapshots,
+            "position" => PlotPanel::Position,
+            "eq" => PlotPanel::Eq,
+            "er" | "eR" => PlotPanel::Er,
+            "tension" => PlotPanel::Tension,
+            "links" => PlotPanel::Links,
+            "lateral" => PlotPanel::Lateral,
+            other => {
+                return Err(format!(
+                    "unknown panel {other:?} (choose from snapshots, position, eq, er, tension, links, lateral)"
+                ));
+            }
         })
     }
 
     fn caption(&self) -> &'static str {
         match self {
-            Panel::Snapshots => "Snapshots of the maneuver",
-            Panel::Position => "Quadrotor position x (solid) and x_d (dashed)",
-            Panel::Eq => "Tether direction error e_q",
-            Panel::Er => "Quadrotor attitude error e_R",
-            Panel::Tension => "Tension T (solid) and T_d (dashed)",
-            Panel::Links => "Position of selected links x_1, x_3, x_n",
-            Panel::Lateral => "Lateral deviation of x_1, x_3 from the line pivot - quadrotor",
+            PlotPanel::Snapshots => "Snapshots of the maneuver",
+            PlotPanel::Position => "Quadrotor position x (solid) and x_d (dashed)",
+            PlotPanel::Eq => "Tether direction error e_q",
+            PlotPanel::Er => "Quadrotor attitude error e_R",
+            PlotPanel::Tension => "Tension T (solid) and T_d (dashed)",
+            PlotPanel::Links => "Position of selected links x_1, x_3, x_n",
+            PlotPanel::Lateral => "Lateral deviation of x_1, x_3 from the line pivot - quadrotor",
         }
     }
 }
@@ -73,34 +76,19 @@ impl Panel {
 /// what tests need to find a line.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PanelLayout {
-    pub panel: Panel,
+    pub panel: PlotPanel,
     /// Plotting area: left, top, right, bottom (pixels).
     pub area: (i32, i32, i32, i32),
     pub x_range: (f64, f64),
     pub y_range: (f64, f64),
 }
 
-fn col(header: &[&str], name: &str) -> Result<usize> {
-    header
-        .iter()
-        .position(|h| *h == name)
-        .with_context(|| format!("the CSV has no column {name:?}"))
-}
-
 /// Reads a CSV written by `simulate`.
 pub fn read_csv(path: &Path) -> Result<Series> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .with_context(|| format!("{}: empty CSV", path.display()))?
-        .split(',')
-        .collect();
-    let c = |n: &str| {
-        col(&header, n)
-            .with_context(|| format!("{}: not a CSV written by `simulate`", path.display()))
-    };
+    let table = crate::csv::Table::parse(&text).with_context(|| format!("{}", path.display()))?;
+    let c = |n: &str| table.column(n);
     let (ct, cx, cy, cz, ceq, cer, cten) = (
         c("t")?,
         c("x")?,
@@ -112,17 +100,7 @@ pub fn read_csv(path: &Path) -> Result<Series> {
     );
     let xd = (c("xd_x").ok(), c("xd_y").ok(), c("xd_z").ok());
     let ctd = c("tension_d").ok();
-    let mut link_cols = Vec::new();
-    for i in 1.. {
-        match (
-            c(&format!("link{i}_x")),
-            c(&format!("link{i}_y")),
-            c(&format!("link{i}_z")),
-        ) {
-            (Ok(a), Ok(b), Ok(d)) => link_cols.push([a, b, d]),
-            _ => break,
-        }
-    }
+    let link_cols = table.link_columns();
     let mut s = Series {
         label: path
             .file_stem()
@@ -130,21 +108,7 @@ pub fn read_csv(path: &Path) -> Result<Series> {
             .unwrap_or_default(),
         ..Default::default()
     };
-    for (k, line) in lines.enumerate() {
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|x| x.parse::<f64>())
-            .collect::<Result<_, _>>()
-            .with_context(|| format!("{}: line {}: not a number", path.display(), k + 2))?;
-        if v.len() != header.len() {
-            bail!(
-                "{}: line {}: {} values for {} columns",
-                path.display(),
-                k + 2,
-                v.len(),
-                header.len()
-            );
-        }
+    for v in &table.rows {
         s.t.push(v[ct]);
         s.x.push([v[cx], v[cy], v[cz]]);
         s.x_d.push(match xd {
@@ -165,9 +129,6 @@ pub fn read_csv(path: &Path) -> Result<Series> {
                 .collect(),
         );
     }
-    if s.t.is_empty() {
-        bail!("{}: the CSV has no rows", path.display());
-    }
     Ok(s)
 }
 
@@ -185,7 +146,7 @@ pub fn run_scenario(path: &Path) -> Result<Series> {
         },
         ..Default::default()
     };
-    let diverged = crate::cli::simulate::run(&sc, every, |smp| {
+    let diverged = crate::physics::run::run::<anyhow::Error>(&sc, every, |smp| {
         s.t.push(smp.t);
         s.x.push([smp.x.x, smp.x.y, smp.x.z]);
         let xd = smp
@@ -273,7 +234,7 @@ struct Curve {
     points: Vec<(f64, f64)>,
 }
 
-fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
+fn curves(panel: PlotPanel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
     let multi = runs.len() > 1;
     let mut out = Vec::new();
     let pts = |s: &Series, f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
@@ -292,7 +253,7 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
             }
         };
         match panel {
-            Panel::Position => {
+            PlotPanel::Position => {
                 for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                     let color = if multi { pc } else { COMPONENT[k] };
                     out.push(Curve {
@@ -309,19 +270,19 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                     });
                 }
             }
-            Panel::Eq => out.push(Curve {
+            PlotPanel::Eq => out.push(Curve {
                 label: Some(name("e_q")),
                 color: pc,
                 dashed: false,
                 points: pts(s, &|j| s.e_q[j]),
             }),
-            Panel::Er => out.push(Curve {
+            PlotPanel::Er => out.push(Curve {
                 label: Some(name("e_R")),
                 color: pc,
                 dashed: false,
                 points: pts(s, &|j| s.e_r[j]),
             }),
-            Panel::Tension => {
+            PlotPanel::Tension => {
                 out.push(Curve {
                     label: Some(name("T")),
                     color: pc,
@@ -335,7 +296,7 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                     points: pts(s, &|j| s.tension_d[j]),
                 });
             }
-            Panel::Links => {
+            PlotPanel::Links => {
                 let n = s.links.first().map_or(0, |l| l.len());
                 for (m, i) in selected_links(n).into_iter().enumerate() {
                     let color = PALETTE[(r * 3 + m) % PALETTE.len()];
@@ -350,7 +311,7 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                     }
                 }
             }
-            Panel::Lateral => {
+            PlotPanel::Lateral => {
                 let n = s.links.first().map_or(0, |l| l.len());
                 for (m, i) in [1usize, 3].into_iter().filter(|&i| i < n).enumerate() {
                     out.push(Curve {
@@ -361,12 +322,12 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                     });
                 }
             }
-            Panel::Snapshots => {}
+            PlotPanel::Snapshots => {}
         }
     }
     let unit = match panel {
-        Panel::Position | Panel::Links | Panel::Lateral => "m",
-        Panel::Tension => "N",
+        PlotPanel::Position | PlotPanel::Links | PlotPanel::Lateral => "m",
+        PlotPanel::Tension => "N",
         _ => "",
     };
     (out, unit)
@@ -374,7 +335,7 @@ fn curves(panel: Panel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
 
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    panel: Panel,
+    panel: PlotPanel,
     runs: &[Series],
 ) -> Result<PanelLayout>
 where
@@ -399,7 +360,7 @@ where
         (t0, t1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
     // Errors and deviations are ≥ 0: show 0.
-    if matches!(panel, Panel::Eq | Panel::Er | Panel::Lateral) {
+    if matches!(panel, PlotPanel::Eq | PlotPanel::Er | PlotPanel::Lateral) {
         y0 = 0.0;
     }
     let pad = ((y1 - y0) * 0.05).max(1e-9);
@@ -408,10 +369,10 @@ where
         t1 = t0 + 1.0;
     }
     let ylabel = match panel {
-        Panel::Eq => "e_q".to_string(),
-        Panel::Er => "e_R".to_string(),
-        Panel::Tension => "tension (N)".to_string(),
-        Panel::Lateral => "deviation (m)".to_string(),
+        PlotPanel::Eq => "e_q".to_string(),
+        PlotPanel::Er => "e_R".to_string(),
+        PlotPanel::Tension => "tension (N)".to_string(),
+        PlotPanel::Lateral => "deviation (m)".to_string(),
         _ => format!("position ({unit})"),
     };
     let mut chart = ChartBuilder::on(area)
@@ -479,7 +440,7 @@ fn draw_snapshots(
     let cell_w = (w / k).max(16);
     let cell_h = h.saturating_sub(30).max(16);
     area.draw(&Text::new(
-        Panel::Snapshots.caption(),
+        PlotPanel::Snapshots.caption(),
         (10, 4),
         ("sans-serif", 18),
     ))
@@ -490,7 +451,7 @@ fn draw_snapshots(
             sc.duration
         );
     }
-    let mut sim = crate::cli::simulate::simulation_of(sc)?;
+    let mut sim = crate::physics::sim::Simulation::from_scenario(sc)?;
     let view = crate::view::ScenarioView::new(sc);
     let mut r =
         crate::render::offscreen::Offscreen::new(crate::render::offscreen::OffscreenOptions {
@@ -499,7 +460,7 @@ fn draw_snapshots(
             prefer_software: false,
             msaa: crate::render::gpu::Msaa::Auto,
         })?;
-    let mut trail = crate::view::Trail::new(400);
+    let mut playback = crate::view::Playback::new();
     // The default camera frames the reach for a 16:9 picture: back off for
     // narrower cells so that nothing is cut at their sides.
     let mut camera = view.default_camera();
@@ -511,20 +472,10 @@ fn draw_snapshots(
     let mut sorted: Vec<f64> = times.to_vec();
     sorted.sort_by(f64::total_cmp);
     for (j, &t) in sorted.iter().enumerate() {
-        while sim.t < t - 1e-9 {
-            sim.step()?;
-            if sim.steps % 20 == 0 {
-                trail.push(crate::view::v(&sim.state.position(&sim.model.link_len)));
-            }
-        }
+        playback.advance(&mut sim, t)?;
         let s = sim.sample();
-        let scene = view.scene(
-            &s,
-            &trail,
-            0.0,
-            &crate::view::ViewOptions::default(),
-            camera,
-        );
+        playback.observe(&s);
+        let scene = playback.scene(&view, &s, &crate::view::ViewOptions::default(), camera);
         let mut ov = view.overlay(&s);
         ov.lines.truncate(1);
         let frame = r.render(&scene, Some(&ov))?;
@@ -544,12 +495,91 @@ fn draw_snapshots(
     Ok(())
 }
 
+/// Parses one time of `--snapshots` (clap's value parser): a finite number ≥ 0.
+pub fn parse_time(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a time"))?;
+    if !(v.is_finite() && v >= 0.0) {
+        return Err(format!("times must be ≥ 0, got {v}"));
+    }
+    Ok(v)
+}
+
+/// The panels drawn when `--panels` is not given: one-link runs have no
+/// links to show; longer chains have no e_R worth a panel of its own.
+pub fn default_panels(inputs: &[PathBuf], out: &Path) -> Vec<PlotPanel> {
+    let scenarios: Vec<_> = inputs
+        .iter()
+        .filter(|p| p.extension().is_none_or(|e| e != "csv"))
+        .filter_map(|p| Scenario::load(p).ok())
+        .collect();
+    let one_link = !scenarios.is_empty() && scenarios.iter().all(|s| s.model.n() == 1);
+    let mut v = Vec::new();
+    if !scenarios.is_empty() && out.extension().is_some_and(|e| e == "png") {
+        v.push(PlotPanel::Snapshots);
+    }
+    if one_link {
+        v.extend([
+            PlotPanel::Position,
+            PlotPanel::Eq,
+            PlotPanel::Er,
+            PlotPanel::Tension,
+        ]);
+    } else {
+        v.extend([
+            PlotPanel::Position,
+            PlotPanel::Eq,
+            PlotPanel::Tension,
+            PlotPanel::Links,
+            PlotPanel::Lateral,
+            PlotPanel::Er,
+        ]);
+    }
+    v
+}
+
+/// The snapshot times when `--snapshots` is not given: spread over the run
+/// of the first scenario input.
+pub fn default_snapshots(inputs: &[PathBuf]) -> Vec<f64> {
+    let d = inputs
+        .iter()
+        .find_map(|p| Scenario::load(p).ok())
+        .map(|s| s.duration)
+        .unwrap_or(10.0);
+    [0.0, 0.1, 0.25, 0.6, 1.0].iter().map(|f| f * d).collect()
+}
+
+/// The `plot` command: fills in the defaults, draws.
+pub fn plot_command(
+    inputs: Vec<PathBuf>,
+    out: PathBuf,
+    panels: Option<Vec<PlotPanel>>,
+    snapshots: Option<Vec<f64>>,
+    width: u32,
+    panel_height: u32,
+) -> Result<()> {
+    let panels = panels.unwrap_or_else(|| default_panels(&inputs, &out));
+    let snapshots = snapshots.unwrap_or_else(|| default_snapshots(&inputs));
+    plot(&PlotArgs {
+        inputs,
+        out: out.clone(),
+        panels,
+        snapshots,
+        width,
+        panel_height,
+    })?;
+    eprintln!("tetherquad: wrote {}", out.display());
+    Ok(())
+}
+
 /// Options of the `plot` command.
 #[derive(Clone, Debug)]
 pub struct PlotArgs {
     pub inputs: Vec<PathBuf>,
     pub out: PathBuf,
-    pub panels: Vec<Panel>,
+    pub panels: Vec<PlotPanel>,
     pub snapshots: Vec<f64>,
     /// Width of the figure; the height follows from the panel count.
     pub width: u32,
@@ -579,15 +609,15 @@ pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
         _ => bail!("--out must end in .png or .svg, got {}", a.out.display()),
     };
     let mut panels = a.panels.clone();
-    if svg && panels.contains(&Panel::Snapshots) {
+    if svg && panels.contains(&PlotPanel::Snapshots) {
         eprintln!("tetherquad: note: the snapshots panel is drawn in PNG figures only");
-        panels.retain(|p| *p != Panel::Snapshots);
+        panels.retain(|p| *p != PlotPanel::Snapshots);
     }
-    let has_snap = panels.contains(&Panel::Snapshots);
-    let charts: Vec<Panel> = panels
+    let has_snap = panels.contains(&PlotPanel::Snapshots);
+    let charts: Vec<PlotPanel> = panels
         .iter()
         .copied()
-        .filter(|p| *p != Panel::Snapshots)
+        .filter(|p| *p != PlotPanel::Snapshots)
         .collect();
     if charts.is_empty() && !has_snap {
         bail!(
@@ -600,8 +630,8 @@ pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
     if w < 200 || h < 100 || w > 10000 || h > 20000 {
         bail!("figure size {w}x{h} is out of range");
     }
-    let tmp = crate::cli::atomic::temp_name(&a.out);
-    crate::cli::interrupt::register_temp(&tmp);
+    let tmp = crate::io::temp_name(&a.out);
+    crate::io::temp::register_temp(&tmp);
     let result = (|| -> Result<Vec<PanelLayout>> {
         let mut layouts = Vec::new();
         if svg {
@@ -639,12 +669,12 @@ pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
         Ok(l) => {
             std::fs::rename(&tmp, &a.out)
                 .with_context(|| format!("cannot write {}", a.out.display()))?;
-            crate::cli::interrupt::unregister_temp(&tmp);
+            crate::io::temp::unregister_temp(&tmp);
             Ok(l)
         }
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
-            crate::cli::interrupt::unregister_temp(&tmp);
+            crate::io::temp::unregister_temp(&tmp);
             Err(e)
         }
     }

@@ -28,7 +28,7 @@ impl AtomicFile {
     pub fn create(dest: &Path) -> std::io::Result<Self> {
         let tmp = temp_name(dest);
         let file = File::create(&tmp)?;
-        crate::cli::interrupt::register_temp(&tmp);
+        crate::io::temp::register_temp(&tmp);
         Ok(Self {
             tmp,
             dest: dest.to_path_buf(),
@@ -49,7 +49,7 @@ impl AtomicFile {
             file.sync_all()?;
         }
         std::fs::rename(&self.tmp, dest)?;
-        crate::cli::interrupt::unregister_temp(&self.tmp);
+        crate::io::temp::unregister_temp(&self.tmp);
         Ok(())
     }
 }
@@ -74,7 +74,7 @@ impl Drop for AtomicFile {
         if self.out.is_some() {
             self.out = None;
             let _ = std::fs::remove_file(&self.tmp);
-            crate::cli::interrupt::unregister_temp(&self.tmp);
+            crate::io::temp::unregister_temp(&self.tmp);
         }
     }
 }

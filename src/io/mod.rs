@@ -1,0 +1,10 @@
+//! Output files, below the front ends (the CLI and the window both write
+//! them): atomic files renamed into place when complete, the registry of
+//! unfinished temporary files that an interrupt removes, PNG encoding.
+
+pub mod atomic;
+pub mod png;
+pub mod temp;
+
+pub use atomic::{AtomicFile, temp_name};
+pub use png::encode_png;
