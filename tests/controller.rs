@@ -30,8 +30,7 @@ fn edited(name: &str, edits: &[(&str, &str)]) -> Scenario {
 }
 
 fn simulation(s: &Scenario) -> Simulation {
-    let c = Controller::new(s.controller, &s.model, &s.initial).unwrap();
-    Simulation::new(s.model.clone(), c, s.initial.clone(), s.dt)
+    Simulation::from_scenario(s).unwrap()
 }
 
 /// Runs `s` for `duration` s, calling `each` on every step's sample.

@@ -2,7 +2,6 @@
 //! equation it covers were wrong.
 
 use nalgebra::Vector3;
-use tetherquad::cli::simulate::simulation_of;
 use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, TautGains};
 use tetherquad::physics::dynamics::{ChainAccel, Dynamics, dense_omega_dot};
 use tetherquad::physics::energy::{total_energy, total_energy_paper};
@@ -227,7 +226,7 @@ fn simplified_taut_tension_is_exact_and_errors_vanish() {
 #[test]
 fn fig2_full_model_converges() {
     let sc = scenario("fig2-taut-n1.toml");
-    let mut sim = simulation_of(&sc).unwrap();
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
     for _ in 0..sc.steps() {
         sim.step().unwrap();
     }
@@ -243,7 +242,7 @@ fn fig2_full_model_converges() {
 #[test]
 fn ten_minutes_stay_on_the_manifolds_and_keep_tracking() {
     let sc = scenario("fig2-taut-n1.toml");
-    let mut sim = simulation_of(&sc).unwrap();
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
     let (mut q_err, mut r_err): (f64, f64) = (0.0, 0.0);
     for k in 0..600_000u64 {
         sim.step().unwrap();
@@ -261,7 +260,7 @@ fn ten_minutes_stay_on_the_manifolds_and_keep_tracking() {
 }
 
 fn lateral_rms_after(sc: &Scenario, t0: f64) -> (f64, f64) {
-    let mut sim = simulation_of(sc).unwrap();
+    let mut sim = Simulation::from_scenario(sc).unwrap();
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     for step in 1..=sc.steps() {
         sim.step().unwrap();
@@ -291,7 +290,7 @@ fn figs_3_and_4_vibrate_less_with_more_tension_and_fig5_damps() {
     assert!(b1 < a1 && b3 < a3, "more tension, less vibration");
 
     let sc = scenario("fig5-flexible-n5.toml");
-    let mut sim = simulation_of(&sc).unwrap();
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
     for _ in 0..sc.steps() {
         sim.step().unwrap();
     }
@@ -353,7 +352,7 @@ fn runs_are_bit_identical_and_record_every_shares_rows() {
     short.duration = 1.0;
     let run = |k: u64| {
         let mut text = String::new();
-        tetherquad::cli::simulate::run(&short, k, |s| {
+        tetherquad::physics::run::run::<anyhow::Error>(&short, k, |s| {
             tetherquad::csv::row(s, &mut text);
             Ok(())
         })
@@ -374,7 +373,7 @@ fn actuator_limits_are_applied_and_logged() {
     let mut sc = scenario("fig2-taut-n1.toml");
     sc.controller.limits.max_thrust = Some(12.0);
     sc.controller.limits.max_moment = Some(0.05);
-    let mut sim = simulation_of(&sc).unwrap();
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
     let mut saturated = 0;
     for _ in 0..3000 {
         let s = sim.sample();
@@ -391,7 +390,7 @@ fn benchmark_scenario_loads() {
     let path = format!("{}/bench/taut-n100.toml", env!("CARGO_MANIFEST_DIR"));
     let sc = Scenario::load(std::path::Path::new(&path)).expect("bench/taut-n100.toml");
     assert_eq!(sc.model.n(), 100);
-    let mut sim = simulation_of(&sc).unwrap();
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
     for _ in 0..100 {
         sim.step().unwrap();
     }
