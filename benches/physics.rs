@@ -23,10 +23,13 @@ fn flexible() -> Mode {
     Mode::Flexible(FlexibleGains::default())
 }
 
+/// A straight tether, tilted: every controller can hold it. (A zig-zag
+/// start, used before, diverges within 0.05 s at n = 100 under the taut
+/// controller, which the old benchmark hid by silently restarting.)
 fn state(n: usize) -> State {
     let mut s = State::upright(n);
-    for (i, q) in s.q.iter_mut().enumerate() {
-        *q = Vector3::new(1.0, 0.1 * (i as f64).sin(), -0.5).normalize();
+    for q in s.q.iter_mut() {
+        *q = Vector3::new(1.0, 0.2, -0.5).normalize();
     }
     s
 }

@@ -111,6 +111,7 @@ fn attitude_error_converges_for_the_flexible_tether_figures() {
     ] {
         let s = edited(name, &[]);
         let last = run(&s, 10.0, |_| {});
+        eprintln!("{name}: e_R(10 s) = {:.2e}", last.control.e_r);
         assert!(
             last.control.e_r < bound,
             "{name}: e_R(10 s) = {:e}",
@@ -136,6 +137,10 @@ fn attitude_error_vanishes_for_a_fixed_direction_with_three_links() {
     );
     let s = Scenario::from_toml(&text).unwrap();
     let last = run(&s, 6.0, |_| {});
+    eprintln!(
+        "n = 3, fixed direction: e_R(6 s) = {:.2e}",
+        last.control.e_r
+    );
     assert!(last.control.e_r < 1e-8, "e_R(6 s) = {:e}", last.control.e_r);
 }
 
@@ -257,7 +262,7 @@ fn switching_into_flexible_mid_run_starts_y_d_where_the_vehicle_is() {
 #[test]
 fn a_live_change_of_the_lqr_weights_recomputes_the_gain() {
     let s = edited("fig5-flexible-n5.toml", &[("switch_time", "0.0")]);
-    // A perturbed upright chain, where eqn (uLC) acts.
+    // A perturbed upright chain, where (eqn uLC) acts.
     let mut state = s.initial.clone();
     for (i, q) in state.q.iter_mut().enumerate() {
         *q = V3::new(0.05 * (i as f64 + 1.0), -0.02, -1.0).normalize();

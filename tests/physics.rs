@@ -101,7 +101,7 @@ fn affine_map_of_eqn_xddotft_matches_the_solver() {
 
 #[test]
 fn tension_matches_eqn_t_for_one_link() {
-    // Eqn (T): T = m g q·e3 + m l ‖ω‖² + q·u (SPEC erratum E1: with the mass).
+    // (eqn T): T = m g q·e3 + m l ‖ω‖² + q·u (SPEC erratum E1: with the mass).
     let mut rng = Lcg(3);
     let model = paper_model(1);
     let mut dynamics = Dynamics::new(1);

@@ -1,4 +1,4 @@
-//! The geometric attitude controller of Section III-C (eqns b3i, Rc, fi, Mi):
+//! The geometric attitude controller of Section III-C ((eqn b3i), (eqn Rc), (eqn fi), (eqn Mi)):
 //! turns the desired thrust `u` of an outer loop into `(f, M)`.
 //!
 //! `Ω_c = (R_cᵀ Ṙ_c)^∨` and `Ω̇_c` are computed, not set to zero: the outer
@@ -37,7 +37,7 @@ impl Default for AttitudeGains {
     }
 }
 
-/// Eqns (b3i), (Rc): the commanded attitude for thrust `u`.
+/// (eqn b3i), (eqn Rc): the commanded attitude for thrust `u`.
 ///
 /// Singular cases, handled without NaN: if `‖u‖ < 1e-9` the body axis is
 /// kept (`b3c = fallback_b3`, the current `R e3`); if `b3c ∥ b1d` (within
@@ -71,7 +71,7 @@ pub struct AttitudeOutput {
     pub omega_c: V3,
 }
 
-/// Eqns (fi), (Mi) for desired thrusts `[u(t − h), u(t), u(t + h)]`.
+/// (eqn fi), (eqn Mi) for desired thrusts `[u(t − h), u(t), u(t + h)]`.
 pub fn control(
     gains: &AttitudeGains,
     model: &Model,
@@ -91,9 +91,9 @@ pub fn control(
     let e_r = vee(&(rct * r - r.transpose() * rc)) * 0.5;
     let rtrc = r.transpose() * rc;
     let e_omega = big_omega - rtrc * omega_c;
-    // Eqn (fi).
+    // (eqn fi).
     let f = -u.dot(&b3);
-    // Eqn (Mi).
+    // (eqn Mi).
     let j = &model.j;
     let moment = -e_r * (gains.k_r / (gains.eps * gains.eps))
         - e_omega * (gains.k_omega / gains.eps)

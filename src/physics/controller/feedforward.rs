@@ -1,10 +1,10 @@
 //! The attitude feedforward of Section III-C along the **actual** closed loop.
 //!
 //! The attitude controller (eqn Mi) needs `Ω_c = (R_cᵀṘ_c)^∨` and `Ω̇_c`,
-//! and `R_c` is a function of the outer loop's thrust `u(t, s)` (eqns b3i,
-//! Rc), which depends on the whole chain state `s = (q_i, ω_i)`. So `Ṙ_c`
-//! and `R̈_c` need `u̇` and `ü` along the flow of the real chain (eqns
-//! qiddot_M / widot) under the thrust the vehicle actually applies,
+//! and `R_c` is a function of the outer loop's thrust `u(t, s)` ((eqn b3i),
+//! (eqn Rc)), which depends on the whole chain state `s = (q_i, ω_i)`. So `Ṙ_c`
+//! and `R̈_c` need `u̇` and `ü` along the flow of the real
+//! chain ((eqn qiddot_M) / (eqn widot)) under the thrust the vehicle actually applies,
 //! `u_a = −f R e3` with `f = −u·R e3` (eqn fi), not under the thrust the
 //! outer loop commands.
 //!
@@ -18,6 +18,11 @@
 //!    about 1e-6 relative here, the rounding error `‖ω̇‖ 1e-16/ε`);
 //! 4. `u(t ± h, s ± hṡ + h²s̈/2)`: the thrusts that
 //!    [`super::attitude::control`] differences into `Ω_c`, `Ω̇_c`.
+//!
+//! `outer` must compute at `τ` exactly the function that gave `u0` at `t`:
+//! `Ω̇_c` divides by h², so two formulas that differ by rounding (a link's
+//! `ω` against the virtual link's `q × ẋ/‖x‖`, which differ by the O(dt²)
+//! part of `ω` along `q` in an RK4 stage) would add 1e2 rad/s² of noise.
 //!
 //! Each step is exact up to the O(h²) of the central differences, for any n
 //! and any outer loop: two sweeps and four outer-loop evaluations per
@@ -38,11 +43,16 @@ pub struct Feedforward {
     dynamics: Dynamics,
     omega_dot: Vec<V3>,
     omega_dot_eps: Vec<V3>,
+    /// The state a step `JERK_EPS` along the flow, for the forward difference.
+    q_eps: Vec<V3>,
+    w_eps: Vec<V3>,
     q_dot: Vec<V3>,
     q_ddot: Vec<V3>,
     omega_ddot: Vec<V3>,
     q_path: Vec<V3>,
     w_path: Vec<V3>,
+    /// The vehicle's position and its first three derivatives.
+    vehicle: [V3; 4],
     /// The thrust `omega_dot` was computed with, until the next evaluation.
     force: Option<V3>,
 }
@@ -63,11 +73,14 @@ impl Feedforward {
             dynamics: Dynamics::new(n),
             omega_dot: z.clone(),
             omega_dot_eps: z.clone(),
+            q_eps: z.clone(),
+            w_eps: z.clone(),
             q_dot: z.clone(),
             q_ddot: z.clone(),
             omega_ddot: z.clone(),
             q_path: z.clone(),
             w_path: z,
+            vehicle: [V3::zeros(); 4],
             force: None,
         }
     }
@@ -89,19 +102,36 @@ impl Feedforward {
         (self.force.as_ref() == Some(force)).then_some(&self.omega_dot[..])
     }
 
-    /// The state on the Taylor path of the flow at time offset `tau`: first
-    /// order, or second order once `q̈`, `ω̈` are known.
-    fn path(&mut self, s: &State, tau: f64, second: bool) {
-        let c = if second { 0.5 * tau * tau } else { 0.0 };
-        for i in 0..s.n() {
-            self.q_path[i] = s.q[i] + self.q_dot[i] * tau + self.q_ddot[i] * c;
-            self.w_path[i] = s.omega[i] + self.omega_dot[i] * tau + self.omega_ddot[i] * c;
+    /// The state on the Taylor path of the flow at time offset `tau` (first
+    /// order, or second order once `q̈`, `ω̈` and the jerk are known): the
+    /// vehicle's position and velocity always, the chain only if `chain`.
+    fn path(&mut self, s: &State, tau: f64, second: bool, chain: bool) -> (V3, V3) {
+        let [x, v, a, j] = self.vehicle;
+        if !second {
+            if chain {
+                for i in 0..s.n() {
+                    self.q_path[i] = s.q[i] + self.q_dot[i] * tau;
+                    self.w_path[i] = s.omega[i] + self.omega_dot[i] * tau;
+                }
+            }
+            return (x + v * tau, v + a * tau);
         }
+        let c = 0.5 * tau * tau;
+        if chain {
+            for i in 0..s.n() {
+                self.q_path[i] = s.q[i] + self.q_dot[i] * tau + self.q_ddot[i] * c;
+                self.w_path[i] = s.omega[i] + self.omega_dot[i] * tau + self.omega_ddot[i] * c;
+            }
+        }
+        (x + v * tau + a * c, v + a * tau + j * c)
     }
 
     /// The outer loop's thrust at `t − h` and `t + h` along the actual closed
-    /// loop. `u0` is its thrust at `(t, s)`; `outer(τ, q, ω)` evaluates it at
-    /// `t + τ` for the chain state `(q, ω)`.
+    /// loop. `u0` is its thrust at `(t, s)`; `outer(τ, point)` evaluates it
+    /// at `t + τ` on the path. `chain`: the outer loop reads the whole chain
+    /// (flexible); otherwise only the vehicle's position and velocity (taut),
+    /// and the path costs O(1) per evaluation instead of O(n).
+    #[allow(clippy::too_many_arguments)]
     pub fn predict(
         &mut self,
         model: &Model,
@@ -109,12 +139,13 @@ impl Feedforward {
         u0: &V3,
         thrust: AppliedThrust,
         h: f64,
-        mut outer: impl FnMut(f64, &[V3], &[V3]) -> V3,
+        chain: bool,
+        mut outer: impl FnMut(f64, PathPoint<'_>) -> V3,
     ) -> [V3; 2] {
         let n = s.n();
         self.resize(n);
         let b3 = s.r * E3;
-        // Eqn (dotR): d/dt (R e3) = R Ω̂ e3.
+        // (eqn dotR): d/dt (R e3) = R Ω̂ e3.
         let b3_dot = s.r * s.big_omega.cross(&E3);
         let f = thrust.f;
         // The integrator's force is `−(R e3) f` too: the same bits.
@@ -122,14 +153,36 @@ impl Feedforward {
         self.dynamics
             .omega_dot(model, &s.q, &s.omega, &u_a, &mut self.omega_dot);
         self.force = Some(u_a);
+        let e = JERK_EPS;
+        let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
         for i in 0..n {
+            let l = model.link_len[i];
             self.q_dot[i] = s.omega[i].cross(&s.q[i]);
+            self.q_eps[i] = s.q[i] + self.q_dot[i] * e;
+            self.w_eps[i] = s.omega[i] + self.omega_dot[i] * e;
+            // q̈ = ω̇ × q + ω × q̇.
+            self.q_ddot[i] = self.omega_dot[i].cross(&s.q[i]) + s.omega[i].cross(&self.q_dot[i]);
+            x += s.q[i] * l;
+            v += self.q_dot[i] * l;
+            a += self.q_ddot[i] * l;
         }
+        self.vehicle = [x, v, a, V3::zeros()];
 
-        self.path(s, h, false);
-        let u_plus = outer(h, &self.q_path, &self.w_path);
-        self.path(s, -h, false);
-        let u_minus = outer(-h, &self.q_path, &self.w_path);
+        let mut at = |this: &mut Self, tau: f64, second: bool| {
+            let (x, v) = this.path(s, tau, second, chain);
+            outer(
+                tau,
+                PathPoint {
+                    q: &this.q_path,
+                    omega: &this.w_path,
+                    x,
+                    v,
+                },
+            )
+        };
+        // The first-order path: ω̈ is not known yet, nor needed for u̇.
+        let u_plus = at(self, h, false);
+        let u_minus = at(self, -h, false);
         let u_dot = (u_plus - u_minus) / (2.0 * h);
         let f_dot = if thrust.clipped {
             0.0
@@ -138,28 +191,39 @@ impl Feedforward {
         };
         let u_a_dot = -(b3 * f_dot + b3_dot * f);
 
-        let e = JERK_EPS;
-        for i in 0..n {
-            self.q_path[i] = s.q[i] + self.q_dot[i] * e;
-            self.w_path[i] = s.omega[i] + self.omega_dot[i] * e;
-        }
         self.dynamics.omega_dot(
             model,
-            &self.q_path,
-            &self.w_path,
+            &self.q_eps,
+            &self.w_eps,
             &(u_a + u_a_dot * e),
             &mut self.omega_dot_eps,
         );
+        let mut jerk = V3::zeros();
         for i in 0..n {
-            self.omega_ddot[i] = (self.omega_dot_eps[i] - self.omega_dot[i]) / e;
-            // q̈ = ω̇ × q + ω × q̇.
-            self.q_ddot[i] = self.omega_dot[i].cross(&s.q[i]) + s.omega[i].cross(&self.q_dot[i]);
+            let omega_ddot = (self.omega_dot_eps[i] - self.omega_dot[i]) / e;
+            if chain {
+                self.omega_ddot[i] = omega_ddot;
+            }
+            // q⃛ = ω̈ × q + 2 ω̇ × q̇ + ω × q̈.
+            let q3 = omega_ddot.cross(&s.q[i])
+                + self.omega_dot[i].cross(&self.q_dot[i]) * 2.0
+                + s.omega[i].cross(&self.q_ddot[i]);
+            jerk += q3 * model.link_len[i];
         }
+        self.vehicle[3] = jerk;
 
-        self.path(s, -h, true);
-        let um = outer(-h, &self.q_path, &self.w_path);
-        self.path(s, h, true);
-        let up = outer(h, &self.q_path, &self.w_path);
+        let um = at(self, -h, true);
+        let up = at(self, h, true);
         [um, up]
     }
+}
+
+/// A point on the Taylor path of the closed loop: the chain (filled only
+/// when the outer loop reads it) and the vehicle's position and velocity.
+#[derive(Clone, Copy, Debug)]
+pub struct PathPoint<'a> {
+    pub q: &'a [V3],
+    pub omega: &'a [V3],
+    pub x: V3,
+    pub v: V3,
 }

@@ -1,7 +1,7 @@
 //! Section IV: control of the flexible tether (n > 1). Until `switch_time`
 //! the quadrotor position tracks `y_d(t)` by output-feedback linearization
-//! (eqn uFT with `𝓕`, `𝓑` of eqn xddotFT); afterwards the linear stabilizer
-//! of eqn (uLC) with LQR gains for eqn (LEOM) damps the whole chain.
+//! (eqn uFT with `𝓕`, `𝓑` of (eqn xddotFT)); afterwards the linear stabilizer
+//! of (eqn uLC) with LQR gains for (eqn LEOM) damps the whole chain.
 
 use crate::physics::dynamics::Dynamics;
 use crate::physics::linearization::{lqr_gain, xi_of};
@@ -20,7 +20,7 @@ pub struct FlexibleGains {
     pub delta: f64,
     /// `γ`: rate of `y_d(t)`.
     pub gamma: f64,
-    /// Time at which eqn (uLC) replaces eqn (uFT), s.
+    /// Time at which (eqn uLC) replaces (eqn uFT), s.
     pub switch_time: f64,
     /// LQR weights: `Q = lqr_q I` on the 4n linear states, `R = lqr_r I`.
     pub lqr_q: f64,
@@ -129,7 +129,7 @@ impl FlexibleLaw {
         t - self.t0 >= self.gains.switch_time
     }
 
-    /// Eqn (uFT) while tracking, eqn (uLC) when `stabilizing`
+    /// (eqn uFT) while tracking, (eqn uLC) when `stabilizing`
     /// (see [`FlexibleLaw::stabilizing_at`]).
     pub fn thrust(
         &mut self,
@@ -140,7 +140,7 @@ impl FlexibleLaw {
         stabilizing: bool,
     ) -> FlexibleOutput {
         if stabilizing {
-            // Eqn (uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
+            // (eqn uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
             let mut u = -E3 * self.total_mass_g;
             for i in 0..q.len() {
                 let xi = xi_of(&q[i]);
@@ -161,7 +161,7 @@ impl FlexibleLaw {
         }
         let (yd, yd_dot, yd_ddot) = self.reference.at(t - self.t0);
         let (e_x, e_v) = (x - yd, v - yd_dot);
-        // Eqn (xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
+        // (eqn xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
         let (x0dd, b_x) = self.affine.x_ddot_affine(model, q, w);
         let accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
         let (u, cond) = damped_solve(&b_x, &(accel - x0dd));

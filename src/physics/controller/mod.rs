@@ -21,7 +21,7 @@ pub use taut::TautGains;
 /// Which equations of motion the input acts through.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelKind {
-    /// `u = −f R e3` with the attitude dynamics (eqns dotR, Wdot).
+    /// `u = −f R e3` with the attitude dynamics ((eqn dotR), (eqn Wdot)).
     Full,
     /// `u` applied directly; no attitude dynamics (`R`, `Ω` stay constant).
     Simplified,
@@ -93,7 +93,7 @@ impl ControllerConfig {
 pub struct ControlOutput {
     /// Inertial thrust actually applied to the quadrotor.
     pub u: V3,
-    /// Thrust the outer loop asked for (eqn u, uFT or uLC), before the
+    /// Thrust the outer loop asked for ((eqn u), (eqn uFT) or (eqn uLC)), before the
     /// attitude loop and the limits.
     pub u_cmd: V3,
     pub f: f64,
@@ -112,7 +112,7 @@ pub struct ControlOutput {
     pub tension_d: Option<f64>,
     /// Commanded attitude (full model with an outer loop).
     pub r_c: Option<M3>,
-    /// Its rate `Ω_c = (R_cᵀṘ_c)^∨` (body frame), the feedforward of eqn (Mi).
+    /// Its rate `Ω_c = (R_cᵀṘ_c)^∨` (body frame), the feedforward of (eqn Mi).
     pub omega_c: Option<V3>,
     /// Flexible mode: the linear stabilizer (eqn uLC) is active.
     pub stabilizing: bool,
@@ -124,10 +124,10 @@ pub struct ControlOutput {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
     #[error(
-        "the flexible controller needs n ≥ 2 links (for n = 1, 𝓑(q) of eqn xddotFT is singular)"
+        "the flexible controller needs n ≥ 2 links (for n = 1, 𝓑(q) of (eqn xddotFT) is singular)"
     )]
     FlexibleNeedsTwoLinks,
-    #[error("LQR for eqn (LEOM) failed: {0}")]
+    #[error("LQR for (eqn LEOM) failed: {0}")]
     Lqr(#[from] crate::physics::lqr::LqrError),
 }
 
@@ -195,7 +195,7 @@ impl Controller {
     }
 
     /// Decides what holds for the whole step that starts at `t`: the
-    /// flexible mode's law (eqn uFT or uLC). Every stage of the step and
+    /// flexible mode's law ((eqn uFT) or (eqn uLC)). Every stage of the step and
     /// every feedforward prediction uses it, so that a switch makes `R_c`
     /// jump once, at a step boundary, where `e_R` absorbs it.
     pub fn begin_step(&mut self, t: f64) {
@@ -267,14 +267,21 @@ impl Controller {
         match config.mode {
             Mode::Taut(g) => {
                 let refs = [g.trajectory.at(t - h), g.trajectory.at(t + h)];
-                feedforward.predict(model, s, u0, thrust, h, |tau, q, w| {
-                    let (ql, wl) = taut::link_state(&model.link_len, q, w);
-                    taut::thrust(&g, link, &ql, &wl, &refs[usize::from(tau > 0.0)])
+                // For n = 1 the law reads the link itself (as at t), so the
+                // path carries the chain; for n > 1 only the vehicle.
+                let single = s.n() == 1;
+                feedforward.predict(model, s, u0, thrust, h, single, |tau, p| {
+                    let (q, w) = if single {
+                        (p.q[0], p.omega[0])
+                    } else {
+                        taut::virtual_link(&p.x, &p.v)
+                    };
+                    taut::thrust(&g, link, &q, &w, &refs[usize::from(tau > 0.0)])
                 })
             }
             Mode::Flexible(_) => match flexible.as_mut() {
-                Some(law) => feedforward.predict(model, s, u0, thrust, h, |tau, q, w| {
-                    law.thrust(model, t + tau, q, w, *stabilizing).u
+                Some(law) => feedforward.predict(model, s, u0, thrust, h, true, |tau, p| {
+                    law.thrust(model, t + tau, p.q, p.omega, *stabilizing).u
                 }),
                 None => [*u0; 2],
             },
@@ -290,7 +297,7 @@ impl Controller {
         let mut out = match self.outer(model, t, s) {
             Some(mut out) => {
                 if full {
-                    // Eqn (fi), as the plant will apply it.
+                    // (eqn fi), as the plant will apply it.
                     let f = -out.u_cmd.dot(&(s.r * E3));
                     let bounded = limits.max_thrust.map_or(f, |max| f.clamp(-max, max));
                     let thrust = feedforward::AppliedThrust {

@@ -1,5 +1,5 @@
 //! Section III: tracking of the tether direction `q_d(t)` and the tension
-//! `T_d` for a taut tether (eqns uprl1, uperp1, u).
+//! `T_d` for a taut tether ((eqn uprl1), (eqn uperp1), (eqn u)).
 //!
 //! For n > 1 the tether is treated as one taut link of the total mass and
 //! length (Section III-D): `q = x/‖x‖`, and the virtual link's angular
@@ -34,7 +34,7 @@ impl Default for TautGains {
     }
 }
 
-/// The constants `α`, `β` of eqn (wdot0) for the (virtual) single link.
+/// The constants `α`, `β` of (eqn wdot0) for the (virtual) single link.
 #[derive(Clone, Copy, Debug)]
 pub struct LinkConstants {
     pub alpha: f64,
@@ -85,7 +85,7 @@ pub fn errors(q: &V3, w: &V3, r: &DirectionRef) -> (V3, V3) {
     (r.q.cross(q), w + q.cross(&q.cross(&r.omega)))
 }
 
-/// Eqn (dotwu): the closed-loop link acceleration that the controller
+/// (eqn dotwu): the closed-loop link acceleration that the controller
 /// imposes on the simplified model.
 pub fn closed_loop_omega_dot(g: &TautGains, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
     let (e_q, e_w) = errors(q, w, r);
@@ -93,11 +93,11 @@ pub fn closed_loop_omega_dot(g: &TautGains, q: &V3, w: &V3, r: &DirectionRef) ->
     -e_q * g.kq - e_w * g.kw - qdot * q.dot(&r.omega) - q.cross(&q.cross(&r.omega_dot))
 }
 
-/// Eqn (u) = (uprl1) + (uperp1): the thrust for link state `(q, ω)` at t.
+/// (eqn u) = (eqn uprl1) + (eqn uperp1): the thrust for link state `(q, ω)` at t.
 pub fn thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
-    // Eqn (uprl1): the parallel part makes eqn (T) give T = T_d exactly.
+    // (eqn uprl1): the parallel part makes (eqn T) give T = T_d exactly.
     let u_par = q * (g.tension - c.m * c.g * q.dot(&E3) - c.m * c.l * w.norm_squared());
-    // Eqn (uperp1): the normal part cancels gravity and imposes eqn (dotwu).
+    // (eqn uperp1): the normal part cancels gravity and imposes (eqn dotwu).
     let inner = closed_loop_omega_dot(g, q, w, r) - q.cross(&E3) * c.alpha;
     let u_perp = -q.cross(&inner) / c.beta;
     u_par + u_perp
