@@ -490,3 +490,78 @@ fn joint_balls_never_hide_short_links() {
         }
     }
 }
+
+/// `tetherquad render`'s frame k is the scenario at t = k/fps: rendered here
+/// offscreen from a simulation stepped by hand, with the trail and rotor
+/// angle the README describes (a trail point every 20 ms of simulated time;
+/// rotors turning 3 rad/s per newton of thrust between frames).
+#[test]
+fn render_frame_k_is_the_scenario_at_k_over_fps() {
+    let (w, h, fps) = (160u32, 120u32, 10.0);
+    let dir = tempfile::tempdir().unwrap();
+    let path = format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tetherquad"))
+        .args(["render", &path, "--fps", "10", "--frames", "6", "--size", "160x120", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    let view = ScenarioView::new(&sc);
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
+    // The same adapter choice and MSAA as the command (auto: none on software).
+    let mut r = Offscreen::new(OffscreenOptions {
+        width: w,
+        height: h,
+        prefer_software: false,
+        msaa: tetherquad::render::gpu::Msaa::Auto,
+    })
+    .unwrap();
+    let mut trail = Trail::new(600);
+    let (mut rotor, mut t_prev) = (0.0f64, 0.0f64);
+    let mut trail_t = 0.0;
+    let mut first = None;
+    for k in 0..6u32 {
+        let t = k as f64 / fps;
+        loop {
+            if sim.t + 1e-9 >= trail_t {
+                trail.push(tetherquad::view::v(&sim.state.position(&sim.model.link_len)));
+                trail_t += 0.02;
+            }
+            if sim.t >= t - 1e-9 {
+                break;
+            }
+            sim.step().unwrap();
+        }
+        let s = sim.sample();
+        assert!((s.t - t).abs() < 1e-9);
+        rotor += s.control.f.abs() * 3.0 * (t - t_prev);
+        t_prev = t;
+        let scene = view.scene(
+            &s,
+            &trail,
+            rotor as f32,
+            &ViewOptions::default(),
+            view.default_camera(),
+        );
+        let expected = r.render(&scene, Some(&view.overlay(&s))).unwrap();
+        let file = dir.path().join(format!("frame_{k:05}.png"));
+        let got = image::open(&file).unwrap().to_rgba8();
+        let (mean, bad) = compare(&got, &expected);
+        assert!(
+            mean < 0.5 && bad < 20,
+            "frame {k}: mean error {mean:.2}, {bad} pixels off by > 48"
+        );
+        if k == 0 {
+            first = Some(expected);
+        }
+    }
+    // The comparison can fail: frame 5 is not the scenario at t = 0.
+    let last = image::open(dir.path().join("frame_00005.png")).unwrap().to_rgba8();
+    let (mean, bad) = compare(&last, first.as_ref().unwrap());
+    assert!(mean >= 0.5 || bad >= 20, "frame 5 passes as t = 0");
+}
