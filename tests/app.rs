@@ -8,9 +8,12 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
-use tetherquad::app::physics_thread::{Command, PhysicsThread, Rate};
-use tetherquad::physics::controller::Mode;
+use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate, Snapshot};
+use tetherquad::app::window::dispatch;
+use tetherquad::physics::controller::{ControllerConfig, Mode};
 use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::Simulation;
+use tetherquad::physics::so3::V3;
 
 type State = (Panel, Vec<Action>);
 
@@ -26,36 +29,393 @@ fn harness(scenario: &Scenario) -> Harness<'static, State> {
         )
 }
 
+/// The actions the panel produced since the last call.
+fn take_actions(h: &mut Harness<'static, State>) -> Vec<Action> {
+    std::mem::take(&mut h.state_mut().1)
+}
+
+/// Hands the actions to the physics thread the way the window does.
+fn send(physics: &PhysicsThread, actions: Vec<Action>) {
+    dispatch(actions, physics, |_| {}, || {});
+}
+
+/// A physics thread paused near t = 0 (it starts at 1×, so it has taken a
+/// few steps at most), and its paused snapshot.
+fn paused_physics(sc: &Scenario) -> (PhysicsThread, Box<Snapshot>) {
+    let p = PhysicsThread::spawn(sc.clone(), Rate::Factor(1.0)).unwrap();
+    p.send(Command::Pause(true));
+    let s = wait_for(&p, "pause", |s| s.paused);
+    (p, s)
+}
+
+/// Runs as fast as possible until a plot point at or past `t_end`, then
+/// pauses; returns the plot points (all that were queued) and the paused
+/// snapshot.
+fn run_to(p: &PhysicsThread, t_end: f64) -> (Vec<PlotPoint>, Box<Snapshot>) {
+    p.send(Command::SetRate(Rate::Max));
+    p.send(Command::Pause(false));
+    let start = std::time::Instant::now();
+    let mut points = Vec::new();
+    while points.last().is_none_or(|q: &PlotPoint| q.t < t_end) {
+        points.extend(p.drain_plots());
+        if let Some(s) = p.take_snapshot() {
+            assert!(s.error.is_none(), "{:?}", s.error);
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out at {t_end} s"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    p.send(Command::Pause(true));
+    let s = wait_for(p, "pause", |s| s.paused);
+    std::thread::sleep(Duration::from_millis(20));
+    points.extend(p.drain_plots());
+    (points, s)
+}
+
+/// The plot point at time `t` (a multiple of the plot interval).
+fn at(points: &[PlotPoint], t: f64) -> PlotPoint {
+    *points
+        .iter()
+        .find(|p| (p.t - t).abs() < 1e-9)
+        .unwrap_or_else(|| panic!("no plot point at {t}"))
+}
+
+/// `steps` steps of the scenario, outside the app.
+fn simulation_after(sc: &Scenario, steps: u64) -> Simulation {
+    let mut sim = Simulation::from_scenario(sc).unwrap();
+    while sim.steps < steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
+/// The taut controller's gains in a config.
+fn taut(c: &ControllerConfig) -> tetherquad::physics::controller::TautGains {
+    match c.mode {
+        Mode::Taut(g) => g,
+        m => panic!("taut expected, got {m:?}"),
+    }
+}
+
 #[test]
-fn moving_a_gain_slider_changes_the_gain_the_physics_uses() {
+fn a_gain_slider_changes_how_the_physics_converges() {
+    // Fig. 2 with kq = 4, kw = 4: link poles at -2 (double), e_q < 0.02
+    // after 3.7 s. With kq = 0.2 the slow pole of s² + kw s + kq is at
+    // -0.05 1/s: e_q barely decays over 5 s.
+    let sc = shipped(0);
+    let mut e_q_at_5 = Vec::new();
+    for kq in [0.2, 4.0] {
+        let mut h = harness(&sc);
+        h.run();
+        if kq != taut(&sc.controller).kq {
+            h.get_by_role_and_label(Role::Slider, "kq")
+                .set_value_accesskit(kq);
+            h.run();
+        }
+        let actions = take_actions(&mut h);
+        assert_eq!(actions.len(), usize::from(kq != 4.0), "{actions:?}");
+        let (physics, s0) = paused_physics(&sc);
+        send(&physics, actions);
+        let s = wait_for(&physics, "the new gain", |s| taut(&s.controller).kq == kq);
+        assert_eq!(s.steps, s0.steps, "paused");
+        let (points, _) = run_to(&physics, 5.0);
+        // The same run outside the app: the gain set after the same steps.
+        let mut sim = simulation_after(&sc, s0.steps);
+        let (model, state) = (sim.model.clone(), sim.state.clone());
+        let mut cfg = sc.controller;
+        if let Mode::Taut(g) = &mut cfg.mode {
+            g.kq = kq;
+        }
+        sim.controller
+            .set_config(cfg, &model, &state, sim.t)
+            .unwrap();
+        while sim.t < 5.0 - 1e-9 {
+            sim.step().unwrap();
+        }
+        let p = at(&points, 5.0);
+        assert_eq!(p.e_q, sim.sample().control.e_q, "kq = {kq}");
+        e_q_at_5.push((at(&points, 0.5).e_q, p.e_q));
+    }
+    let [(slow_05, slow_5), (fast_05, fast_5)] = e_q_at_5[..] else {
+        unreachable!()
+    };
+    eprintln!(
+        "e_q at 0.5 s, 5 s: kq = 0.2: {slow_05:.3e}, {slow_5:.3e}; kq = 4: {fast_05:.3e}, {fast_5:.3e}"
+    );
+    // The slow loop keeps most of its error (exp(-0.05 * 4.5) = 0.8); the
+    // fast one has settled.
+    assert!(slow_5 > 0.5 * slow_05, "kq = 0.2 must decay slowly");
+    assert!(
+        fast_5 < 0.02 && fast_5 < 0.05 * fast_05,
+        "kq = 4 must settle"
+    );
+    assert!(slow_5 > 10.0 * fast_5);
+}
+
+/// Presses a disturbance button at t ≈ 2 s of Fig. 2 (n = 1), steps the
+/// paused physics one step at a time beside an undisturbed copy, and
+/// checks the quadrotor's acceleration against the force: it jumps by
+/// `P F / (m + m_t/3)` (P: projection normal to the link, which takes the
+/// radial part; m_t/3: the rod's inertia at its end) when the force starts
+/// and by the opposite when it ends, `duration` later, and by nothing in
+/// between or after. Then the controller brings the trajectory back.
+fn disturbance_acts_for_its_duration(button: &str, force: V3, duration: f64) {
+    let sc = shipped(0);
+    let (physics, _) = paused_physics(&sc);
+    let (_, s0) = run_to(&physics, 2.0);
+    let mut reference = simulation_after(&sc, s0.steps);
+    assert_eq!(reference.sample().x, s0.sample.x);
+
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Disturbance").click();
+    h.run();
+    h.state_mut().0.gust_duration = duration;
+    h.get_by_label(button).click();
+    h.run();
+    let actions = take_actions(&mut h);
+    assert_eq!(actions.len(), 1, "{actions:?}");
+    send(&physics, actions);
+
+    let dt = sc.dt;
+    let m_eff = sc.model.m + sc.model.link_mass[0] / 3.0;
+    let expected = |q: &V3| (force - q * q.dot(&force)) / m_eff;
+    let k_end = (duration / dt).round() as usize;
+    let steps = k_end + 30;
+    // Δv_k: the velocity difference after k steps.
+    let mut dv = vec![V3::zeros()];
+    let mut q = vec![s0.sample.q[0]];
+    let mut max_dx: f64 = 0.0;
+    for k in 1..=steps as u64 {
+        physics.send(Command::Step);
+        let s = wait_for(&physics, "a step", |s| s.steps == s0.steps + k);
+        reference.step().unwrap();
+        let r = reference.sample();
+        assert_eq!(s.sample.t, r.t);
+        dv.push(s.sample.v - r.v);
+        q.push(s.sample.q[0]);
+        max_dx = max_dx.max((s.sample.x - r.x).norm());
+    }
+    // Mean acceleration difference over step k.
+    let a = |k: usize| (dv[k] - dv[k - 1]) / dt;
+    // The jump over three steps around step k (the force switches at a
+    // step boundary or inside a step, which spreads it over two).
+    let jump = |k: usize| a(k + 1) - a(k - 2);
+    let on = a(1);
+    let want = expected(&q[0]);
+    assert!(
+        (on - want).norm() < 0.02 * want.norm(),
+        "first step: Δa = {on:?}, expected P F / m = {want:?}"
+    );
+    let off = jump(k_end);
+    let want = -expected(&q[k_end]);
+    assert!(
+        (off - want).norm() < 0.05 * want.norm(),
+        "at the end of the force: jump {off:?}, expected {want:?}"
+    );
+    for k in (3..steps - 1).filter(|k| k.abs_diff(k_end) > 2) {
+        assert!(
+            jump(k).norm() < 0.05 * want.norm(),
+            "step {k}: the acceleration jumped by {:?} while the force did not change",
+            jump(k)
+        );
+    }
+    assert!(max_dx > 1e-3, "the trajectory must depart: {max_dx}");
+    // The loop settles the deviation again (poles at -2).
+    let (points, s) = run_to(&physics, s0.sample.t + duration + 8.0);
+    let t_end = (s.sample.t * 100.0).floor() / 100.0;
+    let p = at(&points, t_end);
+    let mut r = simulation_after(&sc, 0);
+    while r.t < t_end - 1e-9 {
+        r.step().unwrap();
+    }
+    let x = r.sample().x;
+    let dx_end = (V3::new(p.x[0], p.x[1], p.x[2]) - x).norm();
+    eprintln!("{button}: max |Δx| {max_dx:.3e} m, after 8 s {dx_end:.3e} m");
+    assert!(
+        dx_end < 0.05 * max_dx,
+        "the deviation must die out: {dx_end}"
+    );
+}
+
+#[test]
+fn the_impulse_pushes_the_quadrotor_for_its_duration() {
+    disturbance_acts_for_its_duration("impulse (2 N·s along e1)", V3::new(40.0, 0.0, 0.0), 0.05);
+}
+
+#[test]
+fn a_gust_pushes_the_quadrotor_for_its_duration() {
+    disturbance_acts_for_its_duration("gust", V3::new(3.0, 0.0, 0.0), 0.2);
+}
+
+#[test]
+fn reset_gains_returns_to_the_scenario_files_gains() {
+    let path = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let fresh = Scenario::load(std::path::Path::new(&path)).unwrap();
     let sc = shipped(0);
     let mut h = harness(&sc);
     h.run();
     h.get_by_role_and_label(Role::Slider, "kq")
         .set_value_accesskit(9.0);
     h.run();
-    let cfg = h
-        .state()
-        .1
+    h.get_by_role_and_label(Role::Slider, "kR")
+        .set_value_accesskit(0.8);
+    h.run();
+    assert_ne!(h.state().0.file.controller, fresh.file.controller);
+    h.get_by_label("reset gains").click();
+    h.run();
+    assert_eq!(h.state().0.file.controller, fresh.file.controller);
+    let actions = take_actions(&mut h);
+    let configs: Vec<ControllerConfig> = actions
         .iter()
-        .find_map(|a| match a {
-            Action::Physics(Command::SetController(c)) => Some(*c),
-            _ => None,
+        .map(|a| match a {
+            Action::Physics(Command::SetController(c)) => *c,
+            a => panic!("{a:?}"),
         })
-        .expect("an Apply action");
-    let Mode::Taut(g) = cfg.mode else {
-        panic!("taut expected")
-    };
-    assert_eq!(g.kq, 9.0);
+        .collect();
+    assert_eq!(configs.len(), 3);
+    assert_eq!(taut(&configs[1]).kq, 9.0);
+    assert_eq!(configs[2], fresh.controller);
 
-    let physics = PhysicsThread::spawn(sc, Rate::Max).unwrap();
-    physics.send(Command::SetController(cfg));
-    let snap = wait_for(
-        &physics,
-        "the new gain",
-        |s| matches!(s.controller.mode, Mode::Taut(g) if g.kq == 9.0),
+    // The physics runs on the edited gains, then on the file's again: after
+    // the reset it follows the file's run, not the edited one.
+    let (physics, s0) = paused_physics(&sc);
+    send(&physics, actions[..2].to_vec());
+    wait_for(&physics, "the edited gains", |s| {
+        taut(&s.controller).kq == 9.0
+    });
+    let (_, s1) = run_to(&physics, 0.5);
+    assert!(s1.error.is_none(), "{:?}", s1.error);
+    send(&physics, actions[2..].to_vec());
+    let s = wait_for(&physics, "the file's gains", |s| {
+        s.controller == fresh.controller
+    });
+    assert_eq!(s.steps, s1.steps);
+    let (points, _) = run_to(&physics, 3.0);
+    let mut sim = simulation_after(&sc, s0.steps);
+    let (model, state) = (sim.model.clone(), sim.state.clone());
+    sim.controller
+        .set_config(configs[0], &model, &state, sim.t)
+        .unwrap();
+    sim.controller
+        .set_config(configs[1], &model, &state, sim.t)
+        .unwrap();
+    let mut edited = Simulation::from_scenario(&sc).unwrap();
+    edited
+        .controller
+        .set_config(configs[1], &model, &state, 0.0)
+        .unwrap();
+    while sim.steps < s1.steps {
+        sim.step().unwrap();
+    }
+    let (model, state) = (sim.model.clone(), sim.state.clone());
+    sim.controller
+        .set_config(fresh.controller, &model, &state, sim.t)
+        .unwrap();
+    while sim.t < 3.0 - 1e-9 {
+        sim.step().unwrap();
+    }
+    let p = at(&points, 3.0);
+    assert_eq!(p.x, <[f64; 3]>::from(sim.sample().x));
+    // And that run differs from keeping kq = 9, kR = 0.8.
+    while edited.t < 3.0 - 1e-9 {
+        edited.step().unwrap();
+    }
+    assert!((edited.sample().x - sim.sample().x).norm() > 1e-3);
+}
+
+#[test]
+fn tether_sliders_restart_the_run_with_the_new_tether() {
+    // Fig. 2 with the link straight up and at rest: the energy at t = 0 is
+    // the potential m_t g L/2 + m g L alone.
+    let text = SHIPPED[0].1.replace(
+        "directions = [[1.0, 0.0, 0.0]]",
+        "directions = [[0.0, 0.0, -1.0]]",
     );
-    assert!(snap.error.is_none());
+    let sc = Scenario::from_toml(&text).unwrap();
+    let (physics, _) = paused_physics(&sc);
+    run_to(&physics, 0.5);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Tether").click();
+    h.run();
+    let m = sc.model.m;
+    let g = 9.81;
+    let cases: [(&str, f64, usize, f64, f64); 3] = [
+        ("links n", 3.0, 3, 0.3, 5.0),
+        ("tether mass, kg", 0.6, 3, 0.6, 5.0),
+        ("tether length, m", 7.0, 3, 0.6, 7.0),
+    ];
+    for (generation, (slider, value, n, mass, length)) in (1..).zip(cases) {
+        h.get_by_role_and_label(Role::Slider, slider)
+            .set_value_accesskit(value);
+        h.run();
+        let actions = take_actions(&mut h);
+        let mut shown = None;
+        assert!(
+            matches!(actions[..], [Action::Physics(Command::Reset(_))]),
+            "{actions:?}"
+        );
+        dispatch(actions, &physics, |s| shown = Some(s.model.n()), || {});
+        assert_eq!(shown, Some(n), "the view gets the new scenario");
+        let s = wait_for(&physics, slider, |s| s.generation == generation);
+        assert_eq!((s.sample.t, s.steps), (0.0, 0), "{slider}: time back to 0");
+        assert_eq!(s.sample.q.len(), n, "{slider}");
+        let ends = &s.sample.link_ends;
+        let mut total = 0.0;
+        let mut prev = V3::zeros();
+        for e in ends {
+            let l = (e - prev).norm();
+            assert!(
+                (l - length / n as f64).abs() < 1e-12,
+                "{slider}: equal links"
+            );
+            total += l;
+            prev = *e;
+        }
+        assert!((total - length).abs() < 1e-12, "{slider}: length {total}");
+        let potential = g * (mass * length / 2.0 + m * length);
+        assert!(
+            (s.sample.energy - potential).abs() < 1e-9 * potential,
+            "{slider}: energy {} against m_t = {mass}: {potential}",
+            s.sample.energy
+        );
+        run_to(&physics, 0.2);
+    }
+}
+
+#[test]
+fn an_edited_panel_saves_and_loads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("saved.toml");
+    let original = shipped(3);
+    let mut h = harness(&original);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "kx")
+        .set_value_accesskit(2.5);
+    h.run();
+    h.state_mut().0.save_path = path.display().to_string();
+    h.run();
+    h.get_by_label("save scenario").click();
+    h.run();
+    let (msg, is_err) = h.state().0.message.clone().unwrap();
+    assert!(!is_err, "{msg}");
+    let back = Scenario::load(&path).unwrap();
+    let flexible = back.file.controller.flexible.clone().unwrap();
+    assert_eq!(flexible.kx, 2.5);
+    let mut restored = back.file.clone();
+    restored.controller.flexible.as_mut().unwrap().kx =
+        original.file.controller.flexible.as_ref().unwrap().kx;
+    assert_eq!(restored, original.file, "everything else as loaded");
+    let Mode::Flexible(g) = back.controller.mode else {
+        panic!("flexible expected")
+    };
+    assert_eq!(g.kx, 2.5);
 }
 
 #[test]
@@ -145,17 +505,6 @@ fn an_invalid_scenario_file_shows_an_error_and_keeps_the_run() {
         "the run must be kept"
     );
     assert_eq!(h.state().0.file, sc.file);
-}
-
-#[test]
-fn saved_scenarios_load_back() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("saved.toml");
-    let mut panel = Panel::new(&shipped(3));
-    panel.save_path = path.display().to_string();
-    panel.save();
-    let back = Scenario::load(&path).unwrap();
-    assert_eq!(back.file, shipped(3).file);
 }
 
 #[test]

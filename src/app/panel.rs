@@ -476,8 +476,10 @@ impl Panel {
         }
         ui.horizontal(|ui| {
             ui.label("gust force, N");
-            for k in 0..3 {
-                ui.add(egui::DragValue::new(&mut self.gust_force[k]).speed(0.1));
+            for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
+                let l = ui.label(axis);
+                ui.add(egui::DragValue::new(&mut self.gust_force[k]).speed(0.1))
+                    .labelled_by(l.id);
             }
         });
         ui.add(egui::Slider::new(&mut self.gust_duration, 0.1..=10.0).text("duration, s"));

@@ -197,6 +197,29 @@ impl Gfx {
     }
 }
 
+/// What the window does with the panel's actions, in order: each physics
+/// command goes to the physics thread as it is (a reset first hands its
+/// scenario to `on_reset`, for the view); "reset view" calls
+/// `on_reset_view`. Public so that the tests drive the same path.
+pub fn dispatch(
+    actions: Vec<Action>,
+    physics: &PhysicsThread,
+    mut on_reset: impl FnMut(&Scenario),
+    mut on_reset_view: impl FnMut(),
+) {
+    for a in actions {
+        match a {
+            Action::Physics(c) => {
+                if let Command::Reset(s) = &c {
+                    on_reset(s);
+                }
+                physics.send(c);
+            }
+            Action::ResetView => on_reset_view(),
+        }
+    }
+}
+
 struct App {
     opts: WindowOptions,
     physics: PhysicsThread,
@@ -247,17 +270,12 @@ impl App {
     }
 
     fn apply(&mut self, actions: Vec<Action>) {
-        for a in actions {
-            match a {
-                Action::Physics(c) => {
-                    if let Command::Reset(s) = &c {
-                        self.view = ScenarioView::new(s);
-                    }
-                    self.physics.send(c);
-                }
-                Action::ResetView => self.camera.reset(),
-            }
-        }
+        dispatch(
+            actions,
+            &self.physics,
+            |s| self.view = ScenarioView::new(s),
+            || self.camera.reset(),
+        );
     }
 
     fn pull_physics(&mut self) {
