@@ -39,6 +39,15 @@ fn with(text: &str, table: &str, key: &str, value: Option<&str>) -> String {
     out.join("\n") + "\n"
 }
 
+/// Fig. 5: flexible, n = 5, hanging start.
+fn flexible() -> String {
+    std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig5-flexible-n5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
 fn add(text: &str, table: &str, line: &str) -> String {
     text.replace(&format!("[{table}]\n"), &format!("[{table}]\n{line}\n"))
 }
@@ -209,7 +218,122 @@ fn bad_scenarios_are_rejected_with_the_key_named() {
             "max_thrust",
         ),
         ("not toml", "this is [not toml".to_string(), "line 1"),
+        (
+            "max_moment <= 0",
+            add(&b, "quadrotor", "max_moment = 0.0"),
+            "max_moment",
+        ),
+        (
+            "max_moment < 0",
+            add(&b, "quadrotor", "max_moment = -1.0"),
+            "max_moment",
+        ),
+        (
+            "max_moment nan",
+            add(&b, "quadrotor", "max_moment = nan"),
+            "max_moment",
+        ),
     ];
+    // [controller.flexible] on Fig. 5 (n = 5, flexible).
+    let f = flexible();
+    let flex = |key: &str, v: &str| with(&f, "controller.flexible", key, Some(v));
+    let mut cases = cases;
+    for (what, text, needle) in [
+        ("kx = 0", flex("kx", "0.0"), "[controller.flexible] kx"),
+        ("kx < 0", flex("kx", "-4.0"), "[controller.flexible] kx"),
+        ("kv < 0", flex("kv", "-1.0"), "[controller.flexible] kv"),
+        (
+            "delta = 0",
+            flex("delta", "0.0"),
+            "[controller.flexible] delta",
+        ),
+        (
+            "delta = 1",
+            flex("delta", "1.0"),
+            "[controller.flexible] delta",
+        ),
+        (
+            "delta > 1",
+            flex("delta", "1.5"),
+            "[controller.flexible] delta",
+        ),
+        (
+            "delta < 0",
+            flex("delta", "-0.01"),
+            "[controller.flexible] delta",
+        ),
+        (
+            "delta nan",
+            flex("delta", "nan"),
+            "[controller.flexible] delta",
+        ),
+        (
+            "lqr_q = 0",
+            flex("lqr_q", "0.0"),
+            "[controller.flexible] lqr_q",
+        ),
+        (
+            "lqr_q < 0",
+            flex("lqr_q", "-1.0"),
+            "[controller.flexible] lqr_q",
+        ),
+        (
+            "lqr_r = 0",
+            flex("lqr_r", "0.0"),
+            "[controller.flexible] lqr_r",
+        ),
+        (
+            "switch_time < 0",
+            flex("switch_time", "-1.0"),
+            "[controller.flexible] switch_time",
+        ),
+        (
+            "switch_time nan",
+            flex("switch_time", "nan"),
+            "[controller.flexible] switch_time",
+        ),
+        (
+            "switch_time inf",
+            flex("switch_time", "inf"),
+            "[controller.flexible] switch_time",
+        ),
+    ] {
+        cases.push((what, text, needle));
+    }
+    // [controller.open_loop] on Fig. 2 in open-loop mode.
+    let open = |line: &str| {
+        with(&b, "controller", "mode", Some("\"open-loop\""))
+            + "[controller.open_loop]\n"
+            + line
+            + "\n"
+    };
+    for (what, text, needle) in [
+        (
+            "thrust nan",
+            open("thrust = [0.0, 0.0, nan]"),
+            "[controller.open_loop] thrust",
+        ),
+        (
+            "thrust inf",
+            open("thrust = [inf, 0.0, -10.0]"),
+            "[controller.open_loop] thrust",
+        ),
+        ("f nan", open("f = nan"), "[controller.open_loop] f"),
+        ("f inf", open("f = inf"), "[controller.open_loop] f"),
+        ("f -inf", open("f = -inf"), "[controller.open_loop] f"),
+        (
+            "moment nan",
+            open("moment = [0.0, nan, 0.0]"),
+            "[controller.open_loop] moment",
+        ),
+        (
+            "moment inf",
+            open("moment = [0.0, 0.0, -inf]"),
+            "[controller.open_loop] moment",
+        ),
+    ] {
+        cases.push((what, text, needle));
+    }
     let dir = tempfile::tempdir().unwrap();
     for (what, text, needle) in &cases {
         let (code, stderr, out) = simulate(dir.path(), text);
@@ -825,5 +949,271 @@ fn the_readmes_install_command_updates_the_package_lists_first() {
             update.is_some_and(|u| install.is_some_and(|i| u < i)),
             "a fresh Debian machine has no package lists: {l}"
         );
+    }
+}
+
+/// A CSV as (header, rows of numbers).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+/// `simulate` of `text` (must succeed); the CSV's header and rows.
+fn simulated(dir: &Path, text: &str, record_every: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let sc = dir.join("one.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out = dir.join("one.csv");
+    let o = Command::new(BIN)
+        .arg("simulate")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&out)
+        .args(["--record-every", record_every])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    read_csv(&out)
+}
+
+/// A sweep's CSV, rows as text (the status column is text).
+fn swept(scenario: &Path, sets: &[&str], out: &Path) -> Vec<Vec<String>> {
+    let mut c = Command::new(BIN);
+    c.arg("sweep").arg(scenario);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let o = c.arg("--out").arg(out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(out)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn sweep_grid_is_the_product_in_flag_order_last_axis_fastest() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("0.5"));
+    let sc = dir.path().join("base.toml");
+    std::fs::write(&sc, &text).unwrap();
+    let kq = ["1", "2"];
+    let tension = ["4", "5", "6"];
+    let rows = swept(
+        &sc,
+        &["controller.taut.kq=1,2", "controller.taut.tension=4,5,6"],
+        &dir.path().join("sweep.csv"),
+    );
+    assert_eq!(
+        rows[0][..2],
+        ["controller.taut.kq", "controller.taut.tension"]
+    );
+    let final_eq = rows[0].iter().position(|h| h == "final_eq").unwrap();
+    let final_te = rows[0]
+        .iter()
+        .position(|h| h == "final_tension_error")
+        .unwrap();
+    assert_eq!(rows.len(), 1 + kq.len() * tension.len());
+    let mut k = 1;
+    for a in kq {
+        for t in tension {
+            let row = &rows[k];
+            assert_eq!(
+                (
+                    row[0].parse::<f64>().unwrap(),
+                    row[1].parse::<f64>().unwrap()
+                ),
+                (a.parse().unwrap(), t.parse().unwrap()),
+                "row {k}"
+            );
+            // The row's results are those of a run with these values.
+            let one = with(&text, "controller.taut", "kq", Some(a));
+            let one = with(&one, "controller.taut", "tension", Some(t));
+            let (h, r) = simulated(dir.path(), &one, "1");
+            let last = r.last().unwrap();
+            assert_eq!(
+                row[final_eq].parse::<f64>().unwrap(),
+                last[col(&h, "eq")],
+                "row {k}: final_eq"
+            );
+            let te = (last[col(&h, "tension")] - last[col(&h, "tension_d")]).abs();
+            assert_eq!(row[final_te].parse::<f64>().unwrap(), te, "row {k}");
+            k += 1;
+        }
+    }
+}
+
+#[test]
+fn sweep_over_tether_links_really_changes_n() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&flexible(), "simulation", "duration", Some("0.3"));
+    let sc = dir.path().join("base.toml");
+    std::fs::write(&sc, &text).unwrap();
+    let rows = swept(&sc, &["tether.links=3,4"], &dir.path().join("sweep.csv"));
+    assert_eq!(rows.len(), 3);
+    assert_ne!(rows[1][1..], rows[2][1..], "the rows must differ");
+    let final_eq = rows[0].iter().position(|h| h == "final_eq").unwrap();
+    let max_t = rows[0].iter().position(|h| h == "max_tension").unwrap();
+    for (row, n) in rows[1..].iter().zip([3, 4]) {
+        assert_eq!(row[0], n.to_string());
+        let (h, r) = simulated(
+            dir.path(),
+            &with(&text, "tether", "links", Some(&n.to_string())),
+            "10",
+        );
+        // simulate of the same n: n link columns, and the same results.
+        assert!(h.contains(&format!("link{n}_x")) && !h.contains(&format!("link{}_x", n + 1)));
+        let last = r.last().unwrap();
+        assert_eq!(row[final_eq].parse::<f64>().unwrap(), last[col(&h, "eq")]);
+        let max = r
+            .iter()
+            .skip(1)
+            .map(|v| v[col(&h, "tension")])
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(
+            row[max_t].parse::<f64>().unwrap(),
+            max,
+            "n = {n}: max tension"
+        );
+    }
+}
+
+#[test]
+fn sweep_names_an_unknown_key_in_one_line_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("base.toml");
+    std::fs::write(&sc, base()).unwrap();
+    // The message names the first part of the key that does not exist.
+    for (key, leaf) in [
+        ("controller.taut.bogus", "bogus"),
+        ("tether.colour", "colour"),
+        ("nonsense.key", "nonsense"),
+    ] {
+        let out = dir.path().join("sweep.csv");
+        let o = Command::new(BIN)
+            .arg("sweep")
+            .arg(&sc)
+            .args(["--set", &format!("{key}=1,2"), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{key}");
+        let lines: Vec<&str> = e.lines().filter(|l| !l.contains("warning:")).collect();
+        assert_eq!(lines.len(), 1, "{key}: {e}");
+        assert!(lines[0].contains(&format!("`{leaf}`")), "{key}: {e}");
+        assert!(!out.exists(), "{key}");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "{key}: stray files"
+        );
+    }
+}
+
+#[test]
+fn summary_rows_equal_what_simulate_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let fig3 = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 6.0");
+    let fig2 = with(&base(), "simulation", "duration", Some("4.0"));
+    let files = [("a.toml", fig2), ("b.toml", fig3)];
+    for (name, text) in &files {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let o = Command::new(BIN)
+        .arg("summary")
+        .args(files.iter().map(|(n, _)| dir.path().join(n)))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let rows: Vec<&str> = out.lines().skip(2).collect();
+    assert_eq!(rows.len(), 2, "one row per scenario: {out}");
+    let e = |v: f64| {
+        if v.is_nan() {
+            "–".to_string()
+        } else {
+            format!("{v:.2e}")
+        }
+    };
+    for ((name, text), row) in files.iter().zip(rows) {
+        // summary samples every 10th step: so does this simulate.
+        let (h, r) = simulated(dir.path(), text, "10");
+        let last = r.last().unwrap();
+        let c = |k: &str| col(&h, k);
+        let v = |k: &str| last[c(k)];
+        let n = h
+            .iter()
+            .filter(|k| k.ends_with("_x") && k.starts_with("link"))
+            .count();
+        let max_t = r[1..]
+            .iter()
+            .map(|x| x[c("tension")])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let settle = r[1..]
+            .iter()
+            .filter(|x| x[c("eq")] > 0.02)
+            .map(|x| x[c("t")])
+            .fold(0.0, f64::max);
+        let lateral = |x: &[f64], i: usize| {
+            let p = [
+                x[c(&format!("link{i}_x"))],
+                x[c(&format!("link{i}_y"))],
+                x[c(&format!("link{i}_z"))],
+            ];
+            let q = [x[c("x")], x[c("y")], x[c("z")]];
+            let nq = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
+            let d = [q[0] / nq, q[1] / nq, q[2] / nq];
+            let a = p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
+            let l = [p[0] - a * d[0], p[1] - a * d[1], p[2] - a * d[2]];
+            l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+        };
+        let after5: Vec<&Vec<f64>> = r[1..].iter().filter(|x| x[c("t")] >= 5.0).collect();
+        let rms = |i: usize| {
+            if n < 3 || after5.is_empty() {
+                f64::NAN
+            } else {
+                (after5.iter().map(|x| lateral(x, i)).sum::<f64>() / after5.len() as f64).sqrt()
+            }
+        };
+        let dx = ((v("x") - v("xd_x")).powi(2)
+            + (v("y") - v("xd_y")).powi(2)
+            + (v("z") - v("xd_z")).powi(2))
+        .sqrt();
+        let want = format!(
+            "| `{name}` | {} | {} | {} | {:.2} | {} / {} | {} | {:.2} |",
+            e(v("eq")),
+            e(v("eR")),
+            e((v("tension") - v("tension_d")).abs()),
+            max_t,
+            e(rms(1)),
+            e(rms(3)),
+            e(dx),
+            settle,
+        );
+        assert!(row.starts_with(&want), "\n got  {row}\n want {want}");
+        assert!(row.ends_with(&format!(" for {:.0} |", v("t"))), "{row}");
     }
 }
