@@ -517,6 +517,8 @@ fn render_rejects_bad_options_in_one_line() {
         vec!["--fps", "0"],
         vec!["--fps", "-3"],
         vec!["--frames", "0"],
+        vec!["--msaa", "bogus"],
+        vec!["--msaa", ""],
     ] {
         let o = Command::new(BIN)
             .arg("render")
@@ -534,6 +536,9 @@ fn render_rejects_bad_options_in_one_line() {
             "{args:?}: {e}"
         );
         assert!(!dir.path().join("o").join("frame_00000.png").exists());
+        if args[0] == "--msaa" {
+            assert!(e.contains("msaa") && e.contains("auto"), "{e}");
+        }
     }
     let o = Command::new(BIN)
         .args(["render", &sc, "--out", "/proc/tetherquad-no"])

@@ -139,3 +139,67 @@ fn a_constant_signal_is_drawn_where_expected() {
         "line found away from its value"
     );
 }
+
+#[test]
+fn malformed_csv_is_a_one_line_error_and_draws_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = tetherquad::csv::header(1);
+    let good_row = |t: f64| {
+        let n = header.trim_end().split(',').count();
+        let mut v = vec!["0".to_string(); n];
+        v[0] = t.to_string();
+        v.join(",")
+    };
+    let without_tension = header
+        .trim_end()
+        .split(',')
+        .filter(|c| *c != "tension")
+        .collect::<Vec<_>>()
+        .join(",");
+    let mut not_a_number = good_row(0.1);
+    not_a_number.replace_range(0..3, "abc");
+    let short = good_row(0.0).rsplit_once(',').unwrap().0.to_string();
+    let cases: [(&str, String, &str); 6] = [
+        ("empty file", String::new(), "empty"),
+        ("header only, no rows", header.clone(), "no rows"),
+        (
+            "missing column",
+            format!("{without_tension}\n{}\n", good_row(0.0)),
+            "tension",
+        ),
+        (
+            "not a number",
+            format!("{header}{}\n{not_a_number}\n", good_row(0.0)),
+            "abc",
+        ),
+        ("short row", format!("{header}{short}\n"), "line 2"),
+        ("not a csv", "hello world\n".into(), "column \"t\""),
+    ];
+    for (what, text, needle) in cases {
+        let input = dir.path().join("in.csv");
+        std::fs::write(&input, &text).unwrap();
+        let out = dir.path().join("out.png");
+        let o = Command::new(BIN)
+            .arg("plot")
+            .arg(&input)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{what}: accepted");
+        assert_eq!(e.lines().count(), 1, "{what}: {e}");
+        assert!(e.contains("in.csv"), "{what}: file not named: {e}");
+        assert!(
+            e.to_lowercase().contains(needle),
+            "{what}: {needle:?} not in {e}"
+        );
+        assert!(!out.exists(), "{what}: an image was written");
+        let files: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|f| f.file_name())
+            .collect();
+        assert_eq!(files.len(), 1, "{what}: stray files {files:?}");
+    }
+}
