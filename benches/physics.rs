@@ -7,6 +7,7 @@ use std::hint::black_box;
 use tetherquad::physics::controller::{
     Controller, ControllerConfig, FlexibleGains, Mode, ModelKind, OpenLoop, TautGains,
 };
+use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::state::State;
@@ -36,7 +37,12 @@ fn state(n: usize) -> State {
 
 fn sim(n: usize, mode: Mode) -> Simulation {
     let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
-    let s = state(n);
+    let mut s = state(n);
+    if let Mode::Flexible(_) = mode {
+        // Output-feedback linearization needs a sagging chain (𝓑 loses rank
+        // on a straight one): Fig. 5's hanging start.
+        s.q = hanging_directions(&model, &Vector3::new(2.46, 0.0, -0.43)).unwrap();
+    }
     let c = Controller::new(config(mode), &model, &s).unwrap();
     Simulation::new(model, c, s, if n >= 1000 { 1e-4 } else { 1e-3 })
 }

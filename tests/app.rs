@@ -48,30 +48,37 @@ fn paused_physics(sc: &Scenario) -> (PhysicsThread, Box<Snapshot>) {
     (p, s)
 }
 
-/// Runs as fast as possible until a plot point at or past `t_end`, then
-/// pauses; returns the plot points (all that were queued) and the paused
-/// snapshot.
+/// Steps the paused physics (one `Step` command a step, so nothing races
+/// the clock) up to the first step at or past `t_end`; returns the plot
+/// points of the way and the paused snapshot there. The shipped scenarios
+/// step at dt = 1 ms.
 fn run_to(p: &PhysicsThread, t_end: f64) -> (Vec<PlotPoint>, Box<Snapshot>) {
-    p.send(Command::SetRate(Rate::Max));
-    p.send(Command::Pause(false));
+    const DT: f64 = 1e-3;
+    p.send(Command::Pause(true));
+    let s = wait_for(p, "pause", |s| s.paused);
+    let target = (t_end / DT - 1e-6).ceil() as u64;
+    for _ in s.steps..target {
+        p.send(Command::Step);
+    }
     let start = std::time::Instant::now();
     let mut points = Vec::new();
-    while points.last().is_none_or(|q: &PlotPoint| q.t < t_end) {
+    loop {
         points.extend(p.drain_plots());
         if let Some(s) = p.take_snapshot() {
             assert!(s.error.is_none(), "{:?}", s.error);
+            if s.steps >= target {
+                assert!((s.sample.t - s.steps as f64 * DT).abs() < 1e-9);
+                std::thread::sleep(Duration::from_millis(20));
+                points.extend(p.drain_plots());
+                return (points, s);
+            }
         }
         assert!(
-            start.elapsed() < Duration::from_secs(60),
+            start.elapsed() < Duration::from_secs(120),
             "timed out at {t_end} s"
         );
         std::thread::sleep(Duration::from_millis(1));
     }
-    p.send(Command::Pause(true));
-    let s = wait_for(p, "pause", |s| s.paused);
-    std::thread::sleep(Duration::from_millis(20));
-    points.extend(p.drain_plots());
-    (points, s)
 }
 
 /// The plot point at time `t` (a multiple of the plot interval).
@@ -79,7 +86,15 @@ fn at(points: &[PlotPoint], t: f64) -> PlotPoint {
     *points
         .iter()
         .find(|p| (p.t - t).abs() < 1e-9)
-        .unwrap_or_else(|| panic!("no plot point at {t}"))
+        .unwrap_or_else(|| {
+            let ts: Vec<f64> = points.iter().map(|p| p.t).collect();
+            panic!(
+                "no plot point at {t}: {} points, first {:?}, last {:?}",
+                ts.len(),
+                ts.first(),
+                ts.last()
+            )
+        })
 }
 
 /// `steps` steps of the scenario, outside the app.
@@ -317,16 +332,27 @@ fn reset_gains_returns_to_the_scenario_files_gains() {
     sim.controller
         .set_config(fresh.controller, &model, &state, sim.t)
         .unwrap();
+    let mut reset_path = std::collections::HashMap::new();
     while sim.t < 3.0 - 1e-9 {
         sim.step().unwrap();
+        reset_path.insert(sim.steps, sim.state.position(&model.link_len));
     }
     let p = at(&points, 3.0);
     assert_eq!(p.x, <[f64; 3]>::from(sim.sample().x));
-    // And that run differs from keeping kq = 9, kR = 0.8.
+    // And that run differs from keeping kq = 9, kR = 0.8 (most while the
+    // gains act differently; by 3 s both have nearly converged).
+    let mut gap = 0.0f64;
     while edited.t < 3.0 - 1e-9 {
         edited.step().unwrap();
+        if let Some(x) = reset_path.get(&edited.steps) {
+            gap = gap.max((edited.state.position(&model.link_len) - x).norm());
+        }
     }
-    assert!((edited.sample().x - sim.sample().x).norm() > 1e-3);
+    eprintln!("reset vs edited gains: largest gap {gap:.3e} m");
+    assert!(
+        gap > 1e-3,
+        "the reset run stays within {gap} m of the edited one"
+    );
 }
 
 #[test]

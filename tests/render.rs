@@ -504,7 +504,9 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
         env!("CARGO_MANIFEST_DIR")
     );
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_tetherquad"))
-        .args(["render", &path, "--fps", "10", "--frames", "6", "--size", "160x120", "--out"])
+        .args([
+            "render", &path, "--fps", "10", "--frames", "6", "--size", "160x120", "--out",
+        ])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -529,7 +531,9 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
         let t = k as f64 / fps;
         loop {
             if sim.t + 1e-9 >= trail_t {
-                trail.push(tetherquad::view::v(&sim.state.position(&sim.model.link_len)));
+                trail.push(tetherquad::view::v(
+                    &sim.state.position(&sim.model.link_len),
+                ));
                 trail_t += 0.02;
             }
             if sim.t >= t - 1e-9 {
@@ -561,7 +565,9 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
         }
     }
     // The comparison can fail: frame 5 is not the scenario at t = 0.
-    let last = image::open(dir.path().join("frame_00005.png")).unwrap().to_rgba8();
+    let last = image::open(dir.path().join("frame_00005.png"))
+        .unwrap()
+        .to_rgba8();
     let (mean, bad) = compare(&last, first.as_ref().unwrap());
     assert!(mean >= 0.5 || bad >= 20, "frame 5 passes as t = 0");
 }
