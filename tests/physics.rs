@@ -3,7 +3,9 @@
 
 use nalgebra::Vector3;
 use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, TautGains};
-use tetherquad::physics::dynamics::{ChainAccel, Dynamics, dense_omega_dot};
+use tetherquad::physics::dynamics::{
+    ChainAccel, Dynamics, LinkLoads, dense_omega_dot, dense_omega_dot_loaded,
+};
 use tetherquad::physics::energy::{total_energy, total_energy_paper};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::scenario::Scenario;
@@ -116,6 +118,60 @@ fn tension_matches_eqn_t_for_one_link() {
         // λ = m ẍ − u − m g e3 is the force of the tether on the quadrotor.
         let lambda = acc.x_ddot * model.m - u - E3 * (model.m * model.g);
         assert!((acc.tension(&s.q) + lambda.dot(&q)).abs() < 1e-10 * (1.0 + t.abs()));
+    }
+}
+
+/// Loads on the links (forces anywhere along them, a tilted and scaled
+/// gravity, a force on the vehicle) through the O(n) sweep against the dense
+/// system with the generalized forces from virtual work.
+#[test]
+fn loaded_sweep_matches_the_dense_solve() {
+    let mut rng = Lcg(11);
+    for n in [1usize, 2, 5, 20] {
+        let model = Model::new(
+            0.755,
+            [0.0043, 0.0043, 0.0103],
+            (0..n).map(|_| 0.05 + 0.1 * rng.next().abs()).collect(),
+            (0..n).map(|_| 0.2 + rng.next().abs()).collect(),
+        )
+        .unwrap();
+        let mut dynamics = Dynamics::new(n);
+        let mut acc = ChainAccel::new(n);
+        for _ in 0..10 {
+            let s = random_state(n, &mut rng);
+            let u = rng.v3() * 20.0;
+            let g = E3 * 9.81 + rng.v3() * 3.0;
+            let mut loads = LinkLoads::weights(&model, &g);
+            for i in 0..n {
+                loads.add_force(i, &(rng.v3() * 2.0), rng.next().abs());
+            }
+            loads.vehicle += rng.v3();
+            dynamics.chain_loaded(&model, &s.q, &s.omega, &u, Some(&loads), &mut acc);
+            let dense = dense_omega_dot_loaded(&model, &s.q, &s.omega, &u, Some(&loads));
+            let scale = 1.0 + dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (i, d) in dense.iter().enumerate() {
+                let err = (acc.omega_dot[i] - d).norm();
+                assert!(
+                    err < 1e-10 * scale,
+                    "n={n} link {i}: {} vs {d}",
+                    acc.omega_dot[i]
+                );
+            }
+            // The loads matter: without them the answer is another one.
+            let plain = dense_omega_dot(&model, &s.q, &s.omega, &u);
+            assert!((0..n).any(|i| (plain[i] - dense[i]).norm() > 1e-3 * scale));
+        }
+        // The weights in g e3 alone are the plain chain.
+        let s = random_state(n, &mut rng);
+        let u = rng.v3() * 20.0;
+        let w = LinkLoads::weights(&model, &(E3 * model.g));
+        let mut wd = vec![V3::zeros(); n];
+        dynamics.omega_dot_loaded(&model, &s.q, &s.omega, &u, Some(&w), &mut wd);
+        let mut plain = vec![V3::zeros(); n];
+        dynamics.omega_dot(&model, &s.q, &s.omega, &u, &mut plain);
+        for i in 0..n {
+            assert!((wd[i] - plain[i]).norm() < 1e-12 * (1.0 + plain[i].norm()));
+        }
     }
 }
 

@@ -74,6 +74,10 @@ impl<const K: usize> ChainSolver<K> {
     ///
     /// `FORCES`: keep `Â_j, ĉ_j` for the joint forces (not needed for the
     /// accelerations alone).
+    ///
+    /// `loads`: every force on the links (their weight included) instead of
+    /// the weight in `g e3` alone; `None` is the plain chain, computed by
+    /// exactly the same operations as before loads existed.
     #[inline(always)]
     fn backward<T: Lanes, const FORCES: bool>(
         &mut self,
@@ -81,6 +85,7 @@ impl<const K: usize> ChainSolver<K> {
         q: &[V3],
         omega: &[V3],
         top: Cols<T, K>,
+        loads: Option<&LinkLoads>,
     ) {
         let n = q.len();
         self.resize(n);
@@ -139,7 +144,10 @@ impl<const K: usize> ChainSolver<K> {
             ];
             let hnh = mirror_upper(&hnh);
             let mut rhs = c;
-            rhs[0] = rhs[0] + v * (li * w2) + e[2] * (half * g);
+            rhs[0] = match loads {
+                None => rhs[0] + v * (li * w2) + e[2] * (half * g),
+                Some(l) => rhs[0] + v * (li * w2) + T::from_v3(&l.moment[i]),
+            };
             let mut sigma = rhs.map(|r| mat_vec(&nt, &r) * inv);
             sigma[0] = sigma[0] - qv * w2;
             let nh = [nth[0] * inv, nth[1] * inv, nth[2] * inv];
@@ -153,7 +161,10 @@ impl<const K: usize> ChainSolver<K> {
             for (ck, sk) in c.iter_mut().zip(&sigma) {
                 *ck = *ck - mat_vec(&h, sk) * li;
             }
-            c[0] = c[0] + e[2] * (mi * g);
+            c[0] = match loads {
+                None => c[0] + e[2] * (mi * g),
+                Some(l) => c[0] + T::from_v3(&l.force[i]),
+            };
             self.nh[i] = nh.map(T::store);
             self.sigma[i] = sigma.map(T::store);
             if FORCES {
@@ -181,6 +192,38 @@ impl<const K: usize> ChainSolver<K> {
             }
         }
         acc
+    }
+}
+
+/// Every force on the chain besides the thrust, for the sweep: per link the
+/// resultant `force[i]` and `moment[i]`, the vector `P` with which its moment
+/// about the link's lower joint is `l_i q_i × P` (a force `F` at a fraction
+/// `s` of the link gives `P = s F`; the link's weight `m_i g` gives
+/// `m_i g / 2`), and the force on the vehicle (its weight `m g`, drag, a
+/// pull). What a moving anchor, wind and the window's mouse add to the
+/// chain goes through here; O(n) like the plain sweep.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkLoads {
+    pub force: Vec<V3>,
+    pub moment: Vec<V3>,
+    pub vehicle: V3,
+}
+
+impl LinkLoads {
+    /// The weights in the (apparent) gravity `g` alone: with `g = g e3`
+    /// the sweep gives what it gives without loads, up to rounding.
+    pub fn weights(model: &Model, g: &V3) -> Self {
+        Self {
+            force: model.link_mass.iter().map(|m| g * *m).collect(),
+            moment: model.link_mass.iter().map(|m| g * (0.5 * m)).collect(),
+            vehicle: g * model.m,
+        }
+    }
+
+    /// Adds a force `f` at the fraction `arm` ∈ [0, 1] of link `i`.
+    pub fn add_force(&mut self, i: usize, f: &V3, arm: f64) {
+        self.force[i] += f;
+        self.moment[i] += f * arm;
     }
 }
 
@@ -242,12 +285,31 @@ impl Dynamics {
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
+        self.chain_loaded(model, q, omega, u, None, out);
+    }
+
+    /// [`Dynamics::chain`] with `loads` on the links and the vehicle in
+    /// place of their weight in `g e3` (`None`: the weight alone).
+    pub fn chain_loaded(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        u: &V3,
+        loads: Option<&LinkLoads>,
+        out: &mut ChainAccel,
+    ) {
+        let n = q.len();
+        if out.omega_dot.len() != n {
+            *out = ChainAccel::new(n);
+        }
         out.x_ddot = chain_with::<Fast, true>(
             &mut self.one,
             model,
             q,
             omega,
             u,
+            loads,
             &mut out.omega_dot,
             &mut out.joint_force,
         );
@@ -263,7 +325,20 @@ impl Dynamics {
         u: &V3,
         omega_dot: &mut [V3],
     ) -> V3 {
-        chain_with::<Fast, false>(&mut self.one, model, q, omega, u, omega_dot, &mut [])
+        self.omega_dot_loaded(model, q, omega, u, None, omega_dot)
+    }
+
+    /// [`Dynamics::omega_dot`] with `loads` (see [`Dynamics::chain_loaded`]).
+    pub fn omega_dot_loaded(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        u: &V3,
+        loads: Option<&LinkLoads>,
+        omega_dot: &mut [V3],
+    ) -> V3 {
+        chain_with::<Fast, false>(&mut self.one, model, q, omega, u, loads, omega_dot, &mut [])
     }
 
     /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
@@ -274,17 +349,23 @@ impl Dynamics {
 }
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn chain_with<T: Lanes, const FORCES: bool>(
     s: &mut ChainSolver<1>,
     model: &Model,
     q: &[V3],
     omega: &[V3],
     u: &V3,
+    loads: Option<&LinkLoads>,
     omega_dot: &mut [V3],
     joint_force: &mut [V3],
 ) -> V3 {
     let top = [T::from_v3(&(u + E3 * (model.m * model.g)))];
-    s.backward::<T, FORCES>(model, q, omega, top);
+    let top = match loads {
+        None => top,
+        Some(l) => [T::from_v3(&(u + l.vehicle))],
+    };
+    s.backward::<T, FORCES>(model, q, omega, top, loads);
     if FORCES {
         joint_force[0] = s.c_hat[0][0].v3();
     }
@@ -316,7 +397,7 @@ fn affine_with<T: Lanes>(
         T::e(1),
         T::e(2),
     ];
-    s.backward::<T, false>(model, q, omega, top);
+    s.backward::<T, false>(model, q, omega, top, None);
     let a = s.forward(model, |_, _: &T, _: &T| {});
     (
         a[0].v3(),
@@ -333,6 +414,20 @@ pub fn body_rate_dot(model: &Model, big_omega: &V3, moment: &V3) -> V3 {
 /// `𝓜(q)` of (eqn MMq) and `𝓖_i` of (eqn GGi), by LU: O(n³). Returns `ω̇_i =
 /// q_i × q̈_i`. For tests and as documentation; never used in a step.
 pub fn dense_omega_dot(model: &Model, q: &[V3], omega: &[V3], u: &V3) -> Vec<V3> {
+    dense_omega_dot_loaded(model, q, omega, u, None)
+}
+
+/// [`dense_omega_dot`] with `loads` (see [`LinkLoads`]): link i's
+/// generalized force is `l_i q_i × (u + F_vehicle + Σ_{k>i} F_k + P_i)`, by
+/// virtual work, since `δq_i` moves every point above joint i by
+/// `l_i δq_i` and the points of link i by `s l_i δq_i`.
+pub fn dense_omega_dot_loaded(
+    model: &Model,
+    q: &[V3],
+    omega: &[V3],
+    u: &V3,
+    loads: Option<&LinkLoads>,
+) -> Vec<V3> {
     let n = q.len();
     let mut mm = DMatrix::<f64>::zeros(3 * n, 3 * n);
     let mut rhs = DVector::<f64>::zeros(3 * n);
@@ -347,9 +442,17 @@ pub fn dense_omega_dot(model: &Model, q: &[V3], omega: &[V3], u: &V3) -> Vec<V3>
             mm.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(&block);
         }
         let qdot = omega[i].cross(&q[i]);
-        let g_i = q[i] * (model.m_ij(i, i) * qdot.norm_squared())
-            + qh2 * E3 * (model.m_g[i] * model.link_len[i] * model.g);
-        let r = -(qh2 * u) * model.link_len[i] - g_i;
+        let r = match loads {
+            None => {
+                let g_i = q[i] * (model.m_ij(i, i) * qdot.norm_squared())
+                    + qh2 * E3 * (model.m_g[i] * model.link_len[i] * model.g);
+                -(qh2 * u) * model.link_len[i] - g_i
+            }
+            Some(l) => {
+                let above: V3 = u + l.vehicle + l.force[i + 1..].iter().sum::<V3>() + l.moment[i];
+                -(qh2 * above) * model.link_len[i] - q[i] * (model.m_ij(i, i) * qdot.norm_squared())
+            }
+        };
         rhs.fixed_rows_mut::<3>(3 * i).copy_from(&r);
     }
     let qdd = mm
@@ -395,6 +498,7 @@ mod tests {
             &q,
             &w,
             &u,
+            None,
             &mut a1.omega_dot,
             &mut a1.joint_force,
         );
@@ -404,6 +508,7 @@ mod tests {
             &q,
             &w,
             &u,
+            None,
             &mut a2.omega_dot,
             &mut a2.joint_force,
         );
