@@ -452,3 +452,62 @@ fn benchmark_scenario_loads() {
     }
     assert!(sim.state.is_finite());
 }
+
+/// The spring pull (the window's Ctrl+drag) is part of the dynamics: with no
+/// damping, the chain's energy plus the spring's is conserved; the pull
+/// moves the chain; on release the chain's own energy is conserved again.
+#[test]
+fn a_spring_pull_conserves_energy_with_the_spring_and_ends_on_release() {
+    use tetherquad::physics::sim::Pull;
+    let n = 3;
+    let model = paper_model(n);
+    let mut s = State::upright(n);
+    for q in s.q.iter_mut() {
+        *q = Vector3::x();
+    }
+    let dt = 1e-4;
+    let free = |s: &State| {
+        let c = Controller::new(free_config(), &model, s).unwrap();
+        Simulation::new(model.clone(), c, s.clone(), dt)
+    };
+    let (mut pulled, mut reference) = (free(&s), free(&s));
+    for (link, arm) in [(1usize, 0.5), (3, 0.0)] {
+        let pull = Pull {
+            link,
+            arm,
+            target: Vector3::new(2.0, 1.0, -2.0),
+            stiffness: 20.0,
+            damping: 0.0,
+        };
+        pulled.set_pull(Some(pull));
+        let spring = |sim: &Simulation| {
+            let (p, _) = pull.point(&model, &sim.state);
+            0.5 * pull.stiffness * (pull.target - p).norm_squared()
+        };
+        let e0 = total_energy(&model, &pulled.state) + spring(&pulled);
+        let scale = model.total_mass() * model.g * model.tether_length();
+        let mut worst = 0.0f64;
+        for _ in 0..10_000 {
+            pulled.step().unwrap();
+            reference.step().unwrap();
+            let e = total_energy(&model, &pulled.state) + spring(&pulled);
+            worst = worst.max((e - e0).abs() / scale);
+        }
+        println!("pull on link {link}: energy + spring drift {worst:.2e} m_T g L");
+        assert!(worst < 5e-9, "link {link}: drift {worst:e} (measured 5.4e-10 at most)");
+        // The pull moves the chain: away from the free run.
+        let gap = (pulled.state.position(&model.link_len)
+            - reference.state.position(&model.link_len))
+        .norm();
+        assert!(gap > 0.1, "link {link}: only {gap} m from the free run");
+    }
+    // Released: the chain's own energy is conserved again.
+    pulled.set_pull(None);
+    let e0 = total_energy(&model, &pulled.state);
+    for _ in 0..10_000 {
+        pulled.step().unwrap();
+    }
+    let drift = (total_energy(&model, &pulled.state) - e0).abs()
+        / (model.total_mass() * model.g * model.tether_length());
+    assert!(drift < 1e-9, "after release: drift {drift:e}");
+}

@@ -10,10 +10,10 @@
 //! error normal to it and keeps 4th order. All scratch is allocated once.
 
 use super::controller::{ControlOutput, Controller, ModelKind};
-use super::dynamics::{ChainAccel, Dynamics, body_rate_dot};
+use super::dynamics::{ChainAccel, Dynamics, LinkLoads, body_rate_dot};
 use super::energy::total_energy;
 use super::model::Model;
-use super::so3::{M3, V3, hat};
+use super::so3::{E3, M3, V3, hat};
 use super::state::State;
 
 /// Bound on a link's or the vehicle's angular rate, rad/s, past which the
@@ -81,6 +81,53 @@ pub struct Simulation {
     /// An external force on the quadrotor (inertial, N) and until when it acts:
     /// the app's impulse and gust buttons.
     disturbance: Option<(V3, f64)>,
+    /// A spring pulling a point of the chain (the window's Ctrl+drag).
+    pull: Option<Pull>,
+    /// The loads of a stage while something pulls: the weights, plus the pull.
+    weights: LinkLoads,
+    loads: LinkLoads,
+}
+
+/// A spring from a point of the chain to a point in space, as MuJoCo's
+/// viewer pulls bodies with the mouse: `F = k (target − p) − c ṗ`, evaluated
+/// at every RK4 stage from that stage's state, so the pull is part of the
+/// dynamics (with `c = 0` it conserves the energy plus `½ k ‖target − p‖²`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pull {
+    /// Link index 0..n, or n for the vehicle.
+    pub link: usize,
+    /// Where along the link, from its lower joint, as a fraction in [0, 1].
+    pub arm: f64,
+    /// Where the spring's other end is (inertial, m).
+    pub target: V3,
+    /// Stiffness, N/m.
+    pub stiffness: f64,
+    /// Damping on the point's velocity, N s/m.
+    pub damping: f64,
+}
+
+impl Pull {
+    /// The pulled point's position and velocity in state `s`.
+    pub fn point(&self, model: &Model, s: &State) -> (V3, V3) {
+        let (mut x, mut v) = (V3::zeros(), V3::zeros());
+        let n = s.n();
+        for i in 0..self.link.min(n) {
+            x += s.q[i] * model.link_len[i];
+            v += s.omega[i].cross(&s.q[i]) * model.link_len[i];
+        }
+        if self.link < n {
+            let l = model.link_len[self.link] * self.arm;
+            x += s.q[self.link] * l;
+            v += s.omega[self.link].cross(&s.q[self.link]) * l;
+        }
+        (x, v)
+    }
+
+    /// The spring's force on the point in state `s`.
+    pub fn force(&self, model: &Model, s: &State) -> V3 {
+        let (x, v) = self.point(model, s);
+        (self.target - x) * self.stiffness - v * self.damping
+    }
 }
 
 impl Simulation {
@@ -98,12 +145,41 @@ impl Simulation {
             dt,
             steps: 0,
             disturbance: None,
+            pull: None,
+            weights: LinkLoads::default(),
+            loads: LinkLoads::default(),
         }
     }
 
     /// Applies an inertial force `force` on the quadrotor until `t + duration`.
     pub fn disturb(&mut self, force: V3, duration: f64) {
         self.disturbance = Some((force, self.t + duration));
+    }
+
+    /// Pulls a point of the chain with a spring from now on (`None`: lets go).
+    pub fn set_pull(&mut self, pull: Option<Pull>) {
+        if pull.is_some() && self.weights.force.len() != self.model.n() {
+            self.weights = LinkLoads::weights(&self.model, &(E3 * self.model.g));
+        }
+        self.pull = pull;
+    }
+
+    pub fn pull(&self) -> Option<Pull> {
+        self.pull
+    }
+
+    /// The loads on the chain in state `s` when something pulls it.
+    fn loads_in(&mut self, from_stage: bool) -> Option<&LinkLoads> {
+        let pull = self.pull?;
+        let s = if from_stage { &self.stage } else { &self.state };
+        let f = pull.force(&self.model, s);
+        self.loads.clone_from(&self.weights);
+        if pull.link < s.n() {
+            self.loads.add_force(pull.link, &f, pull.arm);
+        } else {
+            self.loads.vehicle += f;
+        }
+        Some(&self.loads)
     }
 
     fn disturbance_at(&self, t: f64) -> V3 {
@@ -114,16 +190,31 @@ impl Simulation {
     }
 
     fn eval(&mut self, t: f64, which: usize, from_stage: bool) {
-        let s = if from_stage { &self.stage } else { &self.state };
-        let c = self.controller.evaluate(&self.model, t, s);
+        let c = {
+            let s = if from_stage { &self.stage } else { &self.state };
+            self.controller.evaluate(&self.model, t, s)
+        };
         let force = c.u + self.disturbance_at(t);
+        let pulled = self.pull.is_some();
+        if pulled {
+            self.loads_in(from_stage);
+        }
+        let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
-        // The attitude feedforward swept the chain with this very force.
-        match self.controller.omega_dot_for(&force) {
+        // The attitude feedforward swept the chain with this very force (and
+        // no pull, which the controller does not know).
+        match self.controller.omega_dot_for(&force).filter(|_| !pulled) {
             Some(omega_dot) => k.omega.copy_from_slice(omega_dot),
             None => {
-                self.dynamics
-                    .omega_dot(&self.model, &s.q, &s.omega, &force, &mut k.omega);
+                let loads = pulled.then_some(&self.loads);
+                self.dynamics.omega_dot_loaded(
+                    &self.model,
+                    &s.q,
+                    &s.omega,
+                    &force,
+                    loads,
+                    &mut k.omega,
+                );
             }
         }
         for i in 0..s.n() {
@@ -233,9 +324,16 @@ impl Simulation {
         self.controller.begin_step(self.t);
         let c = self.controller.evaluate(&self.model, self.t, &self.state);
         let force = c.u + self.disturbance_at(self.t);
+        let pulled = self.loads_in(false).is_some();
         let s = &self.state;
-        self.dynamics
-            .chain(&self.model, &s.q, &s.omega, &force, &mut self.accel);
+        self.dynamics.chain_loaded(
+            &self.model,
+            &s.q,
+            &s.omega,
+            &force,
+            pulled.then_some(&self.loads),
+            &mut self.accel,
+        );
         out.t = self.t;
         out.x = s.position(&self.model.link_len);
         out.v = s.velocity(&self.model.link_len);
