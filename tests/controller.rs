@@ -297,3 +297,68 @@ fn a_live_change_of_the_lqr_weights_recomputes_the_gain() {
         "the live gain is the one a new controller computes"
     );
 }
+
+#[test]
+fn a_live_gain_change_keeps_the_flexible_reference() {
+    // Changing kx during Fig. 5's tracking keeps y_d (it started at t = 0
+    // from x(0)); only switching *into* flexible starts a new one.
+    let s = edited("fig5-flexible-n5.toml", &[]);
+    let mut sim = simulation(&s);
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    let before = sim.sample().control.x_d.unwrap();
+    let Mode::Flexible(g) = s.controller.mode else {
+        unreachable!()
+    };
+    let stiffer = ControllerConfig {
+        mode: Mode::Flexible(tetherquad::physics::controller::FlexibleGains { kx: 9.0, ..g }),
+        ..s.controller
+    };
+    let (model, state, t) = (sim.model.clone(), sim.state.clone(), sim.t);
+    sim.controller
+        .set_config(stiffer, &model, &state, t)
+        .unwrap();
+    let after = sim.sample().control.x_d.unwrap();
+    assert_eq!(before, after, "y_d(1 s) moved with a gain change");
+    // Flexible needs two links: n = 2 is accepted, n = 1 refused.
+    for (n, ok) in [(1usize, false), (2, true)] {
+        let m = tetherquad::physics::model::Model::uniform(
+            0.755,
+            [0.0043, 0.0043, 0.0103],
+            n,
+            0.3,
+            5.0,
+        )
+        .unwrap();
+        let st = tetherquad::physics::state::State::upright(n);
+        assert_eq!(
+            Controller::new(s.controller, &m, &st).is_ok(),
+            ok,
+            "n = {n}"
+        );
+    }
+}
+
+#[test]
+fn the_feedforward_sweep_is_the_one_the_integrator_needs() {
+    // What the integrator reuses is ω̇ of the chain under exactly the
+    // applied thrust: the same as a sweep of its own.
+    let s = edited("fig3-taut-n5-T10.toml", &[]);
+    let mut c = Controller::new(s.controller, &s.model, &s.initial).unwrap();
+    let out = c.evaluate(&s.model, 0.3, &s.initial);
+    let cached = c
+        .omega_dot_for(&out.u)
+        .expect("the full model sweeps for its feedforward");
+    let mut own = vec![V3::zeros(); s.model.n()];
+    tetherquad::physics::dynamics::Dynamics::new(s.model.n()).omega_dot(
+        &s.model,
+        &s.initial.q,
+        &s.initial.omega,
+        &out.u,
+        &mut own,
+    );
+    assert_eq!(cached, &own[..]);
+    // Another force is not served from it.
+    assert!(c.omega_dot_for(&(out.u + V3::x())).is_none());
+}

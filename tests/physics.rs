@@ -494,7 +494,10 @@ fn a_spring_pull_conserves_energy_with_the_spring_and_ends_on_release() {
             worst = worst.max((e - e0).abs() / scale);
         }
         println!("pull on link {link}: energy + spring drift {worst:.2e} m_T g L");
-        assert!(worst < 5e-9, "link {link}: drift {worst:e} (measured 5.4e-10 at most)");
+        assert!(
+            worst < 5e-9,
+            "link {link}: drift {worst:e} (measured 5.4e-10 at most)"
+        );
         // The pull moves the chain: away from the free run.
         let gap = (pulled.state.position(&model.link_len)
             - reference.state.position(&model.link_len))
