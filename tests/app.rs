@@ -9,7 +9,8 @@ use egui_kittest::kittest::Queryable;
 use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
 use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate, Snapshot};
-use tetherquad::app::window::dispatch;
+use tetherquad::app::plots::History;
+use tetherquad::app::window::{dispatch, pull_plots};
 use tetherquad::physics::controller::{ControllerConfig, Mode};
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::Simulation;
@@ -589,4 +590,91 @@ fn a_crashed_physics_thread_is_reported_in_the_panel() {
     h.state_mut().0.physics_failure = Some("index out of bounds".into());
     h.run();
     h.get_by_label_contains("the physics thread crashed: index out of bounds");
+}
+
+/// Pulls plot points into `history` the way the window does (the newest
+/// snapshot's generation first) until `done` holds.
+fn pull_until(
+    physics: &PhysicsThread,
+    history: &mut History,
+    generation: &mut u64,
+    what: &str,
+    done: impl Fn(&History) -> bool,
+) {
+    let start = std::time::Instant::now();
+    while !done(history) {
+        if let Some(s) = physics.take_snapshot() {
+            *generation = s.generation;
+        }
+        pull_plots(history, physics, *generation);
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The history holds one run: `generation`'s, from t = 0 on, in time order.
+fn assert_one_run(history: &History, generation: u64, after: &str) {
+    let ts: Vec<(u64, f64)> = history.points().map(|p| (p.generation, p.t)).collect();
+    assert!(
+        ts.iter().all(|&(g, _)| g == generation),
+        "{after}: points of another run in the history: {:?}",
+        ts.iter().find(|&&(g, _)| g != generation)
+    );
+    assert_eq!(
+        ts.first().map(|p| p.1),
+        Some(0.0),
+        "{after}: starts at t = 0"
+    );
+    assert!(
+        ts.windows(2).all(|w| w[0].1 < w[1].1),
+        "{after}: time goes back in the history"
+    );
+}
+
+#[test]
+fn reset_and_load_while_running_plot_only_the_new_run() {
+    let sc = shipped(0);
+    let physics = PhysicsThread::spawn(sc.clone(), Rate::Max).unwrap();
+    let mut history = History::default();
+    let mut generation = 0;
+    pull_until(&physics, &mut history, &mut generation, "3 s", |h| {
+        h.points().last().is_some_and(|p| p.t >= 3.0)
+    });
+    let mut h = harness(&sc);
+    h.run();
+    // Reset while running.
+    h.get_by_label("reset").click();
+    h.run();
+    let actions = take_actions(&mut h);
+    assert!(matches!(actions[..], [Action::Physics(Command::Reset(_))]));
+    send(&physics, actions);
+    pull_until(
+        &physics,
+        &mut history,
+        &mut generation,
+        "the reset run",
+        |h| h.generation() == 1 && h.points().last().is_some_and(|p| p.t >= 1.0),
+    );
+    assert_one_run(&history, 1, "reset");
+    // Load a shipped scenario while running.
+    h.get_by_role_and_label(Role::ComboBox, "shipped").click();
+    h.run();
+    h.get_by_label(SHIPPED[1].0).click();
+    h.run();
+    let actions = take_actions(&mut h);
+    assert!(matches!(actions[..], [Action::Physics(Command::Reset(_))]));
+    send(&physics, actions);
+    pull_until(
+        &physics,
+        &mut history,
+        &mut generation,
+        "the loaded run",
+        |h| h.generation() == 2 && h.points().last().is_some_and(|p| p.t >= 1.0),
+    );
+    assert_one_run(&history, 2, "load");
+    // And the loaded run is Fig. 3's: T_d = 10 N.
+    assert!(history.points().all(|p| p.tension_d == 10.0));
 }

@@ -43,6 +43,9 @@ pub enum Command {
 /// One point of the live plots.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlotPoint {
+    /// The run it belongs to ([`Snapshot::generation`]): points of an
+    /// earlier run still queued after a reset are dropped by the plots.
+    pub generation: u64,
     pub t: f64,
     pub e_q: f64,
     pub e_w: f64,
@@ -56,9 +59,10 @@ pub struct PlotPoint {
 }
 
 impl PlotPoint {
-    pub fn of(s: &Sample) -> Self {
+    pub fn of(s: &Sample, generation: u64) -> Self {
         let xd = s.control.x_d.unwrap_or_else(V3::zeros);
         Self {
+            generation,
             t: s.t,
             e_q: s.control.e_q,
             e_w: s.control.e_w,
@@ -287,8 +291,8 @@ impl Worker {
                     if self.error.take().is_some() {
                         self.paused = false;
                     }
-                    self.send_plot_point();
                     self.generation += 1;
+                    self.send_plot_point();
                     self.meter_sim = 0.0;
                     self.meter_wall = Instant::now();
                     self.meter_steps = 0;
@@ -334,7 +338,9 @@ impl Worker {
     fn send_plot_point(&mut self) {
         self.sim.sample_into(&mut self.sample);
         // A full queue drops the point: the UI is not reading.
-        let _ = self.plots.try_send(PlotPoint::of(&self.sample));
+        let _ = self
+            .plots
+            .try_send(PlotPoint::of(&self.sample, self.generation));
         self.next_plot = ((self.sim.t / PLOT_INTERVAL + 1e-6).floor() + 1.0) * PLOT_INTERVAL;
     }
 

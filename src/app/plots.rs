@@ -13,25 +13,51 @@ pub const HISTORY: usize = (60.0 / PLOT_INTERVAL) as usize + 1;
 /// and every segment is triangles that a software rasterizer pays for.
 pub const POINTS_PER_PIXEL: f64 = 2.0;
 
+/// The plotted points of one run: those of the newest generation seen.
 pub struct History {
     points: Ring<PlotPoint>,
+    generation: u64,
 }
 
 impl Default for History {
     fn default() -> Self {
         Self {
             points: Ring::new(HISTORY),
+            generation: 0,
         }
     }
 }
 
 impl History {
+    /// Takes a point of run `p.generation`: a newer run starts the history
+    /// over, a point of an older one (still queued after a reset) is dropped.
     pub fn push(&mut self, p: PlotPoint) {
-        self.points.push(p);
+        self.start_run(p.generation);
+        if p.generation == self.generation {
+            self.points.push(p);
+        }
+    }
+
+    /// A snapshot of run `generation` arrived: a newer run clears the history.
+    pub fn start_run(&mut self, generation: u64) {
+        if generation > self.generation {
+            self.points.clear();
+            self.generation = generation;
+        }
+    }
+
+    /// The run whose points are kept.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     pub fn clear(&mut self) {
         self.points.clear();
+    }
+
+    /// Every point kept, oldest first.
+    pub fn points(&self) -> impl ExactSizeIterator<Item = &PlotPoint> + '_ {
+        self.points.items().iter()
     }
 
     pub fn len(&self) -> usize {
@@ -177,6 +203,30 @@ mod tests {
         );
         let drawn = envelope(r, 300, |p| p.t.sin());
         assert!(drawn.len() <= 600 && drawn.len() > 300, "{}", drawn.len());
+    }
+
+    #[test]
+    fn points_of_an_older_run_are_dropped() {
+        let at = |generation, t| PlotPoint {
+            generation,
+            t,
+            ..Default::default()
+        };
+        let mut h = History::default();
+        h.push(at(0, 0.0));
+        h.push(at(0, 7.0));
+        // A reset: the new run's first point clears the old run.
+        h.push(at(1, 0.0));
+        // Old points still queued behind it are dropped.
+        h.push(at(0, 7.01));
+        h.push(at(1, 0.01));
+        let ts: Vec<_> = h.points().map(|p| (p.generation, p.t)).collect();
+        assert_eq!(ts, [(1, 0.0), (1, 0.01)]);
+        // A snapshot of a newer run clears before any of its points.
+        h.start_run(2);
+        assert!(h.is_empty());
+        h.push(at(1, 0.02));
+        assert!(h.is_empty());
     }
 
     #[test]

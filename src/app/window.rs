@@ -220,6 +220,18 @@ pub fn dispatch(
     }
 }
 
+/// Moves the plot points published since the last call into `history`,
+/// after a snapshot of run `generation` was seen: points of an earlier run
+/// (still queued after a reset or a load) are dropped, and the first point
+/// or snapshot of a new run clears the old one's. Public so that the tests
+/// drive the window's own path.
+pub fn pull_plots(history: &mut History, physics: &PhysicsThread, generation: u64) {
+    history.start_run(generation);
+    for p in physics.drain_plots() {
+        history.push(p);
+    }
+}
+
 struct App {
     opts: WindowOptions,
     physics: PhysicsThread,
@@ -285,17 +297,12 @@ impl App {
         if let Some(s) = self.physics.take_snapshot() {
             if s.generation != self.generation {
                 self.generation = s.generation;
-                self.history.clear();
                 self.playback.clear();
             }
             self.playback.observe(&s.sample);
             self.snapshot = Some(s);
         }
-        // After a reset, points of the old run may still be queued: drop
-        // those older than the newest snapshot's generation start.
-        for p in self.physics.drain_plots() {
-            self.history.push(p);
-        }
+        pull_plots(&mut self.history, &self.physics, self.generation);
     }
 
     /// One frame: the newest physics, the UI, then the picture.
