@@ -5,7 +5,7 @@ use common::{shipped, wait_for};
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
 use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate, Snapshot};
@@ -461,6 +461,27 @@ fn mode_switch_is_applied_or_refused_with_a_message() {
     );
     let (msg, is_err) = h.state().0.message.clone().expect("an error message");
     assert!(is_err && msg.contains("links"), "{msg}");
+    // The panel shows what runs: taut, with its gains.
+    assert_eq!(h.state().0.file.controller.mode, "taut");
+    h.run();
+    let selected = |h: &Harness<'static, State>, m: &str| {
+        h.get_by_label(m).accesskit_node().toggled() == Some(egui::accesskit::Toggled::True)
+    };
+    assert!(selected(&h, "taut") && !selected(&h, "flexible"));
+    h.get_by_role_and_label(Role::Slider, "kq");
+    assert!(h.query_by_label("kx").is_none(), "flexible gains shown");
+    // Plain words, every glyph in the font, no equation label.
+    assert!(!msg.contains("(eqn") && msg.contains("taut"), "{msg}");
+    let font = egui::FontId::proportional(14.0);
+    let missing: Vec<char> = msg
+        .chars()
+        .filter(|&c| !h.ctx.fonts_mut(|f| f.has_glyph(&font, c)))
+        .collect();
+    assert!(missing.is_empty(), "no glyph for {missing:?} in {msg}");
+    assert!(
+        !h.ctx.fonts_mut(|f| f.has_glyph(&font, '𝓑')),
+        "the check sees a missing glyph"
+    );
     // Fig. 5 (n = 5): switching to taut applies live.
     let mut h = harness(&shipped(3));
     h.run();

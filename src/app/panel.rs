@@ -5,7 +5,8 @@
 
 use super::physics_thread::{Command, Rate, Snapshot};
 use crate::physics::scenario::{
-    AttitudeSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile, TautSection,
+    AttitudeSection, ControllerSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile,
+    TautSection,
 };
 use crate::physics::so3::V3;
 use crate::view::ViewOptions;
@@ -47,6 +48,9 @@ pub struct Panel {
     pub file: ScenarioFile,
     /// As loaded: "reset gains" returns to it.
     pub baseline: ScenarioFile,
+    /// The controller section last sent to the physics (or loaded): an
+    /// edit that is refused goes back to it, so the panel shows what runs.
+    pub applied: ControllerSection,
     /// Last message (text, is_error).
     pub message: Option<(String, bool)>,
     pub paused: bool,
@@ -70,6 +74,7 @@ impl Panel {
         Self {
             file: scenario.file.clone(),
             baseline: scenario.file.clone(),
+            applied: scenario.file.controller.clone(),
             message: None,
             paused: false,
             rate_factor: 1.0,
@@ -95,11 +100,32 @@ impl Panel {
         }
     }
 
-    /// Validates the edited file and applies its controller live.
+    /// Validates the edited file and applies its controller live. A refused
+    /// edit (flexible with one link, say) is undone: the panel keeps showing
+    /// the controller that runs, and says why in plain words.
     fn apply(&mut self, out: &mut Vec<Action>) {
-        if let Some(s) = self.validated() {
-            self.message = None;
-            out.push(Action::Physics(Command::SetController(s.controller)));
+        match Scenario::from_file(self.file.clone()) {
+            Ok(s) => {
+                self.message = None;
+                self.applied = self.file.controller.clone();
+                out.push(Action::Physics(Command::SetController(s.controller)));
+            }
+            Err(e) => {
+                let wanted = self.file.controller.mode.clone();
+                let running = self.applied.mode.clone();
+                let why = if wanted == "flexible" && self.file.tether.links < 2 {
+                    "it needs a tether of at least 2 links, and this one has 1".to_string()
+                } else {
+                    e.to_string()
+                };
+                let text = if wanted != running {
+                    format!("{wanted} mode not applied: {why}. Still running {running}.")
+                } else {
+                    format!("not applied: {why}")
+                };
+                self.message = Some((text, true));
+                self.file.controller = self.applied.clone();
+            }
         }
     }
 
@@ -107,6 +133,7 @@ impl Panel {
     fn reset(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
+            self.applied = self.file.controller.clone();
             out.push(Action::Physics(Command::Reset(Box::new(s))));
         }
     }
@@ -118,6 +145,7 @@ impl Panel {
             Ok(s) => {
                 self.file = s.file.clone();
                 self.baseline = s.file.clone();
+                self.applied = s.file.controller.clone();
                 self.message = Some((format!("loaded {origin}"), false));
                 out.push(Action::Physics(Command::Reset(Box::new(s))));
             }

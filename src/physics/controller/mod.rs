@@ -123,8 +123,9 @@ pub struct ControlOutput {
 /// Why a controller cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
+    /// For n = 1, 𝓑(q) of (eqn xddotFT) is singular.
     #[error(
-        "the flexible controller needs n ≥ 2 links (for n = 1, 𝓑(q) of (eqn xddotFT) is singular)"
+        "the flexible controller needs a tether of at least 2 links (with one link it cannot move the quadrotor freely)"
     )]
     FlexibleNeedsTwoLinks,
     #[error("LQR for (eqn LEOM) failed: {0}")]
