@@ -2,7 +2,7 @@
 //! the two meet. f64 → f32, colors for tension, the desired path, the trail,
 //! the default camera that frames the whole tether whatever n and L are.
 
-use crate::physics::controller::Mode;
+use crate::physics::controller::{ControllerConfig, Mode};
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Sample, SimError, Simulation};
 use crate::physics::so3::V3;
@@ -160,9 +160,13 @@ impl Default for ViewOptions {
 }
 
 /// The static parts of the view of a scenario: its desired path and scale.
+/// The path, the target and the tension colour's `T_ref` follow the
+/// controller that runs ([`ScenarioView::follow`]), not the loaded file.
 #[derive(Clone, Debug)]
 pub struct ScenarioView {
     pub length: f64,
+    /// The quadrotor's weight `m g`, N: `T_ref` of the modes without `T_d`.
+    pub weight: f64,
     pub path: Vec<Vec3>,
     pub target: Option<Vec3>,
     pub tension_ref: f64,
@@ -171,41 +175,56 @@ pub struct ScenarioView {
 
 impl ScenarioView {
     pub fn new(s: &Scenario) -> Self {
-        let l = s.model.tether_length();
-        let mut path = Vec::new();
-        let mut target = None;
-        let mut tension_ref = s.model.m * s.model.g;
-        match s.controller.mode {
+        // The flexible law starts y_d at the initial position, at t = 0.
+        let flexible = match s.controller.mode {
+            Mode::Flexible(g) => Some(PositionRef {
+                x0: s.initial.position(&s.model.link_len),
+                x_d: -crate::physics::so3::E3 * s.model.tether_length(),
+                delta: g.delta,
+                gamma: g.gamma,
+            }),
+            _ => None,
+        };
+        let mut view = Self {
+            length: s.model.tether_length(),
+            weight: s.model.m * s.model.g,
+            path: Vec::new(),
+            target: None,
+            tension_ref: s.model.m * s.model.g,
+            mode: s.controller.mode.name(),
+        };
+        view.follow(&s.controller, flexible.as_ref());
+        view
+    }
+
+    /// Shows what `config` does: its desired path (for flexible, the law's
+    /// `y_d` as it tracks it, `flexible`), its target and `T_ref`.
+    pub fn follow(&mut self, config: &ControllerConfig, flexible: Option<&PositionRef>) {
+        let l = self.length;
+        self.path.clear();
+        self.target = None;
+        self.tension_ref = self.weight;
+        self.mode = config.mode.name();
+        match config.mode {
             Mode::Taut(g) => {
-                tension_ref = g.tension;
+                self.tension_ref = g.tension;
                 match g.trajectory {
                     // The figure-eight repeats every 10 s.
                     DirectionTrajectory::FigureEight => {
-                        path = (0..=400)
+                        self.path = (0..=400)
                             .map(|k| v(&(g.trajectory.at(k as f64 * 0.025).q * l)))
                             .collect();
                     }
-                    DirectionTrajectory::Fixed(q) => target = Some(v(&(q * l))),
+                    DirectionTrajectory::Fixed(q) => self.target = Some(v(&(q * l))),
                 }
             }
-            Mode::Flexible(g) => {
-                let r = PositionRef {
-                    x0: s.initial.position(&s.model.link_len),
-                    x_d: -crate::physics::so3::E3 * l,
-                    delta: g.delta,
-                    gamma: g.gamma,
-                };
-                path = (0..=100).map(|k| v(&r.at(k as f64 * 0.08).0)).collect();
-                target = Some(v(&r.x_d));
+            Mode::Flexible(_) => {
+                if let Some(r) = flexible {
+                    self.path = (0..=100).map(|k| v(&r.at(k as f64 * 0.08).0)).collect();
+                    self.target = Some(v(&r.x_d));
+                }
             }
             _ => {}
-        }
-        Self {
-            length: l,
-            path,
-            target,
-            tension_ref,
-            mode: s.controller.mode.name(),
         }
     }
 

@@ -10,7 +10,7 @@ use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
 use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate, Snapshot};
 use tetherquad::app::plots::History;
-use tetherquad::app::window::{dispatch, pull_plots};
+use tetherquad::app::window::{ViewSync, dispatch, pull_plots};
 use tetherquad::physics::controller::{ControllerConfig, Mode};
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::Simulation;
@@ -698,4 +698,46 @@ fn reset_and_load_while_running_plot_only_the_new_run() {
     assert_one_run(&history, 2, "load");
     // And the loaded run is Fig. 3's: T_d = 10 N.
     assert!(history.points().all(|p| p.tension_d == 10.0));
+}
+
+#[test]
+fn the_desired_path_follows_a_live_mode_switch() {
+    // Fig. 3 runs taut (the figure-eight); at t = 1 s the panel switches to
+    // flexible: the path drawn is y_d from where the quadrotor is then.
+    let sc = shipped(1);
+    let (physics, _) = paused_physics(&sc);
+    let (_, s1) = run_to(&physics, 1.0);
+    let mut view = tetherquad::view::ScenarioView::new(&sc);
+    let figure_eight = view.path.clone();
+    let mut sync = ViewSync::default();
+    sync.apply(&mut view, &s1);
+    assert_eq!(view.path, figure_eight);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("flexible").click();
+    h.run();
+    send(&physics, take_actions(&mut h));
+    let s = wait_for(&physics, "flexible", |s| {
+        matches!(s.controller.mode, Mode::Flexible(_))
+    });
+    assert_eq!(s.steps, s1.steps, "paused");
+    sync.apply(&mut view, &s);
+    assert_eq!(view.mode, "flexible");
+    let x = tetherquad::view::v(&s.sample.x);
+    assert!(
+        (view.path[0] - x).length() < 1e-5,
+        "y_d starts at {:?}, the quadrotor was at {x:?}",
+        view.path[0]
+    );
+    let end = *view.path.last().unwrap();
+    assert!((end - glam::Vec3::new(0.0, 0.0, -5.0 * 0.99)).length() < 0.01);
+    // Back to taut: the figure-eight again.
+    h.get_by_label("taut").click();
+    h.run();
+    send(&physics, take_actions(&mut h));
+    let s = wait_for(&physics, "taut", |s| {
+        matches!(s.controller.mode, Mode::Taut(_))
+    });
+    sync.apply(&mut view, &s);
+    assert_eq!(view.path, figure_eight);
 }

@@ -1,5 +1,7 @@
 //! Render tests on the software adapter: real pixels of real frames.
 
+mod common;
+
 use glam::Vec3;
 use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, OpenLoop};
 use tetherquad::physics::model::Model;
@@ -40,6 +42,7 @@ fn upright_sample(thrust_up: f64) -> (Sample, ScenarioView) {
     let sample = sim.sample();
     let view = ScenarioView {
         length: 5.0,
+        weight: 0.755 * 9.81,
         path: Vec::new(),
         target: None,
         tension_ref: 5.0,
@@ -570,4 +573,69 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
         .to_rgba8();
     let (mean, bad) = compare(&last, first.as_ref().unwrap());
     assert!(mean >= 0.5 || bad >= 20, "frame 5 passes as t = 0");
+}
+
+/// A live T_d change recolours the tether: after the T_d slider goes from
+/// 5 N to 55 N and the run settles at T = T_d, the link is drawn green
+/// (`tension_color(T_d, T_d)`), not the red of T = 11 T_ref that the
+/// loaded file's T_d = 5 N would give. (T = T_d holds at the quadrotor; the
+/// link's colour is its mid-length force, about 53.7 N: 2 % off green.)
+#[test]
+fn a_live_t_d_change_recolours_the_tether() {
+    use egui_kittest::kittest::Queryable;
+    use tetherquad::app::panel::{Action, Panel};
+    use tetherquad::app::physics_thread::{PhysicsThread, Rate};
+    use tetherquad::app::window::{ViewSync, dispatch};
+    let sc = common::shipped(0);
+    let physics = PhysicsThread::spawn(sc.clone(), Rate::Max).unwrap();
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(360.0, 1400.0))
+        .build_ui_state(
+            |ui, state: &mut (Panel, Vec<Action>)| {
+                let a = state.0.ui(ui, None, 16.0);
+                state.1.extend(a);
+            },
+            (Panel::new(&sc), Vec::new()),
+        );
+    h.run();
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "T_d, N")
+        .set_value_accesskit(55.0);
+    h.run();
+    let actions = std::mem::take(&mut h.state_mut().1);
+    dispatch(actions, &physics, |_| {}, || {});
+    let s = common::wait_for(&physics, "T = T_d = 55 N", |s| {
+        s.sample.control.tension_d == Some(55.0)
+            && (s.sample.tension - 55.0).abs() < 1e-6
+            && s.sample.t > 0.5
+    });
+    let mut view = ScenarioView::new(&sc);
+    assert_eq!(view.tension_ref, 5.0, "the file's T_d");
+    ViewSync::default().apply(&mut view, &s);
+    // A camera 3 m from the link's middle, normal to the link.
+    let mid = tetherquad::view::v(&(s.sample.x * 0.5));
+    let q = tetherquad::view::v(&s.sample.q[0]);
+    let side = q.cross(UP).normalize();
+    let camera = Camera {
+        eye: mid + side * 3.0,
+        target: mid,
+        up: UP,
+        fov_y: 0.8,
+    };
+    let opts = ViewOptions {
+        show_axes: false,
+        show_path: false,
+        show_trail: false,
+        show_thrust: false,
+    };
+    let scene = view.scene(&s.sample, &Trail::new(2), 0.0, &opts, camera);
+    let frame = offscreen().render(&scene, None).unwrap();
+    let p = frame.pixel(W / 2, H / 2);
+    let green = tension_color(55.0, 55.0);
+    let (k, _, res) = shade_fit(p, green);
+    assert!(
+        res < 0.03 && (0.3..=1.05).contains(&k),
+        "the tether at T = T_d is {p:?}, not green {green:?} shaded (k = {k}, residual {res})"
+    );
+    let (_, _, res_red) = shade_fit(p, tension_color(55.0, 5.0));
+    assert!(res_red > 0.1, "red fits too ({res_red})");
 }

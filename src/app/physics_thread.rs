@@ -8,6 +8,7 @@ use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Sample, Simulation};
 use crate::physics::so3::V3;
+use crate::physics::trajectory::PositionRef;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -93,6 +94,9 @@ pub struct Snapshot {
     pub generation: u64,
     /// The controller configuration the physics is using now.
     pub controller: ControllerConfig,
+    /// The flexible mode's desired path as its law tracks it (from where
+    /// the quadrotor was when the mode was entered).
+    pub flexible_reference: Option<PositionRef>,
     /// Simulation steps taken since the last reset.
     pub steps: u64,
 }
@@ -355,6 +359,7 @@ impl Worker {
             steps_per_second: self.steps_per_second,
             generation: self.generation,
             controller: *self.sim.controller.config(),
+            flexible_reference: self.sim.controller.flexible_reference(),
             steps: self.sim.steps,
         });
         if let Ok(mut s) = self.shared.lock() {

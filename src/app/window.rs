@@ -7,7 +7,9 @@ use super::camera::OrbitCamera;
 use super::panel::{Action, Panel};
 use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
 use super::plots::{History, plots_ui};
+use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
+use crate::physics::trajectory::PositionRef;
 use crate::render::renderer::SceneRenderer;
 use crate::view::{Playback, ScenarioView, v};
 use anyhow::{Context, Result, anyhow};
@@ -220,6 +222,25 @@ pub fn dispatch(
     }
 }
 
+/// Keeps a [`ScenarioView`] on the controller the physics reports: its
+/// desired path and the tension colour's `T_ref` follow every live change
+/// (a slider, "reset gains", a mode switch) at once.
+#[derive(Clone, Debug, Default)]
+pub struct ViewSync {
+    shown: Option<(ControllerConfig, Option<PositionRef>)>,
+}
+
+impl ViewSync {
+    /// Updates `view` if `s` runs another controller than it shows.
+    pub fn apply(&mut self, view: &mut ScenarioView, s: &Snapshot) {
+        let now = (s.controller, s.flexible_reference);
+        if self.shown != Some(now) {
+            view.follow(&s.controller, s.flexible_reference.as_ref());
+            self.shown = Some(now);
+        }
+    }
+}
+
 /// Moves the plot points published since the last call into `history`,
 /// after a snapshot of run `generation` was seen: points of an earlier run
 /// (still queued after a reset or a load) are dropped, and the first point
@@ -240,6 +261,7 @@ struct App {
     snapshot: Option<Box<Snapshot>>,
     generation: u64,
     view: ScenarioView,
+    view_sync: ViewSync,
     playback: Playback,
     camera: OrbitCamera,
     egui_ctx: egui::Context,
@@ -266,6 +288,7 @@ impl App {
             snapshot: None,
             generation: 0,
             playback: Playback::new(),
+            view_sync: ViewSync::default(),
             camera,
             view,
             egui_ctx: egui::Context::default(),
@@ -285,7 +308,10 @@ impl App {
         dispatch(
             actions,
             &self.physics,
-            |s| self.view = ScenarioView::new(s),
+            |s| {
+                self.view = ScenarioView::new(s);
+                self.view_sync = ViewSync::default();
+            },
             || self.camera.reset(),
         );
     }
@@ -300,6 +326,7 @@ impl App {
                 self.playback.clear();
             }
             self.playback.observe(&s.sample);
+            self.view_sync.apply(&mut self.view, &s);
             self.snapshot = Some(s);
         }
         pull_plots(&mut self.history, &self.physics, self.generation);

@@ -167,6 +167,12 @@ impl Controller {
         &self.config
     }
 
+    /// The flexible mode's `y_d(t − t0)` as the law tracks it now (it
+    /// starts where the quadrotor was when the mode was entered).
+    pub fn flexible_reference(&self) -> Option<crate::physics::trajectory::PositionRef> {
+        self.flexible.as_ref().map(|law| law.reference)
+    }
+
     /// Changes gains live at time `t`. Switching *into* the flexible mode
     /// starts its `y_d` (and counts its `switch_time`) from the quadrotor's
     /// position in `state` at `t`; changing flexible gains keeps both.
