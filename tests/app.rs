@@ -741,3 +741,104 @@ fn the_desired_path_follows_a_live_mode_switch() {
     sync.apply(&mut view, &s);
     assert_eq!(view.path, figure_eight);
 }
+
+/// Fig. 3 with `n` links, as the panel's tether slider makes it.
+fn fig3_with_links(n: u32) -> Scenario {
+    let mut file = shipped(1).file;
+    tetherquad::app::panel::set_tether(&mut file, n, 0.3, 5.0);
+    Scenario::from_file(file).unwrap()
+}
+
+/// Every n the panel offers runs 20 s of Fig. 3 at the step the window
+/// picks for it. The whole list takes over a minute in a debug build
+/// (n = 200 alone: 227 000 steps of 88 µs, 24 s), so a debug build runs
+/// every third choice and 100 (n = 1, 4, 7, 10, 20, 40, 80, 100, 200: 35 s);
+/// a release build (`cargo test --release`) runs all of them.
+#[test]
+fn every_offered_link_count_runs_fig3_for_20_s() {
+    use tetherquad::app::panel::LINK_CHOICES;
+    let choices: Vec<u32> = if cfg!(debug_assertions) {
+        LINK_CHOICES
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|&(k, n)| k % 3 == 0 || n == 100)
+            .map(|(_, n)| n)
+            .collect()
+    } else {
+        LINK_CHOICES.to_vec()
+    };
+    for n in choices {
+        let sc = fig3_with_links(n);
+        assert_eq!(sc.model.n(), n as usize);
+        let mut sim = Simulation::from_scenario(&sc).unwrap();
+        let dt = tetherquad::app::physics_thread::window_dt(sc.dt, &sim, None);
+        sim.set_dt(dt);
+        let start = std::time::Instant::now();
+        while sim.t < 20.0 - 1e-9 {
+            if let Err(e) = sim.step() {
+                panic!("n = {n} at dt = {dt:.3e}: {e}");
+            }
+        }
+        let s = sim.sample();
+        eprintln!(
+            "n = {n}: dt = {dt:.3e} s, 20 s in {:.2} s, e_q {:.2e}, T {:.2} N",
+            start.elapsed().as_secs_f64(),
+            s.control.e_q,
+            s.tension
+        );
+        assert!(s.control.e_q < 0.5 && s.tension.is_finite(), "n = {n}");
+    }
+}
+
+#[test]
+fn the_links_slider_offers_its_choices_and_the_step_follows() {
+    use tetherquad::app::panel::nearest_link_choice;
+    assert_eq!(nearest_link_choice(7), 7);
+    assert_eq!(nearest_link_choice(11), 12);
+    assert_eq!(nearest_link_choice(13), 12);
+    assert_eq!(nearest_link_choice(170), 150);
+    assert_eq!(nearest_link_choice(190), 200);
+    // The panel: n = 200 restarts with 200 links.
+    let sc = shipped(1);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Tether").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "links n")
+        .set_value_accesskit(200.0);
+    h.run();
+    let actions = take_actions(&mut h);
+    let Some(Action::Physics(Command::Reset(s200))) = actions.first() else {
+        panic!("{actions:?}")
+    };
+    assert_eq!(s200.model.n(), 200);
+    // The physics thread steps at the window's choice and says so.
+    let (physics, _) = paused_physics(&sc);
+    let s = wait_for(&physics, "a snapshot", |_| true);
+    assert_eq!((s.dt, s.dt_by_hand), (1e-3, false), "n = 5 keeps 1 ms");
+    send(&physics, actions);
+    let s = wait_for(&physics, "200 links", |s| s.sample.q.len() == 200);
+    let sim = Simulation::from_scenario(&fig3_with_links(200)).unwrap();
+    let want = tetherquad::physics::sim::stable_dt(&sim.model, sim.controller.config());
+    assert_eq!(s.dt, want);
+    assert!(s.dt < 1e-4, "{}", s.dt);
+    // The expert control overrides it, and lets go again.
+    h.get_by_label("set the step by hand (expert)").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "step dt, ms")
+        .set_value_accesskit(0.05);
+    h.run();
+    send(&physics, take_actions(&mut h));
+    let s = wait_for(&physics, "the step by hand", |s| s.dt_by_hand);
+    assert!((s.dt - 5e-5).abs() < 1e-15, "{}", s.dt);
+    h.get_by_label("set the step by hand (expert)").click();
+    h.run();
+    send(&physics, take_actions(&mut h));
+    let s = wait_for(&physics, "the window's step", |s| !s.dt_by_hand);
+    assert_eq!(s.dt, want);
+    // Steps go on from where time was.
+    physics.send(Command::Step);
+    let s2 = wait_for(&physics, "a step", |q| q.steps == s.steps + 1);
+    assert!((s2.sample.t - s.sample.t - want).abs() < 1e-12);
+}

@@ -32,6 +32,83 @@ pub const SHIPPED: [(&str, &str); 4] = [
     ),
 ];
 
+/// The link counts the panel offers: every n to 10, then about 25 % apart
+/// up to 200. Each runs stably (the window picks its step from the shortest
+/// link, [`crate::physics::sim::stable_dt`]); the tests run 20 s of Fig. 3
+/// for every one of them.
+pub const LINK_CHOICES: [u32; 22] = [
+    1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100, 150, 200,
+];
+
+/// The most links the panel offers.
+pub const MAX_LINKS_OFFERED: u32 = LINK_CHOICES[LINK_CHOICES.len() - 1];
+
+/// The offered link count nearest to `n` (on the slider's log scale).
+pub fn nearest_link_choice(n: u32) -> u32 {
+    let ln = f64::from(n.max(1)).ln();
+    LINK_CHOICES
+        .into_iter()
+        .min_by(|a, b| {
+            let da = (f64::from(*a).ln() - ln).abs();
+            let db = (f64::from(*b).ln() - ln).abs();
+            da.total_cmp(&db)
+        })
+        .unwrap_or(1)
+}
+
+/// A uniform tether of `n` links, `mass` and `length` in `file`: the
+/// per-link lists go, the initial shape keeps its description (the first
+/// direction for every link, or the hanging point), the angular velocities
+/// start at rest. A "n = K" in the scenario's name follows n.
+pub fn set_tether(file: &mut ScenarioFile, n: u32, mass: f64, length: f64) {
+    let old = file.tether.links;
+    let t = &mut file.tether;
+    t.links = i64::from(n);
+    t.mass = Some(mass);
+    t.length = Some(length);
+    t.link_masses = None;
+    t.link_lengths = None;
+    let init = &mut file.initial;
+    if let Some(d) = &init.directions {
+        let first = d.first().copied().unwrap_or([0.0, 0.0, -1.0]);
+        init.directions = Some(vec![first; n.max(1) as usize]);
+    }
+    init.angular_velocities = None;
+    file.name = renamed_links(&file.name, old, i64::from(n));
+}
+
+/// `name` with its "n = old" (a whole number) made "n = new".
+fn renamed_links(name: &str, old: i64, new: i64) -> String {
+    let token = format!("n = {old}");
+    let mut out = String::with_capacity(name.len());
+    let mut rest = name;
+    while let Some(k) = rest.find(&token) {
+        let after = &rest[k + token.len()..];
+        out.push_str(&rest[..k]);
+        if after.starts_with(|c: char| c.is_ascii_digit()) {
+            out.push_str(&token);
+        } else {
+            out.push_str(&format!("n = {new}"));
+        }
+        rest = after;
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The status line of the step in use: by hand, the scenario's, or
+/// shorter where the links need it.
+pub fn step_text(dt: f64, scenario_dt: f64, by_hand: bool) -> String {
+    let why = if by_hand {
+        "set by hand"
+    } else if dt < scenario_dt {
+        "shorter than the scenario's: the links need it"
+    } else {
+        "the scenario's"
+    };
+    format!("{:.4} ms ({why})", dt * 1e3)
+}
+
 /// What the panel asks the app to do.
 #[derive(Clone, Debug)]
 pub enum Action {
@@ -67,6 +144,9 @@ pub struct Panel {
     /// Why the physics thread stopped, if it panicked: shown until the
     /// window is closed (nothing runs any more).
     pub physics_failure: Option<String>,
+    /// Expert: the integration step set by hand, and its value in ms.
+    pub dt_by_hand: bool,
+    pub dt_ms: f64,
 }
 
 impl Panel {
@@ -87,6 +167,8 @@ impl Panel {
             open_path: String::new(),
             save_path: "my-scenario.toml".into(),
             physics_failure: None,
+            dt_by_hand: false,
+            dt_ms: scenario.dt * 1e3,
         }
     }
 
@@ -230,6 +312,9 @@ impl Panel {
             ui.end_row();
             ui.label("physics");
             ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.end_row();
+            ui.label("step");
+            ui.label(step_text(s.dt, self.file.simulation.dt, s.dt_by_hand));
             ui.end_row();
             ui.label("frame");
             ui.label(format!("{frame_ms:.1} ms"));
@@ -438,18 +523,18 @@ impl Panel {
 
     fn tether_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
         ui.label("changes here restart the run");
-        let t = &mut self.file.tether;
+        let t = &self.file.tether;
         let mut changed = false;
-        let mut n = t.links;
+        let mut n = t.links.clamp(1, i64::from(MAX_LINKS_OFFERED)) as u32;
         if ui
             .add(
-                egui::Slider::new(&mut n, 1..=200)
+                egui::Slider::new(&mut n, 1..=MAX_LINKS_OFFERED)
                     .logarithmic(true)
                     .text("links n"),
             )
             .changed()
         {
-            t.links = n;
+            n = nearest_link_choice(n);
             changed = true;
         }
         let mut mass = t
@@ -479,19 +564,30 @@ impl Panel {
             changed = true;
         }
         if changed {
-            t.mass = Some(mass);
-            t.length = Some(length);
-            t.link_masses = None;
-            t.link_lengths = None;
-            // Per-link initial lists no longer fit n: start from the same
-            // shape description the scenario used, else straight lines.
-            let init = &mut self.file.initial;
-            if let Some(d) = &init.directions {
-                let first = d.first().copied().unwrap_or([0.0, 0.0, -1.0]);
-                init.directions = Some(vec![first; n.max(1) as usize]);
-            }
-            init.angular_velocities = None;
+            set_tether(&mut self.file, n, mass, length);
             self.reset(out);
+        }
+        self.step_ui(ui, out);
+    }
+
+    /// Expert: the integration step by hand (the window otherwise picks it
+    /// from the scenario's dt and the shortest link).
+    fn step_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
+        let mut changed = ui
+            .checkbox(&mut self.dt_by_hand, "set the step by hand (expert)")
+            .changed();
+        if self.dt_by_hand {
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut self.dt_ms, 0.001..=10.0)
+                        .logarithmic(true)
+                        .text("step dt, ms"),
+                )
+                .changed();
+        }
+        if changed {
+            let dt = (self.dt_by_hand && self.dt_ms > 0.0).then_some(self.dt_ms * 1e-3);
+            out.push(Action::Physics(Command::SetDt(dt)));
         }
     }
 

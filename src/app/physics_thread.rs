@@ -6,7 +6,7 @@
 
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
-use crate::physics::sim::{Sample, Simulation};
+use crate::physics::sim::{Sample, Simulation, stable_dt};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::PositionRef;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
@@ -33,6 +33,9 @@ pub enum Command {
     /// One fixed step (while paused).
     Step,
     SetRate(Rate),
+    /// The integration step by hand (the panel's expert control), or `None`:
+    /// the window's own choice, [`window_dt`].
+    SetDt(Option<f64>),
     /// An inertial force on the quadrotor for a while (impulse, gust).
     Disturb {
         force: V3,
@@ -99,6 +102,17 @@ pub struct Snapshot {
     pub flexible_reference: Option<PositionRef>,
     /// Simulation steps taken since the last reset.
     pub steps: u64,
+    /// The integration step in use, s.
+    pub dt: f64,
+    /// Whether `dt` was set by hand (else it is [`window_dt`]'s choice).
+    pub dt_by_hand: bool,
+}
+
+/// The step the window integrates at: the scenario's dt, or less where the
+/// chain or the attitude loop needs less ([`stable_dt`]: many short links),
+/// unless set by hand. `simulate` always keeps the scenario's dt.
+pub fn window_dt(scenario_dt: f64, sim: &Simulation, by_hand: Option<f64>) -> f64 {
+    by_hand.unwrap_or_else(|| scenario_dt.min(stable_dt(&sim.model, sim.controller.config())))
 }
 
 /// Handle to the running thread.
@@ -229,6 +243,9 @@ struct Worker {
     plots: SyncSender<PlotPoint>,
     sample: Sample,
     generation: u64,
+    /// The scenario's dt and the step set by hand, if any.
+    scenario_dt: f64,
+    dt_by_hand: Option<f64>,
     // Pacing: simulated time `anchor_sim` at wall time `anchor_wall`.
     anchor_wall: Instant,
     anchor_sim: f64,
@@ -248,6 +265,8 @@ impl Worker {
         shared: Arc<Mutex<Option<Box<Snapshot>>>>,
         plots: SyncSender<PlotPoint>,
     ) -> Self {
+        let scenario_dt = sim.dt;
+        sim.set_dt(window_dt(scenario_dt, &sim, None));
         let sample = sim.sample();
         let now = Instant::now();
         Self {
@@ -259,6 +278,8 @@ impl Worker {
             plots,
             sample,
             generation: 0,
+            scenario_dt,
+            dt_by_hand: None,
             anchor_wall: now,
             anchor_sim: 0.0,
             meter_wall: now,
@@ -287,10 +308,14 @@ impl Worker {
                 {
                     self.error = Some(format!("controller: {e}"));
                 }
+                // T_d and the attitude gains bound the step.
+                self.pick_dt();
             }
             Command::Reset(s) => match Simulation::from_scenario(&s) {
                 Ok(sim) => {
                     self.sim = sim;
+                    self.scenario_dt = s.dt;
+                    self.pick_dt();
                     // A run stopped by divergence restarts running.
                     if self.error.take().is_some() {
                         self.paused = false;
@@ -317,9 +342,18 @@ impl Worker {
                 self.rate = r;
                 self.rebase();
             }
+            Command::SetDt(dt) => {
+                self.dt_by_hand = dt.filter(|d| d.is_finite() && *d > 0.0);
+                self.pick_dt();
+            }
             Command::Disturb { force, duration } => self.sim.disturb(force, duration),
         }
         true
+    }
+
+    fn pick_dt(&mut self) {
+        let dt = window_dt(self.scenario_dt, &self.sim, self.dt_by_hand);
+        self.sim.set_dt(dt);
     }
 
     fn step_once(&mut self) {
@@ -361,6 +395,8 @@ impl Worker {
             controller: *self.sim.controller.config(),
             flexible_reference: self.sim.controller.flexible_reference(),
             steps: self.sim.steps,
+            dt: self.sim.dt,
+            dt_by_hand: self.dt_by_hand.is_some(),
         });
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);

@@ -624,15 +624,8 @@ fn attitude_warning(c: &ControllerConfig, inertia: &[f64; 3], dt: f64) -> Option
     if c.model != ModelKind::Full || !matches!(c.mode, Mode::Taut(_) | Mode::Flexible(_)) {
         return None;
     }
-    let a = c.attitude;
     let jmin = inertia.iter().cloned().fold(f64::INFINITY, f64::min);
-    let (kr, kw) = (a.k_r / (a.eps * a.eps), a.k_omega / a.eps);
-    let disc = kw * kw - 4.0 * jmin * kr;
-    let fastest = if disc > 0.0 {
-        (kw + disc.sqrt()) / (2.0 * jmin)
-    } else {
-        (kr / jmin).sqrt()
-    };
+    let fastest = c.attitude.fastest_pole(jmin);
     (fastest * dt > 2.78).then(|| {
         format!(
             "[controller.attitude]: the fastest attitude pole ({fastest:.0} s⁻¹) times dt exceeds RK4's stability bound 2.78: the run will diverge"

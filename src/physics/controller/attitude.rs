@@ -37,6 +37,20 @@ impl Default for AttitudeGains {
     }
 }
 
+impl AttitudeGains {
+    /// The fastest pole of `j s² + (k_Ω/ε) s + k_R/ε²`, s⁻¹, for the
+    /// smallest principal inertia `j` (the fastest axis).
+    pub fn fastest_pole(&self, j: f64) -> f64 {
+        let (kr, kw) = (self.k_r / (self.eps * self.eps), self.k_omega / self.eps);
+        let disc = kw * kw - 4.0 * j * kr;
+        if disc > 0.0 {
+            (kw + disc.sqrt()) / (2.0 * j)
+        } else {
+            (kr / j).sqrt()
+        }
+    }
+}
+
 /// (eqn b3i), (eqn Rc): the commanded attitude for thrust `u`.
 ///
 /// Singular cases, handled without NaN: if `‖u‖ < 1e-9` the body axis is
