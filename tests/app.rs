@@ -842,3 +842,24 @@ fn the_links_slider_offers_its_choices_and_the_step_follows() {
     let s2 = wait_for(&physics, "a step", |q| q.steps == s.steps + 1);
     assert!((s2.sample.t - s.sample.t - want).abs() < 1e-12);
 }
+
+#[test]
+fn the_plots_draw_a_steady_run_on_log_and_linear_axes() {
+    // Fig. 2 at steady state: errors down to 1e-7 and below, T = T_d to
+    // rounding. The plots draw it (log of exact zeros included) headless.
+    let sc = shipped(0);
+    let mut history = History::default();
+    tetherquad::physics::run::run::<anyhow::Error>(&sc, 10, |s| {
+        history.push(PlotPoint::of(s, 0));
+        Ok(())
+    })
+    .unwrap();
+    assert!(history.points().last().unwrap().e_q < 1e-6);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(400.0, 800.0))
+        .build_ui_state(
+            |ui, history: &mut History| tetherquad::app::plots::plots_ui(ui, history, 20.0),
+            history,
+        );
+    h.run();
+}

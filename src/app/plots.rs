@@ -123,19 +123,112 @@ pub fn envelope<'a>(
     out
 }
 
+/// How a panel's vertical axis shows its values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum YAxis {
+    /// Powers of ten: the errors, which fall from about 1 to 1e-7 in
+    /// Fig. 2 (on a linear axis nothing after 5 s would show).
+    Log,
+    /// The values, over at least [`MIN_RELATIVE_SPAN`] of their magnitude:
+    /// autoscale would blow steady-state rounding noise (1e-8 N on 10 N) up
+    /// to the panel's height and read as oscillation.
+    Linear,
+}
+
+/// The panels, top to bottom: id and vertical axis.
+pub const PANELS: [(&str, YAxis); 5] = [
+    ("errors_link", YAxis::Log),
+    ("errors_attitude", YAxis::Log),
+    ("tension", YAxis::Linear),
+    ("position", YAxis::Linear),
+    ("thrust", YAxis::Linear),
+];
+
+/// The smallest span of a linear panel, relative to the largest magnitude
+/// it shows.
+pub const MIN_RELATIVE_SPAN: f64 = 0.1;
+
+/// The smallest span of a linear panel whose values are all near 0 (N, m).
+pub const MIN_ABSOLUTE_SPAN: f64 = 1e-3;
+
+/// Values at or below it (an exact 0, as `e_R` of the simplified model) are
+/// drawn at it on a log axis.
+pub const LOG_FLOOR: f64 = 1e-16;
+
+/// The vertical coordinate of `y` on `axis` (log10 on a log axis).
+pub fn y_on(axis: YAxis, y: f64) -> f64 {
+    match axis {
+        YAxis::Log if y.is_finite() => y.max(LOG_FLOOR).log10(),
+        YAxis::Log => f64::NAN,
+        YAxis::Linear => y,
+    }
+}
+
+/// The range a linear panel must show for `values`: theirs, widened about
+/// its middle to [`MIN_RELATIVE_SPAN`] of their magnitude (and
+/// [`MIN_ABSOLUTE_SPAN`]) where it is narrower. `None` without finite values.
+pub fn linear_y_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|y| y.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+    if lo > hi {
+        return None;
+    }
+    let span = (MIN_RELATIVE_SPAN * lo.abs().max(hi.abs())).max(MIN_ABSOLUTE_SPAN);
+    if hi - lo >= span {
+        return Some((lo, hi));
+    }
+    let mid = 0.5 * (lo + hi);
+    Some((mid - 0.5 * span, mid + 0.5 * span))
+}
+
+/// The tick label of a log axis at exponent `k`: "1", "10", "1e-7"; none
+/// between powers of ten.
+pub fn log_tick_label(k: f64) -> String {
+    if (k - k.round()).abs() > 1e-9 {
+        return String::new();
+    }
+    match k.round() as i64 {
+        0 => "1".into(),
+        1 => "10".into(),
+        e => format!("1e{e}"),
+    }
+}
+
+/// Grid marks of a log axis: one per power of ten (every second or more
+/// when many decades are shown).
+fn log_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = input.bounds;
+    let decades = (hi - lo).max(1.0);
+    let step = (decades / 8.0).ceil().max(1.0);
+    let first = (lo / step).floor() as i64;
+    let last = (hi / step).ceil() as i64;
+    (first..=last)
+        .map(|k| egui_plot::GridMark {
+            value: k as f64 * step,
+            step_size: step,
+        })
+        .collect()
+}
+
 fn line<'a>(
     name: &str,
     pts: &std::collections::vec_deque::Iter<'_, PlotPoint>,
     buckets: usize,
+    axis: YAxis,
     f: impl Fn(&PlotPoint) -> f64,
 ) -> Line<'a> {
     Line::new(
         name.to_string(),
-        PlotPoints::new(envelope(pts.clone(), buckets, f)),
+        PlotPoints::new(envelope(pts.clone(), buckets, |p| y_on(axis, f(p)))),
     )
 }
 
-/// Five stacked plots with a linked time axis.
+/// Five stacked plots with a linked time axis: the errors on log axes, the
+/// rest linear with a minimum span ([`PANELS`]).
 pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
     let pts = history.recent(window);
     // One min/max pair per pixel column of the plot.
@@ -145,37 +238,67 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
         .max(16.0) as usize;
     let group = egui::Id::unique("tetherquad-time");
     let h = ((ui.available_height() - 20.0) / 5.0).max(60.0);
-    let plot = |id: &str| {
-        Plot::new(id)
+    let plot = |(id, axis): (&str, YAxis), values: &dyn Fn(&PlotPoint) -> [f64; 6]| {
+        let p = Plot::new(id)
             .height(h)
             .legend(Legend::default())
             .link_axis(group, [true, false])
             .link_cursor(group, [true, false])
-            .allow_scroll(false)
+            .allow_scroll(false);
+        match axis {
+            YAxis::Log => p
+                .y_grid_spacer(log_grid)
+                .y_axis_formatter(|mark, _| log_tick_label(mark.value))
+                .label_formatter(|pos| match pos {
+                    egui_plot::HoverPosition::NearDataPoint {
+                        plot_name,
+                        position,
+                        ..
+                    } => Some(format!(
+                        "{plot_name}: {:.3e} at t = {:.2} s",
+                        10f64.powf(position.y),
+                        position.x
+                    )),
+                    _ => None,
+                }),
+            YAxis::Linear => {
+                let range = linear_y_range(pts.clone().flat_map(values));
+                match range {
+                    Some((lo, hi)) => p.include_y(lo).include_y(hi),
+                    None => p,
+                }
+            }
+        }
     };
-    plot("errors_link").show(ui, |p| {
-        p.line(line("e_q", &pts, buckets, |p| p.e_q));
-        p.line(line("e_ω", &pts, buckets, |p| p.e_w));
+    let nan = f64::NAN;
+    plot(PANELS[0], &|_| [nan; 6]).show(ui, |p| {
+        p.line(line("e_q", &pts, buckets, PANELS[0].1, |p| p.e_q));
+        p.line(line("e_ω", &pts, buckets, PANELS[0].1, |p| p.e_w));
     });
-    plot("errors_attitude").show(ui, |p| {
-        p.line(line("e_R", &pts, buckets, |p| p.e_r));
-        p.line(line("e_Ω", &pts, buckets, |p| p.e_big_omega));
+    plot(PANELS[1], &|_| [nan; 6]).show(ui, |p| {
+        p.line(line("e_R", &pts, buckets, PANELS[1].1, |p| p.e_r));
+        p.line(line("e_Ω", &pts, buckets, PANELS[1].1, |p| p.e_big_omega));
     });
-    plot("tension").show(ui, |p| {
-        p.line(line("T, N", &pts, buckets, |p| p.tension));
-        p.line(line("T_d, N", &pts, buckets, |p| p.tension_d));
+    plot(PANELS[2], &|p| [p.tension, p.tension_d, nan, nan, nan, nan]).show(ui, |p| {
+        p.line(line("T, N", &pts, buckets, PANELS[2].1, |p| p.tension));
+        p.line(line("T_d, N", &pts, buckets, PANELS[2].1, |p| p.tension_d));
     });
-    plot("position").show(ui, |p| {
+    plot(PANELS[3], &|p| {
+        [p.x[0], p.x[1], p.x[2], p.x_d[0], p.x_d[1], p.x_d[2]]
+    })
+    .show(ui, |p| {
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
-            p.line(line(name, &pts, buckets, |q| q.x[k]));
+            p.line(line(name, &pts, buckets, PANELS[3].1, |q| q.x[k]));
             p.line(
-                line(&format!("{name}_d"), &pts, buckets, |q| q.x_d[k])
-                    .style(egui_plot::LineStyle::dashed_dense()),
+                line(&format!("{name}_d"), &pts, buckets, PANELS[3].1, |q| {
+                    q.x_d[k]
+                })
+                .style(egui_plot::LineStyle::dashed_dense()),
             );
         }
     });
-    plot("thrust").show(ui, |p| {
-        p.line(line("f, N", &pts, buckets, |p| p.f));
+    plot(PANELS[4], &|p| [p.f, nan, nan, nan, nan, nan]).show(ui, |p| {
+        p.line(line("f, N", &pts, buckets, PANELS[4].1, |p| p.f));
     });
 }
 
@@ -203,6 +326,44 @@ mod tests {
         );
         let drawn = envelope(r, 300, |p| p.t.sin());
         assert!(drawn.len() <= 600 && drawn.len() > 300, "{}", drawn.len());
+    }
+
+    #[test]
+    fn errors_are_on_log_axes_and_linear_panels_keep_a_span() {
+        for (id, axis) in PANELS {
+            let want = if id.starts_with("errors") {
+                YAxis::Log
+            } else {
+                YAxis::Linear
+            };
+            assert_eq!(axis, want, "{id}");
+        }
+        // Fig. 2's e_q from 1 to 1e-7: seven decades, evenly spaced.
+        assert_eq!(y_on(YAxis::Log, 1e-7), -7.0);
+        assert_eq!(y_on(YAxis::Log, 0.0), -16.0);
+        assert!(y_on(YAxis::Log, f64::NAN).is_nan());
+        assert_eq!(log_tick_label(-7.0), "1e-7");
+        assert_eq!(log_tick_label(0.0), "1");
+        assert_eq!(log_tick_label(-6.5), "");
+        let marks = log_grid(egui_plot::GridInput {
+            bounds: (-7.3, 0.2),
+            base_step_size: 0.01,
+        });
+        let values: Vec<f64> = marks.iter().map(|m| m.value).collect();
+        assert_eq!(values, (-8..=1).map(f64::from).collect::<Vec<_>>());
+        // T = 10 N ± 1e-8 at steady state: at least 1 N shown, about 10 N.
+        let (lo, hi) = linear_y_range([10.0 - 1e-8, 10.0, 10.0 + 1e-8]).unwrap();
+        assert!(
+            hi - lo >= 1.0 - 1e-12 && lo < 10.0 && hi > 10.0,
+            "{lo} {hi}"
+        );
+        assert!((0.5 * (lo + hi) - 10.0).abs() < 1e-9);
+        // A real swing is shown as it is.
+        assert_eq!(linear_y_range([5.0, 21.0, f64::NAN]), Some((5.0, 21.0)));
+        // Near zero: the absolute floor.
+        let (lo, hi) = linear_y_range([1e-12, -1e-12]).unwrap();
+        assert!((hi - lo - MIN_ABSOLUTE_SPAN).abs() < 1e-15);
+        assert_eq!(linear_y_range([f64::NAN]), None);
     }
 
     #[test]
