@@ -228,17 +228,33 @@ impl ScenarioView {
         }
     }
 
-    /// A camera that frames the reach of the tether (a hemisphere of radius
-    /// L above the pivot, plus the sag below it).
+    /// A camera that frames the reach of the tether for a 16:9 picture
+    /// ([`ScenarioView::default_camera_for`]).
     pub fn default_camera(&self) -> Camera {
+        self.default_camera_for(16.0 / 9.0)
+    }
+
+    /// A camera that frames the whole reach of the tether (the hemisphere
+    /// of radius L above the pivot, with the sag below it) in a picture of
+    /// `aspect` = width / height: the reach's bounding sphere (centre 0.35 L
+    /// above the pivot, radius √(1 + 0.35²) L, which holds the ground circle
+    /// of radius L) fits the narrower of the two fields of view with 5 %
+    /// to spare. Every position the quadrotor can take is on screen, the
+    /// initial one included.
+    pub fn default_camera_for(&self, aspect: f32) -> Camera {
         let l = self.length as f32;
-        let target = UP * (0.5 * l);
+        let fov_y = 0.8f32;
+        let target = UP * (0.35 * l);
+        let radius = (1.0f32 + 0.35 * 0.35).sqrt() * l;
+        let half_x = ((fov_y / 2.0).tan() * aspect.max(0.05)).atan();
+        let half = half_x.min(fov_y / 2.0);
+        let distance = 1.05 * radius / half.sin();
         let dir = Vec3::new(0.95, -1.35, -0.55).normalize();
         Camera {
-            eye: target + dir * (2.3 * l),
+            eye: target + dir * distance,
             target,
             up: UP,
-            fov_y: 0.8,
+            fov_y,
         }
     }
 

@@ -553,7 +553,7 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
             &trail,
             rotor as f32,
             &ViewOptions::default(),
-            view.default_camera(),
+            view.default_camera_for(w as f32 / h as f32),
         );
         let expected = r.render(&scene, Some(&view.overlay(&s))).unwrap();
         let file = dir.path().join(format!("frame_{k:05}.png"));
@@ -638,4 +638,63 @@ fn a_live_t_d_change_recolours_the_tether() {
     );
     let (_, _, res_red) = shade_fit(p, tension_color(55.0, 5.0));
     assert!(res_red > 0.1, "red fits too ({res_red})");
+}
+
+/// The default camera shows the quadrotor where it starts and the whole
+/// reach of the tether (the hemisphere of radius L above the pivot), with a
+/// margin, for every shipped scenario, in a 16:9 picture and in the
+/// window's 3D view between its two panels (0.78:1 at the default size).
+#[test]
+fn the_default_camera_shows_the_start_and_the_whole_reach() {
+    let window = tetherquad::app::window::default_view_aspect((1280, 800));
+    assert!((window - 620.0 / 800.0).abs() < 1e-6, "{window}");
+    for (name, text) in tetherquad::app::panel::SHIPPED {
+        let sc = tetherquad::physics::scenario::Scenario::from_toml(text).unwrap();
+        let view = ScenarioView::new(&sc);
+        let l = view.length as f32;
+        for aspect in [16.0 / 9.0, 4.0 / 3.0, window, 0.5] {
+            let mut scene = Scene::empty(UP);
+            scene.camera = view.default_camera_for(aspect);
+            let vp = SceneRenderer::view_proj(&scene, aspect);
+            let ndc = |p: Vec3| {
+                let c = vp * p.extend(1.0);
+                assert!(c.w > 0.0, "{name}: {p:?} behind the camera");
+                (c.truncate() / c.w).truncate()
+            };
+            let x0 = tetherquad::view::v(&sc.initial.position(&sc.model.link_len));
+            let n = ndc(x0);
+            assert!(
+                n.x.abs() < 0.9 && n.y.abs() < 0.9,
+                "{name}, aspect {aspect}: the quadrotor starts at {x0:?}, NDC {n:?}"
+            );
+            for k in 0..72 {
+                for j in 0..=9 {
+                    let az = k as f32 / 72.0 * std::f32::consts::TAU;
+                    let el = j as f32 / 9.0 * std::f32::consts::FRAC_PI_2;
+                    let p = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), -el.sin()) * l;
+                    let n = ndc(p);
+                    assert!(
+                        n.x.abs() < 0.97 && n.y.abs() < 0.97,
+                        "{name}, aspect {aspect}: the reach at {p:?} is at NDC {n:?}"
+                    );
+                }
+            }
+        }
+    }
+    // The check can fail: the old camera (2.3 L from 0.5 L up) left Fig. 2's
+    // start off the window's view.
+    let sc =
+        tetherquad::physics::scenario::Scenario::from_toml(tetherquad::app::panel::SHIPPED[0].1)
+            .unwrap();
+    let target = UP * 2.5;
+    let mut scene = Scene::empty(UP);
+    scene.camera = Camera {
+        eye: target + Vec3::new(0.95, -1.35, -0.55).normalize() * 11.5,
+        target,
+        up: UP,
+        fov_y: 0.8,
+    };
+    let c = SceneRenderer::view_proj(&scene, window)
+        * tetherquad::view::v(&sc.initial.position(&sc.model.link_len)).extend(1.0);
+    assert!((c.x / c.w).abs() > 1.0, "the old camera showed it");
 }

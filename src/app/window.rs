@@ -222,6 +222,18 @@ pub fn dispatch(
     }
 }
 
+/// Default widths of the side panels, points.
+pub const CONTROLS_WIDTH: f32 = 300.0;
+pub const PLOTS_WIDTH: f32 = 360.0;
+
+/// Width over height of the 3D view between the two side panels at their
+/// default widths, for a window of `size` (the default camera frames the
+/// reach for it).
+pub fn default_view_aspect(size: (u32, u32)) -> f32 {
+    let w = (size.0 as f32 - CONTROLS_WIDTH - PLOTS_WIDTH).max(100.0);
+    w / size.1.max(1) as f32
+}
+
 /// Keeps a [`ScenarioView`] on the controller the physics reports: its
 /// desired path and the tension colour's `T_ref` follow every live change
 /// (a slider, "reset gains", a mode switch) at once.
@@ -280,7 +292,7 @@ impl App {
     fn new(opts: WindowOptions) -> Result<Self> {
         let physics = PhysicsThread::spawn(opts.scenario.clone(), Rate::Factor(1.0))?;
         let view = ScenarioView::new(&opts.scenario);
-        let camera = OrbitCamera::new(view.default_camera());
+        let camera = OrbitCamera::new(view.default_camera_for(default_view_aspect(opts.size)));
         Ok(Self {
             panel: Panel::new(&opts.scenario),
             physics,
@@ -376,14 +388,14 @@ impl App {
             egui::Panel::left("controls")
                 .frame(side)
                 .resizable(true)
-                .default_size(300.0)
+                .default_size(CONTROLS_WIDTH)
                 .show(ui, |ui| {
                     actions = panel.ui(ui, snap, frame_ms);
                 });
             egui::Panel::right("plots")
                 .frame(side)
                 .resizable(true)
-                .default_size(360.0)
+                .default_size(PLOTS_WIDTH)
                 .show(ui, |ui| {
                     plots_ui(ui, history, panel.plot_window);
                 });

@@ -461,14 +461,7 @@ fn draw_snapshots(
             msaa: crate::render::gpu::Msaa::Auto,
         })?;
     let mut playback = crate::view::Playback::new();
-    // The default camera frames the reach for a 16:9 picture: back off for
-    // narrower cells so that nothing is cut at their sides.
-    let mut camera = view.default_camera();
-    let aspect = (cell_w - 6) as f32 / cell_h as f32;
-    if aspect < 16.0 / 9.0 {
-        camera.eye =
-            camera.target + (camera.eye - camera.target) * ((16.0 / 9.0) / aspect).min(3.0);
-    }
+    let camera = view.default_camera_for((cell_w - 6) as f32 / cell_h as f32);
     let mut sorted: Vec<f64> = times.to_vec();
     sorted.sort_by(f64::total_cmp);
     for (j, &t) in sorted.iter().enumerate() {

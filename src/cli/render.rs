@@ -103,7 +103,7 @@ pub fn render_frames(
         );
     }
     let view = ScenarioView::new(scenario);
-    let camera = view.default_camera();
+    let camera = view.default_camera_for(size.0 as f32 / size.1.max(1) as f32);
     let opts = ViewOptions::default();
     let total =
         ((scenario.duration * fps + 1e-9).floor() as u64 + 1).min(max_frames.unwrap_or(u64::MAX));
