@@ -863,3 +863,69 @@ fn the_plots_draw_a_steady_run_on_log_and_linear_axes() {
         );
     h.run();
 }
+
+#[test]
+fn a_40_px_drag_of_the_t_d_slider_moves_t_d_by_a_few_newtons() {
+    let sc = shipped(0);
+    let mut h = harness(&sc);
+    h.run();
+    let tension = |h: &Harness<'static, State>| {
+        h.state()
+            .0
+            .file
+            .controller
+            .taut
+            .as_ref()
+            .map(|t| t.tension)
+            .unwrap()
+    };
+    let rail = h.get_by_role_and_label(Role::Slider, "T_d, N").rect();
+    assert!(rail.width() >= 150.0, "rail {rail:?}");
+    // Press on the rail (the value jumps there), then drag 40 px right.
+    let start = egui::pos2(rail.left() + 0.1 * rail.width(), rail.center().y);
+    h.hover_at(start);
+    h.run();
+    h.drag_at(start);
+    h.run();
+    let before = tension(&h);
+    for k in 1..=8 {
+        h.hover_at(start + egui::vec2(5.0 * k as f32, 0.0));
+        h.run();
+    }
+    h.drop_at(start + egui::vec2(40.0, 0.0));
+    h.run();
+    let after = tension(&h);
+    eprintln!("T_d: {before} → {after} N over 40 px");
+    assert!(after > before, "the drag moved nothing: {before} → {after}");
+    assert!(
+        after - before < 12.0,
+        "40 px moved T_d from {before} to {after} N"
+    );
+    // And the value is applied live, in 0.1 N steps.
+    assert!(((after * 10.0).round() - after * 10.0).abs() < 1e-9);
+    let actions = take_actions(&mut h);
+    let Some(Action::Physics(Command::SetController(c))) = actions.last() else {
+        panic!("{actions:?}")
+    };
+    assert_eq!(taut(c).tension, after);
+}
+
+#[test]
+fn the_scenario_label_follows_n() {
+    let sc = shipped(0);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Fig. 2 — taut tether, n = 1, figure-eight");
+    h.get_by_label("Tether").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "links n")
+        .set_value_accesskit(3.0);
+    h.run();
+    h.get_by_label("Fig. 2 — taut tether, n = 3, figure-eight");
+    assert!(h.query_by_label_contains("n = 1").is_none());
+    // A saved file says so too; "n = 10" is not "n = 1" followed by a 0.
+    let mut file = sc.file.clone();
+    file.name = "n = 1 and n = 10".into();
+    tetherquad::app::panel::set_tether(&mut file, 4, 0.3, 5.0);
+    assert_eq!(file.name, "n = 4 and n = 10");
+}

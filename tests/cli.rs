@@ -1222,3 +1222,20 @@ fn summary_rows_equal_what_simulate_writes() {
         assert!(row.ends_with(&format!(" for {:.0} |", v("t"))), "{row}");
     }
 }
+
+#[test]
+fn an_unreachable_display_is_one_plain_line() {
+    let o = std::process::Command::new(BIN)
+        .env("DISPLAY", ":97")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("cannot open a window"), "{err}");
+    assert!(
+        !err.contains(".rs:") && !err.contains(".cargo") && !err.contains("os error at"),
+        "winit's source path in: {err}"
+    );
+}

@@ -96,6 +96,13 @@ fn renamed_links(name: &str, old: i64, new: i64) -> String {
     out
 }
 
+/// The T_d slider's rail, N: from a slack-free tether to about four times
+/// the paper's vehicle's weight (Fig. 4's 20 N in the middle).
+pub const TD_RANGE: std::ops::RangeInclusive<f64> = 0.5..=40.0;
+
+/// Width of the T_d slider's rail, points.
+pub const TD_SLIDER_WIDTH: f32 = 160.0;
+
 /// The status line of the step in use: by hand, the scenario's, or
 /// shorter where the links need it.
 pub fn step_text(dt: f64, scenario_dt: f64, by_hand: bool) -> String {
@@ -470,7 +477,21 @@ impl Panel {
                 let t = c.taut.get_or_insert_with(TautSection::default);
                 live |= slider(ui, &mut t.kq, 0.1..=100.0, "kq");
                 live |= slider(ui, &mut t.kw, 0.1..=100.0, "kw");
-                live |= slider(ui, &mut t.tension, 0.5..=100.0, "T_d, N");
+                // Linear, in 0.1 N steps, on a wider rail: about 0.25 N a
+                // pixel (a log rail of 0.5–100 N went 5 → 55 N in 40 px).
+                // Typed values beyond the rail are kept.
+                live |= ui
+                    .scope(|ui| {
+                        ui.spacing_mut().slider_width = TD_SLIDER_WIDTH;
+                        ui.add(
+                            egui::Slider::new(&mut t.tension, TD_RANGE)
+                                .step_by(0.1)
+                                .text("T_d, N")
+                                .clamping(egui::SliderClamping::Never),
+                        )
+                        .changed()
+                    })
+                    .inner;
             }
             "flexible" => {
                 let f = c.flexible.get_or_insert_with(FlexibleSection::default);

@@ -54,11 +54,12 @@ impl Gfx {
         let attrs = Window::default_attributes()
             .with_title("tetherquad")
             .with_inner_size(winit::dpi::PhysicalSize::new(size.0, size.1));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .context("cannot create the window")?,
-        );
+        let window = Arc::new(event_loop.create_window(attrs).map_err(|e| {
+            anyhow!(
+                "cannot create the window: {}",
+                without_source_location(&e.to_string())
+            )
+        })?);
         let instance = wgpu::Instance::new(
             wgpu::InstanceDescriptor::new_with_display_handle(Box::new(window.clone())).with_env(),
         );
@@ -603,6 +604,32 @@ impl ApplicationHandler for App {
     }
 }
 
+/// A winit error as one plain line: its "os error at FILE:LINE: " (the
+/// path of winit's own source) left out, and any line breaks joined.
+pub fn without_source_location(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(k) = rest.find("os error at ") {
+        out.push_str(&rest[..k]);
+        let after = &rest[k + "os error at ".len()..];
+        // FILE:LINE: — the file ends at the first ':' followed by digits and ": ".
+        let skip = after.match_indices(':').find_map(|(i, _)| {
+            let tail = &after[i + 1..];
+            let digits = tail.chars().take_while(char::is_ascii_digit).count();
+            (digits > 0 && tail[digits..].starts_with(": ")).then_some(i + 1 + digits + 2)
+        });
+        match skip {
+            Some(n) => rest = &after[n..],
+            None => {
+                out.push_str("os error at ");
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 /// Whether a display server is reachable (winit needs one).
 pub fn display_available() -> bool {
     std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
@@ -611,7 +638,15 @@ pub fn display_available() -> bool {
 
 /// Runs the window until it is closed.
 pub fn run_window(opts: WindowOptions) -> Result<()> {
-    let event_loop = EventLoop::new().context("cannot open a window (no usable display)")?;
+    let event_loop = EventLoop::new().map_err(|e| {
+        let display = std::env::var("WAYLAND_DISPLAY")
+            .or_else(|_| std::env::var("DISPLAY"))
+            .unwrap_or_default();
+        anyhow!(
+            "cannot open a window on display {display:?}: {}",
+            without_source_location(&e.to_string())
+        )
+    })?;
     let mut app = App::new(opts)?;
     event_loop
         .run_app(&mut app)
@@ -629,5 +664,21 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
     match app.fatal.take() {
         Some(e) => Err(e),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn winit_errors_lose_their_source_path() {
+        let winit = "os error at /root/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/winit-0.30.13/src/platform_impl/linux/mod.rs:788: Failed to open connection to X server";
+        assert_eq!(
+            without_source_location(winit),
+            "Failed to open connection to X server"
+        );
+        assert_eq!(without_source_location("a\n  b: c"), "a b: c");
+        assert_eq!(without_source_location("no location"), "no location");
     }
 }
