@@ -198,14 +198,20 @@ pub fn log_tick_label(k: f64) -> String {
     }
 }
 
-/// Grid marks of a log axis: one per power of ten (every second or more
-/// when many decades are shown).
+/// Grid marks of a log axis: at powers of ten, every `step` decades with
+/// `step` in 1, 2, 5, 10, … so that at most [`LOG_MARKS`] fit (egui_plot
+/// leaves the labels out where the marks come closer than a line of text).
 fn log_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
     let (lo, hi) = input.bounds;
-    let decades = (hi - lo).max(1.0);
-    let step = (decades / 8.0).ceil().max(1.0);
-    let first = (lo / step).floor() as i64;
-    let last = (hi / step).ceil() as i64;
+    let want = ((hi - lo) / LOG_MARKS as f64).max(input.base_step_size);
+    let step = [1.0, 2.0, 5.0, 10.0, 20.0, 50.0]
+        .into_iter()
+        .find(|s| *s >= want)
+        .unwrap_or(100.0);
+    // Only marks inside the bounds: egui_plot paints the label of any mark
+    // it gets, over the neighbouring panel if need be.
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
     (first..=last)
         .map(|k| egui_plot::GridMark {
             value: k as f64 * step,
@@ -213,6 +219,9 @@ fn log_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
         })
         .collect()
 }
+
+/// The most labelled marks on a log axis.
+pub const LOG_MARKS: usize = 5;
 
 fn line<'a>(
     name: &str,
@@ -350,7 +359,14 @@ mod tests {
             base_step_size: 0.01,
         });
         let values: Vec<f64> = marks.iter().map(|m| m.value).collect();
-        assert_eq!(values, (-8..=1).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(values, [-6.0, -4.0, -2.0, 0.0]);
+        // Sixteen decades (an exact zero drawn at 1e-16): every fifth.
+        let marks = log_grid(egui_plot::GridInput {
+            bounds: (-16.5, 0.5),
+            base_step_size: 0.01,
+        });
+        let values: Vec<f64> = marks.iter().map(|m| m.value).collect();
+        assert_eq!(values, [-15.0, -10.0, -5.0, 0.0]);
         // T = 10 N ± 1e-8 at steady state: at least 1 N shown, about 10 N.
         let (lo, hi) = linear_y_range([10.0 - 1e-8, 10.0, 10.0 + 1e-8]).unwrap();
         assert!(
