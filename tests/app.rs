@@ -589,7 +589,18 @@ fn a_diverging_run_stops_with_a_reason_and_can_reset() {
         .replace("kOmega = 0.12", "kOmega = 1.0")
         .replace("eps = 0.2", "eps = 0.05");
     let bad = Scenario::from_toml(&text).unwrap();
+    // The fastest attitude pole is 4630 1/s: 4.6 at the scenario's 1 ms,
+    // past RK4's 2.78. The window steps at 0.3 ms by itself, so its expert
+    // control forces the scenario's 1 ms to make the run diverge.
+    let dt = bad.dt;
     let physics = PhysicsThread::spawn(bad, Rate::Max).unwrap();
+    let s = wait_for(&physics, "a snapshot", |_| true);
+    assert!(
+        (s.dt - 0.5 * 2.78 / 4630.0).abs() < 0.01 * s.dt,
+        "the window's step {} for these gains",
+        s.dt
+    );
+    physics.send(Command::SetDt(Some(dt)));
     let s = wait_for(&physics, "divergence", |s| s.error.is_some());
     assert!(
         s.paused && s.error.as_deref().unwrap().contains("diverged"),
