@@ -940,3 +940,33 @@ fn the_scenario_label_follows_n() {
     tetherquad::app::panel::set_tether(&mut file, 4, 0.3, 5.0);
     assert_eq!(file.name, "n = 4 and n = 10");
 }
+
+/// The Fig. 3 runs above pass at 1 ms too for many n; Fig. 2's T_d = 5 N
+/// (below the tether's and vehicle's weight) is the harder case: with 100
+/// links it diverges at the scenario's 1 ms step and runs 20 s at the
+/// window's.
+#[test]
+fn fig2_with_100_links_diverges_at_1_ms_and_runs_at_the_windows_step() {
+    let mut file = shipped(0).file;
+    tetherquad::app::panel::set_tether(&mut file, 100, 0.3, 5.0);
+    let sc = Scenario::from_file(file).unwrap();
+    let mut fixed = Simulation::from_scenario(&sc).unwrap();
+    let diverged = loop {
+        if let Err(e) = fixed.step() {
+            break Some(e);
+        }
+        if fixed.t >= 20.0 - 1e-9 {
+            break None;
+        }
+    };
+    assert!(diverged.is_some(), "n = 100 at 1 ms ran 20 s");
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
+    let dt = tetherquad::app::physics_thread::window_dt(sc.dt, &sim, None);
+    sim.set_dt(dt);
+    while sim.t < 20.0 - 1e-9 {
+        if let Err(e) = sim.step() {
+            panic!("n = 100 at the window's dt = {dt:.3e}: {e}");
+        }
+    }
+    eprintln!("1 ms: {diverged:?}; dt = {dt:.3e}: 20 s");
+}
