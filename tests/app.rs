@@ -970,3 +970,47 @@ fn fig2_with_100_links_diverges_at_1_ms_and_runs_at_the_windows_step() {
     }
     eprintln!("1 ms: {diverged:?}; dt = {dt:.3e}: 20 s");
 }
+
+/// The 3D view's Ctrl+drag: the window sends `Command::Pull` through
+/// `dispatch`; the physics thread runs the spring exactly as a simulation
+/// with the same pull does, the chain moves away from the free run, and the
+/// pull ends on release.
+#[test]
+fn a_mouse_pull_moves_the_chain_and_ends_on_release() {
+    use tetherquad::physics::sim::Pull;
+    let sc = shipped(0);
+    let (physics, s0) = paused_physics(&sc);
+    let n = sc.model.n();
+    let pull = Pull {
+        link: n,
+        arm: 0.0,
+        target: s0.sample.x + V3::new(0.0, 1.0, 0.0),
+        stiffness: tetherquad::app::pick::PULL_STIFFNESS,
+        damping: tetherquad::app::pick::PULL_DAMPING,
+    };
+    send(&physics, vec![Action::Physics(Command::Pull(Some(pull)))]);
+    let (_, s1) = run_to(&physics, 1.0);
+    assert_eq!(s1.pull, Some(pull));
+    let mut outside = simulation_after(&sc, s0.steps);
+    outside.set_pull(Some(pull));
+    while outside.steps < s1.steps {
+        outside.step().unwrap();
+    }
+    assert_eq!(
+        s1.sample.x,
+        outside.sample().x,
+        "the window's pull is the simulation's"
+    );
+    let free = simulation_after(&sc, s1.steps).sample().x;
+    let moved = (free - s1.sample.x).norm();
+    assert!(moved > 0.05, "the pull moved the vehicle only {moved} m");
+    // Let go: the run goes on without the spring.
+    send(&physics, vec![Action::Physics(Command::Pull(None))]);
+    let (_, s2) = run_to(&physics, 2.0);
+    assert_eq!(s2.pull, None);
+    outside.set_pull(None);
+    while outside.steps < s2.steps {
+        outside.step().unwrap();
+    }
+    assert_eq!(s2.sample.x, outside.sample().x);
+}

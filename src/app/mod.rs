@@ -5,6 +5,7 @@
 pub mod camera;
 pub mod panel;
 pub mod physics_thread;
+pub mod pick;
 pub mod plots;
 pub mod window;
 

@@ -6,7 +6,7 @@
 
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
-use crate::physics::sim::{Sample, Simulation, stable_dt};
+use crate::physics::sim::{Pull, Sample, Simulation, stable_dt};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::PositionRef;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
@@ -41,6 +41,9 @@ pub enum Command {
         force: V3,
         duration: f64,
     },
+    /// A spring pulling a point of the chain (the 3D view's Ctrl+drag), or
+    /// `None`: let go.
+    Pull(Option<Pull>),
     Quit,
 }
 
@@ -85,6 +88,8 @@ impl PlotPoint {
 #[derive(Clone, Debug)]
 pub struct Snapshot {
     pub sample: Sample,
+    /// The spring pulling the chain, if the mouse holds it.
+    pub pull: Option<Pull>,
     pub paused: bool,
     /// Why the run stopped, if it diverged or a command failed.
     pub error: Option<String>,
@@ -347,6 +352,7 @@ impl Worker {
                 self.pick_dt();
             }
             Command::Disturb { force, duration } => self.sim.disturb(force, duration),
+            Command::Pull(p) => self.sim.set_pull(p),
         }
         true
     }
@@ -397,6 +403,7 @@ impl Worker {
             steps: self.sim.steps,
             dt: self.sim.dt,
             dt_by_hand: self.dt_by_hand.is_some(),
+            pull: self.sim.pull(),
         });
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);

@@ -6,9 +6,11 @@
 use super::camera::OrbitCamera;
 use super::panel::{Action, Panel};
 use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
+use super::pick;
 use super::plots::{History, plots_ui};
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
+use crate::physics::sim::Pull;
 use crate::physics::trajectory::PositionRef;
 use crate::render::renderer::SceneRenderer;
 use crate::view::{Playback, ScenarioView, v};
@@ -287,6 +289,8 @@ struct App {
     fatal: Option<anyhow::Error>,
     /// When frame 10 was drawn: the frame rate reported at exit is measured after warm-up.
     warm: Option<Instant>,
+    /// What Ctrl+drag holds in the 3D view.
+    grab: Option<super::pick::Grab>,
 }
 
 impl App {
@@ -313,6 +317,7 @@ impl App {
             viewport: egui::Rect::NOTHING,
             fatal: None,
             warm: None,
+            grab: None,
             opts,
         })
     }
@@ -373,12 +378,14 @@ impl App {
         let mut actions = Vec::new();
         let mut viewport = self.viewport;
         let snap = self.snapshot.as_deref();
-        let (panel, history, camera, frame_ms) = (
+        let (panel, history, camera, frame_ms, grab) = (
             &mut self.panel,
             &self.history,
             &mut self.camera,
             self.frame_ms,
+            &mut self.grab,
         );
+        let mut pull: Option<Option<Pull>> = None;
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
             // The side panels have no fill of their own: they sit on the
             // scene's clear colour, which is close to egui's dark panel grey.
@@ -405,7 +412,49 @@ impl App {
                 viewport = rect;
                 let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
                 let d = resp.drag_delta();
-                if resp.dragged_by(egui::PointerButton::Primary) {
+                let primary = egui::PointerButton::Primary;
+                let ctrl = ui.input(|i| i.modifiers.ctrl || i.modifiers.command);
+                let ray = resp.interact_pointer_pos().map(|p| {
+                    let mut scene = crate::render::scene::Scene::empty(crate::view::UP);
+                    scene.camera = camera.camera();
+                    let size = glam::Vec2::new(rect.width(), rect.height());
+                    pick::ray_through(
+                        &scene,
+                        size,
+                        glam::Vec2::new(p.x - rect.min.x, p.y - rect.min.y),
+                    )
+                });
+                if ctrl
+                    && resp.drag_started_by(primary)
+                    && let (Some(r), Some(s)) = (ray, snap)
+                {
+                    let ends: Vec<glam::Vec3> = s.sample.link_ends.iter().map(v).collect();
+                    let reach = 0.04 * s.sample.link_ends.last().map_or(1.0, |x| x.norm()) as f32;
+                    *grab = pick::pick(&r, &ends, reach.max(0.05));
+                }
+                if let Some(g) = *grab {
+                    if resp.dragged_by(primary)
+                        && let Some(r) = ray
+                    {
+                        let cam = camera.camera();
+                        let target =
+                            pick::on_plane(&r, g.point, (cam.eye - cam.target).normalize());
+                        pull = Some(Some(Pull {
+                            link: g.link,
+                            arm: g.arm as f64,
+                            target: crate::physics::so3::V3::new(
+                                target.x as f64,
+                                target.y as f64,
+                                target.z as f64,
+                            ),
+                            stiffness: pick::PULL_STIFFNESS,
+                            damping: pick::PULL_DAMPING,
+                        }));
+                    } else {
+                        *grab = None;
+                        pull = Some(None);
+                    }
+                } else if resp.dragged_by(primary) {
                     camera.orbit(d.x, d.y);
                 } else if resp.dragged_by(egui::PointerButton::Secondary)
                     || resp.dragged_by(egui::PointerButton::Middle)
@@ -428,6 +477,9 @@ impl App {
             self.camera.follow(v(&s.sample.x));
         }
         self.camera.update(dt.min(0.1));
+        if let Some(p) = pull {
+            actions.push(Action::Physics(Command::Pull(p)));
+        }
         self.apply(actions);
         Some(full)
     }
@@ -456,12 +508,22 @@ impl App {
             ),
         );
         let scene = self.snapshot.as_ref().map(|s| {
-            self.playback.scene(
+            let mut scene = self.playback.scene(
                 &self.view,
                 &s.sample,
                 &self.panel.view,
                 self.camera.camera(),
-            )
+            );
+            // The mouse's spring, from the grabbed point to the pointer.
+            if let Some(p) = s.pull {
+                let ends: Vec<glam::Vec3> = s.sample.link_ends.iter().map(v).collect();
+                scene.lines.push(crate::render::scene::Polyline {
+                    points: vec![pick::point_of(&ends, p.link, p.arm as f32), v(&p.target)],
+                    color: [1.0, 0.85, 0.2, 1.0],
+                    fade: false,
+                });
+            }
+            scene
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
         gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
