@@ -611,19 +611,18 @@ fn two_simulate_runs_write_identical_files() {
     );
 }
 
-#[test]
-fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
-    let dir = tempfile::tempdir().unwrap();
+/// `render --gif` of Fig. 2 with these options; the decoded GIF frames.
+fn render_gif(dir: &Path, fps: &str, frames: &str, size: &str) -> Vec<image::Frame> {
     let sc = format!(
         "{}/assets/scenarios/fig2-taut-n1.toml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let gif = dir.path().join("run.gif");
+    let gif = dir.join("run.gif");
     let o = Command::new(BIN)
         .args([
-            "render", &sc, "--fps", "2", "--frames", "4", "--size", "64x48", "--out",
+            "render", &sc, "--fps", fps, "--frames", frames, "--size", size, "--out",
         ])
-        .arg(dir.path().join("frames"))
+        .arg(dir.join("frames"))
         .arg("--gif")
         .arg(&gif)
         .output()
@@ -633,9 +632,19 @@ fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
         std::fs::File::open(&gif).unwrap(),
     ))
     .unwrap();
-    let frames = image::AnimationDecoder::into_frames(decoder)
+    image::AnimationDecoder::into_frames(decoder)
         .collect_frames()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let frames = render_gif(dir.path(), "2", "4", "64x48");
     assert_eq!(frames.len(), 4);
 
     let mp4 = dir.path().join("run.mp4");
@@ -902,28 +911,7 @@ fn sweep_spells_nan_one_way_and_small_numbers_with_an_exponent() {
 #[test]
 fn gif_frame_delays_average_exactly_one_over_fps() {
     let dir = tempfile::tempdir().unwrap();
-    let sc = format!(
-        "{}/assets/scenarios/fig2-taut-n1.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let gif = dir.path().join("run.gif");
-    let o = Command::new(BIN)
-        .args([
-            "render", &sc, "--fps", "30", "--frames", "6", "--size", "32x24", "--out",
-        ])
-        .arg(dir.path().join("frames"))
-        .arg("--gif")
-        .arg(&gif)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
-        std::fs::File::open(&gif).unwrap(),
-    ))
-    .unwrap();
-    let frames = image::AnimationDecoder::into_frames(decoder)
-        .collect_frames()
-        .unwrap();
+    let frames = render_gif(dir.path(), "30", "6", "32x24");
     let delays_ms: Vec<u32> = frames
         .iter()
         .map(|f| {

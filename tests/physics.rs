@@ -47,6 +47,17 @@ fn random_state(n: usize, rng: &mut Lcg) -> State {
     s
 }
 
+/// The paper's vehicle on n links of random masses and lengths.
+fn random_model(n: usize, rng: &mut Lcg) -> Model {
+    Model::new(
+        0.755,
+        [0.0043, 0.0043, 0.0103],
+        (0..n).map(|_| 0.05 + 0.1 * rng.next().abs()).collect(),
+        (0..n).map(|_| 0.2 + rng.next().abs()).collect(),
+    )
+    .unwrap()
+}
+
 fn paper_model(n: usize) -> Model {
     Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap()
 }
@@ -55,13 +66,7 @@ fn paper_model(n: usize) -> Model {
 fn fast_solve_matches_dense_lu() {
     let mut rng = Lcg(7);
     for n in [1usize, 2, 3, 5, 20] {
-        let model = Model::new(
-            0.755,
-            [0.0043, 0.0043, 0.0103],
-            (0..n).map(|_| 0.05 + 0.1 * rng.next().abs()).collect(),
-            (0..n).map(|_| 0.2 + rng.next().abs()).collect(),
-        )
-        .unwrap();
+        let model = random_model(n, &mut rng);
         let mut dynamics = Dynamics::new(n);
         let mut acc = ChainAccel::new(n);
         for _ in 0..20 {
@@ -128,13 +133,7 @@ fn tension_matches_eqn_t_for_one_link() {
 fn loaded_sweep_matches_the_dense_solve() {
     let mut rng = Lcg(11);
     for n in [1usize, 2, 5, 20] {
-        let model = Model::new(
-            0.755,
-            [0.0043, 0.0043, 0.0103],
-            (0..n).map(|_| 0.05 + 0.1 * rng.next().abs()).collect(),
-            (0..n).map(|_| 0.2 + rng.next().abs()).collect(),
-        )
-        .unwrap();
+        let model = random_model(n, &mut rng);
         let mut dynamics = Dynamics::new(n);
         let mut acc = ChainAccel::new(n);
         for _ in 0..10 {

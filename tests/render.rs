@@ -214,9 +214,26 @@ fn slack_and_taut_tethers_have_different_colors() {
     assert!(r[0] > r[1] && r[0] > r[2]);
 }
 
-fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
+/// A shipped scenario by file name.
+fn shipped_scenario(name: &str) -> tetherquad::physics::scenario::Scenario {
     let path = format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap()
+}
+
+/// The scene of `s` as a still: the default camera and view options, no
+/// trail, rotors at rest.
+fn still_scene(view: &ScenarioView, s: &Sample) -> Scene {
+    view.scene(
+        s,
+        &Trail::new(2),
+        0.0,
+        &ViewOptions::default(),
+        view.default_camera(),
+    )
+}
+
+fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
+    let sc = shipped_scenario(name);
     let mut sim = tetherquad::physics::sim::Simulation::from_scenario(&sc).unwrap();
     let view = ScenarioView::new(&sc);
     let mut r = offscreen();
@@ -226,14 +243,10 @@ fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
             sim.step().unwrap();
         }
         let s = sim.sample();
-        let scene = view.scene(
-            &s,
-            &Trail::new(2),
-            0.0,
-            &ViewOptions::default(),
-            view.default_camera(),
+        out.push(
+            r.render(&still_scene(&view, &s), Some(&view.overlay(&s)))
+                .unwrap(),
         );
-        out.push(r.render(&scene, Some(&view.overlay(&s))).unwrap());
     }
     out
 }
@@ -371,11 +384,7 @@ fn to_segment(p: (f32, f32), a: (f32, f32), b: (f32, f32)) -> f32 {
 /// on the tether and in the overlay's text.
 #[test]
 fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
-    let path = format!(
-        "{}/assets/scenarios/fig5-flexible-n5.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    let sc = shipped_scenario("fig5-flexible-n5.toml");
     let mut sim = Simulation::from_scenario(&sc).unwrap();
     while sim.t < 1.0 - 1e-9 {
         sim.step().unwrap();
@@ -393,13 +402,7 @@ fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
         s.link_tension
     );
     let view = ScenarioView::new(&sc);
-    let scene = view.scene(
-        &s,
-        &Trail::new(2),
-        0.0,
-        &ViewOptions::default(),
-        view.default_camera(),
-    );
+    let scene = still_scene(&view, &s);
     let (w, h) = (320u32, 240u32);
     let mut r = Offscreen::new(OffscreenOptions {
         width: w,
@@ -444,14 +447,9 @@ fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
         sim.step().unwrap();
     }
     let s2 = sim.sample();
-    let scene2 = view.scene(
-        &s2,
-        &Trail::new(2),
-        0.0,
-        &ViewOptions::default(),
-        view.default_camera(),
-    );
-    let later = r.render(&scene2, Some(&view.overlay(&s2))).unwrap();
+    let later = r
+        .render(&still_scene(&view, &s2), Some(&view.overlay(&s2)))
+        .unwrap();
     let (mean2, bad2, count2) = compare_in(&golden, &later, on_tether);
     assert!(
         mean2 >= 1.0 || (bad2 as f64) >= 0.005 * count2 as f64,
@@ -515,7 +513,7 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
-    let sc = tetherquad::physics::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    let sc = shipped_scenario("fig3-taut-n5-T10.toml");
     let view = ScenarioView::new(&sc);
     let mut sim = Simulation::from_scenario(&sc).unwrap();
     // The same adapter choice and MSAA as the command (auto: none on software).

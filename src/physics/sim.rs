@@ -251,9 +251,12 @@ impl Simulation {
         self.pull
     }
 
-    /// The loads on the chain in state `s` when something pulls it.
-    fn loads_in(&mut self, from_stage: bool) -> Option<&LinkLoads> {
-        let pull = self.pull?;
+    /// Fills `self.loads` for the stage (or the state) when something pulls
+    /// the chain: the weights plus the spring. Returns whether it did.
+    fn update_loads(&mut self, from_stage: bool) -> bool {
+        let Some(pull) = self.pull else {
+            return false;
+        };
         let s = if from_stage { &self.stage } else { &self.state };
         let f = pull.force(&self.model, s);
         self.loads.clone_from(&self.weights);
@@ -262,7 +265,7 @@ impl Simulation {
         } else {
             self.loads.vehicle += f;
         }
-        Some(&self.loads)
+        true
     }
 
     fn disturbance_at(&self, t: f64) -> V3 {
@@ -278,10 +281,7 @@ impl Simulation {
             self.controller.evaluate(&self.model, t, s)
         };
         let force = c.u + self.disturbance_at(t);
-        let pulled = self.pull.is_some();
-        if pulled {
-            self.loads_in(from_stage);
-        }
+        let pulled = self.update_loads(from_stage);
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
         // The attitude feedforward swept the chain with this very force (and
@@ -384,12 +384,12 @@ impl Simulation {
     /// Records the current instant (evaluates the controller and the
     /// dynamics once more; nothing is changed).
     pub fn sample(&mut self) -> Sample {
-        self.controller.begin_step(self.t);
         let mut out = Sample {
             t: 0.0,
             x: V3::zeros(),
             v: V3::zeros(),
-            control: self.controller.evaluate(&self.model, self.t, &self.state),
+            // Filled by sample_into (one controller evaluation, not two).
+            control: ControlOutput::zero(),
             tension: 0.0,
             link_tension: Vec::new(),
             energy: 0.0,
@@ -407,7 +407,7 @@ impl Simulation {
         self.controller.begin_step(self.t);
         let c = self.controller.evaluate(&self.model, self.t, &self.state);
         let force = c.u + self.disturbance_at(self.t);
-        let pulled = self.loads_in(false).is_some();
+        let pulled = self.update_loads(false);
         let s = &self.state;
         self.dynamics.chain_loaded(
             &self.model,

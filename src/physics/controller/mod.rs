@@ -376,7 +376,7 @@ impl Controller {
 }
 
 impl ControlOutput {
-    fn zero() -> Self {
+    pub(crate) fn zero() -> Self {
         Self {
             u: V3::zeros(),
             u_cmd: V3::zeros(),
