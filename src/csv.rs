@@ -14,8 +14,23 @@ pub const COLUMNS: [&str; 29] = [
 
 /// Extra columns after the link end points (an extension; nothing renamed):
 /// the desired position `x_d` (NaN-free: 0 where the mode has none), the
-/// desired tension `T_d` (0 where none) and whether a limit clipped the input.
-pub const EXTRA_COLUMNS: [&str; 5] = ["xd_x", "xd_y", "xd_z", "tension_d", "saturated"];
+/// desired tension `T_d` (0 where none) and whether a limit clipped the input;
+/// then SPEC §6's ground station `p0`, the wind at the vehicle and the power
+/// of all drag forces (0 without an environment).
+pub const EXTRA_COLUMNS: [&str; 12] = [
+    "xd_x",
+    "xd_y",
+    "xd_z",
+    "tension_d",
+    "saturated",
+    "anchor_x",
+    "anchor_y",
+    "anchor_z",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+    "drag_power",
+];
 
 /// The column of coordinate `axis` (0, 1, 2: x, y, z) of the end point of
 /// link `i` (1-based): `link{i}_x` ….
@@ -79,6 +94,12 @@ pub fn row(s: &Sample, out: &mut String) {
         xd.z,
         c.tension_d.unwrap_or(0.0),
         u8::from(c.saturated)
+    );
+    let (p, w) = (&s.anchor, &s.wind);
+    let _ = write!(
+        out,
+        ",{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+        p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power
     );
     out.push('\n');
 }

@@ -220,6 +220,18 @@ impl LinkLoads {
         }
     }
 
+    /// [`LinkLoads::weights`] in place, without allocating once sized.
+    pub fn set_weights(&mut self, model: &Model, g: &V3) {
+        let n = model.n();
+        self.force.resize(n, V3::zeros());
+        self.moment.resize(n, V3::zeros());
+        for (i, m) in model.link_mass.iter().enumerate() {
+            self.force[i] = g * *m;
+            self.moment[i] = g * (0.5 * m);
+        }
+        self.vehicle = g * model.m;
+    }
+
     /// Adds a force `f` at the fraction `arm` ∈ [0, 1] of link `i`.
     pub fn add_force(&mut self, i: usize, f: &V3, arm: f64) {
         self.force[i] += f;
@@ -344,7 +356,19 @@ impl Dynamics {
     /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
-        affine_with::<Fast>(&mut self.affine, model, q, omega)
+        affine_with::<Fast>(&mut self.affine, model, q, omega, None)
+    }
+
+    /// [`Dynamics::x_ddot_affine`] with `loads` in place of the weights
+    /// (a moving anchor's apparent gravity: what the controller knows).
+    pub fn x_ddot_affine_loaded(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        loads: Option<&LinkLoads>,
+    ) -> (V3, M3) {
+        affine_with::<Fast>(&mut self.affine, model, q, omega, loads)
     }
 }
 
@@ -390,14 +414,14 @@ fn affine_with<T: Lanes>(
     model: &Model,
     q: &[V3],
     omega: &[V3],
+    loads: Option<&LinkLoads>,
 ) -> (V3, M3) {
-    let top = [
-        T::from_v3(&(E3 * (model.m * model.g))),
-        T::e(0),
-        T::e(1),
-        T::e(2),
-    ];
-    s.backward::<T, false>(model, q, omega, top, None);
+    let weight = match loads {
+        None => E3 * (model.m * model.g),
+        Some(l) => l.vehicle,
+    };
+    let top = [T::from_v3(&weight), T::e(0), T::e(1), T::e(2)];
+    s.backward::<T, false>(model, q, omega, top, loads);
     let a = s.forward(model, |_, _: &T, _: &T| {});
     (
         a[0].v3(),
@@ -522,8 +546,8 @@ mod tests {
         assert_eq!(x3, x1);
         let (mut f1, mut f2) = (ChainSolver::<4>::new(n), ChainSolver::<4>::new(n));
         assert_eq!(
-            affine_with::<Avx>(&mut f1, &model, &q, &w),
-            affine_with::<L4>(&mut f2, &model, &q, &w)
+            affine_with::<Avx>(&mut f1, &model, &q, &w, None),
+            affine_with::<L4>(&mut f2, &model, &q, &w, None)
         );
     }
 }

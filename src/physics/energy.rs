@@ -2,14 +2,23 @@
 //! conserved when `u = 0`, `M = 0`.
 
 use super::model::Model;
-use super::so3::E3;
+use super::so3::{E3, V3};
 use super::state::State;
 
 /// O(n) evaluation from the link velocities: per link
 /// `𝒯_i = ½ m_i ‖ẋ_{i−1}‖² + ½ m_i l_i ẋ_{i−1}·q̇_i + ⅙ m_i l_i² ‖q̇_i‖²`,
 /// `𝒰_i = −m_i g e3·(x_{i−1} + ½ l_i q_i)`; then the quadrotor.
 pub fn total_energy(model: &Model, s: &State) -> f64 {
-    let (mut x, mut v) = (super::so3::V3::zeros(), super::so3::V3::zeros());
+    // The same operations as with an anchor at rest at 0: the same bits.
+    total_energy_moving(model, s, &V3::zeros(), &V3::zeros())
+}
+
+/// [`total_energy`] with the anchor at `p0` moving at `v0` (SPEC §6): the
+/// kinetic energy relative to the inertial frame and the potential of the
+/// inertial heights, so that its change is the work of the thrust, the
+/// drag and the ground station.
+pub fn total_energy_moving(model: &Model, s: &State, p0: &V3, v0: &V3) -> f64 {
+    let (mut x, mut v) = (*p0, *v0);
     let mut e = 0.0;
     for i in 0..s.n() {
         let (mi, li) = (model.link_mass[i], model.link_len[i]);

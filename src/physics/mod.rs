@@ -4,6 +4,7 @@
 pub mod controller;
 pub mod dynamics;
 pub mod energy;
+pub mod environment;
 pub mod hanging;
 mod lanes;
 pub mod linearization;

@@ -10,12 +10,9 @@ impl Simulation {
     /// The simulation a scenario describes, at its initial state.
     pub fn from_scenario(s: &Scenario) -> Result<Simulation, ControllerError> {
         let controller = Controller::new(s.controller, &s.model, &s.initial)?;
-        Ok(Simulation::new(
-            s.model.clone(),
-            controller,
-            s.initial.clone(),
-            s.dt,
-        ))
+        let mut sim = Simulation::new(s.model.clone(), controller, s.initial.clone(), s.dt);
+        sim.set_environment(s.environment.clone());
+        Ok(sim)
     }
 }
 

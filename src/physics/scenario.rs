@@ -14,6 +14,7 @@
 use super::controller::{
     AttitudeGains, ControllerConfig, FlexibleGains, Limits, Mode, ModelKind, OpenLoop, TautGains,
 };
+use super::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use super::hanging::{HangingError, hanging_directions};
 use super::model::Model;
 use super::so3::{V3, rotation_from_quaternion};
@@ -37,6 +38,10 @@ pub struct ScenarioFile {
     pub initial: InitialSection,
     pub controller: ControllerSection,
     pub simulation: SimulationSection,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment: Option<EnvironmentSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<AnchorSection>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -48,6 +53,9 @@ pub struct QuadrotorSection {
     pub max_thrust: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_moment: Option<f64>,
+    /// `C_d A`, m² (SPEC §6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_area: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -62,6 +70,11 @@ pub struct TetherSection {
     pub link_masses: Option<Vec<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub link_lengths: Option<Vec<f64>>,
+    /// m (SPEC §6); 0 = no tether drag.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_coefficient: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -151,6 +164,65 @@ pub struct SimulationSection {
     pub dt: f64,
     pub duration: f64,
 }
+
+/// `[environment]` (SPEC §6).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub air_density: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindSection>,
+}
+
+/// `[environment.wind]` (SPEC §6).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_height: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shear_exponent: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turbulence: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intensity: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_scale: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<i64>,
+}
+
+/// `[anchor]` (SPEC §6; `acceleration` is an extension).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnchorSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub harmonic: Vec<HarmonicSection>,
+}
+
+/// `[[anchor.harmonic]]`: `p0 += amplitude·sin(2πt/period + phase)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicSection {
+    pub amplitude: [f64; 3],
+    pub period: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+}
+
+/// Defaults of SPEC §6 for omitted keys.
+pub const DEFAULT_AIR_DENSITY: f64 = 1.225;
+pub const DEFAULT_REFERENCE_HEIGHT: f64 = 10.0;
+pub const DEFAULT_GUST_INTENSITY: f64 = 1.0;
+pub const DEFAULT_GUST_LENGTH: f64 = 50.0;
+pub const DEFAULT_TETHER_CD: f64 = 1.2;
 
 // The defaults of the gain tables are the controllers' own defaults
 // ([`TautGains::default`] and the others): one source for the scenario, the
@@ -248,6 +320,8 @@ pub struct Scenario {
     /// Allowed, but likely to go wrong (e.g. attitude poles past RK4's
     /// stability bound at this dt): printed by every command.
     pub warnings: Vec<String>,
+    /// Wind, drag and the ground station (SPEC §6).
+    pub environment: Environment,
     /// Facts worth a `--verbose` line, not a warning (the paper's own `J`
     /// violates the rigid-body triangle inequality: accepted, SPEC §1).
     pub notes: Vec<String>,
@@ -304,6 +378,7 @@ impl Scenario {
             .into_iter()
             .collect();
         let (dt, duration) = simulation(&file.simulation)?;
+        let environment = environment(&file)?;
         Ok(Self {
             name: file.name.clone(),
             model,
@@ -311,6 +386,7 @@ impl Scenario {
             controller,
             dt,
             duration,
+            environment,
             file,
             warnings,
             notes,
@@ -644,6 +720,142 @@ fn simulation(sim: &SimulationSection) -> Result<(f64, f64), ScenarioError> {
         );
     }
     Ok((dt, duration))
+}
+
+/// A number ≥ 0 (a density, a diameter, an intensity).
+fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
+    if !v.is_finite() {
+        return err(key, format!("must be a finite number, got {v}"));
+    }
+    if v < 0.0 {
+        return err(key, format!("must be ≥ 0, got {v}"));
+    }
+    Ok(v)
+}
+
+/// `[environment]`, `[environment.wind]`, the drag keys of `[tether]` and
+/// `[quadrotor]`, and `[anchor]` (SPEC §6), in the order of the file.
+fn environment(file: &ScenarioFile) -> Result<Environment, ScenarioError> {
+    let drag_area = file
+        .quadrotor
+        .drag_area
+        .map(|v| non_negative("[quadrotor] drag_area", v))
+        .transpose()?
+        .unwrap_or(0.0);
+    let diameter = file
+        .tether
+        .diameter
+        .map(|v| non_negative("[tether] diameter", v))
+        .transpose()?
+        .unwrap_or(0.0);
+    let cd = file
+        .tether
+        .drag_coefficient
+        .map(|v| non_negative("[tether] drag_coefficient", v))
+        .transpose()?
+        .unwrap_or(DEFAULT_TETHER_CD);
+    let section = file.environment.clone().unwrap_or_default();
+    let air_density = section
+        .air_density
+        .map(|v| non_negative("[environment] air_density", v))
+        .transpose()?
+        .unwrap_or(DEFAULT_AIR_DENSITY);
+    let wind = wind(&section.wind.unwrap_or_default())?;
+    let anchor = anchor(&file.anchor.clone().unwrap_or_default())?;
+    Ok(Environment {
+        air_density,
+        wind,
+        tether_diameter: diameter,
+        tether_cd: cd,
+        vehicle_drag_area: drag_area,
+        anchor,
+    })
+}
+
+fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
+    const T: &str = "[environment.wind]";
+    let mean = w
+        .mean
+        .map(|v| finite3(&format!("{T} mean"), &v))
+        .transpose()?
+        .unwrap_or_else(V3::zeros);
+    let reference_height = w
+        .reference_height
+        .map(|v| positive(&format!("{T} reference_height"), v))
+        .transpose()?
+        .unwrap_or(DEFAULT_REFERENCE_HEIGHT);
+    let shear_exponent = w
+        .shear_exponent
+        .map(|v| non_negative(&format!("{T} shear_exponent"), v))
+        .transpose()?
+        .unwrap_or(0.0);
+    let intensity = w
+        .intensity
+        .map(|v| non_negative(&format!("{T} intensity"), v))
+        .transpose()?
+        .unwrap_or(DEFAULT_GUST_INTENSITY);
+    let length_scale = w
+        .length_scale
+        .map(|v| positive(&format!("{T} length_scale"), v))
+        .transpose()?
+        .unwrap_or(DEFAULT_GUST_LENGTH);
+    let seed = match w.seed {
+        Some(s) if s < 0 => return err(&format!("{T} seed"), format!("must be ≥ 0, got {s}")),
+        Some(s) => s as u64,
+        None => 0,
+    };
+    let gusts = match w.turbulence.as_deref() {
+        None | Some("none") => None,
+        Some("dryden") if intensity == 0.0 => None,
+        Some("dryden") => Some(Gusts::dryden(intensity, length_scale, &mean, seed)),
+        Some(other) => {
+            return err(
+                &format!("{T} turbulence"),
+                format!("must be \"none\" or \"dryden\", got \"{other}\""),
+            );
+        }
+    };
+    Ok(Wind {
+        mean,
+        reference_height,
+        shear_exponent,
+        gusts,
+    })
+}
+
+fn anchor(a: &AnchorSection) -> Result<Anchor, ScenarioError> {
+    let velocity = a
+        .velocity
+        .map(|v| finite3("[anchor] velocity", &v))
+        .transpose()?
+        .unwrap_or_else(V3::zeros);
+    let acceleration = a
+        .acceleration
+        .map(|v| finite3("[anchor] acceleration", &v))
+        .transpose()?
+        .unwrap_or_else(V3::zeros);
+    let harmonics = a
+        .harmonic
+        .iter()
+        .enumerate()
+        .map(|(k, h)| {
+            let key = |name: &str| format!("[[anchor.harmonic]] #{} {name}", k + 1);
+            let phase = h.phase.unwrap_or(0.0);
+            if !phase.is_finite() {
+                return err(&key("phase"), format!("must be finite, got {phase}"));
+            }
+            Ok(AnchorHarmonic {
+                amplitude: finite3(&key("amplitude"), &h.amplitude)?,
+                period: positive(&key("period"), h.period)?,
+                phase,
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Anchor {
+        velocity,
+        acceleration,
+        harmonics,
+    })
 }
 
 /// Parsing TOML text failed.

@@ -9,9 +9,10 @@
 //! the manifold invariant, so the projection only removes the O(dt⁵) local
 //! error normal to it and keeps 4th order. All scratch is allocated once.
 
-use super::controller::{ControlOutput, Controller, ControllerConfig, Mode, ModelKind};
+use super::controller::{ControlOutput, Controller, ControllerConfig, Frame, Mode, ModelKind};
 use super::dynamics::{ChainAccel, Dynamics, LinkLoads, body_rate_dot};
-use super::energy::total_energy;
+use super::energy::total_energy_moving;
+use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
 use super::so3::{E3, M3, V3, hat};
 use super::state::State;
@@ -129,6 +130,12 @@ pub struct Sample {
     /// End points `x_i`.
     pub link_ends: Vec<V3>,
     pub q: Vec<V3>,
+    /// The ground station `p0` (SPEC §6; 0 for a fixed anchor).
+    pub anchor: V3,
+    /// The wind at the vehicle, gusts included (inertial).
+    pub wind: V3,
+    /// Power of all drag forces, W.
+    pub drag_power: f64,
 }
 
 /// A simulation in progress.
@@ -157,6 +164,10 @@ pub struct Simulation {
     /// The loads of a stage while something pulls: the weights, plus the pull.
     weights: LinkLoads,
     loads: LinkLoads,
+    /// Wind, drag and the ground station (SPEC §6).
+    env: Environment,
+    /// The environment at the last evaluation.
+    env_now: EnvironmentSample,
 }
 
 /// A spring from a point of the chain to a point in space, as MuJoCo's
@@ -194,6 +205,13 @@ impl Pull {
         (x, v)
     }
 
+    /// The spring's force on the point in state `s` (relative to an anchor
+    /// at `p0` moving at `v0`; the target is inertial).
+    pub fn force_moving(&self, model: &Model, s: &State, p0: &V3, v0: &V3) -> V3 {
+        let (x, v) = self.point(model, s);
+        (self.target - (x + p0)) * self.stiffness - (v + v0) * self.damping
+    }
+
     /// The spring's force on the point in state `s`.
     pub fn force(&self, model: &Model, s: &State) -> V3 {
         let (x, v) = self.point(model, s);
@@ -221,7 +239,26 @@ impl Simulation {
             pull: None,
             weights: LinkLoads::default(),
             loads: LinkLoads::default(),
+            env: Environment::default(),
+            env_now: EnvironmentSample::default(),
         }
+    }
+
+    /// Puts the run in `env` from now on (wind, drag, a moving anchor).
+    pub fn set_environment(&mut self, env: Environment) {
+        self.env = env;
+        self.env_now = EnvironmentSample::default();
+    }
+
+    pub fn environment(&self) -> &Environment {
+        &self.env
+    }
+
+    /// Whether the environment changes the dynamics: drag, or an anchor
+    /// that accelerates (an anchor at constant velocity is a Galilean frame:
+    /// the plain sweep, only the positions are offset).
+    fn env_loads(&self) -> bool {
+        self.env.drags() || self.env.anchor.accelerates()
     }
 
     /// Steps at `dt` from now on (the window's step control); time goes on
@@ -251,21 +288,44 @@ impl Simulation {
         self.pull
     }
 
-    /// Fills `self.loads` for the stage (or the state) when something pulls
-    /// the chain: the weights plus the spring. Returns whether it did.
-    fn update_loads(&mut self, from_stage: bool) -> bool {
-        let Some(pull) = self.pull else {
-            return false;
-        };
-        let s = if from_stage { &self.stage } else { &self.state };
-        let f = pull.force(&self.model, s);
-        self.loads.clone_from(&self.weights);
-        if pull.link < s.n() {
-            self.loads.add_force(pull.link, &f, pull.arm);
-        } else {
-            self.loads.vehicle += f;
+    /// Fills `self.loads` for the stage (or the state) at `t` when anything
+    /// besides the weights in `g e3` acts on the chain: the environment
+    /// (apparent weights and drag) and the window's pull. Returns whether it
+    /// did, and whether the controller knows every load (then its sweep is
+    /// the plant's). Tells the controller the anchor's frame.
+    fn update_loads(&mut self, t: f64, from_stage: bool) -> (bool, bool) {
+        let env = self.env_loads();
+        let mut frame = None;
+        if self.env.anchor.moves() {
+            let a = self.env.anchor.at(t);
+            self.env_now.anchor = a;
+            if self.env.anchor.accelerates() {
+                frame = Some(Frame {
+                    gravity: E3 * self.model.g - a.a,
+                    gravity_rate: -a.j,
+                });
+            }
         }
-        true
+        self.controller.set_frame(frame);
+        if !env && self.pull.is_none() {
+            return (false, true);
+        }
+        let s = if from_stage { &self.stage } else { &self.state };
+        if env {
+            self.env_now = self.env.loads(&self.model, s, t, &mut self.loads);
+        } else {
+            self.loads.clone_from(&self.weights);
+        }
+        if let Some(pull) = self.pull {
+            let a = self.env_now.anchor;
+            let f = pull.force_moving(&self.model, s, &a.p, &a.v);
+            if pull.link < s.n() {
+                self.loads.add_force(pull.link, &f, pull.arm);
+            } else {
+                self.loads.vehicle += f;
+            }
+        }
+        (true, self.pull.is_none() && !self.env.drags())
     }
 
     fn disturbance_at(&self, t: f64) -> V3 {
@@ -276,20 +336,20 @@ impl Simulation {
     }
 
     fn eval(&mut self, t: f64, which: usize, from_stage: bool) {
+        let (loaded, known) = self.update_loads(t, from_stage);
         let c = {
             let s = if from_stage { &self.stage } else { &self.state };
             self.controller.evaluate(&self.model, t, s)
         };
         let force = c.u + self.disturbance_at(t);
-        let pulled = self.update_loads(from_stage);
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
-        // The attitude feedforward swept the chain with this very force (and
-        // no pull, which the controller does not know).
-        match self.controller.omega_dot_for(&force).filter(|_| !pulled) {
+        // The attitude feedforward swept the chain with this very force and
+        // these loads (not the pull or the drag, which it does not know).
+        match self.controller.omega_dot_for(&force).filter(|_| known) {
             Some(omega_dot) => k.omega.copy_from_slice(omega_dot),
             None => {
-                let loads = pulled.then_some(&self.loads);
+                let loads = loaded.then_some(&self.loads);
                 self.dynamics.omega_dot_loaded(
                     &self.model,
                     &s.q,
@@ -396,6 +456,9 @@ impl Simulation {
             r: M3::zeros(),
             link_ends: Vec::new(),
             q: Vec::new(),
+            anchor: V3::zeros(),
+            wind: V3::zeros(),
+            drag_power: 0.0,
         };
         self.sample_into(&mut out);
         out
@@ -405,31 +468,60 @@ impl Simulation {
     pub fn sample_into(&mut self, out: &mut Sample) {
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
-        let c = self.controller.evaluate(&self.model, self.t, &self.state);
+        let (loaded, _) = self.update_loads(self.t, false);
+        let mut c = self.controller.evaluate(&self.model, self.t, &self.state);
         let force = c.u + self.disturbance_at(self.t);
-        let pulled = self.update_loads(false);
         let s = &self.state;
         self.dynamics.chain_loaded(
             &self.model,
             &s.q,
             &s.omega,
             &force,
-            pulled.then_some(&self.loads),
+            loaded.then_some(&self.loads),
             &mut self.accel,
         );
+        let moves = self.env.anchor.moves();
+        let (p0, v0) = if moves {
+            (self.env_now.anchor.p, self.env_now.anchor.v)
+        } else {
+            (V3::zeros(), V3::zeros())
+        };
         out.t = self.t;
         out.x = s.position(&self.model.link_len);
         out.v = s.velocity(&self.model.link_len);
+        s.link_ends(&self.model.link_len, &mut out.link_ends);
+        // Positions in the inertial frame (the controllers' are relative);
+        // nothing is added for a fixed anchor, not even 0 (−0 + 0 = +0).
+        if moves {
+            c.x_d = c.x_d.map(|x| x + p0);
+            out.x += p0;
+            out.v += v0;
+            for p in &mut out.link_ends {
+                *p += p0;
+            }
+        }
         out.control = c;
         out.tension = self.accel.tension(&s.q);
         out.link_tension.clear();
         out.link_tension
             .extend((0..s.n()).map(|i| self.accel.link_tension(&s.q, i)));
-        out.energy = total_energy(&self.model, s);
+        out.energy = total_energy_moving(&self.model, s, &p0, &v0);
         out.r = s.r;
-        s.link_ends(&self.model.link_len, &mut out.link_ends);
         out.q.clear();
         out.q.extend_from_slice(&s.q);
+        out.anchor = p0;
+        if self.env.wind.blows() || self.env.drags() {
+            if !self.env_loads() {
+                // Wind, but nothing it acts on: still reported at the vehicle.
+                let x = out.x;
+                self.env_now.wind_at_vehicle = self.env.wind_at(&x, &p0, self.t);
+            }
+            out.wind = self.env_now.wind_at_vehicle;
+            out.drag_power = self.env_now.drag_power;
+        } else {
+            out.wind = V3::zeros();
+            out.drag_power = 0.0;
+        }
     }
 }
 

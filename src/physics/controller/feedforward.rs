@@ -29,7 +29,8 @@
 //! controller call, O(n). The controller knows neither external
 //! disturbances nor actuator limits beyond the thrust bound.
 
-use crate::physics::dynamics::Dynamics;
+use super::Frame;
+use crate::physics::dynamics::{Dynamics, LinkLoads};
 use crate::physics::model::Model;
 use crate::physics::so3::{E3, V3};
 use crate::physics::state::State;
@@ -55,6 +56,9 @@ pub struct Feedforward {
     vehicle: [V3; 4],
     /// The thrust `omega_dot` was computed with, until the next evaluation.
     force: Option<V3>,
+    /// The apparent weights at `t` and at `t + JERK_EPS` (moving anchor).
+    weights: LinkLoads,
+    weights_eps: LinkLoads,
 }
 
 /// The vehicle's thrust magnitude as the plant will apply it.
@@ -82,6 +86,8 @@ impl Feedforward {
             w_path: z,
             vehicle: [V3::zeros(); 4],
             force: None,
+            weights: LinkLoads::default(),
+            weights_eps: LinkLoads::default(),
         }
     }
 
@@ -130,7 +136,8 @@ impl Feedforward {
     /// loop. `u0` is its thrust at `(t, s)`; `outer(τ, point)` evaluates it
     /// at `t + τ` on the path. `chain`: the outer loop reads the whole chain
     /// (flexible); otherwise only the vehicle's position and velocity (taut),
-    /// and the path costs O(1) per evaluation instead of O(n).
+    /// and the path costs O(1) per evaluation instead of O(n). `frame`: the
+    /// apparent gravity of a moving anchor (`None`: `g e3`).
     #[allow(clippy::too_many_arguments)]
     pub fn predict(
         &mut self,
@@ -140,6 +147,7 @@ impl Feedforward {
         thrust: AppliedThrust,
         h: f64,
         chain: bool,
+        frame: Option<&Frame>,
         mut outer: impl FnMut(f64, PathPoint<'_>) -> V3,
     ) -> [V3; 2] {
         let n = s.n();
@@ -150,10 +158,15 @@ impl Feedforward {
         let f = thrust.f;
         // The integrator's force is `−(R e3) f` too: the same bits.
         let u_a = -b3 * f;
-        self.dynamics
-            .omega_dot(model, &s.q, &s.omega, &u_a, &mut self.omega_dot);
-        self.force = Some(u_a);
         let e = JERK_EPS;
+        if let Some(fr) = frame {
+            self.weights.set_weights(model, &fr.gravity);
+            self.weights_eps.set_weights(model, &fr.gravity_at(e));
+        }
+        let w0 = frame.map(|_| &self.weights);
+        self.dynamics
+            .omega_dot_loaded(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
+        self.force = Some(u_a);
         let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
         for i in 0..n {
             let l = model.link_len[i];
@@ -191,11 +204,12 @@ impl Feedforward {
         };
         let u_a_dot = -(b3 * f_dot + b3_dot * f);
 
-        self.dynamics.omega_dot(
+        self.dynamics.omega_dot_loaded(
             model,
             &self.q_eps,
             &self.w_eps,
             &(u_a + u_a_dot * e),
+            frame.map(|_| &self.weights_eps),
             &mut self.omega_dot_eps,
         );
         let mut jerk = V3::zeros();

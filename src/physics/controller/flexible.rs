@@ -3,7 +3,7 @@
 //! (eqn uFT with `𝓕`, `𝓑` of (eqn xddotFT)); afterwards the linear stabilizer
 //! of (eqn uLC) with LQR gains for (eqn LEOM) damps the whole chain.
 
-use crate::physics::dynamics::Dynamics;
+use crate::physics::dynamics::{Dynamics, LinkLoads};
 use crate::physics::linearization::{lqr_gain, xi_of};
 use crate::physics::lqr::LqrError;
 use crate::physics::model::Model;
@@ -62,6 +62,8 @@ pub struct FlexibleLaw {
     lqr_weights: (f64, f64),
     affine: Dynamics,
     total_mass_g: f64,
+    /// The apparent weights under a moving anchor (scratch).
+    weights: LinkLoads,
 }
 
 /// What the flexible law computed.
@@ -93,6 +95,7 @@ impl FlexibleLaw {
             lqr_weights: (f64::NAN, f64::NAN),
             affine: Dynamics::new(n),
             total_mass_g: model.total_mass() * model.g,
+            weights: LinkLoads::default(),
         };
         law.update_lqr(model)?;
         Ok(law)
@@ -130,7 +133,9 @@ impl FlexibleLaw {
     }
 
     /// (eqn uFT) while tracking, (eqn uLC) when `stabilizing`
-    /// (see [`FlexibleLaw::stabilizing_at`]).
+    /// (see [`FlexibleLaw::stabilizing_at`]). `gravity`: the apparent
+    /// gravity `g e3 − p̈0` of a moving anchor, which the ground station
+    /// reports (`None`: `g e3`); it enters `𝓕` and the hover thrust.
     pub fn thrust(
         &mut self,
         model: &Model,
@@ -138,10 +143,14 @@ impl FlexibleLaw {
         q: &[V3],
         w: &[V3],
         stabilizing: bool,
+        gravity: Option<&V3>,
     ) -> FlexibleOutput {
         if stabilizing {
             // (eqn uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
-            let mut u = -E3 * self.total_mass_g;
+            let mut u = match gravity {
+                None => -E3 * self.total_mass_g,
+                Some(g) => -g * model.total_mass(),
+            };
             for i in 0..q.len() {
                 let xi = xi_of(&q[i]);
                 u -= self.k_x[i] * nalgebra::Vector2::new(xi.x, xi.y);
@@ -162,7 +171,11 @@ impl FlexibleLaw {
         let (yd, yd_dot, yd_ddot) = self.reference.at(t - self.t0);
         let (e_x, e_v) = (x - yd, v - yd_dot);
         // (eqn xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
-        let (x0dd, b_x) = self.affine.x_ddot_affine(model, q, w);
+        let weights = gravity.map(|g| {
+            self.weights.set_weights(model, g);
+            &self.weights
+        });
+        let (x0dd, b_x) = self.affine.x_ddot_affine_loaded(model, q, w, weights);
         let accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
         let (u, cond) = damped_solve(&b_x, &(accel - x0dd));
         FlexibleOutput {

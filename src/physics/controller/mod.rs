@@ -132,6 +132,23 @@ pub enum ControllerError {
     Lqr(#[from] crate::physics::lqr::LqrError),
 }
 
+/// What a moving ground station reports to the controller (SPEC §6): the
+/// apparent gravity `g e3 − p̈0(t)` of its frame, and its rate `−p⃛0(t)`,
+/// for the feedforward's predictions at `t ± h`. The controller acts on the
+/// state relative to the anchor; it does not know the wind.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub gravity: V3,
+    pub gravity_rate: V3,
+}
+
+impl Frame {
+    /// The apparent gravity `tau` seconds later, to first order.
+    pub fn gravity_at(&self, tau: f64) -> V3 {
+        self.gravity + self.gravity_rate * tau
+    }
+}
+
 /// A controller with its scratch space. Gains can be changed between
 /// evaluations ([`Controller::set_config`]) without a reset.
 #[derive(Clone, Debug)]
@@ -142,6 +159,8 @@ pub struct Controller {
     feedforward: feedforward::Feedforward,
     /// Flexible mode: the law of the current step (see [`Controller::begin_step`]).
     stabilizing: bool,
+    /// The moving anchor's frame at the next evaluation (`None`: fixed).
+    frame: Option<Frame>,
 }
 
 impl Controller {
@@ -157,6 +176,7 @@ impl Controller {
             flexible: None,
             feedforward: feedforward::Feedforward::new(model.n()),
             stabilizing: false,
+            frame: None,
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -212,6 +232,12 @@ impl Controller {
             .is_some_and(|law| law.stabilizing_at(t));
     }
 
+    /// The frame of a moving anchor for the evaluations that follow
+    /// (`None`: the paper's fixed pivot and `g e3`).
+    pub fn set_frame(&mut self, frame: Option<Frame>) {
+        self.frame = frame;
+    }
+
     /// `ω̇_i` that the last [`Controller::evaluate`] computed for its
     /// feedforward, when the plant's force is exactly `force` (the full
     /// model's thrust without a disturbance): the integrator reuses it.
@@ -227,7 +253,8 @@ impl Controller {
                 let (q, w) = taut::link_state(&model.link_len, &s.q, &s.omega);
                 let r = g.trajectory.at(t);
                 let (e_q, e_w) = taut::errors(&q, &w, &r);
-                out.u_cmd = taut::thrust(&g, &self.link, &q, &w, &r);
+                let gravity = self.frame.map(|f| f.gravity);
+                out.u_cmd = taut::thrust_in(&g, &self.link, &q, &w, &r, gravity.as_ref());
                 out.e_q = e_q.norm();
                 out.e_w = e_w.norm();
                 out.q_d = Some(r.q);
@@ -236,7 +263,8 @@ impl Controller {
             }
             Mode::Flexible(_) => {
                 let law = self.flexible.as_mut()?;
-                let fo = law.thrust(model, t, &s.q, &s.omega, self.stabilizing);
+                let gravity = self.frame.map(|f| f.gravity);
+                let fo = law.thrust(model, t, &s.q, &s.omega, self.stabilizing, gravity.as_ref());
                 out.u_cmd = fo.u;
                 out.x_d = Some(fo.x_ref);
                 out.stabilizing = fo.stabilizing;
@@ -270,25 +298,31 @@ impl Controller {
             flexible,
             feedforward,
             stabilizing,
+            frame,
         } = self;
+        let frame = frame.as_ref();
+        let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
         match config.mode {
             Mode::Taut(g) => {
                 let refs = [g.trajectory.at(t - h), g.trajectory.at(t + h)];
                 // For n = 1 the law reads the link itself (as at t), so the
                 // path carries the chain; for n > 1 only the vehicle.
                 let single = s.n() == 1;
-                feedforward.predict(model, s, u0, thrust, h, single, |tau, p| {
+                feedforward.predict(model, s, u0, thrust, h, single, frame, |tau, p| {
                     let (q, w) = if single {
                         (p.q[0], p.omega[0])
                     } else {
                         taut::virtual_link(&p.x, &p.v)
                     };
-                    taut::thrust(&g, link, &q, &w, &refs[usize::from(tau > 0.0)])
+                    let r = &refs[usize::from(tau > 0.0)];
+                    taut::thrust_in(&g, link, &q, &w, r, gravity(tau).as_ref())
                 })
             }
             Mode::Flexible(_) => match flexible.as_mut() {
-                Some(law) => feedforward.predict(model, s, u0, thrust, h, true, |tau, p| {
-                    law.thrust(model, t + tau, p.q, p.omega, *stabilizing).u
+                Some(law) => feedforward.predict(model, s, u0, thrust, h, true, frame, |tau, p| {
+                    let g = gravity(tau);
+                    law.thrust(model, t + tau, p.q, p.omega, *stabilizing, g.as_ref())
+                        .u
                 }),
                 None => [*u0; 2],
             },

@@ -44,6 +44,8 @@ pub struct LinkConstants {
     /// Link length `l` (total tether length).
     pub l: f64,
     pub g: f64,
+    /// `α / g`, for an apparent gravity other than `g e3`.
+    pub alpha_per_g: f64,
 }
 
 impl LinkConstants {
@@ -55,6 +57,7 @@ impl LinkConstants {
             m,
             l,
             g: model.g,
+            alpha_per_g: (m + ml / 2.0) / ((m + ml / 3.0) * l),
         }
     }
 }
@@ -95,6 +98,29 @@ pub fn closed_loop_omega_dot(g: &TautGains, q: &V3, w: &V3, r: &DirectionRef) ->
 
 /// (eqn u) = (eqn uprl1) + (eqn uperp1): the thrust for link state `(q, ω)` at t.
 pub fn thrust(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
+    thrust_in(g, c, q, w, r, None)
+}
+
+/// [`thrust`] under the apparent gravity `gravity` of a moving anchor
+/// (`g e3 − p̈0`, SPEC §6) in place of `g e3` (`None`: exactly [`thrust`]).
+pub fn thrust_in(
+    g: &TautGains,
+    c: &LinkConstants,
+    q: &V3,
+    w: &V3,
+    r: &DirectionRef,
+    gravity: Option<&V3>,
+) -> V3 {
+    let Some(ga) = gravity else {
+        return thrust_still(g, c, q, w, r);
+    };
+    let u_par = q * (g.tension - c.m * q.dot(ga) - c.m * c.l * w.norm_squared());
+    let inner = closed_loop_omega_dot(g, q, w, r) - q.cross(ga) * c.alpha_per_g;
+    let u_perp = -q.cross(&inner) / c.beta;
+    u_par + u_perp
+}
+
+fn thrust_still(g: &TautGains, c: &LinkConstants, q: &V3, w: &V3, r: &DirectionRef) -> V3 {
     // (eqn uprl1): the parallel part makes (eqn T) give T = T_d exactly.
     let u_par = q * (g.tension - c.m * c.g * q.dot(&E3) - c.m * c.l * w.norm_squared());
     // (eqn uperp1): the normal part cancels gravity and imposes (eqn dotwu).

@@ -1,0 +1,512 @@
+//! The world around the tether (SPEC §6): wind with a power-law shear and
+//! Dryden gusts, aerodynamic drag on the links and the vehicle, and a
+//! ground station that moves (a truck, a ship).
+//!
+//! Everything here enters the dynamics as [`LinkLoads`]: per link a force
+//! and its moment about the lower joint, so the O(n) sweep stays O(n). A
+//! moving anchor `p0(t)` is a translating (non-rotating) frame: in it the
+//! chain and the vehicle move as with a fixed anchor under the apparent
+//! gravity `g e3 − p̈0`, and the state `(q_i, ω_i, R, Ω)` is the same in
+//! both frames. Drag sees inertial velocities, `ṗ0 + ẋ_rel`.
+//!
+//! **Quadrature of the tether drag.** The cross-flow force per unit length
+//! `½ ρ C_d d ‖v⊥‖ v⊥` is integrated along each link by 3-point
+//! Gauss–Legendre ([`GAUSS`]): exact for integrands of degree 5, so for a
+//! link at rest in a uniform wind (a constant integrand) the force is
+//! exactly `½ ρ C_d d l ‖w⊥‖ w⊥` at the midpoint, up to rounding. The
+//! three point forces are what the dynamics apply, and `drag_power` is
+//! their power at the same points, so the energy balance
+//! `E(t) − E(0) = ∫ (thrust + drag power) dt` holds to the integrator's
+//! accuracy, not the quadrature's.
+
+use super::dynamics::LinkLoads;
+use super::model::Model;
+use super::so3::{E3, V3};
+use super::state::State;
+
+/// Nodes and weights of 3-point Gauss–Legendre on [0, 1].
+pub const GAUSS: [(f64, f64); 3] = [
+    (0.112_701_665_379_258_3, 5.0 / 18.0),
+    (0.5, 8.0 / 18.0),
+    (0.887_298_334_620_741_7, 5.0 / 18.0),
+];
+
+/// Gust harmonics per octave of each component (see [`Gusts`]).
+pub const GUST_PER_OCTAVE: usize = 4;
+/// Octaves of the gust spectrum on each side of the corner `V/L`.
+pub const GUST_OCTAVES: i32 = 6;
+/// The airspeed below which the Dryden corner `V/L` is taken at this speed,
+/// m/s: the spectrum is one of frozen turbulence carried past at `V`, which
+/// needs `V > 0`.
+pub const GUST_MIN_SPEED: f64 = 1.0;
+
+/// The position `p0`, velocity and acceleration of the ground station.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct AnchorMotion {
+    pub p: V3,
+    pub v: V3,
+    pub a: V3,
+    /// `p⃛0`, for the rate of the apparent gravity.
+    pub j: V3,
+}
+
+/// One harmonic of the anchor's motion: `amplitude·sin(2πt/period + phase)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnchorHarmonic {
+    pub amplitude: V3,
+    pub period: f64,
+    pub phase: f64,
+}
+
+/// The ground end of link 1 (`[anchor]`): constant drift velocity, a
+/// constant acceleration (an extension of SPEC §6, for tests and for a
+/// truck that speeds up) and any number of harmonics, all analytic.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Anchor {
+    pub velocity: V3,
+    pub acceleration: V3,
+    pub harmonics: Vec<AnchorHarmonic>,
+}
+
+impl Anchor {
+    /// `p0(t)`, `ṗ0(t)`, `p̈0(t)`.
+    pub fn at(&self, t: f64) -> AnchorMotion {
+        let mut m = AnchorMotion {
+            p: self.velocity * t + self.acceleration * (0.5 * t * t),
+            v: self.velocity + self.acceleration * t,
+            a: self.acceleration,
+            j: V3::zeros(),
+        };
+        for h in &self.harmonics {
+            let w = std::f64::consts::TAU / h.period;
+            let (s, c) = (w * t + h.phase).sin_cos();
+            m.p += h.amplitude * s;
+            m.v += h.amplitude * (w * c);
+            m.a -= h.amplitude * (w * w * s);
+            m.j -= h.amplitude * (w * w * w * c);
+        }
+        m
+    }
+
+    /// Whether `p0` ever leaves the origin.
+    pub fn moves(&self) -> bool {
+        self.velocity != V3::zeros() || self.accelerates()
+    }
+
+    /// Whether `p̈0` is ever nonzero (then the apparent gravity changes).
+    pub fn accelerates(&self) -> bool {
+        self.acceleration != V3::zeros()
+            || self.harmonics.iter().any(|h| h.amplitude != V3::zeros())
+    }
+}
+
+/// One harmonic of a gust component: `amplitude·cos(omega t + phase)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GustHarmonic {
+    pub amplitude: f64,
+    pub omega: f64,
+    pub phase: f64,
+}
+
+/// Dryden gusts as a smooth, seeded function of time, spatially uniform.
+///
+/// Each component is a sum of [`GUST_PER_OCTAVE`] harmonics per octave over
+/// [`GUST_OCTAVES`] octaves on each side of the corner `ω_c = V/L`
+/// (98 % of the variance of the longitudinal component). The k-th harmonic
+/// of a band `[a, b]` has a frequency drawn uniformly in the band, a random
+/// phase, and the amplitude `√(2 ∫_a^b Φ(ω) dω)`, so each band carries
+/// exactly the Dryden power of its frequencies. Being a function of `t`
+/// alone, the gusts are the same at any dt and in every front end.
+///
+/// Dryden's one-sided spectra in ω (rad/s), `a = L ω / V`:
+/// `Φ_u = σ² (2L/πV) / (1 + a²)`, `Φ_v = Φ_w = σ² (L/πV) (1 + 3a²)/(1 + a²)²`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gusts {
+    pub sigma: f64,
+    pub length_scale: f64,
+    /// The speed that carries the turbulence, m/s.
+    pub speed: f64,
+    /// Inertial x, y, z: the longitudinal spectrum along the mean wind's
+    /// horizontal direction, the lateral ones across it (e1 is taken as
+    /// longitudinal when there is no mean wind).
+    pub components: [Vec<GustHarmonic>; 3],
+    /// Unit vectors of the longitudinal, lateral and vertical components.
+    pub axes: [V3; 3],
+    /// The last two evaluations (RK4 asks for t + h/2 twice and ends a step
+    /// where the next begins).
+    cache: [(f64, V3); 2],
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a fixed, documented generator, so
+/// that a seed gives the same gusts in every build, front end and version
+/// (a crate's generator may change its stream between releases).
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1), 53 bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// `∫_0^a (1 + 3x²)/(1 + x²)² dx = 2 atan a − a/(1 + a²)`.
+fn lateral_integral(a: f64) -> f64 {
+    2.0 * a.atan() - a / (1.0 + a * a)
+}
+
+impl Gusts {
+    /// The Dryden gusts of intensity `sigma`, length scale `length_scale`,
+    /// carried at `mean_wind` (its norm, at least [`GUST_MIN_SPEED`]).
+    pub fn dryden(sigma: f64, length_scale: f64, mean_wind: &V3, seed: u64) -> Self {
+        let speed = mean_wind.norm().max(GUST_MIN_SPEED);
+        let corner = speed / length_scale;
+        let horizontal = V3::new(mean_wind.x, mean_wind.y, 0.0);
+        let long = if horizontal.norm() > 1e-12 {
+            horizontal.normalize()
+        } else {
+            V3::x()
+        };
+        let axes = [long, E3.cross(&long), E3];
+        let mut rng = SplitMix64(seed);
+        let bands = 2 * GUST_OCTAVES as usize * GUST_PER_OCTAVE;
+        let ratio = 2f64.powf(1.0 / GUST_PER_OCTAVE as f64);
+        let lowest = corner * 2f64.powi(-GUST_OCTAVES);
+        let components = std::array::from_fn(|axis| {
+            (0..bands)
+                .map(|k| {
+                    let (lo, hi) = (
+                        lowest * ratio.powi(k as i32),
+                        lowest * ratio.powi(k as i32 + 1),
+                    );
+                    let (alo, ahi) = (lo / corner, hi / corner);
+                    // ∫_lo^hi Φ dω in closed form (σ² × the fraction of the variance).
+                    let fraction = if axis == 0 {
+                        (2.0 / std::f64::consts::PI) * (ahi.atan() - alo.atan())
+                    } else {
+                        (lateral_integral(ahi) - lateral_integral(alo)) / std::f64::consts::PI
+                    };
+                    let omega = lo + (hi - lo) * rng.next_f64();
+                    let phase = std::f64::consts::TAU * rng.next_f64();
+                    GustHarmonic {
+                        amplitude: sigma * (2.0 * fraction).sqrt(),
+                        omega,
+                        phase,
+                    }
+                })
+                .collect()
+        });
+        Self {
+            sigma,
+            length_scale,
+            speed,
+            components,
+            axes,
+            cache: [(f64::NAN, V3::zeros()); 2],
+        }
+    }
+
+    /// The one-sided Dryden spectrum of component `axis` (0: longitudinal)
+    /// at ω, m²/s² per rad/s: for tests and plots.
+    pub fn spectrum(&self, axis: usize, omega: f64) -> f64 {
+        let (l, v, s2) = (self.length_scale, self.speed, self.sigma * self.sigma);
+        let a = l * omega / v;
+        if axis == 0 {
+            s2 * 2.0 * l / (std::f64::consts::PI * v) / (1.0 + a * a)
+        } else {
+            s2 * l / (std::f64::consts::PI * v) * (1.0 + 3.0 * a * a) / (1.0 + a * a).powi(2)
+        }
+    }
+
+    /// The gust velocity at `t` in component `axis` (0: longitudinal).
+    pub fn component(&self, axis: usize, t: f64) -> f64 {
+        self.components[axis]
+            .iter()
+            .map(|h| h.amplitude * (h.omega * t + h.phase).cos())
+            .sum()
+    }
+
+    /// The gust velocity at `t`, inertial.
+    pub fn at(&mut self, t: f64) -> V3 {
+        for (ct, v) in &self.cache {
+            if *ct == t {
+                return *v;
+            }
+        }
+        let v = (0..3).fold(V3::zeros(), |acc, k| {
+            acc + self.axes[k] * self.component(k, t)
+        });
+        self.cache[1] = self.cache[0];
+        self.cache[0] = (t, v);
+        v
+    }
+}
+
+/// `[environment.wind]`: the mean wind with its shear, and the gusts.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Wind {
+    /// At `reference_height`, inertial (e3 down).
+    pub mean: V3,
+    pub reference_height: f64,
+    pub shear_exponent: f64,
+    pub gusts: Option<Gusts>,
+}
+
+impl Wind {
+    /// Whether there is any wind at all.
+    pub fn blows(&self) -> bool {
+        self.mean != V3::zeros() || self.gusts.is_some()
+    }
+
+    /// The mean wind at height `h` above the anchor, `mean·(h/h_ref)^α`
+    /// (zero below the anchor when α > 0; uniform when α = 0).
+    pub fn mean_at(&self, h: f64) -> V3 {
+        if self.shear_exponent == 0.0 {
+            self.mean
+        } else if h <= 0.0 {
+            V3::zeros()
+        } else {
+            self.mean * (h / self.reference_height).powf(self.shear_exponent)
+        }
+    }
+}
+
+/// Everything of SPEC §6. The default is the paper's world: still air, no
+/// drag, a fixed anchor at the origin.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Environment {
+    pub air_density: f64,
+    pub wind: Wind,
+    /// Tether diameter d, m, and cross-flow drag coefficient C_d.
+    pub tether_diameter: f64,
+    pub tether_cd: f64,
+    /// `C_d A` of the vehicle, m².
+    pub vehicle_drag_area: f64,
+    pub anchor: Anchor,
+}
+
+/// What [`Environment::loads`] found at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct EnvironmentSample {
+    pub anchor: AnchorMotion,
+    /// The wind at the vehicle (gusts included), inertial.
+    pub wind_at_vehicle: V3,
+    /// Power of all drag forces, W.
+    pub drag_power: f64,
+}
+
+impl Environment {
+    /// `½ ρ C_d d`, the tether's drag per unit length per (m/s)².
+    pub fn tether_drag(&self) -> f64 {
+        0.5 * self.air_density * self.tether_cd * self.tether_diameter
+    }
+
+    /// `½ ρ C_d A` of the vehicle.
+    pub fn vehicle_drag(&self) -> f64 {
+        0.5 * self.air_density * self.vehicle_drag_area
+    }
+
+    /// Whether anything drags: then the dynamics need [`Environment::loads`].
+    pub fn drags(&self) -> bool {
+        self.tether_drag() > 0.0 || self.vehicle_drag() > 0.0
+    }
+
+    /// The paper's world (no drag, the anchor fixed at 0): a run is then
+    /// bit-identical to one without an environment, since nothing here is
+    /// evaluated. Wind without anything to drag changes nothing either.
+    pub fn is_still(&self) -> bool {
+        !self.drags() && !self.anchor.moves()
+    }
+
+    /// The wind at the inertial point `x` at `t` (`p0`: the anchor, for the
+    /// height). Needs `&mut` for the gust cache.
+    pub fn wind_at(&mut self, x: &V3, p0: &V3, t: f64) -> V3 {
+        let h = -(x - p0).dot(&E3);
+        let mut w = self.wind.mean_at(h);
+        if let Some(g) = &mut self.wind.gusts {
+            w += g.at(t);
+        }
+        w
+    }
+
+    /// Fills `loads` with the apparent weights (`g e3 − p̈0`) and every drag
+    /// force on the chain in state `s` (relative to the anchor) and the
+    /// vehicle at `t`; returns the anchor's motion, the wind at the vehicle
+    /// and the drag power. O(n): 3 wind and drag evaluations per link.
+    pub fn loads(
+        &mut self,
+        model: &Model,
+        s: &State,
+        t: f64,
+        loads: &mut LinkLoads,
+    ) -> EnvironmentSample {
+        let anchor = self.anchor.at(t);
+        let g = E3 * model.g - anchor.a;
+        *loads = LinkLoads::weights(model, &g);
+        let (cl, cv) = (self.tether_drag(), self.vehicle_drag());
+        let mut power = 0.0;
+        // Inertial position and velocity of the lower joint of link i.
+        let (mut x, mut v) = (anchor.p, anchor.v);
+        for i in 0..s.n() {
+            let (q, l) = (s.q[i], model.link_len[i]);
+            let qdot = s.omega[i].cross(&q);
+            if cl > 0.0 {
+                for (node, weight) in GAUSS {
+                    let xs = x + q * (node * l);
+                    let vs = v + qdot * (node * l);
+                    let rel = self.wind_at(&xs, &anchor.p, t) - vs;
+                    let normal = rel - q * q.dot(&rel);
+                    let f = normal * (cl * normal.norm() * weight * l);
+                    loads.add_force(i, &f, node);
+                    power += f.dot(&vs);
+                }
+            }
+            x += q * l;
+            v += qdot * l;
+        }
+        let wind_at_vehicle = self.wind_at(&x, &anchor.p, t);
+        if cv > 0.0 {
+            let rel = wind_at_vehicle - v;
+            let f = rel * (cv * rel.norm());
+            loads.vehicle += f;
+            power += f.dot(&v);
+        }
+        EnvironmentSample {
+            anchor,
+            wind_at_vehicle,
+            drag_power: power,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_integrates_quintics_exactly() {
+        let exact = |p: i32| 1.0 / (p + 1) as f64;
+        for p in 0..=5 {
+            let q: f64 = GAUSS.iter().map(|(s, w)| w * s.powi(p)).sum();
+            assert!((q - exact(p)).abs() < 1e-15, "degree {p}: {q}");
+        }
+        let q6: f64 = GAUSS.iter().map(|(s, w)| w * s.powi(6)).sum();
+        assert!((q6 - exact(6)).abs() > 1e-5, "degree 6 is not exact");
+    }
+
+    #[test]
+    fn anchor_derivatives_are_the_derivatives_of_its_position() {
+        let a = Anchor {
+            velocity: V3::new(8.0, 0.5, 0.0),
+            acceleration: V3::new(0.1, 0.0, -0.2),
+            harmonics: vec![
+                AnchorHarmonic {
+                    amplitude: V3::new(0.0, 0.0, 0.5),
+                    period: 8.0,
+                    phase: 0.3,
+                },
+                AnchorHarmonic {
+                    amplitude: V3::new(0.2, -0.1, 0.0),
+                    period: 3.0,
+                    phase: 1.0,
+                },
+            ],
+        };
+        let h = 1e-4;
+        for t in [0.0, 1.3, 7.7] {
+            let (m, p, c) = (a.at(t - h), a.at(t + h), a.at(t));
+            let v_fd = (p.p - m.p) / (2.0 * h);
+            let a_fd = (p.v - m.v) / (2.0 * h);
+            assert!((v_fd - c.v).norm() < 1e-7, "{t}: {v_fd} vs {}", c.v);
+            assert!((a_fd - c.a).norm() < 1e-7, "{t}: {a_fd} vs {}", c.a);
+            let j_fd = (p.a - m.a) / (2.0 * h);
+            assert!((j_fd - c.j).norm() < 1e-7, "{t}: {j_fd} vs {}", c.j);
+        }
+        // SPEC §6: p0 = v t + A sin(2πt/T + φ).
+        let spec = V3::new(8.0, 0.5, 0.0) * 2.0
+            + V3::new(0.1, 0.0, -0.2) * 2.0
+            + V3::new(0.0, 0.0, 0.5) * (std::f64::consts::PI * 2.0 / 4.0 + 0.3).sin()
+            + V3::new(0.2, -0.1, 0.0) * (std::f64::consts::TAU * 2.0 / 3.0 + 1.0).sin();
+        assert!((a.at(2.0).p - spec).norm() < 1e-14);
+    }
+
+    #[test]
+    fn the_spectra_integrate_to_the_variance() {
+        let g = Gusts::dryden(1.5, 50.0, &V3::new(6.0, 8.0, 0.0), 3);
+        for axis in 0..3 {
+            // Trapezoid in log ω from 1e-6 to 1e6 of the corner.
+            let corner = g.speed / g.length_scale;
+            let n = 200_000;
+            let (a, b) = ((corner * 1e-6f64).ln(), (corner * 1e6f64).ln());
+            let dx = (b - a) / n as f64;
+            let total: f64 = (0..=n)
+                .map(|k| {
+                    let w = (a + k as f64 * dx).exp();
+                    let f = g.spectrum(axis, w) * w;
+                    if k == 0 || k == n { 0.5 * f } else { f }
+                })
+                .sum::<f64>()
+                * dx;
+            assert!((total - 2.25).abs() < 1e-4, "axis {axis}: {total}");
+            // The harmonics carry the band [ω_c/64, 64 ω_c]: Σ A²/2.
+            let carried: f64 = g.components[axis]
+                .iter()
+                .map(|h| 0.5 * h.amplitude.powi(2))
+                .sum();
+            let share = if axis == 0 {
+                (2.0 / std::f64::consts::PI) * (64f64.atan() - (1.0 / 64f64).atan())
+            } else {
+                (lateral_integral(64.0) - lateral_integral(1.0 / 64.0)) / std::f64::consts::PI
+            };
+            assert!((carried - 2.25 * share).abs() < 1e-12, "{carried}");
+            assert!(share > 0.97, "{share}");
+        }
+        // The longitudinal axis lies along the horizontal mean wind.
+        assert!((g.axes[0] - V3::new(0.6, 0.8, 0.0)).norm() < 1e-15);
+        assert_eq!(g.speed, 10.0);
+    }
+
+    #[test]
+    fn one_seed_one_gust_record_other_seeds_others() {
+        let mean = V3::new(8.0, 0.0, 0.0);
+        let (mut a, mut b) = (
+            Gusts::dryden(1.0, 50.0, &mean, 7),
+            Gusts::dryden(1.0, 50.0, &mean, 7),
+        );
+        let mut c = Gusts::dryden(1.0, 50.0, &mean, 8);
+        let t = 12.345;
+        assert_eq!(a.at(t), b.at(t));
+        assert_ne!(a.at(t), c.at(t));
+        // The cache returns what a fresh evaluation gives.
+        let fresh = Gusts::dryden(1.0, 50.0, &mean, 7).at(t);
+        let _ = a.at(1.0);
+        assert_eq!(a.at(t), fresh);
+    }
+
+    #[test]
+    fn shear_follows_the_power_law() {
+        let w = Wind {
+            mean: V3::new(6.0, 0.0, 0.0),
+            reference_height: 10.0,
+            shear_exponent: 1.0 / 7.0,
+            gusts: None,
+        };
+        assert!((w.mean_at(10.0) - w.mean).norm() < 1e-15);
+        let r = w.mean_at(1.0).x / 6.0;
+        assert!((r - 0.1f64.powf(1.0 / 7.0)).abs() < 1e-15, "{r}");
+        assert_eq!(w.mean_at(-1.0), V3::zeros());
+        let uniform = Wind {
+            shear_exponent: 0.0,
+            ..w
+        };
+        assert_eq!(uniform.mean_at(-3.0), uniform.mean);
+    }
+}
