@@ -6,6 +6,7 @@ pub mod render;
 pub mod simulate;
 pub mod summary;
 pub mod sweep;
+pub mod sweep_plot;
 
 use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -63,13 +64,14 @@ pub enum Command {
     },
     /// Draw the paper's figure panels for scenarios or simulate CSV files (PNG or SVG).
     Plot {
-        /// Scenario files (run here) or CSV files written by `simulate`.
+        /// Scenario files (run here) or CSV files written by `simulate`; or
+        /// CSV files written by `sweep` (metrics against the first key).
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
         /// Output figure, .png or .svg.
         #[arg(long)]
         out: PathBuf,
-        /// Comma-separated panels: snapshots, position, eq, er, tension, links, lateral
+        /// Comma-separated panels: snapshots, position, eq, er, tension, links, lateral, wind
         /// (default: chosen for the inputs).
         #[arg(long, value_delimiter = ',', value_parser = plot::PlotPanel::parse)]
         panels: Option<Vec<plot::PlotPanel>>,

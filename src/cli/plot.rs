@@ -22,8 +22,13 @@ pub struct Series {
     pub tension: Vec<f64>,
     /// NaN where the mode has no T_d.
     pub tension_d: Vec<f64>,
-    /// End points of every link, per sample.
+    /// End points of every link, per sample (inertial).
     pub links: Vec<Vec<[f64; 3]>>,
+    /// The ground station `p0` (SPEC §6; zeros in a CSV without it).
+    pub anchor: Vec<[f64; 3]>,
+    /// The wind at the vehicle and the power of the drag forces.
+    pub wind: Vec<[f64; 3]>,
+    pub drag_power: Vec<f64>,
     /// The scenario, when the input was one (snapshots need it).
     pub scenario: Option<Scenario>,
 }
@@ -38,6 +43,7 @@ pub enum PlotPanel {
     Tension,
     Links,
     Lateral,
+    Wind,
 }
 
 impl PlotPanel {
@@ -51,9 +57,10 @@ impl PlotPanel {
             "tension" => PlotPanel::Tension,
             "links" => PlotPanel::Links,
             "lateral" => PlotPanel::Lateral,
+            "wind" => PlotPanel::Wind,
             other => {
                 return Err(format!(
-                    "unknown panel {other:?} (choose from snapshots, position, eq, er, tension, links, lateral)"
+                    "unknown panel {other:?} (choose from snapshots, position, eq, er, tension, links, lateral, wind)"
                 ));
             }
         })
@@ -68,6 +75,9 @@ impl PlotPanel {
             PlotPanel::Tension => "Tension T (solid) and T_d (dashed)",
             PlotPanel::Links => "Position of selected links x_1, x_3, x_n",
             PlotPanel::Lateral => "Lateral deviation of x_1, x_3 from the line pivot - quadrotor",
+            PlotPanel::Wind => {
+                "Wind at the vehicle w_x, w_y, w_z (solid, m/s) and drag power (dashed, W)"
+            }
         }
     }
 }
@@ -101,6 +111,15 @@ pub fn read_csv(path: &Path) -> Result<Series> {
     let xd = (c("xd_x").ok(), c("xd_y").ok(), c("xd_z").ok());
     let ctd = c("tension_d").ok();
     let link_cols = table.link_columns();
+    // SPEC §6's columns; a CSV of an older version has none (a fixed
+    // anchor in still air).
+    let triple = |a: &str, b: &str, d: &str| match (c(a), c(b), c(d)) {
+        (Ok(a), Ok(b), Ok(d)) => Some([a, b, d]),
+        _ => None,
+    };
+    let anchor_cols = triple("anchor_x", "anchor_y", "anchor_z");
+    let wind_cols = triple("wind_x", "wind_y", "wind_z");
+    let power_col = c("drag_power").ok();
     let mut s = Series {
         label: path
             .file_stem()
@@ -128,6 +147,10 @@ pub fn read_csv(path: &Path) -> Result<Series> {
                 .map(|c| [v[c[0]], v[c[1]], v[c[2]]])
                 .collect(),
         );
+        let at = |cols: Option<[usize; 3]>| cols.map_or([0.0; 3], |c| [v[c[0]], v[c[1]], v[c[2]]]);
+        s.anchor.push(at(anchor_cols));
+        s.wind.push(at(wind_cols));
+        s.drag_power.push(power_col.map_or(0.0, |c| v[c]));
     }
     Ok(s)
 }
@@ -161,6 +184,9 @@ pub fn run_scenario(path: &Path) -> Result<Series> {
         s.tension_d.push(smp.control.tension_d.unwrap_or(f64::NAN));
         s.links
             .push(smp.link_ends.iter().map(|p| [p.x, p.y, p.z]).collect());
+        s.anchor.push([smp.anchor.x, smp.anchor.y, smp.anchor.z]);
+        s.wind.push([smp.wind.x, smp.wind.y, smp.wind.z]);
+        s.drag_power.push(smp.drag_power);
         Ok(())
     })?;
     if let Some(e) = diverged {
@@ -196,7 +222,7 @@ const COMPONENT: [RGBColor; 3] = [
     RGBColor(31, 119, 180),
 ];
 
-fn fonts() {
+pub(crate) fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // Bundled font: no system font library needed.
@@ -218,10 +244,13 @@ fn selected_links(n: usize) -> Vec<usize> {
     v
 }
 
-fn lateral(links: &[[f64; 3]], x: &[f64; 3], i: usize) -> f64 {
+/// Distance of joint i from the line anchor → vehicle (relative positions).
+fn lateral(links: &[[f64; 3]], x: &[f64; 3], anchor: &[f64; 3], i: usize) -> f64 {
+    let x = [x[0] - anchor[0], x[1] - anchor[1], x[2] - anchor[2]];
     let nx = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt().max(1e-12);
     let d = [x[0] / nx, x[1] / nx, x[2] / nx];
-    let p = links[i - 1];
+    let l = links[i - 1];
+    let p = [l[0] - anchor[0], l[1] - anchor[1], l[2] - anchor[2]];
     let a = p[0] * d[0] + p[1] * d[1] + p[2] * d[2];
     ((p[0] - a * d[0]).powi(2) + (p[1] - a * d[1]).powi(2) + (p[2] - a * d[2]).powi(2)).sqrt()
 }
@@ -318,9 +347,28 @@ fn curves(panel: PlotPanel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
                         label: Some(name(&format!("x_{i}"))),
                         color: PALETTE[(r * 2 + m) % PALETTE.len()],
                         dashed: false,
-                        points: pts(s, &|j| lateral(&s.links[j], &s.x[j], i)),
+                        points: pts(s, &|j| {
+                            let a = s.anchor.get(j).copied().unwrap_or([0.0; 3]);
+                            lateral(&s.links[j], &s.x[j], &a, i)
+                        }),
                     });
                 }
+            }
+            PlotPanel::Wind => {
+                for (k, axis) in ["w_x", "w_y", "w_z"].iter().enumerate() {
+                    out.push(Curve {
+                        label: Some(name(axis)),
+                        color: if multi { pc } else { COMPONENT[k] },
+                        dashed: false,
+                        points: pts(s, &|j| s.wind.get(j).map_or(f64::NAN, |w| w[k])),
+                    });
+                }
+                out.push(Curve {
+                    label: Some(name("drag power")),
+                    color: if multi { pc } else { RGBColor(60, 60, 60) },
+                    dashed: true,
+                    points: pts(s, &|j| s.drag_power.get(j).copied().unwrap_or(f64::NAN)),
+                });
             }
             PlotPanel::Snapshots => {}
         }
@@ -328,6 +376,7 @@ fn curves(panel: PlotPanel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
     let unit = match panel {
         PlotPanel::Position | PlotPanel::Links | PlotPanel::Lateral => "m",
         PlotPanel::Tension => "N",
+        PlotPanel::Wind => "m/s, W",
         _ => "",
     };
     (out, unit)
@@ -509,6 +558,9 @@ pub fn default_panels(inputs: &[PathBuf], out: &Path) -> Vec<PlotPanel> {
         .filter_map(|p| Scenario::load(p).ok())
         .collect();
     let one_link = !scenarios.is_empty() && scenarios.iter().all(|s| s.model.n() == 1);
+    let windy = scenarios
+        .iter()
+        .any(|s| s.environment.wind.blows() || s.environment.drags());
     let mut v = Vec::new();
     if !scenarios.is_empty() && out.extension().is_some_and(|e| e == "png") {
         v.push(PlotPanel::Snapshots);
@@ -529,6 +581,9 @@ pub fn default_panels(inputs: &[PathBuf], out: &Path) -> Vec<PlotPanel> {
             PlotPanel::Lateral,
             PlotPanel::Er,
         ]);
+    }
+    if windy {
+        v.push(PlotPanel::Wind);
     }
     v
 }
@@ -553,6 +608,18 @@ pub fn plot_command(
     width: u32,
     panel_height: u32,
 ) -> Result<()> {
+    let sweeps = inputs
+        .iter()
+        .filter(|p| super::sweep_plot::is_sweep_csv(p))
+        .count();
+    if sweeps > 0 {
+        if sweeps < inputs.len() {
+            bail!("plot: give either sweep CSVs or runs (scenarios, simulate CSVs), not both");
+        }
+        super::sweep_plot::plot_sweeps(&inputs, &out, width, panel_height)?;
+        eprintln!("tetherquad: wrote {}", out.display());
+        return Ok(());
+    }
     let panels = panels.unwrap_or_else(|| default_panels(&inputs, &out));
     let snapshots = snapshots.unwrap_or_else(|| default_snapshots(&inputs));
     plot(&PlotArgs {

@@ -25,6 +25,8 @@ pub struct Summary {
     pub settling_time: f64,
     /// Largest lateral deviation of any joint after 5 s (m).
     pub max_lateral: f64,
+    /// Largest minus smallest tension after 5 s (N; NaN for shorter runs).
+    pub tension_range: f64,
     /// `‖x − x_d‖` at the end (flexible: `x_d = −L e3`; taut: `L q_d`).
     pub position_error: f64,
     pub wall_seconds: f64,
@@ -41,6 +43,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     let mut max_t = f64::NEG_INFINITY;
     let mut max_lat: f64 = 0.0;
+    let (mut t_lo, mut t_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut settle = 0.0;
     let n = s.model.n();
     let mut diverged = None;
@@ -55,9 +58,18 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
             if smp.control.e_q > 0.02 {
                 settle = smp.t;
             }
+            if smp.t >= 5.0 {
+                t_lo = t_lo.min(smp.tension);
+                t_hi = t_hi.max(smp.tension);
+            }
             if smp.t >= 5.0 && n >= 3 {
-                let dir = smp.x.normalize();
-                let lat = |p: &V3| (p - dir * p.dot(&dir)).norm();
+                // Relative to the ground station (SPEC §6: positions are inertial).
+                let a = smp.anchor;
+                let dir = (smp.x - a).normalize();
+                let lat = |p: &V3| {
+                    let p = p - a;
+                    (p - dir * p.dot(&dir)).norm()
+                };
                 s1 += lat(&smp.link_ends[0]).powi(2);
                 s3 += lat(&smp.link_ends[2]).powi(2);
                 k += 1;
@@ -67,8 +79,9 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
     }
     let wall = start.elapsed().as_secs_f64();
     let last = sim.sample();
+    // x_d of the samples is inertial; the flexible goal is relative.
     let x_d = match s.controller.mode {
-        Mode::Flexible(_) => Some(-E3 * s.model.tether_length()),
+        Mode::Flexible(_) => Some(-E3 * s.model.tether_length() + last.anchor),
         _ => last.control.x_d,
     };
     Ok(Summary {
@@ -88,6 +101,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary> {
         },
         settling_time: settle,
         max_lateral: if k > 0 { max_lat } else { f64::NAN },
+        tension_range: if t_hi >= t_lo { t_hi - t_lo } else { f64::NAN },
         position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
         wall_seconds: wall,
         simulated_seconds: last.t,

@@ -20,7 +20,26 @@ pub struct Axis {
     pub values: Vec<toml::Value>,
 }
 
-/// Parses `KEY=V1,V2,…` (values are TOML scalars: 10, 2.5, "full").
+/// Splits `V1,V2,…` at the commas outside brackets, so that a value may be
+/// a TOML array: `[0.0, 1.0, 0.0],[1.0, 0.0, 0.0]`.
+fn split_values(s: &str) -> Vec<&str> {
+    let (mut out, mut depth, mut start) = (Vec::new(), 0i32, 0);
+    for (k, ch) in s.char_indices() {
+        match ch {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(&s[start..k]);
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&s[start..]);
+    out
+}
+
+/// Parses `KEY=V1,V2,…` (values are TOML values: 10, 2.5, "full", [0, 1, 0]).
 pub fn parse_axis(s: &str) -> Result<Axis, String> {
     let (key, vals) = s
         .split_once('=')
@@ -29,8 +48,8 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
     if key.is_empty() || key.split('.').any(str::is_empty) {
         return Err(format!("--set: bad key {key:?}"));
     }
-    let values = vals
-        .split(',')
+    let values = split_values(vals)
+        .into_iter()
         .map(|v| {
             let v = v.trim();
             toml::from_str::<toml::Table>(&format!("v = {v}"))
@@ -65,6 +84,8 @@ fn set(root: &mut toml::Table, key: &str, v: toml::Value) -> Result<()> {
 fn value_text(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
+        // An array has commas: quoted, as CSV wants.
+        toml::Value::Array(_) => format!("\"{v}\""),
         other => other.to_string(),
     }
 }
@@ -156,6 +177,7 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
             "max_lateral",
             "final_position_error",
             "status",
+            "tension_range",
         ]
         .map(String::from),
     );
@@ -183,11 +205,13 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
                     .map(number),
                 );
                 row.push("ok".into());
+                row.push(number(s.tension_range));
             }
             Some(Err(e)) => {
                 failed += 1;
                 row.extend(std::iter::repeat_n(number(f64::NAN), 8));
                 row.push(format!("\"{}\"", e.replace('"', "'")));
+                row.push(number(f64::NAN));
             }
             None => bail!("a sweep run did not report"),
         }

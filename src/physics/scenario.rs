@@ -181,6 +181,12 @@ pub struct EnvironmentSection {
 pub struct WindSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean: Option<[f64; 3]>,
+    /// An extension of SPEC §6, so that `sweep` can vary one number: the
+    /// mean wind as `speed · direction/‖direction‖` (instead of `mean`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference_height: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -774,11 +780,26 @@ fn environment(file: &ScenarioFile) -> Result<Environment, ScenarioError> {
 
 fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
     const T: &str = "[environment.wind]";
-    let mean = w
-        .mean
-        .map(|v| finite3(&format!("{T} mean"), &v))
-        .transpose()?
-        .unwrap_or_else(V3::zeros);
+    let mean = match (w.mean, w.speed, w.direction) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return err(
+                &format!("{T} mean"),
+                "give either mean or speed (with direction), not both",
+            );
+        }
+        (Some(v), None, None) => finite3(&format!("{T} mean"), &v)?,
+        (None, speed, direction) => {
+            let speed = speed
+                .map(|v| non_negative(&format!("{T} speed"), v))
+                .transpose()?
+                .unwrap_or(0.0);
+            let dir = direction
+                .map(|d| unit3(&format!("{T} direction"), &d))
+                .transpose()?
+                .unwrap_or_else(V3::x);
+            dir * speed
+        }
+    };
     let reference_height = w
         .reference_height
         .map(|v| positive(&format!("{T} reference_height"), v))
