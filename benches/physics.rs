@@ -7,6 +7,7 @@ use std::hint::black_box;
 use tetherquad::physics::controller::{
     Controller, ControllerConfig, FlexibleGains, Mode, ModelKind, OpenLoop, TautGains,
 };
+use tetherquad::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
@@ -91,6 +92,51 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
+/// SPEC §6's worst case for the step: 8 m/s of wind with Dryden gusts,
+/// drag on every link (3 Gauss points each) and on the vehicle, and a
+/// heaving anchor (apparent gravity for the plant and the controller).
+fn windy(n: usize) -> Simulation {
+    let mut s = sim(n, taut());
+    let mean = Vector3::new(0.0, 8.0, 0.0);
+    s.set_environment(Environment {
+        air_density: 1.225,
+        wind: Wind {
+            mean,
+            reference_height: 10.0,
+            shear_exponent: 0.0,
+            gusts: Some(Gusts::dryden(1.5, 50.0, &mean, 7)),
+        },
+        tether_diameter: 0.004,
+        tether_cd: 1.2,
+        vehicle_drag_area: 0.02,
+        anchor: Anchor {
+            harmonics: vec![AnchorHarmonic {
+                amplitude: Vector3::new(0.0, 0.0, 0.5),
+                period: 8.0,
+                phase: 0.0,
+            }],
+            ..Anchor::default()
+        },
+    });
+    s
+}
+
+/// The taut step with and without the environment, side by side.
+fn environment(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step_environment");
+    for n in [5usize, 100] {
+        g.bench_with_input(BenchmarkId::new("taut_still", n), &n, |b, &n| {
+            bench_steps(b, sim(n, taut()))
+        });
+        g.bench_with_input(
+            BenchmarkId::new("taut_wind_drag_gusts_heave", n),
+            &n,
+            |b, &n| bench_steps(b, windy(n)),
+        );
+    }
+    g.finish();
+}
+
 fn controllers(c: &mut Criterion) {
     let mut g = c.benchmark_group("controller_eval_full_model");
     let n = 5;
@@ -115,5 +161,5 @@ fn controllers(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps, controllers);
+criterion_group!(benches, steps, environment, controllers);
 criterion_main!(benches);

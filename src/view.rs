@@ -270,15 +270,20 @@ impl ScenarioView {
         let l = self.length as f32;
         let mut scene = Scene::empty(UP);
         scene.camera = camera;
+        // The view follows the ground station: everything is drawn relative
+        // to the anchor p0 (0 for a fixed one), the ground grid scrolls by.
+        let origin = v(&s.anchor);
+        let moving = s.anchor != V3::zeros();
         scene.ground = Some(Ground {
             half_size: 1.1 * l,
             spacing: l / 10.0,
             color: [0.55, 0.58, 0.62, 0.35],
+            shift: origin,
         });
         let radius = 0.007 * l;
         let mut prev = Vec3::ZERO;
         for (i, end) in s.link_ends.iter().enumerate() {
-            let b = v(end);
+            let b = v(end) - origin;
             let t = s.link_tension.get(i).copied().unwrap_or(0.0);
             scene.segments.push(Segment {
                 a: prev,
@@ -304,6 +309,12 @@ impl ScenarioView {
             radius: radius * 3.0,
             color: [0.95, 0.75, 0.2, 1.0],
         });
+        if moving {
+            platform(&mut scene, 0.08 * l, radius);
+        }
+        if s.wind != V3::zeros() {
+            wind_streaks(&mut scene, s, l);
+        }
         let r = &s.r;
         let rot = Mat3::from_cols_array(&[
             r[(0, 0)] as f32,
@@ -316,7 +327,7 @@ impl ScenarioView {
             r[(1, 2)] as f32,
             r[(2, 2)] as f32,
         ]);
-        let x = v(&s.x);
+        let x = v(&s.x) - origin;
         scene.vehicle = Some(Vehicle {
             position: x,
             world_from_body: rot,
@@ -342,7 +353,7 @@ impl ScenarioView {
         }
         if opts.show_trail && trail.len() > 1 {
             scene.lines.push(Polyline {
-                points: trail.items().iter().copied().collect(),
+                points: trail.items().iter().map(|p| *p - origin).collect(),
                 color: [0.4, 0.8, 1.0, 0.9],
                 fade: true,
             });
@@ -374,7 +385,78 @@ impl ScenarioView {
             format!("e_q = {:.2e}   e_R = {:.2e}", s.control.e_q, s.control.e_r),
             white,
         ));
+        if s.wind != V3::zeros() || s.anchor != V3::zeros() || s.drag_power != 0.0 {
+            lines.push((
+                format!(
+                    "wind {:5.2} m/s   drag {:7.3} W   anchor {:6.2} {:6.2} {:6.2} m",
+                    s.wind.norm(),
+                    s.drag_power,
+                    s.anchor.x,
+                    s.anchor.y,
+                    s.anchor.z
+                ),
+                white,
+            ));
+        }
         Overlay { lines }
+    }
+}
+
+/// The ground station as a deck: a square of half-width `half` around the
+/// anchor, drawn as four rods.
+fn platform(scene: &mut Scene, half: f32, radius: f32) {
+    let c = [0.45, 0.5, 0.6, 1.0];
+    let corners = [
+        Vec3::new(-half, -half, 0.0),
+        Vec3::new(half, -half, 0.0),
+        Vec3::new(half, half, 0.0),
+        Vec3::new(-half, half, 0.0),
+    ];
+    for k in 0..4 {
+        scene.segments.push(Segment {
+            a: corners[k],
+            b: corners[(k + 1) % 4],
+            radius: radius * 1.5,
+            color: c,
+        });
+    }
+}
+
+/// Streaks carried by the wind at the vehicle `s.wind` (uniform in the
+/// picture; the shear is not drawn): a fixed lattice of points in the
+/// inertial frame, advected by `w t` and wrapped into a box around the
+/// anchor, each drawn as the path it travels in 0.1 s. Cheap on a software
+/// adapter: 64 two-point lines.
+fn wind_streaks(scene: &mut Scene, s: &Sample, l: f32) {
+    const PER_SIDE: usize = 4;
+    let size = 2.2 * f64::from(l);
+    let lo = V3::new(-0.5 * size, -0.5 * size, -size);
+    let w = s.wind;
+    for i in 0..PER_SIDE {
+        for j in 0..PER_SIDE {
+            for k in 0..PER_SIDE {
+                // A jittered lattice, so the streaks do not line up.
+                let jitter = |a: usize| ((a * 7919 + i * 31 + j * 17 + k * 13) % 97) as f64 / 97.0;
+                let seed = V3::new(
+                    (i as f64 + jitter(1)) / PER_SIDE as f64,
+                    (j as f64 + jitter(2)) / PER_SIDE as f64,
+                    (k as f64 + jitter(3)) / PER_SIDE as f64,
+                ) * size;
+                // Inertial position, relative to the anchor, wrapped.
+                let p = seed + w * s.t - s.anchor;
+                let wrapped = V3::new(
+                    (p.x - lo.x).rem_euclid(size) + lo.x,
+                    (p.y - lo.y).rem_euclid(size) + lo.y,
+                    (p.z - lo.z).rem_euclid(size) + lo.z,
+                );
+                let a = v(&wrapped);
+                scene.lines.push(Polyline {
+                    points: vec![a, a + v(&(w * 0.1))],
+                    color: [0.85, 0.9, 1.0, 0.55],
+                    fade: false,
+                });
+            }
+        }
     }
 }
 
@@ -422,5 +504,60 @@ mod tests {
         assert!((p.rotor_angle() - expected).abs() < 1e-6 && expected > 0.0);
         p.observe(&s0);
         assert_eq!((p.rotor_angle(), p.trail().len()), (0.0, 1));
+    }
+
+    #[test]
+    fn a_moving_ground_station_is_followed_and_the_wind_carries_the_streaks() {
+        let sc =
+            Scenario::from_toml(include_str!("../assets/scenarios/truck-taut-n10.toml")).unwrap();
+        let view = ScenarioView::new(&sc);
+        let mut sim = Simulation::from_scenario(&sc).unwrap();
+        for _ in 0..2000 {
+            sim.step().unwrap();
+        }
+        let mut s = sim.sample();
+        // 1 s at 8 m/s along e1.
+        assert!((s.anchor - V3::new(8.0, 0.0, 0.0)).norm() < 1e-12);
+        s.wind = V3::new(0.0, 6.0, 0.0);
+        let opts = ViewOptions::default();
+        let scene = view.scene(&s, &Trail::new(4), 0.0, &opts, view.default_camera());
+        // Drawn relative to the anchor: the first rod starts at the origin
+        // and ends at x_1 − p0; the vehicle sits at x − p0.
+        let rel = v(&(s.link_ends[0] - s.anchor));
+        assert_eq!(scene.segments[0].a, Vec3::ZERO);
+        assert!((scene.segments[0].b - rel).length() < 1e-6);
+        let x = scene.vehicle.unwrap().position;
+        assert!((x - v(&(s.x - s.anchor))).length() < 1e-5);
+        assert!(x.length() < 5.5, "the vehicle is in view: {x}");
+        // The ground scrolls with the station; the deck is drawn (4 rods).
+        assert_eq!(scene.ground.unwrap().shift, v(&s.anchor));
+        assert_eq!(scene.segments.len(), s.link_ends.len() + 4);
+        // 64 streaks, each the 0.1 s path of the wind; 0.05 s later each has
+        // moved by w·0.05 − ṗ0·0.05 relative to the anchor (unless wrapped).
+        let streaks: Vec<_> = scene.lines.iter().filter(|l| l.points.len() == 2).collect();
+        assert_eq!(streaks.len(), 64);
+        for l in &streaks {
+            assert!((l.points[1] - l.points[0] - Vec3::new(0.0, 0.6, 0.0)).length() < 1e-5);
+        }
+        let mut later = s.clone();
+        later.t += 0.05;
+        later.anchor += V3::new(0.4, 0.0, 0.0);
+        let scene2 = view.scene(&later, &Trail::new(4), 0.0, &opts, view.default_camera());
+        let streaks2: Vec<_> = scene2
+            .lines
+            .iter()
+            .filter(|l| l.points.len() == 2)
+            .collect();
+        let moved = streaks
+            .iter()
+            .zip(&streaks2)
+            .filter(|(a, b)| {
+                ((b.points[0] - a.points[0]) - Vec3::new(-0.4, 0.3, 0.0)).length() < 1e-4
+            })
+            .count();
+        assert!(
+            moved >= 56,
+            "{moved} of 64 streaks moved with the relative wind"
+        );
     }
 }

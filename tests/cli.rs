@@ -334,6 +334,99 @@ fn bad_scenarios_are_rejected_with_the_key_named() {
     ] {
         cases.push((what, text, needle));
     }
+    // SPEC §6: the environment's keys.
+    let env = |section: &str| b.clone() + "\n" + section + "\n";
+    for (what, text, needle) in [
+        (
+            "negative air density",
+            env("[environment]\nair_density = -1.0"),
+            "[environment] air_density",
+        ),
+        (
+            "nan air density",
+            env("[environment]\nair_density = nan"),
+            "[environment] air_density",
+        ),
+        (
+            "negative diameter",
+            add(&b, "tether", "diameter = -0.004"),
+            "[tether] diameter",
+        ),
+        (
+            "negative drag coefficient",
+            add(&b, "tether", "drag_coefficient = -1.2"),
+            "[tether] drag_coefficient",
+        ),
+        (
+            "negative drag area",
+            add(&b, "quadrotor", "drag_area = -0.1"),
+            "[quadrotor] drag_area",
+        ),
+        (
+            "unknown turbulence model",
+            env("[environment.wind]\nturbulence = \"karman\""),
+            "[environment.wind] turbulence",
+        ),
+        (
+            "infinite mean wind",
+            env("[environment.wind]\nmean = [inf, 0.0, 0.0]"),
+            "[environment.wind] mean",
+        ),
+        (
+            "mean and speed",
+            env("[environment.wind]\nmean = [1.0, 0.0, 0.0]\nspeed = 3.0"),
+            "[environment.wind] mean",
+        ),
+        (
+            "zero wind direction",
+            env("[environment.wind]\nspeed = 3.0\ndirection = [0.0, 0.0, 0.0]"),
+            "[environment.wind] direction",
+        ),
+        (
+            "zero reference height",
+            env("[environment.wind]\nreference_height = 0.0"),
+            "[environment.wind] reference_height",
+        ),
+        (
+            "negative shear",
+            env("[environment.wind]\nshear_exponent = -0.1"),
+            "[environment.wind] shear_exponent",
+        ),
+        (
+            "zero length scale",
+            env("[environment.wind]\nturbulence = \"dryden\"\nlength_scale = 0.0"),
+            "[environment.wind] length_scale",
+        ),
+        (
+            "negative seed",
+            env("[environment.wind]\nseed = -3"),
+            "[environment.wind] seed",
+        ),
+        (
+            "unknown wind key",
+            env("[environment.wind]\ngust = 3.0"),
+            "gust",
+        ),
+        (
+            "nan anchor velocity",
+            env("[anchor]\nvelocity = [nan, 0.0, 0.0]"),
+            "[anchor] velocity",
+        ),
+        (
+            "zero harmonic period",
+            env("[anchor]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 0.0"),
+            "[[anchor.harmonic]] #1 period",
+        ),
+        (
+            "infinite harmonic phase",
+            env(
+                "[anchor]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 8.0\nphase = inf",
+            ),
+            "[[anchor.harmonic]] #1 phase",
+        ),
+    ] {
+        cases.push((what, text, needle));
+    }
     let dir = tempfile::tempdir().unwrap();
     for (what, text, needle) in &cases {
         let (code, stderr, out) = simulate(dir.path(), text);
@@ -754,6 +847,78 @@ fn sweep_writes_one_row_per_grid_point_in_order() {
 }
 
 #[test]
+fn sweep_takes_array_values_and_plot_draws_the_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = format!(
+        "{}/assets/scenarios/wind-taut-n5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = dir.path().join("wind.csv");
+    let o = Command::new(BIN)
+        .args([
+            "sweep",
+            &sc,
+            "--set",
+            "environment.wind.speed=0,12",
+            "--set",
+            "environment.wind.direction=[0.0, 1.0, 0.0],[1.0, 0.0, 0.0]",
+            "--set",
+            "simulation.duration=6",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 5, "{text}");
+    assert!(lines[0].ends_with(",status,tension_range"), "{}", lines[0]);
+    // The array value is one quoted CSV field.
+    assert!(
+        lines[1].starts_with("0,\"[0.0, 1.0, 0.0]\",6,"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[4].starts_with("12,\"[1.0, 0.0, 0.0]\",6,"),
+        "{}",
+        lines[4]
+    );
+    // More wind, more deviation (12 m/s crosswind against still air).
+    let lateral = |l: &str| -> f64 {
+        let f: Vec<&str> = l.rsplitn(10, ',').collect();
+        // …, rms_lateral_x1, rms_lateral_x3, max_lateral, final_position_error, status, tension_range
+        f[4].parse().unwrap()
+    };
+    assert!(lateral(lines[3]) > lateral(lines[1]), "{text}");
+    let fig = dir.path().join("wind.png");
+    let o = Command::new(BIN)
+        .args(["plot"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&fig)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&fig).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1400, 3 * 330));
+    // Two curves (the two directions), drawn in the palette's first two colours.
+    let has = |c: [u8; 3]| img.pixels().filter(|p| p.0 == c).count();
+    assert!(has([31, 119, 180]) > 100 && has([214, 39, 40]) > 100);
+    // Runs and sweeps are not mixed.
+    let o = Command::new(BIN)
+        .args(["plot"])
+        .arg(&out)
+        .arg(&sc)
+        .arg("--out")
+        .arg(dir.path().join("mixed.png"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+}
+
+#[test]
 fn without_a_display_the_main_command_renders_headless() {
     let dir = tempfile::tempdir().unwrap();
     let text = with(&base(), "simulation", "duration", Some("0.2"));
@@ -892,7 +1057,7 @@ fn sweep_spells_nan_one_way_and_small_numbers_with_an_exponent() {
     let text = std::fs::read_to_string(&out).unwrap();
     let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 3, "{text}");
-    let status = rows[0].len() - 1;
+    let status = rows[0].iter().position(|h| *h == "status").unwrap();
     assert_eq!(rows[1][status], "ok", "{text}");
     assert_ne!(rows[2][status], "ok", "{text}");
     let numbers: Vec<&str> = rows[1..]

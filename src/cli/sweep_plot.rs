@@ -190,8 +190,10 @@ pub fn plot_sweeps(
                 x1 = x1.max(x);
                 y1 = y1.max(y);
             }
-            if !(x1 > x0) {
-                (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
+            if !x0.is_finite() {
+                (x0, x1) = (0.0, 1.0);
+            } else if x1 <= x0 {
+                x1 = x0 + 1.0;
             }
             let y1 = if y1 > 0.0 { y1 * 1.08 } else { 1.0 };
             let mut chart = ChartBuilder::on(area)

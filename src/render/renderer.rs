@@ -123,14 +123,17 @@ impl DrawData {
         if let Some(g) = scene.ground {
             let (u, w) = up.any_orthonormal_pair();
             let n = (g.half_size / g.spacing).floor() as i32;
+            let su = g.shift.dot(u).rem_euclid(g.spacing);
+            let sw = g.shift.dot(w).rem_euclid(g.spacing);
             for k in -n..=n {
                 let o = k as f32 * g.spacing;
                 let mut c = g.color;
-                if k == 0 {
+                if k == 0 && g.shift == Vec3::ZERO {
                     c[3] = (c[3] * 1.8).min(1.0);
                 }
-                self.line(u * o - w * g.half_size, u * o + w * g.half_size, c, c);
-                self.line(w * o - u * g.half_size, w * o + u * g.half_size, c, c);
+                let (a, b) = (o - su, o - sw);
+                self.line(u * a - w * g.half_size, u * a + w * g.half_size, c, c);
+                self.line(w * b - u * g.half_size, w * b + u * g.half_size, c, c);
             }
         }
         for s in &scene.segments {
@@ -704,6 +707,7 @@ mod tests {
             half_size: 1.0,
             spacing: 0.5,
             color: RED,
+            shift: Vec3::ZERO,
         });
         let d = instances(&s);
         // 4 arms and 4 rotor discs; a body and 4 blades.

@@ -68,12 +68,16 @@ pub struct Camera {
 }
 
 /// The ground grid: a square of `half_size` around the origin in the plane
-/// normal to `up` through the origin, lines every `spacing`.
+/// normal to `up` through the origin, lines every `spacing`, shifted by
+/// `-shift` (modulo `spacing`, in the plane): a view that follows a moving
+/// ground station sets `shift` to the station's position, so the grid stays
+/// where the ground is and scrolls by.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ground {
     pub half_size: f32,
     pub spacing: f32,
     pub color: Color,
+    pub shift: Vec3,
 }
 
 /// Everything one frame shows.
