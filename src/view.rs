@@ -146,7 +146,13 @@ pub struct ViewOptions {
     pub show_path: bool,
     pub show_trail: bool,
     pub show_thrust: bool,
+    /// Arrows of the drag force on each link (SPEC §6), [`DRAG_ARROW_SCALE`].
+    pub show_drag: bool,
 }
+
+/// Length of a drag arrow per newton, in tether lengths: a link of 1 m in
+/// an 8 m/s crosswind (0.19 N) gets an arrow of a tenth of the tether.
+pub const DRAG_ARROW_SCALE: f32 = 0.5;
 
 impl Default for ViewOptions {
     fn default() -> Self {
@@ -155,6 +161,7 @@ impl Default for ViewOptions {
             show_path: true,
             show_trail: true,
             show_thrust: true,
+            show_drag: false,
         }
     }
 }
@@ -357,6 +364,23 @@ impl ScenarioView {
                 color: [0.4, 0.8, 1.0, 0.9],
                 fade: true,
             });
+        }
+        if opts.show_drag {
+            let mut prev = Vec3::ZERO;
+            for (end, f) in s.link_ends.iter().zip(&s.link_drag) {
+                let b = v(end) - origin;
+                let mid = 0.5 * (prev + b);
+                let d = v(f) * (DRAG_ARROW_SCALE * l);
+                if d.length() > 1e-4 * l {
+                    scene.arrows.push(Arrow {
+                        from: mid,
+                        to: mid + d,
+                        radius: radius * 0.6,
+                        color: [0.9, 0.5, 1.0, 1.0],
+                    });
+                }
+                prev = b;
+            }
         }
         if opts.show_thrust {
             let u = v(&s.control.u);

@@ -78,6 +78,7 @@ fn frame_sized(
         show_path: false,
         show_trail: false,
         show_thrust: false,
+        show_drag: false,
     };
     let scene = view.scene(sample, &Trail::new(2), 0.0, &opts, camera);
     let mut r = Offscreen::new(OffscreenOptions {
@@ -474,6 +475,7 @@ fn joint_balls_never_hide_short_links() {
             show_path: false,
             show_trail: false,
             show_thrust: false,
+            show_drag: false,
         };
         let scene = view.scene(&sample, &Trail::new(2), 0.0, &opts, side_camera());
         let rod = scene.segments[0].radius;
@@ -624,6 +626,7 @@ fn a_live_t_d_change_recolours_the_tether() {
         show_path: false,
         show_trail: false,
         show_thrust: false,
+        show_drag: false,
     };
     let scene = view.scene(&s.sample, &Trail::new(2), 0.0, &opts, camera);
     let frame = offscreen().render(&scene, None).unwrap();

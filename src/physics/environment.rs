@@ -303,7 +303,67 @@ pub struct EnvironmentSample {
     pub drag_power: f64,
 }
 
+/// The drag on one link: its resultant, the moment vector `P` of
+/// [`LinkLoads`] (moment about the lower joint `l q × P`) and its power.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkDrag {
+    pub force: V3,
+    pub moment: V3,
+    pub power: f64,
+}
+
 impl Environment {
+    /// The cross-flow drag on a link from `x` (inertial, moving at `v`)
+    /// along `q` (`q̇`), length `l`, by [`GAUSS`]: the 3 point forces
+    /// `l w_k ½ρC_d d ‖v⊥‖ v⊥` at `s_k`, summed.
+    #[allow(clippy::too_many_arguments)]
+    fn link_drag(
+        &mut self,
+        x: &V3,
+        v: &V3,
+        q: &V3,
+        qdot: &V3,
+        l: f64,
+        p0: &V3,
+        t: f64,
+    ) -> LinkDrag {
+        let cl = self.tether_drag();
+        let mut d = LinkDrag {
+            force: V3::zeros(),
+            moment: V3::zeros(),
+            power: 0.0,
+        };
+        for (node, weight) in GAUSS {
+            let xs = x + q * (node * l);
+            let vs = v + qdot * (node * l);
+            let rel = self.wind_at(&xs, p0, t) - vs;
+            let normal = rel - q * q.dot(&rel);
+            let f = normal * (cl * normal.norm() * weight * l);
+            d.force += f;
+            d.moment += f * node;
+            d.power += f.dot(&vs);
+        }
+        d
+    }
+
+    /// The drag force on every link in state `s` at `t` (for the picture).
+    pub fn link_drags(&mut self, model: &Model, s: &State, t: f64, out: &mut Vec<V3>) {
+        out.clear();
+        let anchor = self.anchor.at(t);
+        let (mut x, mut v) = (anchor.p, anchor.v);
+        for i in 0..s.n() {
+            let (q, l) = (s.q[i], model.link_len[i]);
+            let qdot = s.omega[i].cross(&q);
+            out.push(if self.tether_drag() > 0.0 {
+                self.link_drag(&x, &v, &q, &qdot, l, &anchor.p, t).force
+            } else {
+                V3::zeros()
+            });
+            x += q * l;
+            v += qdot * l;
+        }
+    }
+
     /// `½ ρ C_d d`, the tether's drag per unit length per (m/s)².
     pub fn tether_drag(&self) -> f64 {
         0.5 * self.air_density * self.tether_cd * self.tether_diameter
@@ -359,15 +419,10 @@ impl Environment {
             let (q, l) = (s.q[i], model.link_len[i]);
             let qdot = s.omega[i].cross(&q);
             if cl > 0.0 {
-                for (node, weight) in GAUSS {
-                    let xs = x + q * (node * l);
-                    let vs = v + qdot * (node * l);
-                    let rel = self.wind_at(&xs, &anchor.p, t) - vs;
-                    let normal = rel - q * q.dot(&rel);
-                    let f = normal * (cl * normal.norm() * weight * l);
-                    loads.add_force(i, &f, node);
-                    power += f.dot(&vs);
-                }
+                let d = self.link_drag(&x, &v, &q, &qdot, l, &anchor.p, t);
+                loads.force[i] += d.force;
+                loads.moment[i] += d.moment;
+                power += d.power;
             }
             x += q * l;
             v += qdot * l;

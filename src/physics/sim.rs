@@ -136,6 +136,8 @@ pub struct Sample {
     pub wind: V3,
     /// Power of all drag forces, W.
     pub drag_power: f64,
+    /// The drag force on each link (empty without tether drag).
+    pub link_drag: Vec<V3>,
 }
 
 /// A simulation in progress.
@@ -459,6 +461,7 @@ impl Simulation {
             anchor: V3::zeros(),
             wind: V3::zeros(),
             drag_power: 0.0,
+            link_drag: Vec::new(),
         };
         self.sample_into(&mut out);
         out
@@ -518,7 +521,15 @@ impl Simulation {
             }
             out.wind = self.env_now.wind_at_vehicle;
             out.drag_power = self.env_now.drag_power;
+            if self.env.tether_drag() > 0.0 {
+                let s = &self.state;
+                self.env
+                    .link_drags(&self.model, s, self.t, &mut out.link_drag);
+            } else {
+                out.link_drag.clear();
+            }
         } else {
+            out.link_drag.clear();
             out.wind = V3::zeros();
             out.drag_power = 0.0;
         }
