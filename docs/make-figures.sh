@@ -11,3 +11,6 @@ s=assets/scenarios
 "${bin[@]}" plot $s/fig5-flexible-n5.toml --out docs/figures/fig5.png --panels snapshots,position,eq,links --snapshots 0,1,2.5,10
 "${bin[@]}" plot $s/fig3-taut-n5-T10.toml $s/fig4-taut-n5-T20.toml --out docs/figures/fig3-vs-fig4.png --panels lateral,tension
 "${bin[@]}" plot $s/fig3-taut-n5-T10.toml $s/fig4-taut-n5-T20.toml --out docs/figures/fig3-vs-fig4.svg --panels lateral,tension
+# SPEC §6: Fig. 3's vehicle in a gusty crosswind, and Fig. 5 from a heaving ship.
+"${bin[@]}" plot $s/wind-taut-n5.toml --out docs/figures/wind-taut-n5.png --panels snapshots,lateral,tension,wind,eq --snapshots 0,3,8
+"${bin[@]}" plot $s/ship-flexible-n5.toml --out docs/figures/ship-flexible-n5.png --panels snapshots,position,links,wind --snapshots 0,2.5,10

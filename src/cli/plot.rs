@@ -422,6 +422,7 @@ where
         PlotPanel::Er => "e_R".to_string(),
         PlotPanel::Tension => "tension (N)".to_string(),
         PlotPanel::Lateral => "deviation (m)".to_string(),
+        PlotPanel::Wind => "wind (m/s), drag power (W)".to_string(),
         _ => format!("position ({unit})"),
     };
     let mut chart = ChartBuilder::on(area)
