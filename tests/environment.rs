@@ -281,7 +281,7 @@ fn a_constant_acceleration_anchor_is_a_fixed_one_under_tilted_scaled_gravity() {
         1e-3,
     );
     let mut worst = 0.0f64;
-    for _ in 0..3000 {
+    for _ in 0..2500 {
         a.step().unwrap();
         b.step().unwrap();
         for i in 0..n {
@@ -291,12 +291,15 @@ fn a_constant_acceleration_anchor_is_a_fixed_one_under_tilted_scaled_gravity() {
     }
     println!("rotated frame: directions differ by {worst:.2e}");
     assert!(worst < 1e-9, "{worst:e}");
-    // The anchor moved by ½ a t² (and the vehicle with it).
+    // The anchor moved by ½ a t² at 2.5 s, and the vehicle's inertial
+    // velocity carries the anchor's a t.
     let sa = a.sample();
-    assert!((sa.anchor - accel * 4.5).norm() < 1e-9, "{}", sa.anchor);
+    assert!((sa.anchor - accel * 3.125).norm() < 1e-9, "{}", sa.anchor);
+    let v_rel = a.state.velocity(&model.link_len);
+    assert!((sa.v - v_rel - accel * 2.5).norm() < 1e-9, "{}", sa.v);
     // And the tilt mattered: without it the chain goes elsewhere.
     let mut c = Simulation::new(model.clone(), controller, s, 1e-3);
-    for _ in 0..3000 {
+    for _ in 0..2500 {
         c.step().unwrap();
     }
     assert!((c.state.q[n - 1] - a.state.q[n - 1]).norm() > 1e-2);
@@ -318,12 +321,19 @@ fn the_taut_law_keeps_t_d_exactly_on_a_heaving_ship() {
         .fold(0.0, f64::max);
     println!("heaving anchor: |T − T_d| ≤ {worst:.2e} N");
     assert!(worst < 1e-9, "{worst:e}");
-    // The ship moves the anchor by its amplitude.
-    let z = s.iter().map(|x| x.anchor.z).fold(f64::MIN, f64::max);
-    assert!((z - 0.5).abs() < 1e-3, "{z}");
+    // The ship moves the anchor as SPEC §6 writes it, p0 = A sin(2πt/T + φ),
+    // and the vehicle's inertial velocity carries ṗ0 = A (2π/T) cos(…).
+    let w = std::f64::consts::TAU / 4.0;
+    let amp = V3::new(0.3, 0.0, 0.5);
+    let fixed = samples(&text.replace(HEAVE, ""), 10);
+    for (a, b) in s.iter().zip(&fixed) {
+        let p0 = amp * (w * a.t + 0.4).sin();
+        assert!((a.anchor - p0).norm() < 1e-12, "t = {}: {}", a.t, a.anchor);
+        let v0 = amp * (w * (w * a.t + 0.4).cos());
+        assert!((a.v - b.v - v0).norm() < 1e-8, "t = {}", a.t);
+    }
     // The law imposes (eqn dotwu) whatever the gravity: relative to the
     // ship, the link moves as on land.
-    let fixed = samples(&text.replace(HEAVE, ""), 10);
     let same = s
         .iter()
         .zip(&fixed)
