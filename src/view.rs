@@ -7,7 +7,7 @@ use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Sample, SimError, Simulation};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::{DirectionTrajectory, PositionRef};
-use crate::render::overlay::Overlay;
+use crate::render::overlay::{ColorBar, Overlay};
 use crate::render::scene::{Arrow, Ball, Camera, Color, Ground, Polyline, Scene, Segment, Vehicle};
 use glam::{Mat3, Vec3};
 
@@ -374,7 +374,55 @@ impl ScenarioView {
             format!("e_q = {:.2e}   e_R = {:.2e}", s.control.e_q, s.control.e_r),
             white,
         ));
-        Overlay { lines }
+        Overlay { lines, bar: None }
+    }
+
+    /// Alpha of a ghost run's tether and vehicle.
+    pub const GHOST_ALPHA: f32 = 0.35;
+
+    /// Adds a second run's tether (its tension colours, translucent) and
+    /// its vehicle (a translucent ball) to `scene`: the ghost comparison.
+    pub fn add_ghost(&self, s: &Sample, scene: &mut Scene) {
+        let l = self.length as f32;
+        let mut prev = Vec3::ZERO;
+        for (i, end) in s.link_ends.iter().enumerate() {
+            let b = v(end);
+            let t = s.link_tension.get(i).copied().unwrap_or(0.0);
+            let mut color = tension_color(t, self.tension_ref);
+            color[3] = Self::GHOST_ALPHA;
+            scene.segments.push(Segment {
+                a: prev,
+                b,
+                radius: 0.007 * l,
+                color,
+            });
+            prev = b;
+        }
+        scene.balls.push(Ball {
+            center: v(&s.x),
+            radius: 0.04 * l,
+            color: [0.85, 0.85, 0.95, Self::GHOST_ALPHA],
+        });
+    }
+
+    /// The legend of the tether's colours: [`tension_color`] over 0 to
+    /// 2 `T_ref` (one band per point of the bar's height), with its scale in N.
+    pub fn tension_bar(&self) -> ColorBar {
+        let bands = crate::render::overlay::BAR_HEIGHT as usize;
+        let top = 2.0 * self.tension_ref;
+        let colors = (0..bands)
+            .map(|k| tension_color((k as f64 + 0.5) / bands as f64 * top, self.tension_ref))
+            .collect();
+        let n = |t: f64| format!("{t:.1} N");
+        ColorBar {
+            title: "tension".into(),
+            colors,
+            labels: vec![
+                (0.0, format!("≤ {}", n(0.0))),
+                (0.5, n(self.tension_ref)),
+                (1.0, format!("≥ {}", n(top))),
+            ],
+        }
     }
 }
 

@@ -7,6 +7,8 @@ pub mod panel;
 pub mod physics_thread;
 pub mod pick;
 pub mod plots;
+pub mod record;
+pub mod timeline;
 pub mod window;
 
 use crate::physics::scenario::Scenario;

@@ -124,6 +124,8 @@ pub enum Action {
     Physics(Command),
     /// The camera back to its default.
     ResetView,
+    /// Start recording the 3D view to a file of this format (`None`: stop).
+    Record(Option<super::record::Format>),
 }
 
 /// The panel's state.
@@ -154,6 +156,18 @@ pub struct Panel {
     /// Expert: the integration step set by hand, and its value in ms.
     pub dt_by_hand: bool,
     pub dt_ms: f64,
+    /// The timeline slider's time, s.
+    pub scrub_t: f64,
+    pub pinned: bool,
+    pub record_format: super::record::Format,
+    /// Whether the window is recording the view (the window sets it).
+    pub recording: bool,
+    /// The outcome of the last recording (text, is_error).
+    pub record_status: Option<(String, bool)>,
+    /// Folder where "record" and "save run as CSV" write.
+    pub out_dir: PathBuf,
+    /// The tension colour bar in the view.
+    pub show_legend: bool,
 }
 
 impl Panel {
@@ -176,6 +190,13 @@ impl Panel {
             physics_failure: None,
             dt_by_hand: false,
             dt_ms: scenario.dt * 1e3,
+            scrub_t: 0.0,
+            pinned: false,
+            record_format: super::record::Format::Mp4,
+            recording: false,
+            record_status: None,
+            out_dir: PathBuf::from("."),
+            show_legend: true,
         }
     }
 
@@ -249,6 +270,10 @@ impl Panel {
             self.status_ui(ui, snap, frame_ms);
             ui.separator();
             self.run_ui(ui, snap, &mut out);
+            self.timeline_ui(ui, snap, &mut out);
+            egui::CollapsingHeader::new("Record")
+                .default_open(true)
+                .show(ui, |ui| self.record_ui(ui, snap, &mut out));
             egui::CollapsingHeader::new("Scenario")
                 .default_open(true)
                 .show(ui, |ui| self.scenario_ui(ui, &mut out));
@@ -269,6 +294,7 @@ impl Panel {
                     ui.checkbox(&mut self.view.show_path, "desired path");
                     ui.checkbox(&mut self.view.show_trail, "trail");
                     ui.checkbox(&mut self.view.show_thrust, "thrust arrow");
+                    ui.checkbox(&mut self.show_legend, "tension colour bar");
                     ui.add(
                         egui::Slider::new(&mut self.plot_window, 10.0..=60.0)
                             .text("plot window, s"),
@@ -384,6 +410,110 @@ impl Panel {
                     Rate::Factor(self.rate_factor)
                 },
             )));
+        }
+    }
+
+    /// The timeline: while paused, a slider over the recorded span (the
+    /// view shows the recorded instant), replay, back to live, and "resume
+    /// here" (a new branch); the pin for the ghost comparison.
+    fn timeline_ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, out: &mut Vec<Action>) {
+        let info = snap.and_then(|s| s.timeline);
+        if let Some(s) = snap {
+            self.pinned = s.pinned;
+        }
+        if let Some(i) = info {
+            if !self.paused {
+                ui.label(format!(
+                    "timeline: last {:.1} s kept (pause to scrub)",
+                    i.end - i.start
+                ));
+            } else {
+                self.scrub_t = i.shown.unwrap_or(i.end);
+                let r = ui.add(
+                    egui::Slider::new(&mut self.scrub_t, i.start..=i.end.max(i.start + 1e-3))
+                        .text("timeline, s")
+                        .fixed_decimals(2),
+                );
+                if r.changed() {
+                    out.push(Action::Physics(Command::Scrub(self.scrub_t)));
+                }
+                ui.horizontal(|ui| {
+                    let (label, on) = if i.replaying {
+                        ("stop replay", false)
+                    } else {
+                        ("replay", true)
+                    };
+                    if ui.button(label).clicked() {
+                        out.push(Action::Physics(Command::Replay(on)));
+                    }
+                    if ui
+                        .add_enabled(i.shown.is_some(), egui::Button::new("live"))
+                        .clicked()
+                    {
+                        out.push(Action::Physics(Command::Live));
+                    }
+                    if ui
+                        .add_enabled(i.shown.is_some(), egui::Button::new("resume here"))
+                        .clicked()
+                    {
+                        out.push(Action::Physics(Command::ResumeHere));
+                    }
+                });
+            }
+        }
+        if ui
+            .checkbox(&mut self.pinned, "pin: gain changes run as a ghost")
+            .changed()
+        {
+            out.push(Action::Physics(Command::Pin(self.pinned)));
+        }
+        if let Some(g) = snap.and_then(|s| s.ghost.as_ref()) {
+            let text = match &g.error {
+                Some(e) => format!("ghost stopped: {e}"),
+                None => format!("ghost at t = {:.2} s (translucent)", g.sample.t),
+            };
+            ui.label(text);
+        }
+    }
+
+    /// Recording the view (MP4 or GIF) and saving the run as CSV.
+    fn record_ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, out: &mut Vec<Action>) {
+        use super::record::{Format, next_free_name};
+        ui.horizontal(|ui| {
+            for (f, name) in [(Format::Mp4, "MP4"), (Format::Gif, "GIF")] {
+                if ui.selectable_label(self.record_format == f, name).clicked() {
+                    self.record_format = f;
+                }
+            }
+            let label = if self.recording {
+                "stop recording"
+            } else {
+                "record view"
+            };
+            if ui.button(label).clicked() {
+                out.push(Action::Record(
+                    (!self.recording).then_some(self.record_format),
+                ));
+            }
+        });
+        if ui.button("save run as CSV").clicked() {
+            let path = next_free_name(&self.out_dir, "tetherquad-run", "csv");
+            out.push(Action::Physics(Command::SaveCsv(path)));
+        }
+        let red = egui::Color32::from_rgb(255, 110, 90);
+        for (m, err) in [
+            self.record_status.as_ref(),
+            snap.and_then(|s| s.notice.as_ref()),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let color = if *err {
+                red
+            } else {
+                egui::Color32::LIGHT_GREEN
+            };
+            ui.colored_label(color, m);
         }
     }
 

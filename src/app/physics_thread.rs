@@ -4,11 +4,13 @@
 //! only to swap a box, never across a frame) and decimated plot points on a
 //! channel, and takes [`Command`]s from the UI.
 
+use super::timeline::Timeline;
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::{Pull, Sample, Simulation, stable_dt};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::PositionRef;
+use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -44,6 +46,23 @@ pub enum Command {
     /// A spring pulling a point of the chain (the 3D view's Ctrl+drag), or
     /// `None`: let go.
     Pull(Option<Pull>),
+    /// While paused: show the recorded instant nearest to this time
+    /// ([`crate::app::timeline`]).
+    Scrub(f64),
+    /// While paused: play the recorded states on from the instant shown, at
+    /// the real-time factor (`false`: stop there).
+    Replay(bool),
+    /// Back from the recorded instants to the live one.
+    Live,
+    /// Go on from the recorded instant shown: a new branch of the run (the
+    /// records and plot points after it are dropped).
+    ResumeHere,
+    /// Write the recorded instants as CSV (SPEC §4 columns), atomically.
+    SaveCsv(PathBuf),
+    /// Pin the run (`true`): from now on, a gain change starts a ghost run
+    /// from the run's initial state with the new gains, stepped beside the
+    /// live one, which keeps its gains. `false` drops the ghost.
+    Pin(bool),
     Quit,
 }
 
@@ -63,6 +82,9 @@ pub struct PlotPoint {
     pub x: [f64; 3],
     pub x_d: [f64; 3],
     pub f: f64,
+    /// The run of this generation branched off the one before at this time
+    /// ([`Command::ResumeHere`]): the plots keep the points up to it.
+    pub branched_from: Option<f64>,
 }
 
 impl PlotPoint {
@@ -80,8 +102,32 @@ impl PlotPoint {
             x: [s.x.x, s.x.y, s.x.z],
             x_d: [xd.x, xd.y, xd.z],
             f: s.control.f,
+            branched_from: None,
         }
     }
+}
+
+/// The ghost run of a pinned run, for the UI.
+#[derive(Clone, Debug)]
+pub struct GhostSnapshot {
+    pub sample: Sample,
+    /// Its controller (the gains it runs with from t = 0).
+    pub controller: ControllerConfig,
+    /// Why it stopped, if it diverged.
+    pub error: Option<String>,
+    /// Bumped on every restart of the ghost (a new gain change).
+    pub generation: u64,
+}
+
+/// What the timeline holds, for the panel's slider.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimelineInfo {
+    /// The first and the last recorded time, s.
+    pub start: f64,
+    pub end: f64,
+    /// The recorded time shown instead of the live one, if any.
+    pub shown: Option<f64>,
+    pub replaying: bool,
 }
 
 /// The newest state of the run, for the UI.
@@ -111,6 +157,15 @@ pub struct Snapshot {
     pub dt: f64,
     /// Whether `dt` was set by hand (else it is [`window_dt`]'s choice).
     pub dt_by_hand: bool,
+    /// The recorded span and the instant shown, once something is recorded.
+    pub timeline: Option<TimelineInfo>,
+    /// This generation branched off the one before at this time.
+    pub branched_from: Option<f64>,
+    /// The outcome of the last file written (text, is_error).
+    pub notice: Option<(String, bool)>,
+    /// Whether the run is pinned, and its ghost once a gain change started one.
+    pub pinned: bool,
+    pub ghost: Option<Box<GhostSnapshot>>,
 }
 
 /// The step the window integrates at: the scenario's dt, or less where the
@@ -125,6 +180,7 @@ pub struct PhysicsThread {
     commands: Sender<Command>,
     snapshot: Arc<Mutex<Option<Box<Snapshot>>>>,
     plots: Receiver<PlotPoint>,
+    ghost_plots: Receiver<PlotPoint>,
     /// Why the thread stopped, if it panicked.
     failure: FailureSlot,
     handle: Option<std::thread::JoinHandle<()>>,
@@ -195,15 +251,17 @@ impl PhysicsThread {
         let sim = Simulation::from_scenario(&scenario)?;
         let (ctx, crx) = mpsc::channel();
         let (ptx, prx) = mpsc::sync_channel(PLOT_QUEUE);
+        let (gtx, grx) = mpsc::sync_channel(PLOT_QUEUE);
         let snapshot = Arc::new(Mutex::new(None));
         let shared = snapshot.clone();
         let (handle, failure) = supervised("physics", move || {
-            Worker::new(sim, rate, shared, ptx).run(crx)
+            Worker::new(sim, scenario, rate, shared, ptx, gtx).run(crx)
         })?;
         Ok(Self {
             commands: ctx,
             snapshot,
             plots: prx,
+            ghost_plots: grx,
             failure,
             handle: Some(handle),
         })
@@ -228,6 +286,26 @@ impl PhysicsThread {
     pub fn drain_plots(&self) -> impl Iterator<Item = PlotPoint> + '_ {
         self.plots.try_iter()
     }
+
+    /// Plot points of the ghost run published since the last call (their
+    /// generation is the ghost's, [`GhostSnapshot::generation`]).
+    pub fn drain_ghost_plots(&self) -> impl Iterator<Item = PlotPoint> + '_ {
+        self.ghost_plots.try_iter()
+    }
+}
+
+/// A second run beside the live one ([`Command::Pin`]).
+struct Ghost {
+    sim: Simulation,
+    sample: Sample,
+    error: Option<String>,
+    generation: u64,
+    next_plot: f64,
+}
+
+/// The next plot instant after `t`: the next multiple of [`PLOT_INTERVAL`].
+fn next_plot_after(t: f64) -> f64 {
+    ((t / PLOT_INTERVAL + 1e-6).floor() + 1.0) * PLOT_INTERVAL
 }
 
 impl Drop for PhysicsThread {
@@ -241,6 +319,19 @@ impl Drop for PhysicsThread {
 
 struct Worker {
     sim: Simulation,
+    /// The scenario of the run (a pinned run's ghost starts from it).
+    scenario: Box<Scenario>,
+    timeline: Timeline,
+    /// The record shown instead of the live instant, and its sample.
+    scrub: Option<(usize, Box<Sample>)>,
+    /// Replaying from the record shown: wall time and recorded time at start.
+    replay: Option<(Instant, f64)>,
+    branched_from: Option<f64>,
+    notice: Option<(String, bool)>,
+    pinned: bool,
+    ghost: Option<Ghost>,
+    ghost_generation: u64,
+    ghost_plots: SyncSender<PlotPoint>,
     rate: Rate,
     paused: bool,
     error: Option<String>,
@@ -266,16 +357,28 @@ struct Worker {
 impl Worker {
     fn new(
         mut sim: Simulation,
+        scenario: Scenario,
         rate: Rate,
         shared: Arc<Mutex<Option<Box<Snapshot>>>>,
         plots: SyncSender<PlotPoint>,
+        ghost_plots: SyncSender<PlotPoint>,
     ) -> Self {
         let scenario_dt = sim.dt;
         sim.set_dt(window_dt(scenario_dt, &sim, None));
         let sample = sim.sample();
         let now = Instant::now();
         Self {
+            timeline: Timeline::new(sim.model.n()),
             sim,
+            scenario: Box::new(scenario),
+            scrub: None,
+            replay: None,
+            branched_from: None,
+            notice: None,
+            pinned: false,
+            ghost: None,
+            ghost_generation: 0,
+            ghost_plots,
             rate,
             paused: false,
             error: None,
@@ -302,8 +405,17 @@ impl Worker {
     }
 
     fn handle(&mut self, c: Command) -> bool {
+        // What a step does not change is kept once per command that may
+        // change it (the timeline's branch).
+        if matches!(
+            c,
+            Command::SetController(_) | Command::SetDt(_) | Command::Disturb { .. }
+        ) {
+            self.timeline.invalidate();
+        }
         match c {
             Command::Quit => return false,
+            Command::SetController(cfg) if self.pinned => self.start_ghost(cfg),
             Command::SetController(cfg) => {
                 let (model, state) = (self.sim.model.clone(), self.sim.state.clone());
                 if let Err(e) = self
@@ -320,32 +432,39 @@ impl Worker {
                 Ok(sim) => {
                     self.sim = sim;
                     self.scenario_dt = s.dt;
+                    self.scenario = s;
                     self.pick_dt();
                     // A run stopped by divergence restarts running.
                     if self.error.take().is_some() {
                         self.paused = false;
                     }
-                    self.generation += 1;
+                    self.timeline = Timeline::new(self.sim.model.n());
+                    self.leave_scrub();
+                    self.ghost = None;
+                    self.pinned = false;
+                    self.new_generation(None);
                     self.send_plot_point();
-                    self.meter_sim = 0.0;
-                    self.meter_wall = Instant::now();
-                    self.meter_steps = 0;
-                    self.rebase();
                 }
                 Err(e) => self.error = Some(format!("{e:#}")),
             },
             Command::Pause(p) => {
                 self.paused = p;
+                if !p {
+                    self.leave_scrub();
+                }
                 self.rebase();
             }
             Command::Step => {
-                if self.paused && self.error.is_none() {
+                if self.paused && self.error.is_none() && self.scrub.is_none() {
                     self.step_once();
                 }
             }
             Command::SetRate(r) => {
                 self.rate = r;
                 self.rebase();
+                if let Some((_, t)) = self.replay {
+                    self.replay = Some((Instant::now(), self.shown_t().unwrap_or(t)));
+                }
             }
             Command::SetDt(dt) => {
                 self.dt_by_hand = dt.filter(|d| d.is_finite() && *d > 0.0);
@@ -353,8 +472,210 @@ impl Worker {
             }
             Command::Disturb { force, duration } => self.sim.disturb(force, duration),
             Command::Pull(p) => self.sim.set_pull(p),
+            Command::Scrub(t) => {
+                if self.paused || self.error.is_some() {
+                    self.replay = None;
+                    self.show_record(self.timeline.nearest(t));
+                }
+            }
+            Command::Replay(on) => {
+                if on && (self.paused || self.error.is_some()) {
+                    let from = match self.scrub.as_ref() {
+                        // At the end: from the start again.
+                        Some((i, _)) if *i + 1 < self.timeline.len() => *i,
+                        _ => 0,
+                    };
+                    self.show_record(Some(from));
+                    let t = self.shown_t().unwrap_or(0.0);
+                    self.replay = Some((Instant::now(), t));
+                } else {
+                    self.replay = None;
+                }
+            }
+            Command::Live => self.leave_scrub(),
+            Command::ResumeHere => self.resume_here(),
+            Command::SaveCsv(path) => self.notice = Some(self.save_csv(&path)),
+            Command::Pin(on) => {
+                self.pinned = on;
+                if !on {
+                    self.ghost = None;
+                }
+            }
         }
         true
+    }
+
+    /// A new run (a reset) or a branch of this one from time `from`.
+    fn new_generation(&mut self, from: Option<f64>) {
+        self.generation += 1;
+        self.branched_from = from;
+        self.meter_sim = self.sim.t;
+        self.meter_wall = Instant::now();
+        self.meter_steps = 0;
+        self.rebase();
+    }
+
+    /// The recorded time shown, if any.
+    fn shown_t(&self) -> Option<f64> {
+        self.scrub.as_ref().map(|(_, s)| s.t)
+    }
+
+    fn leave_scrub(&mut self) {
+        self.scrub = None;
+        self.replay = None;
+    }
+
+    /// Shows record `i` instead of the live instant.
+    fn show_record(&mut self, i: Option<usize>) {
+        let Some((i, r)) = i.and_then(|i| Some((i, self.timeline.get(i)?))) else {
+            return;
+        };
+        if self.scrub.as_ref().is_some_and(|(k, _)| *k == i) {
+            return;
+        }
+        let mut sim = r.simulation();
+        let sample = match self.scrub.take() {
+            Some((_, mut s)) => {
+                sim.sample_into(&mut s);
+                s
+            }
+            None => Box::new(sim.sample()),
+        };
+        self.scrub = Some((i, sample));
+    }
+
+    /// Replaying: the record due at this wall time, at the real-time factor.
+    fn advance_replay(&mut self) {
+        let Some((wall, t0)) = self.replay else {
+            return;
+        };
+        let factor = match self.rate {
+            Rate::Factor(f) => f,
+            Rate::Max => 10.0,
+        };
+        let t = t0 + factor * wall.elapsed().as_secs_f64();
+        let i = self.timeline.nearest(t);
+        self.show_record(i);
+        if i.is_some_and(|i| i + 1 >= self.timeline.len()) {
+            self.replay = None;
+        }
+    }
+
+    /// Goes on from the record shown: its simulation (and the window's
+    /// step) exactly as recorded; later records and plot points are dropped.
+    fn resume_here(&mut self) {
+        let Some((i, _)) = self.scrub.take() else {
+            return;
+        };
+        self.replay = None;
+        let Some(r) = self.timeline.get(i) else {
+            return;
+        };
+        self.sim = r.simulation();
+        // The mouse holds nothing now.
+        self.sim.set_pull(None);
+        self.scenario_dt = r.branch().scenario_dt;
+        self.dt_by_hand = r.branch().dt_by_hand;
+        let t = r.t;
+        self.timeline.truncate_after(i);
+        self.error = None;
+        self.paused = false;
+        self.next_plot = next_plot_after(t);
+        self.new_generation(Some(t));
+        if let Some(g) = &self.ghost {
+            // The ghost starts over to meet the live run's time again.
+            let cfg = *g.sim.controller.config();
+            self.start_ghost(cfg);
+        }
+    }
+
+    /// Writes every recorded instant as a CSV row: the samples of the run
+    /// at those instants, exactly.
+    fn save_csv(&self, path: &std::path::Path) -> (String, bool) {
+        let write = || -> std::io::Result<usize> {
+            let mut f = crate::io::AtomicFile::create(path)?;
+            let mut line = crate::csv::header(self.sim.model.n());
+            let mut rows = 0;
+            let mut err = None;
+            self.timeline.for_each_sample(|s| {
+                if err.is_some() {
+                    return;
+                }
+                crate::csv::row(s, &mut line);
+                if line.len() > 1 << 16 {
+                    err = std::io::Write::write_all(&mut f, line.as_bytes()).err();
+                    line.clear();
+                }
+                rows += 1;
+            });
+            if let Some(e) = err {
+                return Err(e);
+            }
+            std::io::Write::write_all(&mut f, line.as_bytes())?;
+            f.commit()?;
+            Ok(rows)
+        };
+        match write() {
+            Ok(rows) => {
+                let (a, b) = self.timeline.span().unwrap_or((0.0, 0.0));
+                (
+                    format!(
+                        "saved {} ({rows} rows, t = {a:.2}–{b:.2} s)",
+                        path.display()
+                    ),
+                    false,
+                )
+            }
+            Err(e) => (format!("{}: cannot write: {e}", path.display()), true),
+        }
+    }
+
+    /// A ghost run: the run's scenario with `cfg`, from its initial state.
+    fn start_ghost(&mut self, cfg: ControllerConfig) {
+        let mut sc = (*self.scenario).clone();
+        sc.controller = cfg;
+        match Simulation::from_scenario(&sc) {
+            Ok(mut sim) => {
+                sim.set_dt(window_dt(sc.dt, &sim, self.dt_by_hand));
+                self.ghost_generation += 1;
+                let sample = sim.sample();
+                let _ = self
+                    .ghost_plots
+                    .try_send(PlotPoint::of(&sample, self.ghost_generation));
+                self.ghost = Some(Ghost {
+                    sim,
+                    sample,
+                    error: None,
+                    generation: self.ghost_generation,
+                    next_plot: PLOT_INTERVAL,
+                });
+            }
+            Err(e) => self.notice = Some((format!("ghost not started: {e}"), true)),
+        }
+    }
+
+    /// Steps the ghost up to the live run's time (catching up after a
+    /// restart, within `budget` of wall time).
+    fn step_ghost(&mut self, budget: Duration) {
+        let Some(g) = &mut self.ghost else {
+            return;
+        };
+        let start = Instant::now();
+        while g.error.is_none() && g.sim.t + 0.5 * g.sim.dt < self.sim.t && start.elapsed() < budget
+        {
+            if let Err(e) = g.sim.step() {
+                g.error = Some(e.to_string());
+                break;
+            }
+            if g.sim.t >= g.next_plot - 1e-9 * g.sim.dt {
+                g.sim.sample_into(&mut g.sample);
+                let _ = self
+                    .ghost_plots
+                    .try_send(PlotPoint::of(&g.sample, g.generation));
+                g.next_plot = next_plot_after(g.sim.t);
+            }
+        }
+        g.sim.sample_into(&mut g.sample);
     }
 
     fn pick_dt(&mut self) {
@@ -377,34 +698,89 @@ impl Worker {
         }
     }
 
-    /// Records a plot point now; the next falls on the next multiple of
-    /// [`PLOT_INTERVAL`] (the same instants as `simulate --record-every`).
+    /// Records a plot point (and the instant, in the timeline) now; the
+    /// next falls on the next multiple of [`PLOT_INTERVAL`] (the same
+    /// instants as `simulate --record-every`).
     fn send_plot_point(&mut self) {
         self.sim.sample_into(&mut self.sample);
+        self.timeline
+            .record(&self.sim, self.scenario_dt, self.dt_by_hand);
+        let mut p = PlotPoint::of(&self.sample, self.generation);
+        p.branched_from = self.branched_from;
         // A full queue drops the point: the UI is not reading.
-        let _ = self
-            .plots
-            .try_send(PlotPoint::of(&self.sample, self.generation));
-        self.next_plot = ((self.sim.t / PLOT_INTERVAL + 1e-6).floor() + 1.0) * PLOT_INTERVAL;
+        let _ = self.plots.try_send(p);
+        self.next_plot = next_plot_after(self.sim.t);
     }
 
     fn publish(&mut self) {
-        self.sim.sample_into(&mut self.sample);
-        let snap = Box::new(Snapshot {
-            sample: self.sample.clone(),
-            paused: self.paused,
-            error: self.error.clone(),
-            rate: self.rate,
-            measured_rate: self.measured_rate,
-            steps_per_second: self.steps_per_second,
-            generation: self.generation,
-            controller: *self.sim.controller.config(),
-            flexible_reference: self.sim.controller.flexible_reference(),
-            steps: self.sim.steps,
-            dt: self.sim.dt,
-            dt_by_hand: self.dt_by_hand.is_some(),
-            pull: self.sim.pull(),
+        let timeline = self.timeline.span().map(|(start, end)| TimelineInfo {
+            start,
+            end,
+            shown: self.shown_t(),
+            replaying: self.replay.is_some(),
         });
+        let ghost = match (&self.ghost, &self.scrub) {
+            (Some(g), None) => Some(Box::new(GhostSnapshot {
+                sample: g.sample.clone(),
+                controller: *g.sim.controller.config(),
+                error: g.error.clone(),
+                generation: g.generation,
+            })),
+            _ => None,
+        };
+        let shown = self
+            .scrub
+            .as_ref()
+            .and_then(|(i, s)| Some((self.timeline.get(*i)?, s)));
+        let snap = match shown {
+            // A recorded instant: its sample and what ran then.
+            Some((r, sample)) => {
+                let sim = &r.branch().sim;
+                Box::new(Snapshot {
+                    sample: (**sample).clone(),
+                    paused: self.paused,
+                    error: self.error.clone(),
+                    rate: self.rate,
+                    measured_rate: 0.0,
+                    steps_per_second: 0.0,
+                    generation: self.generation,
+                    controller: *sim.controller.config(),
+                    flexible_reference: sim.controller.flexible_reference(),
+                    steps: r.steps,
+                    dt: sim.dt,
+                    dt_by_hand: r.branch().dt_by_hand.is_some(),
+                    pull: r.pull,
+                    timeline,
+                    branched_from: self.branched_from,
+                    notice: self.notice.clone(),
+                    pinned: self.pinned,
+                    ghost,
+                })
+            }
+            None => {
+                self.sim.sample_into(&mut self.sample);
+                Box::new(Snapshot {
+                    sample: self.sample.clone(),
+                    paused: self.paused,
+                    error: self.error.clone(),
+                    rate: self.rate,
+                    measured_rate: self.measured_rate,
+                    steps_per_second: self.steps_per_second,
+                    generation: self.generation,
+                    controller: *self.sim.controller.config(),
+                    flexible_reference: self.sim.controller.flexible_reference(),
+                    steps: self.sim.steps,
+                    dt: self.sim.dt,
+                    dt_by_hand: self.dt_by_hand.is_some(),
+                    pull: self.sim.pull(),
+                    timeline,
+                    branched_from: self.branched_from,
+                    notice: self.notice.clone(),
+                    pinned: self.pinned,
+                    ghost,
+                })
+            }
+        };
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);
         }
@@ -446,6 +822,8 @@ impl Worker {
                     }
                 }
             }
+            self.advance_replay();
+            self.step_ghost(MAX_RATE_WORK_SLICE);
             let m = self.meter_wall.elapsed().as_secs_f64();
             if m >= METER_WINDOW.as_secs_f64() {
                 self.measured_rate = (self.sim.t - self.meter_sim) / m;

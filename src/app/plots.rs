@@ -32,7 +32,7 @@ impl History {
     /// Takes a point of run `p.generation`: a newer run starts the history
     /// over, a point of an older one (still queued after a reset) is dropped.
     pub fn push(&mut self, p: PlotPoint) {
-        self.start_run(p.generation);
+        self.start_branch(p.generation, p.branched_from);
         if p.generation == self.generation {
             self.points.push(p);
         }
@@ -43,6 +43,33 @@ impl History {
         if generation > self.generation {
             self.points.clear();
             self.generation = generation;
+        }
+    }
+
+    /// A snapshot or a point of run `generation` arrived, which branched
+    /// off the run before at `from` (or is a new run: `None`): a newer run
+    /// keeps the points up to `from` and drops the later ones.
+    pub fn start_branch(&mut self, generation: u64, from: Option<f64>) {
+        if generation <= self.generation {
+            return;
+        }
+        match from {
+            Some(t) => {
+                let kept: Vec<PlotPoint> = self
+                    .points
+                    .items()
+                    .iter()
+                    .filter(|p| p.t <= t + 1e-9)
+                    .copied()
+                    .collect();
+                self.points.clear();
+                for mut p in kept {
+                    p.generation = generation;
+                    self.points.push(p);
+                }
+                self.generation = generation;
+            }
+            None => self.start_run(generation),
         }
     }
 
@@ -236,10 +263,28 @@ fn line<'a>(
     )
 }
 
+/// The colour of a ghost run's curves: translucent white.
+pub const GHOST_COLOR: egui::Color32 = egui::Color32::from_rgba_premultiplied(120, 120, 120, 120);
+
 /// Five stacked plots with a linked time axis: the errors on log axes, the
-/// rest linear with a minimum span ([`PANELS`]).
-pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
+/// rest linear with a minimum span ([`PANELS`]). A ghost run's main curves
+/// ([`crate::app::physics_thread::Command::Pin`]) are overlaid, translucent.
+pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, window: f64) {
     let pts = history.recent(window);
+    let t_end = history.points().last().map_or(0.0, |p| p.t);
+    let ghost_pts = ghost.map(|g| {
+        let points = g.points.items();
+        let a = points.partition_point(|p| p.t < t_end - window);
+        let b = points.partition_point(|p| p.t <= t_end + 1e-9);
+        points.range(a..b)
+    });
+    let ghost_line = |name: &str, axis: YAxis, f: &dyn Fn(&PlotPoint) -> f64| {
+        ghost_pts.as_ref().map(|g| {
+            line(&format!("{name} ghost"), g, 256, axis, f)
+                .color(GHOST_COLOR)
+                .width(2.0)
+        })
+    };
     // One min/max pair per pixel column of the plot.
     let buckets = (ui.available_width() as f64 * ui.pixels_per_point() as f64 * POINTS_PER_PIXEL
         / 2.0)
@@ -283,14 +328,23 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
     plot(PANELS[0], &|_| [nan; 6]).show(ui, |p| {
         p.line(line("e_q", &pts, buckets, PANELS[0].1, |p| p.e_q));
         p.line(line("e_ω", &pts, buckets, PANELS[0].1, |p| p.e_w));
+        if let Some(l) = ghost_line("e_q", PANELS[0].1, &|p| p.e_q) {
+            p.line(l);
+        }
     });
     plot(PANELS[1], &|_| [nan; 6]).show(ui, |p| {
         p.line(line("e_R", &pts, buckets, PANELS[1].1, |p| p.e_r));
         p.line(line("e_Ω", &pts, buckets, PANELS[1].1, |p| p.e_big_omega));
+        if let Some(l) = ghost_line("e_R", PANELS[1].1, &|p| p.e_r) {
+            p.line(l);
+        }
     });
     plot(PANELS[2], &|p| [p.tension, p.tension_d, nan, nan, nan, nan]).show(ui, |p| {
         p.line(line("T, N", &pts, buckets, PANELS[2].1, |p| p.tension));
         p.line(line("T_d, N", &pts, buckets, PANELS[2].1, |p| p.tension_d));
+        if let Some(l) = ghost_line("T, N", PANELS[2].1, &|p| p.tension) {
+            p.line(l);
+        }
     });
     plot(PANELS[3], &|p| {
         [p.x[0], p.x[1], p.x[2], p.x_d[0], p.x_d[1], p.x_d[2]]
@@ -304,10 +358,16 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, window: f64) {
                 })
                 .style(egui_plot::LineStyle::dashed_dense()),
             );
+            if let Some(l) = ghost_line(name, PANELS[3].1, &|q| q.x[k]) {
+                p.line(l);
+            }
         }
     });
     plot(PANELS[4], &|p| [p.f, nan, nan, nan, nan, nan]).show(ui, |p| {
         p.line(line("f, N", &pts, buckets, PANELS[4].1, |p| p.f));
+        if let Some(l) = ghost_line("f, N", PANELS[4].1, &|p| p.f) {
+            p.line(l);
+        }
     });
 }
 

@@ -8,6 +8,7 @@ use super::panel::{Action, Panel};
 use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
 use super::pick;
 use super::plots::{History, plots_ui};
+use super::record::{Format, Recorder, next_free_name, record_fps};
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::Pull;
@@ -205,13 +206,15 @@ impl Gfx {
 /// What the window does with the panel's actions, in order: each physics
 /// command goes to the physics thread as it is (a reset first hands its
 /// scenario to `on_reset`, for the view); "reset view" calls
-/// `on_reset_view`. Public so that the tests drive the same path.
+/// `on_reset_view`; what is the window's own business (recording) is
+/// returned. Public so that the tests drive the same path.
 pub fn dispatch(
     actions: Vec<Action>,
     physics: &PhysicsThread,
     mut on_reset: impl FnMut(&Scenario),
     mut on_reset_view: impl FnMut(),
-) {
+) -> Vec<Action> {
+    let mut rest = Vec::new();
     for a in actions {
         match a {
             Action::Physics(c) => {
@@ -221,8 +224,10 @@ pub fn dispatch(
                 physics.send(c);
             }
             Action::ResetView => on_reset_view(),
+            a @ Action::Record(_) => rest.push(a),
         }
     }
+    rest
 }
 
 /// Default widths of the side panels, points.
@@ -291,6 +296,11 @@ struct App {
     warm: Option<Instant>,
     /// What Ctrl+drag holds in the 3D view.
     grab: Option<super::pick::Grab>,
+    /// The ghost run's plot points (a pinned run, after a gain change).
+    ghost_history: History,
+    /// The recording of the 3D view in progress, and its readback buffer.
+    recorder: Option<Recorder>,
+    record_readback: Option<crate::render::readback::Readback>,
 }
 
 impl App {
@@ -318,20 +328,92 @@ impl App {
             fatal: None,
             warm: None,
             grab: None,
+            ghost_history: History::default(),
+            recorder: None,
+            record_readback: None,
             opts,
         })
     }
 
     fn apply(&mut self, actions: Vec<Action>) {
-        dispatch(
+        let aspect = default_view_aspect(self.opts.size);
+        let mut new_view = None;
+        let mut reset_view = false;
+        let rest = dispatch(
             actions,
             &self.physics,
-            |s| {
-                self.view = ScenarioView::new(s);
-                self.view_sync = ViewSync::default();
-            },
-            || self.camera.reset(),
+            |s| new_view = Some(ScenarioView::new(s)),
+            || reset_view = true,
         );
+        if let Some(view) = new_view {
+            // A tether of another reach (a load, the tether sliders): the
+            // camera frames the new one.
+            if view.length != self.view.length {
+                self.camera = OrbitCamera::new(view.default_camera_for(aspect));
+            }
+            self.view = view;
+            self.view_sync = ViewSync::default();
+        }
+        if reset_view {
+            self.camera.reset();
+        }
+        for a in rest {
+            if let Action::Record(format) = a {
+                match format {
+                    Some(f) => self.start_recording(f),
+                    None => self.stop_recording(None),
+                }
+            }
+        }
+    }
+
+    /// Starts recording the 3D view (its size now) to a new numbered file.
+    fn start_recording(&mut self, format: Format) {
+        let Some(gfx) = &self.gfx else { return };
+        let vp = view_pixels(self.viewport, self.egui_ctx.pixels_per_point(), &gfx.config);
+        let path = next_free_name(&self.panel.out_dir, "tetherquad-view", format.extension());
+        let size = (vp.width() as u32, vp.height() as u32);
+        let started = if gfx.can_copy {
+            Recorder::start(&path, format, size, record_fps(self.frame_ms))
+        } else {
+            Err(anyhow!(
+                "this surface cannot be read back on {}",
+                gfx.adapter
+            ))
+        };
+        match started {
+            Ok(r) => {
+                self.panel.record_status = Some((format!("recording {}…", path.display()), false));
+                self.recorder = Some(r);
+            }
+            Err(e) => self.panel.record_status = Some((format!("record: {e:#}"), true)),
+        }
+        self.panel.recording = self.recorder.is_some();
+    }
+
+    /// Ends the recording (`why`: it failed) and says how it went.
+    fn stop_recording(&mut self, why: Option<anyhow::Error>) {
+        let Some(r) = self.recorder.take() else {
+            return;
+        };
+        let path = r.path.clone();
+        let (w, h) = r.size;
+        let status = match (r.finish(), why) {
+            (Ok(n), None) => (
+                format!("saved {} ({n} frames, {w}x{h})", path.display()),
+                false,
+            ),
+            (Ok(n), Some(e)) => (
+                format!(
+                    "recording stopped: {e:#}; {n} frames saved to {}",
+                    path.display()
+                ),
+                true,
+            ),
+            (Err(e), _) => (format!("{}: {e:#}", path.display()), true),
+        };
+        self.panel.record_status = Some(status);
+        self.panel.recording = false;
     }
 
     fn pull_physics(&mut self) {
@@ -341,13 +423,32 @@ impl App {
         if let Some(s) = self.physics.take_snapshot() {
             if s.generation != self.generation {
                 self.generation = s.generation;
+                self.history.start_branch(s.generation, s.branched_from);
                 self.playback.clear();
+            }
+            // Scrubbed back: the trail starts again from there.
+            let back = self
+                .snapshot
+                .as_ref()
+                .is_some_and(|old| s.sample.t < old.sample.t);
+            if back {
+                self.playback.clear();
+            }
+            match &s.ghost {
+                Some(g) => self.ghost_history.start_run(g.generation),
+                None => self.ghost_history.clear(),
             }
             self.playback.observe(&s.sample);
             self.view_sync.apply(&mut self.view, &s);
             self.snapshot = Some(s);
         }
         pull_plots(&mut self.history, &self.physics, self.generation);
+        for p in self.physics.drain_ghost_plots() {
+            self.ghost_history.push(p);
+        }
+        if self.snapshot.as_ref().is_some_and(|s| s.ghost.is_none()) {
+            self.ghost_history.clear();
+        }
     }
 
     /// One frame: the newest physics, the UI, then the picture.
@@ -385,6 +486,10 @@ impl App {
             self.frame_ms,
             &mut self.grab,
         );
+        let ghost_history = snap
+            .and_then(|s| s.ghost.as_ref())
+            .map(|_| &self.ghost_history);
+        let view = &self.view;
         let mut pull: Option<Option<Pull>> = None;
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
             // The side panels have no fill of their own: they sit on the
@@ -405,11 +510,14 @@ impl App {
                 .resizable(true)
                 .default_size(PLOTS_WIDTH)
                 .show(ui, |ui| {
-                    plots_ui(ui, history, panel.plot_window);
+                    plots_ui(ui, history, ghost_history, panel.plot_window);
                 });
             egui::CentralPanel::no_frame().show(ui, |ui| {
                 let rect = ui.max_rect();
                 viewport = rect;
+                if panel.show_legend {
+                    crate::render::overlay::paint_bar(ui.painter(), rect, &view.tension_bar());
+                }
                 let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
                 let d = resp.drag_delta();
                 let primary = egui::PointerButton::Primary;
@@ -500,13 +608,7 @@ impl App {
             _ => return Ok(()),
         };
         let target = surface_tex.texture.create_view(&Default::default());
-        let ppp = full.pixels_per_point;
-        let vp = egui::Rect::from_min_max(viewport.min * ppp, viewport.max * ppp).intersect(
-            egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(gfx.config.width as f32, gfx.config.height as f32),
-            ),
-        );
+        let vp = view_pixels(viewport, full.pixels_per_point, &gfx.config);
         let scene = self.snapshot.as_ref().map(|s| {
             let mut scene = self.playback.scene(
                 &self.view,
@@ -523,10 +625,36 @@ impl App {
                     fade: false,
                 });
             }
+            if let Some(g) = &s.ghost {
+                self.view.add_ghost(&g.sample, &mut scene);
+            }
             scene
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
         gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
+        // The recording: the 3D view alone, before egui paints over it.
+        let record = match &self.recorder {
+            Some(r) if (vp.width() as u32, vp.height() as u32) == r.size => {
+                let rb = match self.record_readback.take() {
+                    Some(rb) if rb.size() == r.size => rb,
+                    _ => crate::render::readback::Readback::new(&gfx.device, r.size.0, r.size.1),
+                };
+                rb.copy_region(
+                    &mut encoder,
+                    &surface_tex.texture,
+                    [vp.min.x as u32, vp.min.y as u32],
+                );
+                Some(Ok(rb))
+            }
+            Some(r) => Some(Err(anyhow!(
+                "the view changed size ({}x{} to {}x{})",
+                r.size.0,
+                r.size.1,
+                vp.width(),
+                vp.height()
+            ))),
+            None => None,
+        };
         // egui, single-sample, on the resolved image.
         let target_info = crate::render::egui_pass::Target {
             device: &gfx.device,
@@ -555,12 +683,57 @@ impl App {
         cmds.push(encoder.finish());
         let index = gfx.queue.submit(cmds);
         if let (Some(r), Some(path)) = (readback, &self.opts.screenshot) {
-            save_screenshot(gfx, r, index, path, self.frames)?;
+            save_screenshot(gfx, r, index.clone(), path, self.frames)?;
         }
+        let recorded = record.map(|rb| {
+            let rb = rb?;
+            let rgba = read_opaque(gfx, &rb, index.clone())?;
+            let (width, height) = rb.size();
+            self.record_readback = Some(rb);
+            let frame = crate::render::offscreen::Frame {
+                width,
+                height,
+                rgba,
+            };
+            match &mut self.recorder {
+                Some(r) => r.push(frame),
+                None => Ok(()),
+            }
+        });
         gfx.window.pre_present_notify();
         gfx.queue.present(surface_tex);
+        if let Some(Err(e)) = recorded {
+            self.stop_recording(Some(e));
+        }
         Ok(())
     }
+}
+
+/// The 3D view's rectangle `viewport` (points) in whole pixels of the
+/// surface, inside it.
+fn view_pixels(viewport: egui::Rect, ppp: f32, c: &wgpu::SurfaceConfiguration) -> egui::Rect {
+    egui::Rect::from_min_max((viewport.min * ppp).round(), (viewport.max * ppp).round()).intersect(
+        egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(c.width as f32, c.height as f32),
+        ),
+    )
+}
+
+/// Reads a copy of the surface back as opaque RGBA.
+fn read_opaque(
+    gfx: &Gfx,
+    r: &crate::render::readback::Readback,
+    index: wgpu::SubmissionIndex,
+) -> Result<Vec<u8>> {
+    let bgra = matches!(
+        gfx.config.format,
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
+    let mut rgba = r.read(&gfx.device, index, bgra)?;
+    // The surface's alpha is not meaningful.
+    rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+    Ok(rgba)
 }
 
 /// Reads the submitted frame back and writes it to `path` as an opaque PNG.
@@ -571,13 +744,7 @@ fn save_screenshot(
     path: &std::path::Path,
     frame: u64,
 ) -> Result<()> {
-    let bgra = matches!(
-        gfx.config.format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    let mut rgba = r.read(&gfx.device, index, bgra)?;
-    // The surface's alpha is not meaningful: store an opaque image.
-    rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+    let rgba = read_opaque(gfx, &r, index)?;
     let image = crate::render::offscreen::Frame {
         width: gfx.config.width,
         height: gfx.config.height,

@@ -5,6 +5,7 @@
 pub mod atomic;
 pub mod png;
 pub mod temp;
+pub mod video;
 
 pub use atomic::{AtomicFile, temp_name};
 pub use png::encode_png;

@@ -157,7 +157,7 @@ impl Offscreen {
             self.scene.draw(&mut pass);
         }
         let mut extra = Vec::new();
-        if let Some(ov) = overlay.filter(|o| !o.lines.is_empty()) {
+        if let Some(ov) = overlay.filter(|o| !o.lines.is_empty() || o.bar.is_some()) {
             extra = self.paint_overlay(&mut encoder, ov);
         }
         self.readback.copy(&mut encoder, &self.target);
