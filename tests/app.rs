@@ -1254,3 +1254,83 @@ fn the_ghost_of_a_pinned_run_equals_simulate_of_the_changed_scenario() {
     physics.send(Command::Pin(false));
     wait_for(&physics, "unpinned", |s| !s.pinned && s.ghost.is_none());
 }
+
+/// ffprobe's width, height and counted frames of a video file.
+fn probe(path: &std::path::Path) -> (String, String, String) {
+    let o = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-select_streams",
+            "v:0",
+            "-count_frames",
+            "-show_entries",
+            "stream=width,height,nb_read_frames",
+            "-of",
+            "default=noprint_wrappers=1",
+        ])
+        .arg(path)
+        .output()
+        .expect("ffprobe comes with ffmpeg (apt-get install ffmpeg)");
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let field = |k: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
+            .to_owned()
+    };
+    (field("width"), field("height"), field("nb_read_frames"))
+}
+
+/// The record button's encoder: N frames make an MP4 of N frames of the
+/// view's size (ffprobe, not our code, counts them) and a GIF of N frames;
+/// nothing is under the final name before the end; a bad place is one line.
+#[test]
+fn recording_n_frames_writes_an_mp4_and_a_gif_of_n_frames() {
+    use tetherquad::app::record::{Format, Recorder};
+    use tetherquad::render::offscreen::Frame;
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h, n) = (96u32, 64u32, 12u8);
+    let frame = |k: u8| Frame {
+        width: w,
+        height: h,
+        rgba: [k * 20, 255 - k * 20, 128, 255].repeat((w * h) as usize),
+    };
+    for format in [Format::Mp4, Format::Gif] {
+        let path = dir.path().join(format!("view.{}", format.extension()));
+        let mut r = Recorder::start(&path, format, (w, h), 25.0).unwrap();
+        for k in 0..n {
+            r.push(frame(k)).unwrap();
+        }
+        assert!(!path.exists(), "only complete files get the final name");
+        assert_eq!(r.finish().unwrap(), u64::from(n));
+        match format {
+            Format::Mp4 => assert_eq!(probe(&path), (w.to_string(), h.to_string(), n.to_string())),
+            Format::Gif => {
+                use image::AnimationDecoder;
+                let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+                let frames = image::codecs::gif::GifDecoder::new(file)
+                    .unwrap()
+                    .into_frames()
+                    .collect_frames()
+                    .unwrap();
+                assert_eq!(frames.len(), usize::from(n));
+                assert_eq!(frames[0].buffer().dimensions(), (w, h));
+            }
+        }
+    }
+    let mut r = Recorder::start(&dir.path().join("v.mp4"), Format::Mp4, (w, h), 25.0).unwrap();
+    let e = r.push(Frame {
+        width: 2,
+        height: 2,
+        rgba: vec![0; 16],
+    });
+    assert!(e.is_err_and(|e| e.to_string().contains("changed size")));
+    let bad = Recorder::start(&dir.path().join("no/such/v.gif"), Format::Gif, (w, h), 25.0)
+        .and_then(|mut r| {
+            r.push(frame(0))?;
+            r.finish()
+        });
+    let msg = format!("{:#}", bad.unwrap_err());
+    assert!(!msg.contains('\n') && msg.contains("v.gif"), "{msg}");
+}

@@ -696,3 +696,60 @@ fn the_default_camera_shows_the_start_and_the_whole_reach() {
         * tetherquad::view::v(&sc.initial.position(&sc.model.link_len)).extend(1.0);
     assert!((c.x / c.w).abs() > 1.0, "the old camera showed it");
 }
+
+/// The tension colour bar in an offscreen frame of 640 × 540 (1 point =
+/// 1 pixel): at the right edge, 16 px in and 30 px down, 14 × 160 px, one
+/// band per pixel row from 0 N (bottom) to 2 T_d = 20 N (top) for Fig. 3.
+/// Row y holds band 189 − y, the tension (band + ½)/160 · 20 N, and the
+/// colour of `tension_color` there: blue → green up to T_d, green → red
+/// beyond.
+#[test]
+fn the_tension_colour_bar_shows_the_colour_map_with_its_scale() {
+    let (w, h) = (640, 540);
+    let mut r = Offscreen::new(OffscreenOptions {
+        width: w,
+        height: h,
+        prefer_software: true,
+        msaa: tetherquad::render::gpu::Msaa::Off,
+    })
+    .unwrap();
+    let view = ScenarioView::new(&shipped_scenario("fig3-taut-n5-T10.toml"));
+    assert_eq!(view.tension_ref, 10.0);
+    let bar = view.tension_bar();
+    assert_eq!(bar.colors.len(), 160);
+    assert!(bar.labels.iter().any(|(f, t)| *f == 0.5 && t == "10.0 N"));
+    assert!(
+        bar.labels
+            .iter()
+            .any(|(f, t)| *f == 1.0 && t.contains("20.0 N"))
+    );
+    let overlay = tetherquad::render::overlay::Overlay {
+        lines: Vec::new(),
+        bar: Some(bar),
+    };
+    let frame = r.render(&Scene::empty(UP), Some(&overlay)).unwrap();
+    let x = w - 16 - 7;
+    let byte = |c: f32| (c * 255.0) as u8;
+    // By hand: the bottom band (0.0625 N) is blue, the band at 9.94 N
+    // nearly green, the top band (19.94 N) nearly red.
+    let hand: [(u32, [f32; 3]); 3] = [
+        (189, [0.20, 0.45, 1.00]),
+        (110, [0.15, 0.85, 0.30]),
+        (30, [1.00, 0.20, 0.15]),
+    ];
+    for (y, c) in hand {
+        let p = frame.pixel(x, y);
+        let want = [byte(c[0]), byte(c[1]), byte(c[2])];
+        assert!(dist(p, want) < 8.0, "row {y}: {p:?} against {want:?}");
+    }
+    for y in [30, 31, 60, 100, 109, 110, 111, 150, 188, 189] {
+        let tension = (189 - y) as f64 + 0.5;
+        let c = tension_color(tension / 160.0 * 20.0, 10.0);
+        let want = [byte(c[0]), byte(c[1]), byte(c[2])];
+        let p = frame.pixel(x, y);
+        assert!(dist(p, want) <= 2.0, "row {y}: {p:?} against {want:?}");
+    }
+    // Outside the bar: its dark frame, then the background.
+    let bg = frame.pixel(w - 80, 300);
+    assert!(dist(frame.pixel(x, 300), [bg[0], bg[1], bg[2]]) < 3.0);
+}
