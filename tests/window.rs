@@ -79,3 +79,73 @@ fn window_under_xvfb_shows_the_view_and_the_panel() {
         "no tether in the view ({saturated} saturated pixels)"
     );
 }
+
+/// The record button under Xvfb, pressed with xdotool (a held press: a
+/// plain click lands within one frame and egui can miss it), then pressed
+/// again to stop: the MP4 appears in the current folder under its default
+/// name, and ffprobe finds frames of the 3D view's size (the window's
+/// height; narrower than the window by the two side panels).
+#[test]
+fn the_record_button_under_xvfb_writes_the_view_as_mp4() {
+    let have = |tool: &str| Command::new(tool).arg("--help").output().is_ok();
+    if !(have("xvfb-run") && have("xdotool") && have("ffprobe")) {
+        assert!(
+            std::env::var_os("TETHERQUAD_SKIP_WINDOW_TEST").is_some(),
+            "xvfb-run, xdotool or ffprobe is missing: apt-get install xvfb xauth xdotool \
+             ffmpeg, or set TETHERQUAD_SKIP_WINDOW_TEST=1 to skip the window tests"
+        );
+        println!("skipped: a tool is missing and TETHERQUAD_SKIP_WINDOW_TEST is set");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // The "record view" button of the panel at 1280 × 800 (the Record
+    // section is open by default, under the run controls).
+    let press = "xdotool mousemove 160 362 mousedown 1; sleep 0.3; xdotool mouseup 1";
+    let script = format!(
+        "\"$APP\" & pid=$!; xdotool search --sync --name tetherquad >/dev/null; sleep 4; \
+         {press}; sleep 4; {press}; sleep 3; kill $pid; wait $pid; exit 0"
+    );
+    let o = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24", "sh", "-c", &script])
+        .env("APP", env!("CARGO_BIN_EXE_tetherquad"))
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let mp4 = dir.path().join("tetherquad-view-001.mp4");
+    assert!(
+        mp4.exists(),
+        "no recording: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let probe = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-select_streams",
+            "v:0",
+            "-count_frames",
+            "-show_entries",
+            "stream=width,height,nb_read_frames",
+            "-of",
+            "default=noprint_wrappers=1",
+        ])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&probe.stdout).into_owned();
+    let field = |k: &str| -> u32 {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
+    };
+    assert_eq!(field("height"), 800, "{text}");
+    let w = field("width");
+    assert!(
+        (400..1000).contains(&w),
+        "the view between the panels: {text}"
+    );
+    // About 4 s of frames at a few frames per second at least.
+    assert!(field("nb_read_frames") >= 8, "{text}");
+}
