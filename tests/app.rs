@@ -1334,3 +1334,62 @@ fn recording_n_frames_writes_an_mp4_and_a_gif_of_n_frames() {
     let msg = format!("{:#}", bad.unwrap_err());
     assert!(!msg.contains('\n') && msg.contains("v.gif"), "{msg}");
 }
+
+/// The panel's timeline while paused: the slider scrubs, "resume here"
+/// asks for a branch once an instant is shown; "save run as CSV" asks the
+/// physics for a new numbered file; "record view" asks the window.
+#[test]
+fn the_timeline_and_record_controls_send_their_commands() {
+    let sc = shipped(1);
+    let (physics, _) = paused_physics(&sc);
+    let (_, s) = run_to(&physics, 0.5);
+    physics.send(Command::Scrub(0.2));
+    let shown = wait_for(&physics, "0.2 s", |s| {
+        s.timeline.and_then(|i| i.shown) == Some(0.2)
+    });
+    for (snap, scrubbed) in [(s, false), (shown, true)] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut panel = Panel::new(&sc);
+        panel.out_dir = dir.path().to_path_buf();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(360.0, 1400.0))
+            .build_ui_state(
+                move |ui, state: &mut State| {
+                    let a = state.0.ui(ui, Some(&snap), 16.0);
+                    state.1.extend(a);
+                },
+                (panel, Vec::new()),
+            );
+        h.run();
+        h.get_by_role_and_label(Role::Slider, "timeline, s")
+            .set_value_accesskit(0.3);
+        h.run();
+        h.get_by_label("resume here").click();
+        h.run();
+        h.get_by_label("save run as CSV").click();
+        h.run();
+        h.get_by_label("record view").click();
+        h.run();
+        let actions = take_actions(&mut h);
+        let scrubs: Vec<f64> = actions
+            .iter()
+            .filter_map(|a| match a {
+                Action::Physics(Command::Scrub(t)) => Some(*t),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(scrubs, vec![0.3], "{actions:?}");
+        let resumed = actions
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::ResumeHere)));
+        assert_eq!(resumed, scrubbed, "resume here only from a shown instant");
+        assert!(actions.iter().any(|a| matches!(
+            a,
+            Action::Physics(Command::SaveCsv(p)) if *p == dir.path().join("tetherquad-run-001.csv")
+        )));
+        assert!(actions.iter().any(|a| matches!(
+            a,
+            Action::Record(Some(tetherquad::app::record::Format::Mp4))
+        )));
+    }
+}
