@@ -1393,3 +1393,40 @@ fn the_timeline_and_record_controls_send_their_commands() {
         )));
     }
 }
+
+/// A controller the physics refuses (here the flexible law on one link,
+/// sent past the panel's own check) leaves the run going with the
+/// controller it had, and the panel undoes the edit with the reason.
+#[test]
+fn a_controller_the_physics_refuses_is_undone_in_the_panel() {
+    let sc = shipped(0);
+    let flexible = shipped(3).controller;
+    let (physics, s0) = paused_physics(&sc);
+    physics.send(Command::SetController(flexible));
+    let s = wait_for(&physics, "the refusal", |s| s.refusals == 1);
+    assert_eq!(s.controller, sc.controller);
+    assert!(s.error.is_none());
+    let msg = s.refusal.clone().unwrap();
+    assert!(msg.contains("at least 2 links"), "{msg}");
+    physics.send(Command::Step);
+    wait_for(&physics, "a step", |s| s.steps == s0.steps + 1);
+    // The panel: kq edited to 9 and sent, then refused.
+    let mut panel = Panel::new(&sc);
+    let mut out = Vec::new();
+    panel.load(SHIPPED[0].1, "fig2", &mut out);
+    panel.file.controller.taut.as_mut().unwrap().kq = 9.0;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(360.0, 1400.0))
+        .build_ui_state(
+            move |ui, state: &mut State| {
+                let a = state.0.ui(ui, Some(&s), 16.0);
+                state.1.extend(a);
+            },
+            (panel, Vec::new()),
+        );
+    h.run();
+    let p = &h.state().0;
+    assert_eq!(p.file.controller.taut.as_ref().unwrap().kq, 4.0, "undone");
+    let (m, err) = p.message.clone().unwrap();
+    assert!(err && m.contains("not applied"), "{m}");
+}

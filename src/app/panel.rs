@@ -168,6 +168,10 @@ pub struct Panel {
     pub out_dir: PathBuf,
     /// The tension colour bar in the view.
     pub show_legend: bool,
+    /// The controller section sent before `applied`, and the physics'
+    /// refusals seen: a refusal of `applied` returns the panel to it.
+    pub last_good: ControllerSection,
+    pub refusals_seen: u64,
 }
 
 impl Panel {
@@ -197,6 +201,8 @@ impl Panel {
             record_status: None,
             out_dir: PathBuf::from("."),
             show_legend: true,
+            last_good: scenario.file.controller.clone(),
+            refusals_seen: 0,
         }
     }
 
@@ -217,7 +223,7 @@ impl Panel {
         match Scenario::from_file(self.file.clone()) {
             Ok(s) => {
                 self.message = None;
-                self.applied = self.file.controller.clone();
+                self.last_good = std::mem::replace(&mut self.applied, self.file.controller.clone());
                 out.push(Action::Physics(Command::SetController(s.controller)));
             }
             Err(e) => {
@@ -239,11 +245,25 @@ impl Panel {
         }
     }
 
+    /// The physics refused the controller last sent: the panel goes back to
+    /// the one before and says why.
+    pub fn undo_refused(&mut self, s: &Snapshot) {
+        if s.refusals <= self.refusals_seen {
+            return;
+        }
+        self.refusals_seen = s.refusals;
+        self.file.controller = self.last_good.clone();
+        self.applied = self.last_good.clone();
+        let why = s.refusal.clone().unwrap_or_default();
+        self.message = Some((why, true));
+    }
+
     /// Validates the edited file and restarts from it.
     fn reset(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
             self.applied = self.file.controller.clone();
+            self.last_good = self.applied.clone();
             out.push(Action::Physics(Command::Reset(Box::new(s))));
         }
     }
@@ -256,6 +276,7 @@ impl Panel {
                 self.file = s.file.clone();
                 self.baseline = s.file.clone();
                 self.applied = s.file.controller.clone();
+                self.last_good = self.applied.clone();
                 self.message = Some((format!("loaded {origin}"), false));
                 out.push(Action::Physics(Command::Reset(Box::new(s))));
             }
@@ -266,6 +287,9 @@ impl Panel {
     /// Draws the panel; returns what the user asked for.
     pub fn ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, frame_ms: f64) -> Vec<Action> {
         let mut out = Vec::new();
+        if let Some(s) = snap {
+            self.undo_refused(s);
+        }
         egui::ScrollArea::vertical().show(ui, |ui| {
             self.status_ui(ui, snap, frame_ms);
             ui.separator();

@@ -166,6 +166,10 @@ pub struct Snapshot {
     /// Whether the run is pinned, and its ghost once a gain change started one.
     pub pinned: bool,
     pub ghost: Option<Box<GhostSnapshot>>,
+    /// Controller configurations the physics refused so far, and why the
+    /// last one was: the panel undoes its edit when the count grows.
+    pub refusals: u64,
+    pub refusal: Option<String>,
 }
 
 /// The step the window integrates at: the scenario's dt, or less where the
@@ -331,6 +335,8 @@ struct Worker {
     pinned: bool,
     ghost: Option<Ghost>,
     ghost_generation: u64,
+    refusals: u64,
+    refusal: Option<String>,
     ghost_plots: SyncSender<PlotPoint>,
     rate: Rate,
     paused: bool,
@@ -378,6 +384,8 @@ impl Worker {
             pinned: false,
             ghost: None,
             ghost_generation: 0,
+            refusals: 0,
+            refusal: None,
             ghost_plots,
             rate,
             paused: false,
@@ -418,12 +426,17 @@ impl Worker {
             Command::SetController(cfg) if self.pinned => self.start_ghost(cfg),
             Command::SetController(cfg) => {
                 let (model, state) = (self.sim.model.clone(), self.sim.state.clone());
+                // A refused configuration (an LQR that fails, say) leaves
+                // the controller as it was, and the run goes on.
+                let before = self.sim.controller.clone();
                 if let Err(e) = self
                     .sim
                     .controller
                     .set_config(cfg, &model, &state, self.sim.t)
                 {
-                    self.error = Some(format!("controller: {e}"));
+                    self.sim.controller = before;
+                    self.refusals += 1;
+                    self.refusal = Some(format!("controller not applied: {e}"));
                 }
                 // T_d and the attitude gains bound the step.
                 self.pick_dt();
@@ -755,6 +768,8 @@ impl Worker {
                     notice: self.notice.clone(),
                     pinned: self.pinned,
                     ghost,
+                    refusals: self.refusals,
+                    refusal: self.refusal.clone(),
                 })
             }
             None => {
@@ -778,6 +793,8 @@ impl Worker {
                     notice: self.notice.clone(),
                     pinned: self.pinned,
                     ghost,
+                    refusals: self.refusals,
+                    refusal: self.refusal.clone(),
                 })
             }
         };

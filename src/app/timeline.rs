@@ -30,6 +30,19 @@ pub const RECORD_INTERVAL: f64 = super::physics_thread::PLOT_INTERVAL;
 /// about 200 links; beyond, the span shrinks so that memory stays bounded.
 pub const TIMELINE_BYTES: usize = 128 << 20;
 
+/// The most memory the branches may take, bytes (estimated by
+/// [`branch_bytes`]): a gain slider dragged for a minute makes a branch a
+/// frame; beyond the budget the oldest records go, so the span shrinks
+/// rather than the memory grows.
+pub const BRANCH_BYTES: usize = 256 << 20;
+
+/// An estimate of one [`Branch`]'s memory for `n` links: the simulation's
+/// scratch (its sweeps, the controller's feedforward, the RK4 stages) is
+/// about 4 KB a link.
+pub fn branch_bytes(n: usize) -> usize {
+    4096 * n + 16384
+}
+
 /// What a run carries besides its state, as a command left it: the whole
 /// simulation then, and the window's own choice of step.
 #[derive(Clone, Debug)]
@@ -84,6 +97,9 @@ pub struct Timeline {
     capacity: usize,
     /// The branch the next record shares, unless a command changed it.
     branch: Option<Arc<Branch>>,
+    /// Distinct branches among the records, and the most kept.
+    branches: usize,
+    max_branches: usize,
 }
 
 /// Records kept for `n` links: [`TIMELINE_SPAN`] at [`RECORD_INTERVAL`],
@@ -102,7 +118,23 @@ impl Timeline {
             records: VecDeque::with_capacity(capacity.min(1024)),
             capacity,
             branch: None,
+            branches: 0,
+            max_branches: (BRANCH_BYTES / branch_bytes(n)).max(2),
         }
+    }
+
+    /// Drops the oldest record.
+    fn pop_oldest(&mut self) {
+        if let Some(r) = self.records.pop_front()
+            && self.records.front().is_none_or(|f| !f.same_branch(&r))
+        {
+            self.branches -= 1;
+        }
+    }
+
+    /// Distinct branches among the records now.
+    pub fn branches(&self) -> usize {
+        self.branches
     }
 
     /// A command changed what the run carries besides its state: the next
@@ -113,18 +145,24 @@ impl Timeline {
 
     /// Records the instant `sim` is at.
     pub fn record(&mut self, sim: &Simulation, scenario_dt: f64, dt_by_hand: Option<f64>) {
-        let branch = self
-            .branch
-            .get_or_insert_with(|| {
-                Arc::new(Branch {
+        let branch = match &self.branch {
+            Some(b) => b.clone(),
+            None => {
+                let b = Arc::new(Branch {
                     sim: sim.clone(),
                     scenario_dt,
                     dt_by_hand,
-                })
-            })
-            .clone();
+                });
+                self.branch = Some(b.clone());
+                self.branches += 1;
+                while self.branches > self.max_branches && !self.records.is_empty() {
+                    self.pop_oldest();
+                }
+                b
+            }
+        };
         if self.records.len() == self.capacity {
-            self.records.pop_front();
+            self.pop_oldest();
         }
         self.records.push_back(Record {
             t: sim.t,
@@ -176,11 +214,19 @@ impl Timeline {
     pub fn truncate_after(&mut self, i: usize) {
         self.records.truncate(i + 1);
         self.branch = self.records.back().map(|r| r.branch.clone());
+        self.branches = self.records.len()
+            - self
+                .records
+                .iter()
+                .zip(self.records.iter().skip(1))
+                .filter(|(a, b)| a.same_branch(b))
+                .count();
     }
 
     pub fn clear(&mut self) {
         self.records.clear();
         self.branch = None;
+        self.branches = 0;
     }
 
     /// Calls `f` on the sample of every record, oldest first: exactly what
@@ -204,5 +250,57 @@ impl Timeline {
                 f(s);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::controller::{Controller, ControllerConfig, Mode, ModelKind};
+    use crate::physics::model::Model;
+
+    fn sim(n: usize) -> Simulation {
+        let m = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let s = State::upright(n);
+        let c = Controller::new(
+            ControllerConfig::new(Mode::None, ModelKind::Simplified),
+            &m,
+            &s,
+        )
+        .unwrap();
+        Simulation::new(m, c, s, 1e-3)
+    }
+
+    #[test]
+    fn the_ring_is_bounded_in_records_and_in_branches() {
+        // 60 s at 10 ms up to 200 links; fewer beyond.
+        assert_eq!(capacity_for(5), 6001);
+        assert_eq!(capacity_for(200), 6001);
+        assert!(capacity_for(2000) < 6001);
+        let mut sim = sim(2);
+        let mut t = Timeline::new(2);
+        t.capacity = 5;
+        t.max_branches = 3;
+        for k in 0..10 {
+            sim.step().unwrap();
+            if k % 2 == 0 {
+                t.invalidate();
+            }
+            t.record(&sim, 1e-3, None);
+            assert!(t.len() <= 5 && t.branches() <= 3, "{k}");
+        }
+        // Records 6..10 in branches {6}, {7, 8}, {9, 10}.
+        assert_eq!((t.len(), t.branches()), (5, 3));
+        assert_eq!(t.get(0).map(|r| r.steps), Some(6));
+        // Three branches at most: a new one drops the oldest records.
+        t.invalidate();
+        sim.step().unwrap();
+        t.record(&sim, 1e-3, None);
+        assert_eq!(t.branches(), 3);
+        assert_eq!(t.get(0).map(|r| r.steps), Some(7));
+        t.truncate_after(1);
+        assert_eq!((t.len(), t.branches()), (2, 1));
+        assert_eq!(t.nearest(0.0075), Some(0));
+        assert_eq!(t.nearest(1.0), Some(1));
     }
 }
