@@ -1041,7 +1041,7 @@ fn a_recorded_instant_resumes_as_a_fresh_simulation_from_its_state() {
             timeline.invalidate();
         }
         sim.step().unwrap();
-        if sim.steps % 10 == 0 {
+        if sim.steps.is_multiple_of(10) {
             timeline.record(&sim, sc.dt, None);
         }
     }
