@@ -869,7 +869,9 @@ fn the_plots_draw_a_steady_run_on_log_and_linear_axes() {
     let mut h = Harness::builder()
         .with_size(egui::vec2(400.0, 800.0))
         .build_ui_state(
-            |ui, history: &mut History| tetherquad::app::plots::plots_ui(ui, history, None, 20.0),
+            |ui, history: &mut History| {
+                tetherquad::app::plots::plots_ui(ui, history, None, None, 20.0)
+            },
             history,
         );
     h.run();

@@ -269,7 +269,16 @@ pub const GHOST_COLOR: egui::Color32 = egui::Color32::from_rgba_premultiplied(12
 /// Five stacked plots with a linked time axis: the errors on log axes, the
 /// rest linear with a minimum span ([`PANELS`]). A ghost run's main curves
 /// ([`crate::app::physics_thread::Command::Pin`]) are overlaid, translucent.
-pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, window: f64) {
+///
+/// `shown`: the recorded instant the view shows (a paused, scrubbed run),
+/// marked by a vertical line in every panel.
+pub fn plots_ui(
+    ui: &mut egui::Ui,
+    history: &History,
+    ghost: Option<&History>,
+    shown: Option<f64>,
+    window: f64,
+) {
     let pts = history.recent(window);
     let t_end = history.points().last().map_or(0.0, |p| p.t);
     let ghost_pts = ghost.map(|g| {
@@ -326,6 +335,9 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, w
     };
     let nan = f64::NAN;
     plot(PANELS[0], &|_| [nan; 6]).show(ui, |p| {
+        if let Some(t) = shown {
+            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+        }
         p.line(line("e_q", &pts, buckets, PANELS[0].1, |p| p.e_q));
         p.line(line("e_ω", &pts, buckets, PANELS[0].1, |p| p.e_w));
         if let Some(l) = ghost_line("e_q", PANELS[0].1, &|p| p.e_q) {
@@ -333,6 +345,9 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, w
         }
     });
     plot(PANELS[1], &|_| [nan; 6]).show(ui, |p| {
+        if let Some(t) = shown {
+            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+        }
         p.line(line("e_R", &pts, buckets, PANELS[1].1, |p| p.e_r));
         p.line(line("e_Ω", &pts, buckets, PANELS[1].1, |p| p.e_big_omega));
         if let Some(l) = ghost_line("e_R", PANELS[1].1, &|p| p.e_r) {
@@ -340,6 +355,9 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, w
         }
     });
     plot(PANELS[2], &|p| [p.tension, p.tension_d, nan, nan, nan, nan]).show(ui, |p| {
+        if let Some(t) = shown {
+            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+        }
         p.line(line("T, N", &pts, buckets, PANELS[2].1, |p| p.tension));
         p.line(line("T_d, N", &pts, buckets, PANELS[2].1, |p| p.tension_d));
         if let Some(l) = ghost_line("T, N", PANELS[2].1, &|p| p.tension) {
@@ -350,6 +368,9 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, w
         [p.x[0], p.x[1], p.x[2], p.x_d[0], p.x_d[1], p.x_d[2]]
     })
     .show(ui, |p| {
+        if let Some(t) = shown {
+            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+        }
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
             p.line(line(name, &pts, buckets, PANELS[3].1, |q| q.x[k]));
             p.line(
@@ -364,6 +385,9 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &History, ghost: Option<&History>, w
         }
     });
     plot(PANELS[4], &|p| [p.f, nan, nan, nan, nan, nan]).show(ui, |p| {
+        if let Some(t) = shown {
+            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+        }
         p.line(line("f, N", &pts, buckets, PANELS[4].1, |p| p.f));
         if let Some(l) = ghost_line("f, N", PANELS[4].1, &|p| p.f) {
             p.line(l);

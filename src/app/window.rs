@@ -434,9 +434,8 @@ impl App {
             if back {
                 self.playback.clear();
             }
-            match &s.ghost {
-                Some(g) => self.ghost_history.start_run(g.generation),
-                None => self.ghost_history.clear(),
+            if let Some(g) = &s.ghost {
+                self.ghost_history.start_run(g.generation);
             }
             self.playback.observe(&s.sample);
             self.view_sync.apply(&mut self.view, &s);
@@ -446,7 +445,14 @@ impl App {
         for p in self.physics.drain_ghost_plots() {
             self.ghost_history.push(p);
         }
-        if self.snapshot.as_ref().is_some_and(|s| s.ghost.is_none()) {
+        // No ghost (none pinned, or a reset): its curves go. While a
+        // recorded instant is shown the ghost is hidden but kept.
+        let scrubbing = |s: &Snapshot| s.timeline.is_some_and(|i| i.shown.is_some());
+        if self
+            .snapshot
+            .as_ref()
+            .is_some_and(|s| s.ghost.is_none() && !scrubbing(s))
+        {
             self.ghost_history.clear();
         }
     }
@@ -486,9 +492,7 @@ impl App {
             self.frame_ms,
             &mut self.grab,
         );
-        let ghost_history = snap
-            .and_then(|s| s.ghost.as_ref())
-            .map(|_| &self.ghost_history);
+        let ghost_history = (!self.ghost_history.is_empty()).then_some(&self.ghost_history);
         let view = &self.view;
         let mut pull: Option<Option<Pull>> = None;
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
@@ -510,7 +514,8 @@ impl App {
                 .resizable(true)
                 .default_size(PLOTS_WIDTH)
                 .show(ui, |ui| {
-                    plots_ui(ui, history, ghost_history, panel.plot_window);
+                    let shown = snap.and_then(|s| s.timeline).and_then(|i| i.shown);
+                    plots_ui(ui, history, ghost_history, shown, panel.plot_window);
                 });
             egui::CentralPanel::no_frame().show(ui, |ui| {
                 let rect = ui.max_rect();
