@@ -541,7 +541,10 @@ impl App {
                     && resp.drag_started_by(primary)
                     && let (Some(r), Some(s)) = (ray, snap)
                 {
-                    let ends: Vec<glam::Vec3> = s.sample.link_ends.iter().map(v).collect();
+                    // The view is drawn relative to the ground station.
+                    let origin = v(&s.sample.anchor);
+                    let ends: Vec<glam::Vec3> =
+                        s.sample.link_ends.iter().map(|e| v(e) - origin).collect();
                     let reach = 0.04 * s.sample.link_ends.last().map_or(1.0, |x| x.norm()) as f32;
                     *grab = pick::pick(&r, &ends, reach.max(0.05));
                 }
@@ -550,8 +553,12 @@ impl App {
                         && let Some(r) = ray
                     {
                         let cam = camera.camera();
+                        // The spring's end is inertial; the view is relative
+                        // to the ground station.
+                        let origin = snap.map_or(glam::Vec3::ZERO, |s| v(&s.sample.anchor));
                         let target =
-                            pick::on_plane(&r, g.point, (cam.eye - cam.target).normalize());
+                            pick::on_plane(&r, g.point, (cam.eye - cam.target).normalize())
+                                + origin;
                         pull = Some(Some(Pull {
                             link: g.link,
                             arm: g.arm as f64,
@@ -587,7 +594,7 @@ impl App {
         if self.panel.follow
             && let Some(s) = &self.snapshot
         {
-            self.camera.follow(v(&s.sample.x));
+            self.camera.follow(v(&s.sample.x) - v(&s.sample.anchor));
         }
         self.camera.update(dt.min(0.1));
         if let Some(p) = pull {
@@ -623,9 +630,14 @@ impl App {
             );
             // The mouse's spring, from the grabbed point to the pointer.
             if let Some(p) = s.pull {
-                let ends: Vec<glam::Vec3> = s.sample.link_ends.iter().map(v).collect();
+                let origin = v(&s.sample.anchor);
+                let ends: Vec<glam::Vec3> =
+                    s.sample.link_ends.iter().map(|e| v(e) - origin).collect();
                 scene.lines.push(crate::render::scene::Polyline {
-                    points: vec![pick::point_of(&ends, p.link, p.arm as f32), v(&p.target)],
+                    points: vec![
+                        pick::point_of(&ends, p.link, p.arm as f32),
+                        v(&p.target) - origin,
+                    ],
                     color: [1.0, 0.85, 0.2, 1.0],
                     fade: false,
                 });
