@@ -1432,3 +1432,56 @@ fn a_controller_the_physics_refuses_is_undone_in_the_panel() {
     let (m, err) = p.message.clone().unwrap();
     assert!(err && m.contains("not applied"), "{m}");
 }
+
+/// With wind, gusts and drag, and with a ship's heaving ground station
+/// (SPEC §6), a recorded instant still resumes exactly, and the samples the
+/// timeline gives back (what "save run as CSV" writes) are the run's own
+/// rows, wind and anchor columns included.
+#[test]
+fn the_timeline_is_exact_in_wind_and_on_a_moving_ground_station() {
+    use tetherquad::app::timeline::Timeline;
+    for file in ["wind-flexible-n5.toml", "ship-flexible-n5.toml"] {
+        let text = std::fs::read_to_string(format!(
+            "{}/assets/scenarios/{file}",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        let sc = Scenario::from_toml(&text).unwrap();
+        let mut sim = Simulation::from_scenario(&sc).unwrap();
+        let mut timeline = Timeline::new(sim.model.n());
+        let mut rows = Vec::new();
+        let row = |sim: &mut Simulation| {
+            let mut line = String::new();
+            tetherquad::csv::row(&sim.sample(), &mut line);
+            line
+        };
+        timeline.record(&sim, sc.dt, None);
+        rows.push(row(&mut sim));
+        while sim.steps < 2000 {
+            sim.step().unwrap();
+            if sim.steps.is_multiple_of(10) {
+                timeline.record(&sim, sc.dt, None);
+                rows.push(row(&mut sim));
+            }
+        }
+        let mut replayed = Vec::new();
+        timeline.for_each_sample(|s| {
+            let mut line = String::new();
+            tetherquad::csv::row(s, &mut line);
+            replayed.push(line);
+        });
+        assert_eq!(replayed, rows, "{file}: the saved rows are the run's");
+        let k = timeline.nearest(1.0).unwrap();
+        let mut resumed = timeline.get(k).unwrap().simulation();
+        while resumed.steps < 2000 {
+            resumed.step().unwrap();
+            if resumed.steps.is_multiple_of(10) {
+                let r = timeline
+                    .get(k + (resumed.steps - 1000) as usize / 10)
+                    .unwrap();
+                assert_eq!(r.state, resumed.state, "{file}: step {}", resumed.steps);
+            }
+        }
+        assert_eq!(resumed.state, sim.state);
+    }
+}
