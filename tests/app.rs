@@ -869,7 +869,9 @@ fn the_plots_draw_a_steady_run_on_log_and_linear_axes() {
     let mut h = Harness::builder()
         .with_size(egui::vec2(400.0, 800.0))
         .build_ui_state(
-            |ui, history: &mut History| tetherquad::app::plots::plots_ui(ui, history, 20.0),
+            |ui, history: &mut History| {
+                tetherquad::app::plots::plots_ui(ui, history, None, None, 20.0)
+            },
             history,
         );
     h.run();
@@ -1013,4 +1015,473 @@ fn a_mouse_pull_moves_the_chain_and_ends_on_release() {
         outside.step().unwrap();
     }
     assert_eq!(s2.sample.x, outside.sample().x);
+}
+
+/// Fig. 5 (flexible, switch at 3 s) with kx changed at 1 s: the latched
+/// controller state (y_d's start, the switch) and a live gain change are
+/// what a recorded instant must carry besides the physics state.
+#[test]
+fn a_recorded_instant_resumes_as_a_fresh_simulation_from_its_state() {
+    use tetherquad::app::timeline::Timeline;
+    let sc = shipped(3);
+    let mut changed = sc.clone();
+    if let Mode::Flexible(g) = &mut changed.controller.mode {
+        g.kx *= 1.5;
+    } else {
+        panic!("Fig. 5 is flexible");
+    }
+    // The run as the physics thread records it: every 10 ms.
+    let mut sim = Simulation::from_scenario(&sc).unwrap();
+    let mut timeline = Timeline::new(sim.model.n());
+    timeline.record(&sim, sc.dt, None);
+    while sim.steps < 4000 {
+        if sim.steps == 1000 {
+            let (model, state) = (sim.model.clone(), sim.state.clone());
+            sim.controller
+                .set_config(changed.controller, &model, &state, sim.t)
+                .unwrap();
+            timeline.invalidate();
+        }
+        sim.step().unwrap();
+        if sim.steps.is_multiple_of(10) {
+            timeline.record(&sim, sc.dt, None);
+        }
+    }
+    assert_eq!(timeline.len(), 401);
+    // Between the gain change and the switch: kx acts (the stabilizer
+    // after 3 s does not use it).
+    let k = timeline.nearest(2.5).unwrap();
+    let r = timeline.get(k).unwrap().clone();
+    assert_eq!((r.steps, r.t), (2500, 2500.0 * sc.dt));
+    // The recorded state is the run's at that step (an independent run).
+    let mut straight = simulation_after(&sc, 1000);
+    let (model, state) = (straight.model.clone(), straight.state.clone());
+    straight
+        .controller
+        .set_config(changed.controller, &model, &state, straight.t)
+        .unwrap();
+    while straight.steps < 2500 {
+        straight.step().unwrap();
+    }
+    assert_eq!(r.state, straight.state, "the record is the run's state");
+    // Resumed from the record …
+    let mut resumed = r.simulation();
+    // … and a fresh simulation of the changed gains (x0 and t0 of y_d are
+    // the initial ones either way) put at the recorded state and step.
+    let mut fresh = Simulation::from_scenario(&changed).unwrap();
+    fresh.state = r.state.clone();
+    fresh.steps = r.steps;
+    fresh.t = r.t;
+    for step in 2501..=3600 {
+        resumed.step().unwrap();
+        fresh.step().unwrap();
+        assert_eq!(resumed.state, fresh.state, "step {step}");
+        assert_eq!(resumed.t, fresh.t);
+        if step % 10 == 0 {
+            // The replayed future is the recorded one, bit for bit.
+            let later = timeline.get(k + (step - 2500) as usize / 10).unwrap();
+            assert_eq!((later.steps, &later.state), (step, &resumed.state));
+        }
+    }
+    assert!(resumed.sample().control.stabilizing, "past the switch");
+    // A branch drops the later records; the next record follows on.
+    timeline.truncate_after(k);
+    assert_eq!(timeline.span(), Some((0.0, 2.5)));
+}
+
+/// The thread's timeline: scrub back (the view shows the recorded
+/// instant, bit for bit), replay, then "resume here" with a new gain: the
+/// run goes on as a fresh simulation from that instant with that gain, and
+/// the plots keep the points before the branch and drop the ones after.
+#[test]
+fn scrub_shows_recorded_instants_and_resume_here_starts_a_branch() {
+    let sc = shipped(1);
+    let (physics, _) = paused_physics(&sc);
+    let (first, s) = run_to(&physics, 2.0);
+    let info = s.timeline.expect("a timeline");
+    assert_eq!((info.start, info.shown), (0.0, None));
+    assert!((info.end - 2.0).abs() < 1e-9, "{info:?}");
+    physics.send(Command::Scrub(1.234));
+    let shown = wait_for(&physics, "the scrubbed instant", |s| {
+        s.timeline.is_some_and(|i| i.shown.is_some())
+    });
+    assert_eq!(shown.steps, 1230);
+    let reference = simulation_after(&sc, 1230).sample();
+    assert_eq!(shown.sample.t, reference.t);
+    assert_eq!(shown.sample.link_ends, reference.link_ends);
+    assert_eq!(shown.sample.link_tension, reference.link_tension);
+    assert_eq!(shown.sample.r, reference.r);
+    // Replay plays the recorded states on.
+    physics.send(Command::Replay(true));
+    let later = wait_for(&physics, "replay", |s| s.sample.t > 1.3);
+    let k = (later.sample.t / 0.01).round() as u64 * 10;
+    assert_eq!(later.sample.x, simulation_after(&sc, k).sample().x);
+    // Resume at 1.0 s with kq = 9: a new branch.
+    physics.send(Command::Scrub(1.0));
+    wait_for(&physics, "1.0 s", |s| {
+        s.timeline.and_then(|i| i.shown) == Some(1.0)
+    });
+    physics.send(Command::ResumeHere);
+    physics.send(Command::Pause(true));
+    let branched = wait_for(&physics, "the branch", |s| s.generation > shown.generation);
+    assert_eq!(branched.branched_from, Some(1.0));
+    let mut cfg = sc.controller;
+    if let Mode::Taut(g) = &mut cfg.mode {
+        g.kq = 9.0;
+    }
+    physics.send(Command::SetController(cfg));
+    let (second, end) = run_to(&physics, 1.5);
+    assert_eq!(end.steps, 1500);
+    let mut fresh = simulation_after(&sc, 1000);
+    let (model, state) = (fresh.model.clone(), fresh.state.clone());
+    fresh
+        .controller
+        .set_config(cfg, &model, &state, fresh.t)
+        .unwrap();
+    while fresh.steps < 1500 {
+        fresh.step().unwrap();
+    }
+    let f = fresh.sample();
+    assert_eq!(
+        end.sample.link_ends, f.link_ends,
+        "resume + new gain = fresh run"
+    );
+    assert_ne!(
+        end.sample.x,
+        simulation_after(&sc, 1500).sample().x,
+        "kq = 9 changes the run"
+    );
+    // The plots as the window keeps them.
+    let mut h = History::default();
+    for p in first.into_iter().chain(second) {
+        h.push(p);
+    }
+    assert_eq!(h.generation(), branched.generation);
+    let pts: Vec<_> = h.points().copied().collect();
+    assert!(pts.windows(2).all(|w| w[1].t > w[0].t), "one time line");
+    assert_eq!(pts.last().map(|p| p.t), Some(1.5));
+    assert_eq!(at(&pts, 1.5).x, [f.x.x, f.x.y, f.x.z]);
+    let before = simulation_after(&sc, 500).sample().x;
+    assert_eq!(at(&pts, 0.5).x, [before.x, before.y, before.z], "kept");
+}
+
+/// "Save run as CSV" writes the recorded instants: the same rows as
+/// `tetherquad simulate --record-every 10` over the same span.
+#[test]
+fn the_run_saved_as_csv_equals_simulate_over_the_same_span() {
+    let sc = shipped(3);
+    let dir = tempfile::tempdir().unwrap();
+    let (physics, _) = paused_physics(&sc);
+    run_to(&physics, 1.0);
+    let path = dir.path().join("run.csv");
+    physics.send(Command::SaveCsv(path.clone()));
+    let s = wait_for(&physics, "the notice", |s| s.notice.is_some());
+    let (msg, err) = s.notice.clone().unwrap();
+    assert!(!err && msg.contains("101 rows"), "{msg}");
+    let saved = std::fs::read_to_string(&path).unwrap();
+    let toml = dir.path().join("fig5.toml");
+    std::fs::write(&toml, SHIPPED[3].1).unwrap();
+    let reference = dir.path().join("ref.csv");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tetherquad"))
+        .arg("simulate")
+        .arg(&toml)
+        .args(["--record-every", "10", "--out"])
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reference = std::fs::read_to_string(&reference).unwrap();
+    let want: Vec<&str> = reference.lines().take(1 + 101).collect();
+    let got: Vec<&str> = saved.lines().collect();
+    assert_eq!(got.len(), want.len());
+    for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(a, b, "line {k}");
+    }
+    // An unwritable place: one line in the panel, the run goes on.
+    physics.send(Command::SaveCsv(dir.path().join("no/such/dir/run.csv")));
+    let s = wait_for(&physics, "the error", |s| {
+        s.notice.as_ref().is_some_and(|(_, e)| *e)
+    });
+    let (msg, _) = s.notice.unwrap();
+    assert!(msg.contains("cannot write") && !msg.contains('\n'), "{msg}");
+}
+
+/// Pinned, a gain change starts a ghost from the initial state with the
+/// new gain beside the live run, which keeps its gains: the ghost equals
+/// `simulate` of the changed scenario, bit for bit.
+#[test]
+fn the_ghost_of_a_pinned_run_equals_simulate_of_the_changed_scenario() {
+    let sc = shipped(1);
+    let (physics, s0) = paused_physics(&sc);
+    physics.send(Command::Pin(true));
+    let mut changed = sc.clone();
+    if let Mode::Taut(g) = &mut changed.controller.mode {
+        g.kq = 9.0;
+    }
+    physics.send(Command::SetController(changed.controller));
+    let (_, live) = run_to(&physics, 1.0);
+    assert_eq!(
+        live.controller, sc.controller,
+        "the live run keeps its gains"
+    );
+    assert!(live.pinned);
+    let s = wait_for(&physics, "the ghost at 1 s", |s| {
+        s.ghost.as_ref().is_some_and(|g| g.sample.t >= 1.0 - 1e-9)
+    });
+    let g = s.ghost.unwrap();
+    assert_eq!(g.controller, changed.controller);
+    let mut reference = Vec::new();
+    tetherquad::physics::run::run::<anyhow::Error>(&changed, 10, |s| {
+        reference.push(s.clone());
+        Ok(())
+    })
+    .unwrap();
+    let r = &reference[100];
+    assert_eq!(r.t, g.sample.t);
+    assert_eq!(
+        g.sample.link_ends, r.link_ends,
+        "ghost = simulate, bit for bit"
+    );
+    assert_eq!(g.sample.tension, r.tension);
+    let points: Vec<PlotPoint> = physics.drain_ghost_plots().collect();
+    assert!(points.len() >= 100, "{}", points.len());
+    for p in &points {
+        let r = &reference[(p.t / 0.01).round() as usize];
+        assert_eq!((p.t, p.x), (r.t, [r.x.x, r.x.y, r.x.z]));
+    }
+    // And the live run is the scenario's own.
+    let own = simulation_after(&sc, live.steps).sample();
+    assert_eq!(live.sample.link_ends, own.link_ends);
+    assert!(s0.steps < 100);
+    physics.send(Command::Pin(false));
+    wait_for(&physics, "unpinned", |s| !s.pinned && s.ghost.is_none());
+}
+
+/// ffprobe's width, height and counted frames of a video file.
+fn probe(path: &std::path::Path) -> (String, String, String) {
+    let o = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-select_streams",
+            "v:0",
+            "-count_frames",
+            "-show_entries",
+            "stream=width,height,nb_read_frames",
+            "-of",
+            "default=noprint_wrappers=1",
+        ])
+        .arg(path)
+        .output()
+        .expect("ffprobe comes with ffmpeg (apt-get install ffmpeg)");
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let field = |k: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(&format!("{k}=")))
+            .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
+            .to_owned()
+    };
+    (field("width"), field("height"), field("nb_read_frames"))
+}
+
+/// The record button's encoder: N frames make an MP4 of N frames of the
+/// view's size (ffprobe, not our code, counts them) and a GIF of N frames;
+/// nothing is under the final name before the end; a bad place is one line.
+#[test]
+fn recording_n_frames_writes_an_mp4_and_a_gif_of_n_frames() {
+    use tetherquad::app::record::{Format, Recorder};
+    use tetherquad::render::offscreen::Frame;
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h, n) = (96u32, 64u32, 12u8);
+    let frame = |k: u8| Frame {
+        width: w,
+        height: h,
+        rgba: [k * 20, 255 - k * 20, 128, 255].repeat((w * h) as usize),
+    };
+    for format in [Format::Mp4, Format::Gif] {
+        let path = dir.path().join(format!("view.{}", format.extension()));
+        let mut r = Recorder::start(&path, format, (w, h), 25.0).unwrap();
+        for k in 0..n {
+            r.push(frame(k)).unwrap();
+        }
+        assert!(!path.exists(), "only complete files get the final name");
+        assert_eq!(r.finish().unwrap(), u64::from(n));
+        match format {
+            Format::Mp4 => assert_eq!(probe(&path), (w.to_string(), h.to_string(), n.to_string())),
+            Format::Gif => {
+                use image::AnimationDecoder;
+                let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+                let frames = image::codecs::gif::GifDecoder::new(file)
+                    .unwrap()
+                    .into_frames()
+                    .collect_frames()
+                    .unwrap();
+                assert_eq!(frames.len(), usize::from(n));
+                assert_eq!(frames[0].buffer().dimensions(), (w, h));
+            }
+        }
+    }
+    let mut r = Recorder::start(&dir.path().join("v.mp4"), Format::Mp4, (w, h), 25.0).unwrap();
+    let e = r.push(Frame {
+        width: 2,
+        height: 2,
+        rgba: vec![0; 16],
+    });
+    assert!(e.is_err_and(|e| e.to_string().contains("changed size")));
+    let bad = Recorder::start(&dir.path().join("no/such/v.gif"), Format::Gif, (w, h), 25.0)
+        .and_then(|mut r| {
+            r.push(frame(0))?;
+            r.finish()
+        });
+    let msg = format!("{:#}", bad.unwrap_err());
+    assert!(!msg.contains('\n') && msg.contains("v.gif"), "{msg}");
+}
+
+/// The panel's timeline while paused: the slider scrubs, "resume here"
+/// asks for a branch once an instant is shown; "save run as CSV" asks the
+/// physics for a new numbered file; "record view" asks the window.
+#[test]
+fn the_timeline_and_record_controls_send_their_commands() {
+    let sc = shipped(1);
+    let (physics, _) = paused_physics(&sc);
+    let (_, s) = run_to(&physics, 0.5);
+    physics.send(Command::Scrub(0.2));
+    let shown = wait_for(&physics, "0.2 s", |s| {
+        s.timeline.and_then(|i| i.shown) == Some(0.2)
+    });
+    for (snap, scrubbed) in [(s, false), (shown, true)] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut panel = Panel::new(&sc);
+        panel.out_dir = dir.path().to_path_buf();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(360.0, 1400.0))
+            .build_ui_state(
+                move |ui, state: &mut State| {
+                    let a = state.0.ui(ui, Some(&snap), 16.0);
+                    state.1.extend(a);
+                },
+                (panel, Vec::new()),
+            );
+        h.run();
+        h.get_by_role_and_label(Role::Slider, "timeline, s")
+            .set_value_accesskit(0.3);
+        h.run();
+        h.get_by_label("resume here").click();
+        h.run();
+        h.get_by_label("save run as CSV").click();
+        h.run();
+        h.get_by_label("record view").click();
+        h.run();
+        let actions = take_actions(&mut h);
+        let scrubs: Vec<f64> = actions
+            .iter()
+            .filter_map(|a| match a {
+                Action::Physics(Command::Scrub(t)) => Some(*t),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(scrubs, vec![0.3], "{actions:?}");
+        let resumed = actions
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::ResumeHere)));
+        assert_eq!(resumed, scrubbed, "resume here only from a shown instant");
+        assert!(actions.iter().any(|a| matches!(
+            a,
+            Action::Physics(Command::SaveCsv(p)) if *p == dir.path().join("tetherquad-run-001.csv")
+        )));
+        assert!(actions.iter().any(|a| matches!(
+            a,
+            Action::Record(Some(tetherquad::app::record::Format::Mp4))
+        )));
+    }
+}
+
+/// A controller the physics refuses (here the flexible law on one link,
+/// sent past the panel's own check) leaves the run going with the
+/// controller it had, and the panel undoes the edit with the reason.
+#[test]
+fn a_controller_the_physics_refuses_is_undone_in_the_panel() {
+    let sc = shipped(0);
+    let flexible = shipped(3).controller;
+    let (physics, s0) = paused_physics(&sc);
+    physics.send(Command::SetController(flexible));
+    let s = wait_for(&physics, "the refusal", |s| s.refusals == 1);
+    assert_eq!(s.controller, sc.controller);
+    assert!(s.error.is_none());
+    let msg = s.refusal.clone().unwrap();
+    assert!(msg.contains("at least 2 links"), "{msg}");
+    physics.send(Command::Step);
+    wait_for(&physics, "a step", |s| s.steps == s0.steps + 1);
+    // The panel: kq edited to 9 and sent, then refused.
+    let mut panel = Panel::new(&sc);
+    let mut out = Vec::new();
+    panel.load(SHIPPED[0].1, "fig2", &mut out);
+    panel.file.controller.taut.as_mut().unwrap().kq = 9.0;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(360.0, 1400.0))
+        .build_ui_state(
+            move |ui, state: &mut State| {
+                let a = state.0.ui(ui, Some(&s), 16.0);
+                state.1.extend(a);
+            },
+            (panel, Vec::new()),
+        );
+    h.run();
+    let p = &h.state().0;
+    assert_eq!(p.file.controller.taut.as_ref().unwrap().kq, 4.0, "undone");
+    let (m, err) = p.message.clone().unwrap();
+    assert!(err && m.contains("not applied"), "{m}");
+}
+
+/// With wind, gusts and drag, and with a ship's heaving ground station
+/// (SPEC §6), a recorded instant still resumes exactly, and the samples the
+/// timeline gives back (what "save run as CSV" writes) are the run's own
+/// rows, wind and anchor columns included.
+#[test]
+fn the_timeline_is_exact_in_wind_and_on_a_moving_ground_station() {
+    use tetherquad::app::timeline::Timeline;
+    for file in ["wind-flexible-n5.toml", "ship-flexible-n5.toml"] {
+        let text = std::fs::read_to_string(format!(
+            "{}/assets/scenarios/{file}",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap();
+        let sc = Scenario::from_toml(&text).unwrap();
+        let mut sim = Simulation::from_scenario(&sc).unwrap();
+        let mut timeline = Timeline::new(sim.model.n());
+        let mut rows = Vec::new();
+        let row = |sim: &mut Simulation| {
+            let mut line = String::new();
+            tetherquad::csv::row(&sim.sample(), &mut line);
+            line
+        };
+        timeline.record(&sim, sc.dt, None);
+        rows.push(row(&mut sim));
+        while sim.steps < 2000 {
+            sim.step().unwrap();
+            if sim.steps.is_multiple_of(10) {
+                timeline.record(&sim, sc.dt, None);
+                rows.push(row(&mut sim));
+            }
+        }
+        let mut replayed = Vec::new();
+        timeline.for_each_sample(|s| {
+            let mut line = String::new();
+            tetherquad::csv::row(s, &mut line);
+            replayed.push(line);
+        });
+        assert_eq!(replayed, rows, "{file}: the saved rows are the run's");
+        let k = timeline.nearest(1.0).unwrap();
+        let mut resumed = timeline.get(k).unwrap().simulation();
+        while resumed.steps < 2000 {
+            resumed.step().unwrap();
+            if resumed.steps.is_multiple_of(10) {
+                let r = timeline
+                    .get(k + (resumed.steps - 1000) as usize / 10)
+                    .unwrap();
+                assert_eq!(r.state, resumed.state, "{file}: step {}", resumed.steps);
+            }
+        }
+        assert_eq!(resumed.state, sim.state);
+    }
 }
