@@ -1485,3 +1485,67 @@ fn the_timeline_is_exact_in_wind_and_on_a_moving_ground_station() {
         assert_eq!(resumed.state, sim.state);
     }
 }
+
+/// The Environment section: its sliders and the ground-station preset reach
+/// the physics live, as the environment the same keys in a file would give.
+#[test]
+fn the_environment_section_applies_wind_drag_and_the_ship_live() {
+    let sc = shipped(1);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Environment").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "wind speed, m/s")
+        .set_value_accesskit(8.0);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "wind from e1 toward e2, °")
+        .set_value_accesskit(90.0);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "tether diameter, mm (0: no drag)")
+        .set_value_accesskit(4.0);
+    h.run();
+    h.get_by_label("ground station").click();
+    h.run();
+    h.get_by_label("ship heave ±0.5 m / 8 s").click();
+    h.run();
+    let actions = take_actions(&mut h);
+    let envs: Vec<_> = actions
+        .iter()
+        .filter_map(|a| match a {
+            Action::Physics(Command::SetEnvironment(e)) => Some(e.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(envs.len(), 4, "{actions:?}");
+    // The same environment as these keys in a scenario file.
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("length = 5.0\n", "length = 5.0\ndiameter = 0.004\n")
+        + "\n[environment.wind]\nmean = [0.0, 8.0, 0.0]\n[anchor]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 8.0\n";
+    let want = Scenario::from_toml(&text).unwrap().environment;
+    let got = envs.last().unwrap();
+    assert!(
+        (got.wind.mean - want.wind.mean).norm() < 1e-12,
+        "{:?}",
+        got.wind.mean
+    );
+    assert!((got.tether_diameter - want.tether_diameter).abs() < 1e-15);
+    assert_eq!(got.anchor, want.anchor);
+    // Through the physics thread: the run feels it from the next step.
+    let (physics, _) = paused_physics(&sc);
+    send(&physics, actions);
+    let (_, s) = run_to(&physics, 2.0);
+    let t = s.sample.t;
+    let z = 0.5 * (std::f64::consts::TAU * t / 8.0).sin();
+    assert!(
+        (s.sample.anchor - V3::new(0.0, 0.0, z)).norm() < 1e-12,
+        "{}",
+        s.sample.anchor
+    );
+    assert!((s.sample.wind - V3::new(0.0, 8.0, 0.0)).norm() < 1e-9);
+    assert!(s.sample.drag_power != 0.0);
+    assert_eq!(s.sample.link_drag.len(), 5);
+}

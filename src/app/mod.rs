@@ -3,6 +3,7 @@
 //! of it.
 
 pub mod camera;
+pub mod environment_ui;
 pub mod panel;
 pub mod physics_thread;
 pub mod pick;

@@ -310,6 +310,9 @@ impl Panel {
             egui::CollapsingHeader::new("Disturbance")
                 .default_open(false)
                 .show(ui, |ui| self.disturbance_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Environment")
+                .default_open(false)
+                .show(ui, |ui| self.environment_ui(ui, &mut out));
             egui::CollapsingHeader::new("View")
                 .default_open(false)
                 .show(ui, |ui| {

@@ -63,6 +63,9 @@ pub enum Command {
     /// from the run's initial state with the new gains, stepped beside the
     /// live one, which keeps its gains. `false` drops the ghost.
     Pin(bool),
+    /// Wind, drag and the ground station (SPEC §6), applied live to the
+    /// run and its ghost; later ghosts and resets of gains start with it.
+    SetEnvironment(Box<crate::physics::environment::Environment>),
     Quit,
 }
 
@@ -417,12 +420,22 @@ impl Worker {
         // change it (the timeline's branch).
         if matches!(
             c,
-            Command::SetController(_) | Command::SetDt(_) | Command::Disturb { .. }
+            Command::SetController(_)
+                | Command::SetDt(_)
+                | Command::Disturb { .. }
+                | Command::SetEnvironment(_)
         ) {
             self.timeline.invalidate();
         }
         match c {
             Command::Quit => return false,
+            Command::SetEnvironment(env) => {
+                self.scenario.environment = (*env).clone();
+                if let Some(g) = &mut self.ghost {
+                    g.sim.set_environment((*env).clone());
+                }
+                self.sim.set_environment(*env);
+            }
             Command::SetController(cfg) if self.pinned => self.start_ghost(cfg),
             Command::SetController(cfg) => {
                 let (model, state) = (self.sim.model.clone(), self.sim.state.clone());
