@@ -40,47 +40,67 @@ pub fn header(n: usize) -> String {
     h
 }
 
-/// Appends one row for `s` (with the trailing newline) to `out`.
-pub fn row(s: &Sample, out: &mut String) {
+/// The values of one row for `s`, in the order of [`header`], into `out`
+/// (cleared first): the one list of what the CSV holds, so that the text
+/// of [`row`] and the arrays of the Python package (`tetherquad.simulate`)
+/// come from the very same numbers.
+pub fn values(s: &Sample, out: &mut Vec<f64>) {
     let c = &s.control;
-    let mut vals = [0.0f64; 29];
-    vals[0] = s.t;
-    vals[1..4].copy_from_slice(s.x.as_slice());
-    vals[4..7].copy_from_slice(s.v.as_slice());
-    vals[7] = c.e_q;
-    vals[8] = c.e_w;
-    vals[9] = c.e_r;
-    vals[10] = c.e_big_omega;
-    vals[11] = s.tension;
-    vals[12] = c.f;
-    vals[13..16].copy_from_slice(c.u.as_slice());
-    vals[16..19].copy_from_slice(c.moment.as_slice());
-    vals[19] = s.energy;
+    out.clear();
+    out.push(s.t);
+    out.extend_from_slice(s.x.as_slice());
+    out.extend_from_slice(s.v.as_slice());
+    out.extend([c.e_q, c.e_w, c.e_r, c.e_big_omega, s.tension, c.f]);
+    out.extend_from_slice(c.u.as_slice());
+    out.extend_from_slice(c.moment.as_slice());
+    out.push(s.energy);
     for r in 0..3 {
         for col in 0..3 {
-            vals[20 + 3 * r + col] = s.r[(r, col)];
+            out.push(s.r[(r, col)]);
         }
-    }
-    for (k, v) in vals.iter().enumerate() {
-        if k > 0 {
-            out.push(',');
-        }
-        let _ = write!(out, "{v:?}");
     }
     for p in &s.link_ends {
-        let _ = write!(out, ",{:?},{:?},{:?}", p.x, p.y, p.z);
+        out.extend([p.x, p.y, p.z]);
     }
     let xd = c.x_d.unwrap_or_default();
-    let _ = write!(
-        out,
-        ",{:?},{:?},{:?},{:?},{}",
+    out.extend([
         xd.x,
         xd.y,
         xd.z,
         c.tension_d.unwrap_or(0.0),
-        u8::from(c.saturated)
-    );
+        f64::from(u8::from(c.saturated)),
+    ]);
+}
+
+/// The index in [`values`] of the flag column `saturated`, written as an
+/// integer (`0`/`1`), not as a float.
+fn saturated_index(n: usize) -> usize {
+    let extra = EXTRA_COLUMNS.iter().position(|c| *c == "saturated");
+    COLUMNS.len() + 3 * n + extra.unwrap_or(usize::MAX - COLUMNS.len() - 3 * n)
+}
+
+/// Appends one row for `s` (with the trailing newline) to `out`.
+pub fn row(s: &Sample, out: &mut String) {
+    VALUES.with_borrow_mut(|vals| {
+        values(s, vals);
+        let flag = saturated_index(s.link_ends.len());
+        for (k, v) in vals.iter().enumerate() {
+            if k > 0 {
+                out.push(',');
+            }
+            if k == flag {
+                let _ = write!(out, "{}", *v as u8);
+            } else {
+                let _ = write!(out, "{v:?}");
+            }
+        }
+    });
     out.push('\n');
+}
+
+thread_local! {
+    /// [`row`]'s scratch, so that writing a row allocates nothing.
+    static VALUES: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Reading a CSV failed; the caller names the file.

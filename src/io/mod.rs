@@ -3,8 +3,10 @@
 //! unfinished temporary files that an interrupt removes, PNG encoding.
 
 pub mod atomic;
+#[cfg(feature = "gui")]
 pub mod png;
 pub mod temp;
 
 pub use atomic::{AtomicFile, temp_name};
+#[cfg(feature = "gui")]
 pub use png::encode_png;

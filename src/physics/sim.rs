@@ -93,6 +93,14 @@ pub enum SimError {
     Diverged { t: f64, reason: String },
 }
 
+/// Changes the controller's output at time `t` in state `s` before the
+/// plant sees it: see [`Simulation::step_with`].
+pub trait InputHook: FnMut(f64, &State, &mut ControlOutput) {}
+impl<F: FnMut(f64, &State, &mut ControlOutput)> InputHook for F {}
+
+/// The hook of the native path: the controller's output as it is.
+fn no_hook(_: f64, _: &State, _: &mut ControlOutput) {}
+
 /// Time derivative of a [`State`].
 #[derive(Clone, Debug)]
 struct Deriv {
@@ -275,10 +283,12 @@ impl Simulation {
         }
     }
 
-    fn eval(&mut self, t: f64, which: usize, from_stage: bool) {
+    fn eval(&mut self, t: f64, which: usize, from_stage: bool, hook: &mut impl InputHook) {
         let c = {
             let s = if from_stage { &self.stage } else { &self.state };
-            self.controller.evaluate(&self.model, t, s)
+            let mut c = self.controller.evaluate(&self.model, t, s);
+            hook(t, s, &mut c);
+            c
         };
         let force = c.u + self.disturbance_at(t);
         let pulled = self.update_loads(from_stage);
@@ -328,15 +338,23 @@ impl Simulation {
     /// One RK4 step of size `dt`, then the projection. A diverged state is
     /// reported and left in place (the caller decides what to show).
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.step_with(&mut no_hook)
+    }
+
+    /// [`Simulation::step`] with `hook` given the controller's output at
+    /// every RK4 stage, to change the input before the plant sees it (the
+    /// Python package's controller callback). The native path passes a
+    /// no-op, which inlines away.
+    pub fn step_with(&mut self, hook: &mut impl InputHook) -> Result<(), SimError> {
         let (t, h) = (self.t, self.dt);
         self.controller.begin_step(t);
-        self.eval(t, 0, false);
+        self.eval(t, 0, false, hook);
         self.set_stage(0, h / 2.0);
-        self.eval(t + h / 2.0, 1, true);
+        self.eval(t + h / 2.0, 1, true, hook);
         self.set_stage(1, h / 2.0);
-        self.eval(t + h / 2.0, 2, true);
+        self.eval(t + h / 2.0, 2, true, hook);
         self.set_stage(2, h);
-        self.eval(t + h, 3, true);
+        self.eval(t + h, 3, true, hook);
         let s = &mut self.state;
         let k = &self.k;
         let w = h / 6.0;
@@ -403,9 +421,16 @@ impl Simulation {
 
     /// [`Simulation::sample`] into an existing sample, reusing its buffers.
     pub fn sample_into(&mut self, out: &mut Sample) {
+        self.sample_into_with(out, &mut no_hook);
+    }
+
+    /// [`Simulation::sample_into`] with the input changed by `hook`, as
+    /// [`Simulation::step_with`] changes it.
+    pub fn sample_into_with(&mut self, out: &mut Sample, hook: &mut impl InputHook) {
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
-        let c = self.controller.evaluate(&self.model, self.t, &self.state);
+        let mut c = self.controller.evaluate(&self.model, self.t, &self.state);
+        hook(self.t, &self.state, &mut c);
         let force = c.u + self.disturbance_at(self.t);
         let pulled = self.update_loads(false);
         let s = &self.state;

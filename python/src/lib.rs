@@ -1,0 +1,1086 @@
+//! `tetherquad._native`: the Python extension of tetherquad (SPEC §7),
+//! built from the physics layer of the main crate (its `gui` feature off:
+//! no window, no GPU). The Python package `tetherquad` re-exports it and
+//! adds the Gymnasium environment and the Ray sweep in Python.
+//!
+//! Every number handed to Python comes from the same Rust values the CLI
+//! formats (`tetherquad::csv::values`, `tetherquad::sweep::row`), so runs
+//! are bit-identical to `tetherquad simulate` and sweep rows byte-identical
+//! to `tetherquad sweep`. Long native work runs with the GIL released.
+
+mod convert;
+
+use convert::{from_toml_value, to_toml_value, vec3, vec3s};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use tetherquad::physics::controller::{ControlOutput, Controller, ControllerError, ModelKind};
+use tetherquad::physics::scenario::{FromTomlError, LoadError, Scenario as RsScenario};
+use tetherquad::physics::sim::{Sample, SimError, Simulation as RsSimulation};
+use tetherquad::physics::so3::{E3, M3, V3};
+use tetherquad::physics::state::State;
+use tetherquad::{csv, sweep};
+
+pyo3::create_exception!(
+    tetherquad,
+    Diverged,
+    PyRuntimeError,
+    "A run diverged. `t` and `reason` say when and why; `columns` holds the rows up to then (for `simulate`, `simulate_many`), as `simulate` returns them."
+);
+
+/// The scenario files of the paper's four examples (`assets/scenarios/`),
+/// built in so that the package runs them without the repository.
+const SHIPPED: [(&str, &str); 4] = [
+    (
+        "fig2-taut-n1",
+        include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
+    ),
+    (
+        "fig3-taut-n5-T10",
+        include_str!("../../assets/scenarios/fig3-taut-n5-T10.toml"),
+    ),
+    (
+        "fig4-taut-n5-T20",
+        include_str!("../../assets/scenarios/fig4-taut-n5-T20.toml"),
+    ),
+    (
+        "fig5-flexible-n5",
+        include_str!("../../assets/scenarios/fig5-flexible-n5.toml"),
+    ),
+];
+
+/// A validated scenario (SPEC §3). Immutable: `with_values` returns a new one.
+#[pyclass(name = "Scenario", module = "tetherquad", frozen, from_py_object)]
+#[derive(Clone)]
+pub struct Scenario {
+    inner: RsScenario,
+    /// What error messages call it: the file it came from, or `<toml>` / `<dict>`.
+    shown: String,
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+#[pymethods]
+impl Scenario {
+    /// Reads and validates a scenario file. A bad file raises `ValueError`
+    /// with the CLI's one-line message (`path: [table] key: reason`); a
+    /// missing one `FileNotFoundError`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        match RsScenario::load(&path) {
+            Ok(inner) => Ok(Self {
+                inner,
+                shown: path.display().to_string(),
+            }),
+            Err(e @ LoadError::Io { .. }) => {
+                let LoadError::Io { cause, .. } = &e else {
+                    unreachable!()
+                };
+                Err(if cause.kind() == std::io::ErrorKind::NotFound {
+                    PyFileNotFoundError::new_err(e.to_string())
+                } else {
+                    PyOSError::new_err(e.to_string())
+                })
+            }
+            Err(e) => Err(value_error(e)),
+        }
+    }
+
+    /// Parses and validates TOML text (`ValueError` on bad input, with the
+    /// message the CLI gives without the file name).
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        let inner = RsScenario::from_toml(text).map_err(|e| match e {
+            FromTomlError::Parse(m) => value_error(m),
+            FromTomlError::Invalid(e) => value_error(e),
+        })?;
+        Ok(Self {
+            inner,
+            shown: "<toml>".into(),
+        })
+    }
+
+    /// Builds a scenario from a dict of the TOML file's tables
+    /// (`{"quadrotor": {"mass": 0.755, ...}, ...}`; numpy arrays allowed).
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if !d.is_instance_of::<PyDict>() {
+            return Err(PyTypeError::new_err(format!(
+                "Scenario.from_dict needs a dict, got {}",
+                d.get_type().name()?
+            )));
+        }
+        // Through TOML text, so that a wrong type is named by its table and
+        // key as in a file (the text's line number means nothing here).
+        let text = match to_toml_value(d, "")? {
+            toml::Value::Table(t) => toml::to_string(&t).map_err(value_error)?,
+            _ => unreachable!("a dict converts to a table"),
+        };
+        let inner = RsScenario::from_toml(&text).map_err(|e| match e {
+            FromTomlError::Parse(m) => value_error(strip_line(&m)),
+            FromTomlError::Invalid(e) => value_error(e),
+        })?;
+        Ok(Self {
+            inner,
+            shown: "<dict>".into(),
+        })
+    }
+
+    /// One of the paper's four examples, by file stem: `fig2-taut-n1`,
+    /// `fig3-taut-n5-T10`, `fig4-taut-n5-T20`, `fig5-flexible-n5`.
+    #[staticmethod]
+    fn shipped(name: &str) -> PyResult<Self> {
+        let stem = name.trim_end_matches(".toml");
+        let (_, text) = SHIPPED.iter().find(|(n, _)| *n == stem).ok_or_else(|| {
+            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
+            value_error(format!(
+                "no shipped scenario {name:?} (there are: {})",
+                names.join(", ")
+            ))
+        })?;
+        let mut s = Self::from_toml(text)?;
+        s.shown = format!("{stem}.toml");
+        Ok(s)
+    }
+
+    /// The names `shipped` accepts.
+    #[staticmethod]
+    fn shipped_names() -> Vec<&'static str> {
+        SHIPPED.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// The scenario with each dotted key (the keys of `tetherquad sweep
+    /// --set`, e.g. `"controller.taut.tension"`) set to its value, validated.
+    fn with_values(&self, values: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let pairs = dotted_pairs(values)?;
+        let refs: Vec<(&str, toml::Value)> =
+            pairs.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        let inner = sweep::with_values(&self.inner.file, &refs).map_err(|e| match e {
+            sweep::WithValuesError::Key(m) => value_error(m),
+            sweep::WithValuesError::Parse(m) => value_error(format!("{}: {m}", self.shown)),
+            sweep::WithValuesError::Invalid(e) => {
+                let point: Vec<String> = pairs
+                    .iter()
+                    .map(|(k, v)| format!("{k}={}", sweep::value_text(v)))
+                    .collect();
+                value_error(format!("{} with {}: {e}", self.shown, point.join(", ")))
+            }
+        })?;
+        Ok(Self {
+            inner,
+            shown: self.shown.clone(),
+        })
+    }
+
+    /// The scenario as TOML text (what `tetherquad simulate` reads).
+    fn to_toml(&self) -> String {
+        RsScenario::to_toml(&self.inner.file)
+    }
+
+    /// The scenario file as a dict of tables (the inverse of `from_dict`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = toml::Value::try_from(&self.inner.file).map_err(value_error)?;
+        from_toml_value(py, &v)
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Number of links n.
+    #[getter]
+    fn links(&self) -> usize {
+        self.inner.model.n()
+    }
+
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt
+    }
+
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+
+    /// Number of fixed steps of the whole run.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+
+    /// `"taut"`, `"flexible"`, `"open-loop"` or `"none"`.
+    #[getter]
+    fn mode(&self) -> &'static str {
+        self.inner.controller.mode.name()
+    }
+
+    /// `"full"` or `"simplified"`.
+    #[getter]
+    fn model(&self) -> &'static str {
+        match self.inner.controller.model {
+            ModelKind::Full => "full",
+            ModelKind::Simplified => "simplified",
+        }
+    }
+
+    /// Link lengths l_i, m.
+    #[getter]
+    fn link_lengths(&self) -> Vec<f64> {
+        self.inner.model.link_len.clone()
+    }
+
+    /// Total mass of quadrotor and tether, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.inner.model.total_mass()
+    }
+
+    /// Gravity, m/s².
+    #[getter]
+    fn g(&self) -> f64 {
+        self.inner.model.g
+    }
+
+    /// The CSV columns of a run of this scenario, in order.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        columns(self.inner.model.n())
+    }
+
+    /// Warnings the CLI prints for this scenario (e.g. dt past RK4's bound).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?}, links={}, mode={:?}, model={:?}, dt={}, duration={})",
+            if self.inner.name.is_empty() {
+                &self.shown
+            } else {
+                &self.inner.name
+            },
+            self.inner.model.n(),
+            self.mode(),
+            self.model(),
+            self.inner.dt,
+            self.inner.duration
+        )
+    }
+}
+
+/// A TOML parse message without its `line N: ` prefix.
+fn strip_line(m: &str) -> &str {
+    m.strip_prefix("line ")
+        .and_then(|r| r.split_once(": "))
+        .filter(|(n, _)| n.chars().all(|c| c.is_ascii_digit()))
+        .map_or(m, |(_, rest)| rest)
+}
+
+/// `{"a.b": v, ...}` (a dict, or pairs) as dotted keys and TOML values.
+fn dotted_pairs(values: &Bound<'_, PyAny>) -> PyResult<Vec<(String, toml::Value)>> {
+    let items: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = if let Ok(d) = values.cast::<PyDict>() {
+        d.iter().collect()
+    } else {
+        return Err(PyTypeError::new_err(format!(
+            "values must be a dict of dotted keys, got {}",
+            values.get_type().name()?
+        )));
+    };
+    items
+        .into_iter()
+        .map(|(k, v)| {
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("the keys of values must be str"))?;
+            let v = to_toml_value(&v, &k)?;
+            Ok((k, v))
+        })
+        .collect()
+}
+
+/// A scenario argument: a `Scenario`, or the path of a scenario file.
+fn scenario_arg(ob: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+    if let Ok(s) = ob.cast::<Scenario>() {
+        return Ok(s.get().clone());
+    }
+    if let Ok(p) = ob.extract::<PathBuf>() {
+        return Scenario::load(p);
+    }
+    Err(PyTypeError::new_err(format!(
+        "expected a tetherquad.Scenario or a path, got {}",
+        ob.get_type().name()?
+    )))
+}
+
+/// The CSV columns for n links (`csv::header`'s names).
+fn columns(n: usize) -> Vec<String> {
+    csv::header(n)
+        .trim_end()
+        .split(',')
+        .map(str::to_owned)
+        .collect()
+}
+
+/// The rows of a run, flat, `columns.len()` values each.
+struct Rows {
+    columns: Vec<String>,
+    values: Vec<f64>,
+}
+
+impl Rows {
+    fn new(n: usize) -> Self {
+        Self {
+            columns: columns(n),
+            values: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, s: &Sample, scratch: &mut Vec<f64>) {
+        csv::values(s, scratch);
+        debug_assert_eq!(scratch.len(), self.columns.len());
+        self.values.extend_from_slice(scratch);
+    }
+
+    /// `{column: array}` in the CSV's order.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let w = self.columns.len();
+        let rows = if w == 0 { 0 } else { self.values.len() / w };
+        for (c, name) in self.columns.iter().enumerate() {
+            let col: Vec<f64> = (0..rows).map(|r| self.values[r * w + c]).collect();
+            d.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        Ok(d)
+    }
+}
+
+/// A run's outcome without the GIL: its rows and how it ended.
+enum RunEnd {
+    Done(Rows),
+    Diverged(Rows, SimError),
+    Failed(String),
+}
+
+/// Runs a scenario to its end as `tetherquad simulate` does
+/// ([`tetherquad::physics::run::run`]), recording the values of the CSV.
+fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut rows = Rows::new(s.model.n());
+        let mut scratch = Vec::with_capacity(rows.columns.len());
+        let r = tetherquad::physics::run::run::<ControllerError>(s, record_every, |smp| {
+            rows.push(smp, &mut scratch);
+            Ok(())
+        });
+        match r {
+            Ok(None) => RunEnd::Done(rows),
+            Ok(Some(e)) => RunEnd::Diverged(rows, e),
+            Err(e) => RunEnd::Failed(e.to_string()),
+        }
+    }));
+    caught.unwrap_or_else(|_| RunEnd::Failed("internal error: the run panicked".into()))
+}
+
+/// The `Diverged` exception for `e`, carrying `columns` (or None).
+fn diverged(
+    py: Python<'_>,
+    shown: &str,
+    e: &SimError,
+    columns: Option<Bound<'_, PyDict>>,
+) -> PyErr {
+    let err = Diverged::new_err(format!("{shown}: {e}"));
+    let SimError::Diverged { t, reason } = e;
+    let v = err.value(py);
+    let _ = v.setattr("t", *t);
+    let _ = v.setattr("reason", reason.as_str());
+    let _ = v.setattr("columns", columns);
+    err
+}
+
+fn end_to_py<'py>(py: Python<'py>, shown: &str, end: RunEnd) -> PyResult<Bound<'py, PyDict>> {
+    match end {
+        RunEnd::Done(rows) => rows.to_dict(py),
+        RunEnd::Diverged(rows, e) => Err(diverged(py, shown, &e, Some(rows.to_dict(py)?))),
+        RunEnd::Failed(m) => Err(PyRuntimeError::new_err(format!("{shown}: {m}"))),
+    }
+}
+
+fn check_record_every(record_every: i64) -> PyResult<u64> {
+    if record_every < 1 {
+        return Err(value_error(format!(
+            "record_every must be ≥ 1, got {record_every}"
+        )));
+    }
+    Ok(record_every as u64)
+}
+
+/// Runs a scenario headless to its end: the CSV columns of `tetherquad
+/// simulate` (`t`, `x`, …, `link{i}_x`, …) as numpy arrays, one value per
+/// recorded row (the initial row, every `record_every`-th step, the last),
+/// bit-identical to the CLI's CSV. A diverged run raises `Diverged` with the
+/// rows up to then. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scenario, record_every = 1))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    record_every: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario)?;
+    let every = check_record_every(record_every)?;
+    let end = py.detach(|| run_rows(&s.inner, every));
+    end_to_py(py, &s.shown, end)
+}
+
+/// Runs many scenarios in parallel on `threads` threads (default: all
+/// cores) with the GIL released; returns one `simulate` result per
+/// scenario, in input order. If a run diverges, `Diverged` is raised for
+/// the first such scenario (its `index` attribute says which), after all
+/// have run.
+#[pyfunction]
+#[pyo3(signature = (scenarios, threads = None, record_every = 1))]
+fn simulate_many<'py>(
+    py: Python<'py>,
+    scenarios: &Bound<'py, PyAny>,
+    threads: Option<i64>,
+    record_every: i64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let every = check_record_every(record_every)?;
+    let list: Vec<Scenario> = scenarios
+        .try_iter()
+        .map_err(|_| PyTypeError::new_err("scenarios must be an iterable of Scenario"))?
+        .map(|ob| scenario_arg(&ob?))
+        .collect::<PyResult<_>>()?;
+    let threads = match threads {
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+        Some(t) if t >= 1 => t as usize,
+        Some(t) => return Err(value_error(format!("threads must be ≥ 1, got {t}"))),
+    };
+    let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
+    let ends = py.detach(|| parallel(&inner, threads, |s| run_rows(s, every)));
+    let mut out = Vec::with_capacity(ends.len());
+    let mut first_err: Option<PyErr> = None;
+    for (k, (end, s)) in ends.into_iter().zip(&list).enumerate() {
+        match end_to_py(py, &s.shown, end) {
+            Ok(d) => out.push(d),
+            Err(e) => {
+                if first_err.is_none() {
+                    let _ = e.value(py).setattr("index", k);
+                    first_err = Some(e);
+                }
+                out.push(PyDict::new(py));
+            }
+        }
+    }
+    match first_err {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
+/// `f` of every item on `threads` scoped threads (work stealing by an
+/// atomic counter); results in input order.
+fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let threads = threads.clamp(1, items.len().max(1));
+    let mut parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= items.len() {
+                            break;
+                        }
+                        mine.push((k, f(&items[k])));
+                    }
+                    mine
+                })
+            })
+            .collect();
+        handles.into_iter().filter_map(|h| h.join().ok()).collect()
+    });
+    let mut all: Vec<(usize, R)> = parts.drain(..).flatten().collect();
+    all.sort_by_key(|(k, _)| *k);
+    all.into_iter().map(|(_, r)| r).collect()
+}
+
+/// The input a Python controller returned, checked.
+enum Input {
+    /// Full model: thrust magnitude and body moment.
+    Full(f64, V3),
+    /// Simplified model: the inertial thrust.
+    Simplified(V3),
+}
+
+fn parse_input(ob: &Bound<'_, PyAny>, kind: ModelKind) -> PyResult<Input> {
+    let finite = |v: &V3, what: &str| {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(value_error(format!(
+                "the controller returned a non-finite {what}: {:?}",
+                [v.x, v.y, v.z]
+            )))
+        }
+    };
+    match kind {
+        ModelKind::Full => {
+            let t = ob.cast::<PyTuple>().ok().filter(|t| t.len() == 2).ok_or_else(|| {
+                PyTypeError::new_err(
+                    "a controller of the full model must return a tuple (f, M): f a number, M 3 numbers",
+                )
+            })?;
+            let f: f64 = t
+                .get_item(0)?
+                .extract()
+                .map_err(|_| PyTypeError::new_err("the controller's f must be a number"))?;
+            if !f.is_finite() {
+                return Err(value_error(format!(
+                    "the controller returned a non-finite f: {f}"
+                )));
+            }
+            let m = vec3(&t.get_item(1)?, "the controller's M")?;
+            finite(&m, "M")?;
+            Ok(Input::Full(f, m))
+        }
+        ModelKind::Simplified => {
+            let u = vec3(
+                ob,
+                "a controller of the simplified model must return u, which",
+            )?;
+            finite(&u, "u")?;
+            Ok(Input::Simplified(u))
+        }
+    }
+}
+
+/// Puts a Python controller's input into the controller's output as
+/// `Controller::evaluate` would have: the scenario's actuator limits,
+/// `u = −f R e3` (full) or `f = ‖u‖` (simplified).
+fn apply_input(
+    input: &Input,
+    c: &mut ControlOutput,
+    s: &State,
+    limits: &tetherquad::physics::controller::Limits,
+) {
+    c.saturated = false;
+    match *input {
+        Input::Full(f, m) => {
+            c.f = f;
+            c.moment = m;
+            if let Some(max) = limits.max_thrust
+                && c.f.abs() > max
+            {
+                c.f = c.f.clamp(-max, max);
+                c.saturated = true;
+            }
+            if let Some(max) = limits.max_moment {
+                let nm = c.moment.norm();
+                if nm > max {
+                    c.moment *= max / nm;
+                    c.saturated = true;
+                }
+            }
+            c.u = -(s.r * E3) * c.f;
+        }
+        Input::Simplified(u) => {
+            c.u = u;
+            if let Some(max) = limits.max_thrust {
+                let nu = c.u.norm();
+                if nu > max {
+                    c.u *= max / nu;
+                    c.saturated = true;
+                }
+            }
+            c.f = c.u.norm();
+        }
+    }
+    c.u_cmd = c.u;
+}
+
+fn array<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    shape: Option<[usize; 2]>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_slice(py, v);
+    Ok(match shape {
+        Some(sh) => a.reshape(sh)?.into_any(),
+        None => a.into_any(),
+    })
+}
+
+fn flat(vs: &[V3]) -> Vec<f64> {
+    vs.iter().flat_map(|v| [v.x, v.y, v.z]).collect()
+}
+
+/// The state as the Python API shows it: `q`, `omega` (n, 3), `R` (3, 3),
+/// `Omega` (3,), `x`, `v` (3,).
+fn state_dict<'py>(py: Python<'py>, s: &State, link_len: &[f64]) -> PyResult<Bound<'py, PyDict>> {
+    let n = s.n();
+    let d = PyDict::new(py);
+    d.set_item("q", array(py, &flat(&s.q), Some([n, 3]))?)?;
+    d.set_item("omega", array(py, &flat(&s.omega), Some([n, 3]))?)?;
+    let r: Vec<f64> = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| s.r[(i, j)])
+        .collect();
+    d.set_item("R", array(py, &r, Some([3, 3]))?)?;
+    d.set_item("Omega", array(py, s.big_omega.as_slice(), None)?)?;
+    let x = s.position(link_len);
+    let v = s.velocity(link_len);
+    d.set_item("x", array(py, x.as_slice(), None)?)?;
+    d.set_item("v", array(py, v.as_slice(), None)?)?;
+    Ok(d)
+}
+
+/// The built-in controller of a scenario, callable from Python as a
+/// controller callback: `Controller(scenario)(t, state)` returns `(f, M)`
+/// (full model) or `u` (simplified), as the scenario's controller computes
+/// them. Used to build residual policies on the paper's controllers.
+#[pyclass(name = "Controller", module = "tetherquad")]
+pub struct PyController {
+    controller: Controller,
+    model: tetherquad::physics::model::Model,
+    state: State,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = scenario_arg(scenario)?;
+        let controller = Controller::new(s.inner.controller, &s.inner.model, &s.inner.initial)
+            .map_err(value_error)?;
+        Ok(Self {
+            controller,
+            model: s.inner.model.clone(),
+            state: s.inner.initial.clone(),
+        })
+    }
+
+    /// The controller's input at `(t, state)`; `state` as `Simulation.state()`
+    /// gives it (`q`, `omega`, `R`, `Omega`). The flexible mode decides its
+    /// law (tracking or stabilizing) at `t` itself, where a simulation
+    /// decides it once per step.
+    fn __call__<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        read_state(state, &mut self.state, false)?;
+        self.controller.begin_step(t);
+        let c = self.controller.evaluate(&self.model, t, &self.state);
+        Ok(match self.controller.config().model {
+            ModelKind::Full => (c.f, array(py, c.moment.as_slice(), None)?)
+                .into_pyobject(py)?
+                .into_any(),
+            ModelKind::Simplified => array(py, c.u.as_slice(), None)?,
+        })
+    }
+
+    /// The controller's whole output at `(t, state)`: inputs, errors and references.
+    fn evaluate<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        read_state(state, &mut self.state, false)?;
+        self.controller.begin_step(t);
+        let c = self.controller.evaluate(&self.model, t, &self.state);
+        control_dict(py, &c)
+    }
+}
+
+fn control_dict<'py>(py: Python<'py>, c: &ControlOutput) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("f", c.f)?;
+    d.set_item("M", array(py, c.moment.as_slice(), None)?)?;
+    d.set_item("u", array(py, c.u.as_slice(), None)?)?;
+    d.set_item("e_q", c.e_q)?;
+    d.set_item("e_w", c.e_w)?;
+    d.set_item("e_R", c.e_r)?;
+    d.set_item("e_Omega", c.e_big_omega)?;
+    d.set_item("x_d", c.x_d.map(|x| vec![x.x, x.y, x.z]))?;
+    d.set_item("q_d", c.q_d.map(|x| vec![x.x, x.y, x.z]))?;
+    d.set_item("tension_d", c.tension_d)?;
+    d.set_item("saturated", c.saturated)?;
+    Ok(d)
+}
+
+/// Reads a state dict (`q`, `omega` (n, 3), `R` (3, 3), `Omega` (3,); any
+/// key missing keeps its value in `out`) into `out`, checked, and projected
+/// onto the manifold if `project` (a controller is evaluated at the state
+/// exactly as given: RK4's stage states are off the manifold by design).
+fn read_state(ob: &Bound<'_, PyAny>, out: &mut State, project: bool) -> PyResult<()> {
+    let d = ob
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err("state must be a dict (q, omega, R, Omega)"))?;
+    let n = out.n();
+    let mut next = out.clone();
+    if let Some(q) = d.get_item("q")? {
+        let q = vec3s(&q, "state['q']", n)?;
+        for (i, v) in q.iter().enumerate() {
+            if !(v.iter().all(|x| x.is_finite()) && v.norm() > 1e-12) {
+                return Err(value_error(format!(
+                    "state['q'][{i}] must be a finite non-zero vector, got {:?}",
+                    [v.x, v.y, v.z]
+                )));
+            }
+        }
+        next.q = q;
+    }
+    if let Some(w) = d.get_item("omega")? {
+        next.omega = vec3s(&w, "state['omega']", n)?;
+    }
+    if let Some(r) = d.get_item("R")? {
+        let rows = vec3s(&r, "state['R']", 3)?;
+        next.r = M3::from_rows(&[
+            rows[0].transpose(),
+            rows[1].transpose(),
+            rows[2].transpose(),
+        ]);
+    }
+    if let Some(w) = d.get_item("Omega")? {
+        next.big_omega = vec3(&w, "state['Omega']")?;
+    }
+    if !next.is_finite() {
+        return Err(value_error("the state must be finite"));
+    }
+    if project {
+        next.project();
+    }
+    *out = next;
+    Ok(())
+}
+
+/// A simulation in progress: step it, read its state and samples, change
+/// its gains, or drive it with a Python controller.
+#[pyclass(name = "Simulation", module = "tetherquad")]
+pub struct Simulation {
+    sim: RsSimulation,
+    scenario: Scenario,
+    controller: Option<Py<PyAny>>,
+    sample: Sample,
+}
+
+#[pymethods]
+impl Simulation {
+    /// `controller`: None (the scenario's controller), or a callable
+    /// `(t, state) -> (f, M)` (full model) or `-> u` (simplified), called at
+    /// every RK4 stage with `state` as `state()` gives it. Its input
+    /// replaces the scenario controller's (which still gives the error
+    /// columns of `sample()`); the scenario's actuator limits apply.
+    #[new]
+    #[pyo3(signature = (scenario, controller = None))]
+    fn new(scenario: &Bound<'_, PyAny>, controller: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+        let scenario = scenario_arg(scenario)?;
+        if let Some(c) = &controller
+            && !c.is_callable()
+        {
+            return Err(PyTypeError::new_err(format!(
+                "controller must be callable (t, state) -> (f, M) or u, got {}",
+                c.get_type().name()?
+            )));
+        }
+        let mut sim = RsSimulation::from_scenario(&scenario.inner).map_err(value_error)?;
+        let sample = sim.sample();
+        Ok(Self {
+            sim,
+            scenario,
+            controller: controller.map(Bound::unbind),
+            sample,
+        })
+    }
+
+    /// Advances `k` steps of dt. A diverged step raises `Diverged` (the
+    /// state is left where it diverged); an exception in the controller
+    /// stops the run and propagates, the state left at the last whole step.
+    #[pyo3(signature = (k = 1))]
+    fn step(&mut self, py: Python<'_>, k: i64) -> PyResult<()> {
+        if k < 0 {
+            return Err(value_error(format!("k must be ≥ 0, got {k}")));
+        }
+        let shown = self.scenario.shown.clone();
+        let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
+            let sim = &mut self.sim;
+            let r = py.detach(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    (0..k).try_for_each(|_| sim.step())
+                }))
+            });
+            return match r {
+                Ok(Ok(())) => Ok(()),
+                Ok(Err(e)) => Err(diverged(py, &shown, &e, None)),
+                Err(_) => Err(PyRuntimeError::new_err("internal error: the step panicked")),
+            };
+        };
+        let ctrl = ctrl.bind(py);
+        for _ in 0..k {
+            let (state, t, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
+            let mut failure: Option<PyErr> = None;
+            let kind = self.sim.controller.config().model;
+            let limits = self.sim.controller.config().limits;
+            let link_len = self.sim.model.link_len.clone();
+            let mut hook = |t: f64, s: &State, c: &mut ControlOutput| {
+                if failure.is_some() {
+                    return;
+                }
+                match call_controller(py, ctrl, t, s, &link_len, kind) {
+                    Ok(input) => apply_input(&input, c, s, &limits),
+                    Err(e) => failure = Some(e),
+                }
+            };
+            let r = self.sim.step_with(&mut hook);
+            if let Some(e) = failure {
+                self.sim.state = state;
+                self.sim.t = t;
+                self.sim.steps = steps;
+                return Err(e);
+            }
+            r.map_err(|e| diverged(py, &shown, &e, None))?;
+        }
+        Ok(())
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.sim.t
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.sim.steps
+    }
+
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.sim.dt
+    }
+
+    /// The scenario it runs (with any gains set since).
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        self.scenario.clone()
+    }
+
+    /// The state now: `q`, `omega` (n, 3), `R` (3, 3), `Omega` (3,), `x`, `v` (3,).
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        state_dict(py, &self.sim.state, &self.sim.model.link_len)
+    }
+
+    /// Replaces the state (keys as `state()` gives them; `x`, `v` are
+    /// ignored, missing keys keep their value), projected onto the manifold.
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        read_state(state, &mut self.sim.state, true)
+    }
+
+    /// One CSV row of the current instant, as `{column: float}` (what the
+    /// controller — a Python one included — applies now).
+    fn sample<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match self.controller.as_ref().map(|c| c.clone_ref(py)) {
+            None => self.sim.sample_into(&mut self.sample),
+            Some(ctrl) => {
+                let ctrl = ctrl.bind(py);
+                let kind = self.sim.controller.config().model;
+                let limits = self.sim.controller.config().limits;
+                let link_len = self.sim.model.link_len.clone();
+                let mut failure: Option<PyErr> = None;
+                let mut hook = |t: f64, s: &State, c: &mut ControlOutput| match call_controller(
+                    py, ctrl, t, s, &link_len, kind,
+                ) {
+                    Ok(input) => apply_input(&input, c, s, &limits),
+                    Err(e) => failure = Some(e),
+                };
+                self.sim.sample_into_with(&mut self.sample, &mut hook);
+                if let Some(e) = failure {
+                    return Err(e);
+                }
+            }
+        }
+        let mut vals = Vec::new();
+        csv::values(&self.sample, &mut vals);
+        let d = PyDict::new(py);
+        for (name, v) in columns(self.sim.model.n()).iter().zip(vals) {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Changes controller keys live (dotted, as `Scenario.with_values`:
+    /// `{"controller.taut.kq": 20.0}`), validated as a scenario is; the run
+    /// goes on from where it is.
+    fn set_gains(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let pairs = dotted_pairs(values)?;
+        if let Some((k, _)) = pairs.iter().find(|(k, _)| !k.starts_with("controller.")) {
+            return Err(value_error(format!(
+                "set_gains changes controller keys only (controller.…), got {k:?}"
+            )));
+        }
+        let next = self.scenario.with_values(values)?;
+        self.sim
+            .controller
+            .set_config(
+                next.inner.controller,
+                &self.sim.model,
+                &self.sim.state,
+                self.sim.t,
+            )
+            .map_err(value_error)?;
+        self.scenario = next;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(t={}, steps={}, links={}, python_controller={})",
+            self.sim.t,
+            self.sim.steps,
+            self.sim.model.n(),
+            self.controller.is_some()
+        )
+    }
+}
+
+/// Calls the Python controller at one RK4 stage and checks what it returns.
+fn call_controller(
+    py: Python<'_>,
+    ctrl: &Bound<'_, PyAny>,
+    t: f64,
+    s: &State,
+    link_len: &[f64],
+    kind: ModelKind,
+) -> PyResult<Input> {
+    let d = state_dict(py, s, link_len)?;
+    let out = ctrl.call1((t, d))?;
+    parse_input(&out, kind)
+}
+
+/// Validates a sweep as `tetherquad sweep SCENARIO --set …` does (every
+/// grid point, before anything runs): returns the scenario file's text,
+/// the CSV header and the number of grid points. `ValueError` carries the
+/// CLI's message.
+#[pyfunction]
+fn _sweep_plan(path: PathBuf, axes: Vec<String>) -> PyResult<(String, String, usize)> {
+    let axes = parse_axes(&axes)?;
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            PyFileNotFoundError::new_err(format!("{shown}: cannot read: {e}"))
+        } else {
+            PyOSError::new_err(format!("{shown}: cannot read: {e}"))
+        }
+    })?;
+    let base = RsScenario::load(&path).map_err(value_error)?;
+    for k in 0..sweep::grid_len(&axes) {
+        sweep::point(&base.file, &shown, &axes, k).map_err(value_error)?;
+    }
+    Ok((text, sweep::header(&axes), sweep::grid_len(&axes)))
+}
+
+fn parse_axes(axes: &[String]) -> PyResult<Vec<sweep::Axis>> {
+    if axes.is_empty() {
+        return Err(value_error("a sweep needs at least one --set KEY=V1,V2,…"));
+    }
+    axes.iter()
+        .map(|a| sweep::parse_axis(a).map_err(value_error))
+        .collect()
+}
+
+/// The sweep rows (CSV lines without the newline) of the grid points
+/// `indices` of the scenario `text` (what `_sweep_plan` returned), as
+/// `tetherquad sweep` writes them, run on `threads` threads with the GIL
+/// released. One call is one Ray task's batch.
+#[pyfunction]
+#[pyo3(signature = (text, shown, axes, indices, threads = 1))]
+fn _sweep_rows(
+    py: Python<'_>,
+    text: &str,
+    shown: &str,
+    axes: Vec<String>,
+    indices: Vec<usize>,
+    threads: usize,
+) -> PyResult<Vec<String>> {
+    let axes = parse_axes(&axes)?;
+    let base = RsScenario::from_toml(text).map_err(value_error)?;
+    let n = sweep::grid_len(&axes);
+    if let Some(k) = indices.iter().find(|&&k| k >= n) {
+        return Err(value_error(format!("grid point {k} out of range (0..{n})")));
+    }
+    let points = indices
+        .iter()
+        .map(|&k| sweep::point(&base.file, shown, &axes, k))
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(value_error)?;
+    let rows = py.detach(|| {
+        parallel(&points, threads, |p| {
+            let r = std::panic::catch_unwind(|| sweep::run_point(&p.scenario))
+                .unwrap_or_else(|_| Err("internal error: the run panicked".into()));
+            sweep::row(&p.labels, &r)
+        })
+    });
+    Ok(rows)
+}
+
+/// The metrics of one run as a sweep row has them (`final_eq`,
+/// `final_eR`, `final_tension_error`, `max_tension`, `rms_lateral_x1`,
+/// `rms_lateral_x3`, `max_lateral`, `final_position_error`: floats, NaN
+/// where they do not apply; `status`: `"ok"` or why the run stopped), from
+/// the same code as `tetherquad sweep`. The GIL is released while it runs.
+#[pyfunction]
+fn summarize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_arg(scenario)?;
+    let r = py.detach(|| {
+        std::panic::catch_unwind(|| sweep::run_point(&s.inner))
+            .unwrap_or_else(|_| Err("internal error: the run panicked".into()))
+    });
+    let d = PyDict::new(py);
+    let vals = match &r {
+        Ok(m) => [
+            m.e_q,
+            m.e_r,
+            m.tension_error,
+            m.max_tension,
+            m.lateral_rms.0,
+            m.lateral_rms.1,
+            m.max_lateral,
+            m.position_error,
+        ],
+        Err(_) => [f64::NAN; 8],
+    };
+    for (name, v) in sweep::METRICS.iter().zip(vals) {
+        d.set_item(*name, v)?;
+    }
+    d.set_item("status", r.as_ref().err().map_or("ok", String::as_str))?;
+    Ok(d)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scenario>()?;
+    m.add_class::<Simulation>()?;
+    m.add_class::<PyController>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
+    m.add_function(wrap_pyfunction!(summarize, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(_sweep_rows, m)?)?;
+    m.add("Diverged", m.py().get_type::<Diverged>())?;
+    Ok(())
+}

@@ -1,0 +1,82 @@
+"""Shared helpers: the CLI binary to compare against, its CSV read with
+Python's float() (the CSV's shortest round-trip text gives the exact
+double back), and the text edits of the CLI's bad-file table."""
+
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+SCENARIOS = REPO / "assets" / "scenarios"
+SHIPPED = sorted(p.name for p in SCENARIOS.glob("*.toml"))
+
+
+def cli_path() -> pathlib.Path:
+    """The `tetherquad` binary: $TETHERQUAD_BIN, else the repository's
+    release or debug build (`cargo test` builds the debug one)."""
+    env = os.environ.get("TETHERQUAD_BIN")
+    candidates = [pathlib.Path(env)] if env else [REPO / "target" / "release" / "tetherquad", REPO / "target" / "debug" / "tetherquad"]
+    for c in candidates:
+        if c.is_file():
+            return c
+    pytest.fail(
+        "no tetherquad binary to compare with: run `cargo build --release` (or set TETHERQUAD_BIN)",
+        pytrace=False,
+    )
+
+
+@pytest.fixture(scope="session")
+def cli():
+    binary = cli_path()
+
+    def run(*args, check=True):
+        p = subprocess.run([str(binary), *map(str, args)], capture_output=True, text=True)
+        if check and p.returncode != 0:
+            raise AssertionError(f"tetherquad {' '.join(map(str, args))} failed: {p.stderr}")
+        return p
+
+    return run
+
+
+def read_csv(path):
+    """The CSV of `tetherquad simulate` as {column: float64 array}."""
+    lines = pathlib.Path(path).read_text().splitlines()
+    names = lines[0].split(",")
+    rows = [[float(v) for v in line.split(",")] for line in lines[1:]]
+    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(names))
+    return {n: data[:, k] for k, n in enumerate(names)}
+
+
+def assert_bitwise_equal(a, b, what=""):
+    """Same columns in the same order, every value the same double (NaN included)."""
+    assert list(a) == list(b), f"{what}: columns differ"
+    for k in a:
+        x, y = np.asarray(a[k], dtype=np.float64), np.asarray(b[k], dtype=np.float64)
+        assert x.shape == y.shape, f"{what}: {k}: {x.shape} vs {y.shape}"
+        same = x.view(np.uint64) == y.view(np.uint64)
+        if not same.all():
+            i = int(np.argmin(same))
+            raise AssertionError(f"{what}: column {k} row {i}: {x[i]!r} vs {y[i]!r}")
+
+
+def with_(text, table, key, value):
+    """Replaces the first line `key = ...` inside [table] (removes it if value is None)."""
+    out, in_table, done = [], False, False
+    for line in text.splitlines():
+        if line.startswith("["):
+            in_table = line.strip() == f"[{table}]"
+        if in_table and not done and line.split("=")[0].strip() == key:
+            done = True
+            if value is not None:
+                out.append(f"{key} = {value}")
+            continue
+        out.append(line)
+    assert done or value is None, f"{table}.{key} not in the base scenario"
+    return "\n".join(out) + "\n"
+
+
+def add(text, table, line):
+    return text.replace(f"[{table}]\n", f"[{table}]\n{line}\n")

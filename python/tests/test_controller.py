@@ -1,0 +1,174 @@
+"""The Python controller callback: the built-in controller called from
+Python reproduces the native run bit for bit, zeros reproduce `none`, the
+callback sees every RK4 stage, and its exceptions propagate."""
+
+import numpy as np
+import pytest
+
+import tetherquad as tq
+from conftest import SCENARIOS, assert_bitwise_equal
+
+
+def run(sim, steps):
+    """The rows a Simulation records: the initial one, then every step."""
+    rows = [sim.sample()]
+    for _ in range(steps):
+        sim.step()
+        rows.append(sim.sample())
+    return {k: np.array([r[k] for r in rows]) for k in rows[0]}
+
+
+@pytest.mark.parametrize("name", ["fig2-taut-n1.toml", "fig3-taut-n5-T10.toml"])
+def test_the_taut_controller_through_python_reproduces_its_run(name):
+    sc = tq.Scenario.load(SCENARIOS / name).with_values({"simulation.duration": 0.4})
+    native = tq.simulate(sc)
+    builtin = tq.Controller(sc)
+    calls = []
+
+    def controller(t, state):
+        calls.append(t)
+        return builtin(t, state)
+
+    got = run(tq.Simulation(sc, controller=controller), sc.steps)
+    assert_bitwise_equal(got, native, name)
+    # Four RK4 stages a step, plus one evaluation per sample.
+    assert len(calls) == 4 * sc.steps + sc.steps + 1
+
+
+def test_zeros_reproduce_mode_none():
+    sc = tq.Scenario.load(SCENARIOS / "fig3-taut-n5-T10.toml").with_values({"simulation.duration": 0.3})
+    none = tq.simulate(sc.with_values({"controller.mode": "none"}))
+    got = run(tq.Simulation(sc, controller=lambda t, s: (0.0, [0.0, 0.0, 0.0])), sc.steps)
+    # The taut controller's errors and references stay in their columns;
+    # everything the plant does is the unforced run's.
+    plant = [c for c in none if c not in ("eq", "ew", "eR", "eW", "xd_x", "xd_y", "xd_z", "tension_d")]
+    assert_bitwise_equal({c: got[c] for c in plant}, {c: none[c] for c in plant}, "zeros vs none")
+    assert np.any(got["eq"] != none["eq"])  # the taut errors were really computed
+
+
+def test_the_callback_sees_the_rk4_stages():
+    sc = tq.Scenario.load(SCENARIOS / "fig2-taut-n1.toml")
+    seen = []
+
+    def controller(t, state):
+        assert state["q"].shape == (1, 3) and state["R"].shape == (3, 3)
+        assert state["Omega"].shape == state["x"].shape == state["v"].shape == (3,)
+        seen.append(t)
+        return (10.0, np.zeros(3))
+
+    sim = tq.Simulation(sc, controller=controller)
+    sim.step(2)
+    h = sc.dt
+    assert seen == [0.0, h / 2, h / 2, h, h, h + h / 2, h + h / 2, 2 * h]
+    assert sim.t == 2 * h
+
+
+class Boom(Exception):
+    pass
+
+
+def test_an_exception_in_the_controller_stops_the_run_and_propagates():
+    sc = tq.Scenario.load(SCENARIOS / "fig2-taut-n1.toml")
+    builtin = tq.Controller(sc)
+
+    def exploding_controller(t, state):
+        if t > 0.0105:
+            raise Boom("at t = %g" % t)
+        return builtin(t, state)
+
+    sim = tq.Simulation(sc, controller=exploding_controller)
+    with pytest.raises(Boom) as e:
+        sim.step(100)
+    # The traceback reaches into the controller.
+    assert any(f.name == "exploding_controller" for f in __import__("traceback").extract_tb(e.value.__traceback__))
+    # The state is the one after the last whole step (10 steps: the 11th
+    # step's stages reach t = 0.011), as the native run has it.
+    assert sim.steps == 10
+    ref = tq.Simulation(sc)
+    ref.step(10)
+    for k, v in ref.state().items():
+        assert np.array_equal(sim.state()[k], v), k
+
+
+@pytest.mark.parametrize(
+    "ret, exc",
+    [
+        ("abc", TypeError),
+        (1.0, TypeError),
+        ((1.0,), TypeError),
+        ((1.0, [0.0, 0.0]), ValueError),
+        ((1.0, np.zeros((2, 3))), ValueError),
+        ((1.0, ["a", 0.0, 0.0]), TypeError),
+        (("f", [0.0, 0.0, 0.0]), TypeError),
+        ((float("nan"), [0.0, 0.0, 0.0]), ValueError),
+        ((1.0, [0.0, float("inf"), 0.0]), ValueError),
+    ],
+)
+def test_a_bad_controller_return_is_a_python_error(ret, exc):
+    sim = tq.Simulation(tq.Scenario.shipped("fig2-taut-n1"), controller=lambda t, s: ret)
+    with pytest.raises(exc):
+        sim.step()
+    assert sim.steps == 0
+
+
+def test_the_simplified_model_takes_u():
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10").with_values(
+        {"controller.model": "simplified", "simulation.duration": 0.2}
+    )
+    native = tq.simulate(sc)
+    builtin = tq.Controller(sc)
+    got = run(tq.Simulation(sc, controller=lambda t, s: list(builtin(t, s))), sc.steps)
+    assert_bitwise_equal(got, native, "simplified")
+    with pytest.raises(TypeError):
+        tq.Simulation(sc, controller=lambda t, s: (1.0, [0.0, 0.0, 0.0])).step()
+    with pytest.raises(ValueError):
+        tq.Simulation(sc, controller=lambda t, s: [0.0, 0.0]).step()
+
+
+def test_a_non_callable_controller_is_refused():
+    with pytest.raises(TypeError):
+        tq.Simulation(tq.Scenario.shipped("fig2-taut-n1"), controller=3)
+
+
+def test_set_gains_before_the_first_step_is_the_scenario_with_those_gains():
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10").with_values({"simulation.duration": 0.5})
+    want = tq.simulate(sc.with_values({"controller.taut.tension": 20.0, "controller.taut.kq": 9.0}))
+    sim = tq.Simulation(sc)
+    sim.set_gains({"controller.taut.tension": 20.0, "controller.taut.kq": 9.0})
+    assert_bitwise_equal(run(sim, sc.steps), want, "set_gains")
+    with pytest.raises(ValueError, match="controller"):
+        sim.set_gains({"tether.mass": 1.0})
+    with pytest.raises(ValueError, match=r"\[controller.taut\] kq"):
+        sim.set_gains({"controller.taut.kq": -1.0})
+
+
+def test_set_gains_mid_run_moves_the_tension_to_the_new_target():
+    sc = tq.Scenario.shipped("fig2-taut-n1")
+    sim = tq.Simulation(sc)
+    sim.step(5000)
+    sim.set_gains({"controller.taut.tension": 8.0})
+    sim.step(5000)
+    s = sim.sample()
+    assert s["tension_d"] == 8.0
+    assert abs(s["tension"] - 8.0) < 0.05, s["tension"]
+
+
+def test_state_round_trips_and_bad_states_are_refused():
+    sim = tq.Simulation(tq.Scenario.shipped("fig3-taut-n5-T10"))
+    s = sim.state()
+    assert s["q"].shape == (5, 3) and np.allclose(np.linalg.norm(s["q"], axis=1), 1.0)
+    assert np.allclose(s["x"], s["q"].sum(axis=0) * 1.0)  # five links of 1 m
+    sim.set_state({"q": s["q"]})
+    assert np.array_equal(sim.state()["q"], s["q"])
+    for bad, exc in [
+        ({"q": np.zeros((4, 3))}, ValueError),
+        ({"q": np.zeros((5, 2))}, ValueError),
+        ({"q": np.zeros((5, 3))}, ValueError),
+        ({"q": "up"}, TypeError),
+        ({"omega": [[0, 0, float("nan")]] * 5}, ValueError),
+        ({"R": np.eye(4)}, ValueError),
+        ([1, 2], TypeError),
+    ]:
+        with pytest.raises(exc):
+            sim.set_state(bad)
+    assert np.array_equal(sim.state()["q"], s["q"])

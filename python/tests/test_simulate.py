@@ -1,0 +1,62 @@
+"""`simulate` against `tetherquad simulate`: the same columns, every value
+the same double, for the paper's four scenarios; a diverged run carries
+the rows the CLI leaves in its partial file."""
+
+import pytest
+
+import tetherquad as tq
+from conftest import SCENARIOS, SHIPPED, assert_bitwise_equal, read_csv, with_
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_simulate_equals_the_cli_csv_bit_for_bit(cli, tmp_path, name):
+    out = tmp_path / "run.csv"
+    cli("simulate", SCENARIOS / name, "--out", out)
+    assert_bitwise_equal(tq.simulate(tq.Scenario.load(SCENARIOS / name)), read_csv(out), name)
+
+
+def test_record_every_keeps_the_cli_rows(cli, tmp_path):
+    path = SCENARIOS / "fig3-taut-n5-T10.toml"
+    out = tmp_path / "run.csv"
+    cli("simulate", path, "--out", out, "--record-every", "7")
+    cols = tq.simulate(path, record_every=7)
+    assert_bitwise_equal(cols, read_csv(out), "record_every=7")
+    # 10 000 steps: the initial row, every 7th step, the last.
+    assert len(cols["t"]) == 1 + 10_000 // 7 + 1
+
+
+def test_the_shipped_scenarios_are_the_repository_files():
+    for name in SHIPPED:
+        a = tq.Scenario.shipped(name.removesuffix(".toml"))
+        b = tq.Scenario.load(SCENARIOS / name)
+        assert a.to_toml() == b.to_toml()
+
+
+def test_a_diverged_run_carries_the_rows_of_the_cli_partial_file(cli, tmp_path):
+    text = (SCENARIOS / "fig2-taut-n1.toml").read_text()
+    # Attitude gains far past RK4's bound at dt = 1e-3: diverges.
+    for key, v in [("kR", "1.0"), ("kOmega", "1.0"), ("eps", "0.05")]:
+        text = with_(text, "controller.attitude", key, v)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    p = cli("simulate", path, "--out", tmp_path / "run.csv", check=False)
+    assert p.returncode == 1
+    with pytest.raises(tq.Diverged) as e:
+        tq.simulate(tq.Scenario.load(path))
+    # The CLI's message after the file name, up to the word on the partial file.
+    (error,) = [line for line in p.stderr.splitlines() if line.startswith("tetherquad: error: ")]
+    cli_reason = error.removeprefix("tetherquad: error: ").split("; the rows up to then")[0]
+    assert str(e.value) == cli_reason
+    assert "diverged at t = " in str(e.value)
+    assert 0 < e.value.t < 10
+    assert_bitwise_equal(e.value.columns, read_csv(tmp_path / "run.partial.csv"), "partial")
+
+
+def test_columns_are_the_cli_header(cli, tmp_path):
+    sc = tq.Scenario.load(SCENARIOS / "fig5-flexible-n5.toml")
+    path = tmp_path / "short.toml"
+    path.write_text(sc.with_values({"simulation.duration": 0.01}).to_toml())
+    cli("simulate", path, "--out", tmp_path / "o.csv")
+    header = (tmp_path / "o.csv").read_text().splitlines()[0].split(",")
+    assert sc.columns == header
+    assert list(tq.simulate(path)) == header

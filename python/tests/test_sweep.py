@@ -1,0 +1,72 @@
+"""`python -m tetherquad.sweep`, locally and as Ray tasks, writes the very
+bytes of `tetherquad sweep` for the same grid."""
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import SCENARIOS, with_
+
+SETS = ["controller.taut.tension=10,20", "controller.taut.kq=8.0,16.0"]
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sweep")
+    text = with_((SCENARIOS / "fig3-taut-n5-T10.toml").read_text(), "simulation", "duration", "5.5")
+    path = d / "fig3-short.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def cli_rows(cli, scenario, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "sweep.csv"
+    args = ["sweep", scenario]
+    for s in SETS + ["controller.attitude.kR=0.5,1.0"]:
+        args += ["--set", s]
+    cli(*args, "--out", out)
+    return out.read_bytes()
+
+
+def python_sweep(scenario, out, *extra):
+    args = [sys.executable, "-m", "tetherquad.sweep", str(scenario)]
+    for s in SETS + ["controller.attitude.kR=0.5,1.0"]:
+        args += ["--set", s]
+    p = subprocess.run(args + ["--out", str(out), *extra], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return p
+
+
+def test_the_local_sweep_writes_the_cli_bytes(scenario, cli_rows, tmp_path):
+    out = tmp_path / "py.csv"
+    p = python_sweep(scenario, out)
+    assert out.read_bytes() == cli_rows
+    assert "8 runs" in p.stderr
+    # kR = 1 with eps = 0.2 at dt = 1e-3 keeps the run alive; every row ok.
+    lines = cli_rows.decode().splitlines()
+    assert len(lines) == 9 and lines[0].startswith("controller.taut.tension,controller.taut.kq,controller.attitude.kR,final_eq")
+
+
+def test_ray_tasks_give_the_cli_rows(scenario, cli_rows, tmp_path):
+    ray = pytest.importorskip("ray")
+    from tetherquad import sweep
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        header, rows = sweep.rows(
+            str(scenario), SETS + ["controller.attitude.kR=0.5,1.0"], use_ray=True, batch=3
+        )
+    finally:
+        ray.shutdown()
+    assert (header + "\n" + "".join(r + "\n" for r in rows)).encode() == cli_rows
+
+
+def test_a_bad_grid_point_fails_before_anything_runs_with_the_cli_message(cli, scenario, tmp_path):
+    p = cli("sweep", scenario, "--set", "controller.taut.tension=10,-1", "--out", tmp_path / "c.csv", check=False)
+    args = [sys.executable, "-m", "tetherquad.sweep", str(scenario), "--set", "controller.taut.tension=10,-1"]
+    q = subprocess.run(args + ["--out", str(tmp_path / "p.csv")], capture_output=True, text=True)
+    assert p.returncode != 0 and q.returncode != 0
+    assert q.stderr.strip() == p.stderr.strip()
+    assert not (tmp_path / "p.csv").exists()

@@ -1,0 +1,133 @@
+"""``TetherEnv``: a Gymnasium environment on tetherquad's physics.
+
+Observation (float64): the state relative to the target, ``x − x_d`` (3),
+``v`` (3), ``R`` row by row (9), ``Ω`` (3), every ``q_i`` (3n), every
+``ω_i`` (3n) and ``T − T_d`` (1; 0 where the mode has no ``T_d``), with
+``x_d`` and ``T_d`` the scenario controller's references.
+
+Action (float32 in [−1, 1]): ``(f, M₁, M₂, M₃)`` for the full model,
+``(u₁, u₂, u₃)`` for the simplified one, scaled by ``f_scale`` (N) and
+``m_scale`` (N m); with ``action="residual"`` (default) it is added to the
+paper's controller of the scenario (``tetherquad.Controller``), with
+``action="raw"`` it is the input itself (the full model's thrust then
+``m_T g (1 + a₀)`` about hover).
+
+Reward per step: ``−(‖x − x_d‖² + tension_weight (T − T_d)² +
+action_weight ‖a‖²)``. An episode ends (terminated) when the run diverges
+or ``‖x − x_d‖ > max_error``, and is truncated at ``episode_seconds``.
+
+``reset(seed=…)`` tilts every link direction of the scenario's initial
+state by Gaussian noise of ``init_noise`` (rad, roughly), drawn from the
+environment's seeded generator: the same seed gives the same episode.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _native
+
+
+class TetherEnv(gym.Env):
+    """A tethered quadrotor to steer: residual on the paper's controller, or raw (f, M)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenario: Any = None,
+        action: str = "residual",
+        control_dt: float = 0.01,
+        episode_seconds: Optional[float] = None,
+        init_noise: float = 0.05,
+        f_scale: Optional[float] = None,
+        m_scale: float = 0.02,
+        tension_weight: float = 0.01,
+        action_weight: float = 1e-3,
+        max_error: float = 5.0,
+    ) -> None:
+        if scenario is None:
+            scenario = _native.Scenario.shipped("fig2-taut-n1")
+        elif not isinstance(scenario, _native.Scenario):
+            scenario = _native.Scenario.load(scenario)
+        if action not in ("residual", "raw"):
+            raise ValueError(f'action must be "residual" or "raw", got {action!r}')
+        if action == "residual" and scenario.mode not in ("taut", "flexible"):
+            raise ValueError(
+                f"a residual action needs a taut or flexible controller, the scenario's is {scenario.mode!r}"
+            )
+        self.scenario = scenario
+        self.action_mode = action
+        self.full = scenario.model == "full"
+        self.substeps = max(1, int(round(control_dt / scenario.dt)))
+        self.control_dt = self.substeps * scenario.dt
+        self.episode_seconds = scenario.duration if episode_seconds is None else float(episode_seconds)
+        self.init_noise = float(init_noise)
+        self.hover = scenario.total_mass * scenario.g
+        self.f_scale = 0.5 * self.hover if f_scale is None else float(f_scale)
+        self.m_scale = float(m_scale)
+        self.tension_weight = float(tension_weight)
+        self.action_weight = float(action_weight)
+        self.max_error = float(max_error)
+        n = scenario.links
+        dim = 3 + 3 + 9 + 3 + 6 * n + 1
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(dim,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(4 if self.full else 3,), dtype=np.float32)
+        self._base = _native.Controller(scenario) if action == "residual" else None
+        self._action = np.zeros(self.action_space.shape, dtype=np.float64)
+        self._sim: Optional[_native.Simulation] = None
+
+    # The controller callback: the input for the action held over the step.
+    def _control(self, t: float, state: dict) -> Any:
+        a = self._action
+        if self.full:
+            f, m = a[0] * self.f_scale, a[1:] * self.m_scale
+            if self._base is not None:
+                f0, m0 = self._base(t, state)
+                return (f0 + f, m0 + m)
+            return (self.hover + f, m)
+        u = a * self.f_scale
+        if self._base is not None:
+            return self._base(t, state) + u
+        return u
+
+    def _observe(self) -> tuple[np.ndarray, float, float]:
+        s = self._sim.state()
+        row = self._sim.sample()
+        x_d = np.array([row["xd_x"], row["xd_y"], row["xd_z"]])
+        e_x = s["x"] - x_d
+        e_t = row["tension"] - row["tension_d"] if row["tension_d"] != 0.0 else 0.0
+        obs = np.concatenate(
+            [e_x, s["v"], s["R"].ravel(), s["Omega"], s["q"].ravel(), s["omega"].ravel(), [e_t]]
+        ).astype(np.float64)
+        return obs, float(e_x @ e_x), float(e_t)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        self._action[:] = 0.0
+        self._sim = _native.Simulation(self.scenario, controller=self._control)
+        q = self._sim.state()["q"]
+        q = q + self.init_noise * self.np_random.standard_normal(q.shape)
+        self._sim.set_state({"q": q})
+        obs, _, _ = self._observe()
+        return obs, {"t": self._sim.t}
+
+    def step(self, action):
+        if self._sim is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
+        self._action[:] = np.clip(a, -1.0, 1.0)
+        try:
+            self._sim.step(self.substeps)
+        except _native.Diverged as e:
+            obs = np.zeros(self.observation_space.shape, dtype=np.float64)
+            return obs, -100.0, True, False, {"t": self._sim.t, "diverged": str(e)}
+        obs, ex2, et = self._observe()
+        reward = -(ex2 + self.tension_weight * et * et + self.action_weight * float(self._action @ self._action))
+        terminated = bool(not np.all(np.isfinite(obs)) or ex2 > self.max_error**2)
+        truncated = bool(self._sim.t >= self.episode_seconds - 1e-9)
+        return obs, float(reward), terminated, truncated, {"t": self._sim.t}
