@@ -3,6 +3,7 @@
 //! argument at fault: `TypeError` for a wrong type, `ValueError` for a
 //! wrong shape.
 
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -95,53 +96,69 @@ pub fn from_toml_value<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<
     })
 }
 
-/// Numbers from a sequence (list, tuple, numpy array): `TypeError` if it
-/// is not one of numbers.
-fn numbers(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    if ob.is_instance_of::<PyString>() {
-        return Err(PyTypeError::new_err(format!(
-            "{what} must be numbers, got str"
-        )));
-    }
-    let plain = if ob.hasattr("tolist")? {
-        ob.call_method0("tolist")?
-    } else {
-        ob.clone()
-    };
-    let iter = plain.try_iter().map_err(|_| {
-        PyTypeError::new_err(format!(
-            "{what} must be a sequence of numbers, got {}",
-            ob.get_type()
-                .name()
-                .map(|n| n.to_string())
-                .unwrap_or_default()
-        ))
-    })?;
-    iter.map(|x| {
-        let x = x?;
-        if x.is_instance_of::<PyBool>()
-            || !(x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>())
-        {
-            return Err(PyTypeError::new_err(format!(
-                "{what} must hold numbers, got {}",
-                x.get_type().name()?
-            )));
-        }
-        x.extract::<f64>()
-    })
-    .collect()
+/// A float64 numpy array's shape and values (in C order), if `ob` is one:
+/// the fast path of the controller callback's state and return values.
+fn f64_array(ob: &Bound<'_, PyAny>) -> Option<(Vec<usize>, Vec<f64>)> {
+    let a = ob.cast::<PyArrayDyn<f64>>().ok()?;
+    let ro = a.try_readonly().ok()?;
+    Some((ro.shape().to_vec(), ro.as_array().iter().copied().collect()))
 }
 
-/// A 3-vector from 3 numbers (a numpy array must be 1-D).
-pub fn vec3(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<V3> {
-    if let Ok(shape) = ob.getattr("shape")
-        && let Ok(shape) = shape.extract::<Vec<usize>>()
-        && shape.len() != 1
-    {
-        return Err(PyValueError::new_err(format!(
-            "{what} must have shape (3,), got {shape:?}"
-        )));
+/// The numbers of a list or tuple of numbers (bool is not one).
+fn plain_numbers(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    ob.try_iter()?
+        .map(|x| {
+            let x = x?;
+            if x.is_instance_of::<PyBool>()
+                || !(x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>())
+            {
+                return Err(PyTypeError::new_err(format!(
+                    "{what} must hold numbers, got {}",
+                    x.get_type().name()?
+                )));
+            }
+            x.extract::<f64>()
+        })
+        .collect()
+}
+
+/// Numbers from a 1-D sequence (list, tuple, numpy array): `TypeError` if
+/// it is not one of numbers, `ValueError` for an array of more dimensions.
+fn numbers(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if ob.is_instance_of::<PyList>() || ob.is_instance_of::<PyTuple>() {
+        return plain_numbers(ob, what);
     }
+    let shape_error = |shape: &[usize]| {
+        PyValueError::new_err(format!(
+            "{what} must be 1-D, got an array of shape {shape:?}"
+        ))
+    };
+    if let Some((shape, v)) = f64_array(ob) {
+        if shape.len() != 1 {
+            return Err(shape_error(&shape));
+        }
+        return Ok(v);
+    }
+    if !ob.is_instance_of::<PyString>() && ob.hasattr("tolist")? {
+        // Other numpy dtypes: their Python form.
+        if let Ok(shape) = ob.getattr("shape").and_then(|s| s.extract::<Vec<usize>>())
+            && shape.len() != 1
+        {
+            return Err(shape_error(&shape));
+        }
+        let plain = ob.call_method0("tolist")?;
+        if plain.is_instance_of::<PyList>() {
+            return plain_numbers(&plain, what);
+        }
+    }
+    Err(PyTypeError::new_err(format!(
+        "{what} must be a sequence of numbers, got {}",
+        ob.get_type().name()?
+    )))
+}
+
+/// A 3-vector from 3 numbers.
+pub fn vec3(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<V3> {
     let v = numbers(ob, what)?;
     if v.len() != 3 {
         return Err(PyValueError::new_err(format!(
@@ -154,12 +171,25 @@ pub fn vec3(ob: &Bound<'_, PyAny>, what: &str) -> PyResult<V3> {
 
 /// `n` 3-vectors from an (n, 3) array or a list of n triples.
 pub fn vec3s(ob: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<V3>> {
+    if let Some((shape, v)) = f64_array(ob) {
+        if shape != [n, 3] {
+            return Err(PyValueError::new_err(format!(
+                "{what} must have shape ({n}, 3), got {shape:?}"
+            )));
+        }
+        return Ok(v
+            .chunks_exact(3)
+            .map(|c| V3::new(c[0], c[1], c[2]))
+            .collect());
+    }
     if ob.is_instance_of::<PyString>() {
         return Err(PyTypeError::new_err(format!(
             "{what} must be an ({n}, 3) array, got str"
         )));
     }
-    let plain = if ob.hasattr("tolist")? {
+    let plain = if !(ob.is_instance_of::<PyList>() || ob.is_instance_of::<PyTuple>())
+        && ob.hasattr("tolist")?
+    {
         ob.call_method0("tolist")?
     } else {
         ob.clone()

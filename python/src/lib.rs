@@ -354,7 +354,7 @@ impl Rows {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let w = self.columns.len();
-        let rows = if w == 0 { 0 } else { self.values.len() / w };
+        let rows = self.values.len().checked_div(w).unwrap_or(0);
         for (c, name) in self.columns.iter().enumerate() {
             let col: Vec<f64> = (0..rows).map(|r| self.values[r * w + c]).collect();
             d.set_item(name, PyArray1::from_vec(py, col))?;
