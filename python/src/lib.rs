@@ -468,6 +468,9 @@ fn simulate_many<'py>(
     };
     let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
     let ends = py.detach(|| parallel(&inner, threads, |s| run_rows(s, every)));
+    let ends = ends
+        .into_iter()
+        .map(|e| e.unwrap_or_else(|| RunEnd::Failed("internal error: a worker thread died".into())));
     let mut out = Vec::with_capacity(ends.len());
     let mut first_err: Option<PyErr> = None;
     for (k, (end, s)) in ends.into_iter().zip(&list).enumerate() {
@@ -489,11 +492,16 @@ fn simulate_many<'py>(
 }
 
 /// `f` of every item on `threads` scoped threads (work stealing by an
-/// atomic counter); results in input order.
-fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+/// atomic counter); results in input order, `None` where a worker died
+/// (the callers' `f` catch their own panics, so only a bug gives one).
+fn parallel<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
     let next = AtomicUsize::new(0);
     let threads = threads.clamp(1, items.len().max(1));
-    let mut parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
+    let parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
                 scope.spawn(|| {
@@ -511,9 +519,11 @@ fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R +
             .collect();
         handles.into_iter().filter_map(|h| h.join().ok()).collect()
     });
-    let mut all: Vec<(usize, R)> = parts.drain(..).flatten().collect();
-    all.sort_by_key(|(k, _)| *k);
-    all.into_iter().map(|(_, r)| r).collect()
+    let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+    for (k, r) in parts.into_iter().flatten() {
+        out[k] = Some(r);
+    }
+    out
 }
 
 /// The input a Python controller returned, checked.
@@ -1035,7 +1045,9 @@ fn _sweep_rows(
             sweep::row(&p.labels, &r)
         })
     });
-    Ok(rows)
+    rows.into_iter()
+        .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("internal error: a worker thread died")))
+        .collect()
 }
 
 /// The metrics of one run as a sweep row has them (`final_eq`,
