@@ -230,6 +230,36 @@ mod tests {
     }
 
     #[test]
+    fn values_are_the_numbers_of_the_row_one_per_header_column() {
+        let text = include_str!("../assets/scenarios/fig5-flexible-n5.toml");
+        let mut sc = Scenario::from_toml(text).unwrap();
+        sc.duration = 0.05;
+        let names = header(sc.model.n());
+        let mut vals = Vec::new();
+        crate::physics::run::run::<crate::physics::controller::ControllerError>(&sc, 1, |s| {
+            let mut line = String::new();
+            row(s, &mut line);
+            values(s, &mut vals);
+            assert_eq!(vals.len(), names.split(',').count());
+            let parsed: Vec<f64> = line
+                .trim_end()
+                .split(',')
+                .map(|v| v.parse().unwrap())
+                .collect();
+            for (k, (a, b)) in vals.iter().zip(&parsed).enumerate() {
+                assert_eq!(a.to_bits(), b.to_bits(), "column {k}");
+            }
+            Ok(())
+        })
+        .unwrap();
+        // The flag is written as an integer, as before `values` existed.
+        let mut line = String::new();
+        let mut sim = crate::physics::sim::Simulation::from_scenario(&sc).unwrap();
+        row(&sim.sample(), &mut line);
+        assert!(line.trim_end().ends_with(",0"), "{line}");
+    }
+
+    #[test]
     fn the_reader_names_what_is_wrong() {
         assert_eq!(Table::parse(""), Err(CsvError::Empty));
         assert_eq!(

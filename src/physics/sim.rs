@@ -524,6 +524,38 @@ mod tests {
     }
 
     #[test]
+    fn a_hook_that_zeroes_the_input_is_the_unforced_run() {
+        // Taut controller with its input replaced by zeros, against mode
+        // none: the same plant, so the same bits.
+        let m = model(3);
+        let mut s = State::upright(3);
+        s.q[0] = V3::new(0.6, 0.0, -0.8);
+        let run = |config: ControllerConfig, zero: bool| {
+            let controller = Controller::new(config, &m, &s).unwrap();
+            let mut sim = Simulation::new(m.clone(), controller, s.clone(), 1e-3);
+            let mut calls = 0;
+            let mut hook = |_: f64, _: &State, c: &mut ControlOutput| {
+                calls += 1;
+                if zero {
+                    c.f = 0.0;
+                    c.moment = V3::zeros();
+                    c.u = V3::zeros();
+                }
+            };
+            for _ in 0..200 {
+                sim.step_with(&mut hook).unwrap();
+            }
+            (sim.state, calls)
+        };
+        let (hooked, calls) = run(taut(10.0, AttitudeGains::default()), true);
+        let (none, _) = run(ControllerConfig::new(Mode::None, ModelKind::Full), false);
+        assert_eq!(calls, 4 * 200, "one call per RK4 stage");
+        assert_eq!(hooked, none);
+        let (taut_run, _) = run(taut(10.0, AttitudeGains::default()), false);
+        assert_ne!(taut_run, none, "the taut controller does act");
+    }
+
+    #[test]
     fn a_new_step_keeps_time_going_on() {
         let m = model(2);
         let s = State::upright(2);
