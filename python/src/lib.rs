@@ -77,17 +77,13 @@ impl Scenario {
                 inner,
                 shown: path.display().to_string(),
             }),
-            Err(e @ LoadError::Io { .. }) => {
-                let LoadError::Io { cause, .. } = &e else {
-                    unreachable!()
-                };
-                Err(if cause.kind() == std::io::ErrorKind::NotFound {
+            Err(e) => Err(match &e {
+                LoadError::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
                     PyFileNotFoundError::new_err(e.to_string())
-                } else {
-                    PyOSError::new_err(e.to_string())
-                })
-            }
-            Err(e) => Err(value_error(e)),
+                }
+                LoadError::Io { .. } => PyOSError::new_err(e.to_string()),
+                _ => value_error(e),
+            }),
         }
     }
 
@@ -175,6 +171,23 @@ impl Scenario {
             inner,
             shown: self.shown.clone(),
         })
+    }
+
+    /// Pickling (for Ray tasks, multiprocessing): the file as TOML text,
+    /// whose numbers are written exactly, so the copy runs the same bits.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let me = slf.get();
+        Ok((
+            slf.get_type().getattr("_restore")?,
+            (RsScenario::to_toml(&me.inner.file), me.shown.clone()),
+        ))
+    }
+
+    #[staticmethod]
+    fn _restore(text: &str, shown: String) -> PyResult<Self> {
+        let mut s = Self::from_toml(text)?;
+        s.shown = shown;
+        Ok(s)
     }
 
     /// The scenario as TOML text (what `tetherquad simulate` reads).
@@ -367,7 +380,10 @@ impl Rows {
 enum RunEnd {
     Done(Rows),
     Diverged(Rows, SimError),
+    /// No controller could be built (e.g. the LQR of the flexible mode failed).
     Failed(String),
+    /// A bug: a panic caught before it reached Python.
+    Panicked(String),
 }
 
 /// Runs a scenario to its end as `tetherquad simulate` does
@@ -386,7 +402,7 @@ fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
             Err(e) => RunEnd::Failed(e.to_string()),
         }
     }));
-    caught.unwrap_or_else(|_| RunEnd::Failed("internal error: the run panicked".into()))
+    caught.unwrap_or_else(|_| RunEnd::Panicked("internal error: the run panicked".into()))
 }
 
 /// The `Diverged` exception for `e`, carrying `columns` (or None).
@@ -409,7 +425,8 @@ fn end_to_py<'py>(py: Python<'py>, shown: &str, end: RunEnd) -> PyResult<Bound<'
     match end {
         RunEnd::Done(rows) => rows.to_dict(py),
         RunEnd::Diverged(rows, e) => Err(diverged(py, shown, &e, Some(rows.to_dict(py)?))),
-        RunEnd::Failed(m) => Err(PyRuntimeError::new_err(format!("{shown}: {m}"))),
+        RunEnd::Failed(m) => Err(value_error(format!("{shown}: {m}"))),
+        RunEnd::Panicked(m) => Err(PyRuntimeError::new_err(format!("{shown}: {m}"))),
     }
 }
 
@@ -468,9 +485,9 @@ fn simulate_many<'py>(
     };
     let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
     let ends = py.detach(|| parallel(&inner, threads, |s| run_rows(s, every)));
-    let ends = ends
-        .into_iter()
-        .map(|e| e.unwrap_or_else(|| RunEnd::Failed("internal error: a worker thread died".into())));
+    let ends = ends.into_iter().map(|e| {
+        e.unwrap_or_else(|| RunEnd::Panicked("internal error: a worker thread died".into()))
+    });
     let mut out = Vec::with_capacity(ends.len());
     let mut first_err: Option<PyErr> = None;
     for (k, (end, s)) in ends.into_iter().zip(&list).enumerate() {

@@ -60,3 +60,13 @@ def test_columns_are_the_cli_header(cli, tmp_path):
     header = (tmp_path / "o.csv").read_text().splitlines()[0].split(",")
     assert sc.columns == header
     assert list(tq.simulate(path)) == header
+
+
+def test_a_pickled_scenario_runs_the_same_bits():
+    import pickle
+
+    for name in SHIPPED:
+        sc = tq.Scenario.load(SCENARIOS / name).with_values({"simulation.duration": 0.2})
+        copy = pickle.loads(pickle.dumps(sc))
+        assert copy.to_toml() == sc.to_toml()
+        assert_bitwise_equal(tq.simulate(copy), tq.simulate(sc), name)
