@@ -14,8 +14,23 @@ pub const COLUMNS: [&str; 29] = [
 
 /// Extra columns after the link end points (an extension; nothing renamed):
 /// the desired position `x_d` (NaN-free: 0 where the mode has none), the
-/// desired tension `T_d` (0 where none) and whether a limit clipped the input.
-pub const EXTRA_COLUMNS: [&str; 5] = ["xd_x", "xd_y", "xd_z", "tension_d", "saturated"];
+/// desired tension `T_d` (0 where none) and whether a limit clipped the input;
+/// then SPEC §6's ground station `p0`, the wind at the vehicle and the power
+/// of all drag forces (0 without an environment).
+pub const EXTRA_COLUMNS: [&str; 12] = [
+    "xd_x",
+    "xd_y",
+    "xd_z",
+    "tension_d",
+    "saturated",
+    "anchor_x",
+    "anchor_y",
+    "anchor_z",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+    "drag_power",
+];
 
 /// The column of coordinate `axis` (0, 1, 2: x, y, z) of the end point of
 /// link `i` (1-based): `link{i}_x` ….
@@ -70,6 +85,8 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
         c.tension_d.unwrap_or(0.0),
         f64::from(u8::from(c.saturated)),
     ]);
+    let (p, w) = (&s.anchor, &s.wind);
+    out.extend([p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power]);
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an
@@ -256,7 +273,9 @@ mod tests {
         let mut line = String::new();
         let mut sim = crate::physics::sim::Simulation::from_scenario(&sc).unwrap();
         row(&sim.sample(), &mut line);
-        assert!(line.trim_end().ends_with(",0"), "{line}");
+        let flag = names.trim_end().split(',').position(|c| c == "saturated");
+        let cells: Vec<&str> = line.trim_end().split(',').collect();
+        assert_eq!(flag.map(|k| cells[k]), Some("0"), "{line}");
     }
 
     #[test]

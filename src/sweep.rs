@@ -20,15 +20,34 @@ pub struct Axis {
     pub values: Vec<toml::Value>,
 }
 
-/// Parses `KEY=V1,V2,…` (values are TOML scalars: 10, 2.5, "full").
+/// Splits `V1,V2,…` at the commas outside brackets, so that a value may be
+/// a TOML array: `[0.0, 1.0, 0.0],[1.0, 0.0, 0.0]`.
+fn split_values(s: &str) -> Vec<&str> {
+    let (mut out, mut depth, mut start) = (Vec::new(), 0i32, 0);
+    for (k, ch) in s.char_indices() {
+        match ch {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(&s[start..k]);
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&s[start..]);
+    out
+}
+
+/// Parses `KEY=V1,V2,…` (values are TOML values: 10, 2.5, "full", [0, 1, 0]).
 pub fn parse_axis(s: &str) -> Result<Axis, String> {
     let (key, vals) = s
         .split_once('=')
         .ok_or_else(|| format!("--set needs KEY=V1,V2,…, got {s:?}"))?;
     let key = key.trim();
     check_key(key).map_err(|_| format!("--set: bad key {key:?}"))?;
-    let values = vals
-        .split(',')
+    let values = split_values(vals)
+        .into_iter()
         .map(|v| {
             let v = v.trim();
             toml_value(v).ok_or_else(|| format!("--set {key}: {v:?} is not a TOML value"))
@@ -109,6 +128,8 @@ pub fn with_values(
 pub fn value_text(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
+        // An array has commas: quoted, as CSV wants.
+        toml::Value::Array(_) => format!("\"{v}\""),
         other => other.to_string(),
     }
 }
@@ -168,7 +189,7 @@ pub fn point(base: &ScenarioFile, shown: &str, axes: &[Axis], k: usize) -> Resul
 }
 
 /// The metric columns of a sweep row, after the axis values.
-pub const METRICS: [&str; 9] = [
+pub const METRICS: [&str; 10] = [
     "final_eq",
     "final_eR",
     "final_tension_error",
@@ -178,6 +199,7 @@ pub const METRICS: [&str; 9] = [
     "max_lateral",
     "final_position_error",
     "status",
+    "tension_range",
 ];
 
 /// The sweep CSV's header line (without the newline).
@@ -219,10 +241,12 @@ pub fn row(labels: &[String], result: &Result<Summary, String>) -> String {
                 .map(number),
             );
             row.push("ok".into());
+            row.push(number(s.tension_range));
         }
         Err(e) => {
             row.extend(std::iter::repeat_n(number(f64::NAN), 8));
             row.push(format!("\"{}\"", e.replace('"', "'")));
+            row.push(number(f64::NAN));
         }
     }
     row.join(",")
@@ -243,6 +267,8 @@ pub struct Summary {
     pub settling_time: f64,
     /// Largest lateral deviation of any joint after 5 s (m).
     pub max_lateral: f64,
+    /// Largest minus smallest tension after 5 s (N; NaN for shorter runs).
+    pub tension_range: f64,
     /// `‖x − x_d‖` at the end (flexible: `x_d = −L e3`; taut: `L q_d`).
     pub position_error: f64,
     pub wall_seconds: f64,
@@ -259,6 +285,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     let mut max_t = f64::NEG_INFINITY;
     let mut max_lat: f64 = 0.0;
+    let (mut t_lo, mut t_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut settle = 0.0;
     let n = s.model.n();
     let mut diverged = None;
@@ -273,9 +300,18 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
             if smp.control.e_q > 0.02 {
                 settle = smp.t;
             }
+            if smp.t >= 5.0 {
+                t_lo = t_lo.min(smp.tension);
+                t_hi = t_hi.max(smp.tension);
+            }
             if smp.t >= 5.0 && n >= 3 {
-                let dir = smp.x.normalize();
-                let lat = |p: &V3| (p - dir * p.dot(&dir)).norm();
+                // Relative to the ground station (SPEC §6: positions are inertial).
+                let a = smp.anchor;
+                let dir = (smp.x - a).normalize();
+                let lat = |p: &V3| {
+                    let p = p - a;
+                    (p - dir * p.dot(&dir)).norm()
+                };
                 s1 += lat(&smp.link_ends[0]).powi(2);
                 s3 += lat(&smp.link_ends[2]).powi(2);
                 k += 1;
@@ -285,8 +321,9 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
     }
     let wall = start.elapsed().as_secs_f64();
     let last = sim.sample();
+    // x_d of the samples is inertial; the flexible goal is relative.
     let x_d = match s.controller.mode {
-        Mode::Flexible(_) => Some(-E3 * s.model.tether_length()),
+        Mode::Flexible(_) => Some(-E3 * s.model.tether_length() + last.anchor),
         _ => last.control.x_d,
     };
     Ok(Summary {
@@ -306,6 +343,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
         },
         settling_time: settle,
         max_lateral: if k > 0 { max_lat } else { f64::NAN },
+        tension_range: if t_hi >= t_lo { t_hi - t_lo } else { f64::NAN },
         position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
         wall_seconds: wall,
         simulated_seconds: last.t,
@@ -362,6 +400,6 @@ mod tests {
     #[test]
     fn a_failed_row_keeps_its_values_and_quotes_its_reason() {
         let r = row(&["5".into()], &Err("it \"blew\" up".into()));
-        assert_eq!(r, "5,NaN,NaN,NaN,NaN,NaN,NaN,NaN,NaN,\"it 'blew' up\"");
+        assert_eq!(r, "5,NaN,NaN,NaN,NaN,NaN,NaN,NaN,NaN,\"it 'blew' up\",NaN");
     }
 }

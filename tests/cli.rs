@@ -892,7 +892,8 @@ fn sweep_spells_nan_one_way_and_small_numbers_with_an_exponent() {
     let text = std::fs::read_to_string(&out).unwrap();
     let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 3, "{text}");
-    let status = rows[0].len() - 1;
+    // By name: tension_range comes after status.
+    let status = rows[0].iter().position(|h| *h == "status").unwrap();
     assert_eq!(rows[1][status], "ok", "{text}");
     assert_ne!(rows[2][status], "ok", "{text}");
     let numbers: Vec<&str> = rows[1..]

@@ -17,7 +17,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tetherquad::physics::controller::{ControlOutput, Controller, ControllerError, ModelKind};
+use tetherquad::physics::controller::{
+    ControlOutput, Controller, ControllerError, Frame, ModelKind,
+};
 use tetherquad::physics::scenario::{FromTomlError, LoadError, Scenario as RsScenario};
 use tetherquad::physics::sim::{Sample, SimError, Simulation as RsSimulation};
 use tetherquad::physics::so3::{E3, M3, V3};
@@ -31,9 +33,10 @@ pyo3::create_exception!(
     "A run diverged. `t` and `reason` say when and why; `columns` holds the rows up to then (for `simulate`, `simulate_many`), as `simulate` returns them."
 );
 
-/// The scenario files of the paper's four examples (`assets/scenarios/`),
-/// built in so that the package runs them without the repository.
-const SHIPPED: [(&str, &str); 4] = [
+/// The shipped scenario files (`assets/scenarios/`: the paper's four
+/// examples and the environment's four), built in so that the package runs
+/// them without the repository.
+const SHIPPED: [(&str, &str); 8] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -49,6 +52,22 @@ const SHIPPED: [(&str, &str); 4] = [
     (
         "fig5-flexible-n5",
         include_str!("../../assets/scenarios/fig5-flexible-n5.toml"),
+    ),
+    (
+        "ship-flexible-n5",
+        include_str!("../../assets/scenarios/ship-flexible-n5.toml"),
+    ),
+    (
+        "truck-taut-n10",
+        include_str!("../../assets/scenarios/truck-taut-n10.toml"),
+    ),
+    (
+        "wind-flexible-n5",
+        include_str!("../../assets/scenarios/wind-flexible-n5.toml"),
+    ),
+    (
+        "wind-taut-n5",
+        include_str!("../../assets/scenarios/wind-taut-n5.toml"),
     ),
 ];
 
@@ -127,8 +146,9 @@ impl Scenario {
         })
     }
 
-    /// One of the paper's four examples, by file stem: `fig2-taut-n1`,
-    /// `fig3-taut-n5-T10`, `fig4-taut-n5-T20`, `fig5-flexible-n5`.
+    /// A shipped scenario by file stem (`shipped_names()`): the paper's
+    /// `fig2-taut-n1` … `fig5-flexible-n5` and the environment's
+    /// `wind-taut-n5`, `wind-flexible-n5`, `truck-taut-n10`, `ship-flexible-n5`.
     #[staticmethod]
     fn shipped(name: &str) -> PyResult<Self> {
         let stem = name.trim_end_matches(".toml");
@@ -654,7 +674,9 @@ fn flat(vs: &[V3]) -> Vec<f64> {
 }
 
 /// The state as the Python API shows it: `q`, `omega` (n, 3), `R` (3, 3),
-/// `Omega` (3,), `x`, `v` (3,).
+/// `Omega` (3,), `x`, `v` (3,): relative to the ground station, as the
+/// controllers see it (inertial for the paper's fixed anchor; the CSV's
+/// positions are inertial, SPEC §6).
 fn state_dict<'py>(py: Python<'py>, s: &State, link_len: &[f64]) -> PyResult<Bound<'py, PyDict>> {
     let n = s.n();
     let d = PyDict::new(py);
@@ -682,6 +704,8 @@ pub struct PyController {
     controller: Controller,
     model: tetherquad::physics::model::Model,
     state: State,
+    /// The ground station's motion, which the controller knows (SPEC §6).
+    anchor: tetherquad::physics::environment::Anchor,
 }
 
 #[pymethods]
@@ -695,6 +719,7 @@ impl PyController {
             controller,
             model: s.inner.model.clone(),
             state: s.inner.initial.clone(),
+            anchor: s.inner.environment.anchor.clone(),
         })
     }
 
@@ -708,9 +733,7 @@ impl PyController {
         t: f64,
         state: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        read_state(state, &mut self.state, false)?;
-        self.controller.begin_step(t);
-        let c = self.controller.evaluate(&self.model, t, &self.state);
+        let c = self.output(t, state)?;
         Ok(match self.controller.config().model {
             ModelKind::Full => (c.f, array(py, c.moment.as_slice(), None)?)
                 .into_pyobject(py)?
@@ -726,10 +749,26 @@ impl PyController {
         t: f64,
         state: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        read_state(state, &mut self.state, false)?;
-        self.controller.begin_step(t);
-        let c = self.controller.evaluate(&self.model, t, &self.state);
+        let c = self.output(t, state)?;
         control_dict(py, &c)
+    }
+}
+
+impl PyController {
+    /// The controller's output at `(t, state)`, in the frame of the ground
+    /// station at `t` as a simulation tells it (`Simulation::update_loads`).
+    fn output(&mut self, t: f64, state: &Bound<'_, PyAny>) -> PyResult<ControlOutput> {
+        read_state(state, &mut self.state, false)?;
+        let frame = self.anchor.accelerates().then(|| {
+            let a = self.anchor.at(t);
+            Frame {
+                gravity: E3 * self.model.g - a.a,
+                gravity_rate: -a.j,
+            }
+        });
+        self.controller.set_frame(frame);
+        self.controller.begin_step(t);
+        Ok(self.controller.evaluate(&self.model, t, &self.state))
     }
 }
 
@@ -1069,8 +1108,9 @@ fn _sweep_rows(
 
 /// The metrics of one run as a sweep row has them (`final_eq`,
 /// `final_eR`, `final_tension_error`, `max_tension`, `rms_lateral_x1`,
-/// `rms_lateral_x3`, `max_lateral`, `final_position_error`: floats, NaN
-/// where they do not apply; `status`: `"ok"` or why the run stopped), from
+/// `rms_lateral_x3`, `max_lateral`, `final_position_error`,
+/// `tension_range`: floats, NaN where they do not apply; `status`: `"ok"`
+/// or why the run stopped), from
 /// the same code as `tetherquad sweep`. The GIL is released while it runs.
 #[pyfunction]
 fn summarize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
@@ -1097,6 +1137,10 @@ fn summarize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bou
         d.set_item(*name, v)?;
     }
     d.set_item("status", r.as_ref().err().map_or("ok", String::as_str))?;
+    d.set_item(
+        "tension_range",
+        r.as_ref().map_or(f64::NAN, |m| m.tension_range),
+    )?;
     Ok(d)
 }
 

@@ -18,9 +18,18 @@ def run(sim, steps):
     return {k: np.array([r[k] for r in rows]) for k in rows[0]}
 
 
-@pytest.mark.parametrize("name", ["fig2-taut-n1.toml", "fig3-taut-n5-T10.toml"])
-def test_the_taut_controller_through_python_reproduces_its_run(name):
-    sc = tq.Scenario.load(SCENARIOS / name).with_values({"simulation.duration": 0.4})
+@pytest.mark.parametrize(
+    "name, values",
+    [
+        ("fig2-taut-n1.toml", {}),
+        ("fig3-taut-n5-T10.toml", {}),
+        # Wind and drag, and a truck that speeds up (its apparent gravity).
+        ("truck-taut-n10.toml", {"anchor.acceleration": [1.0, 0.5, 0.0]}),
+        ("wind-taut-n5.toml", {}),
+    ],
+)
+def test_the_taut_controller_through_python_reproduces_its_run(name, values):
+    sc = tq.Scenario.load(SCENARIOS / name).with_values({"simulation.duration": 0.4, **values})
     native = tq.simulate(sc)
     builtin = tq.Controller(sc)
     calls = []

@@ -70,3 +70,17 @@ def test_a_bad_grid_point_fails_before_anything_runs_with_the_cli_message(cli, s
     assert p.returncode != 0 and q.returncode != 0
     assert q.stderr.strip() == p.stderr.strip()
     assert not (tmp_path / "p.csv").exists()
+
+
+def test_array_values_and_their_quotes_are_the_cli_bytes(cli, scenario, tmp_path):
+    sets = ["controller.attitude.b1d=[0.0, 1.0, 0.0],[1.0, 1.0, 0.0]", "simulation.duration=0.5"]
+    args = ["sweep", scenario]
+    for s in sets:
+        args += ["--set", s]
+    cli(*args, "--out", tmp_path / "c.csv")
+    from tetherquad import sweep
+
+    header, rows = sweep.rows(str(scenario), sets, threads=2)
+    text = header + "\n" + "".join(r + "\n" for r in rows)
+    assert text.encode() == (tmp_path / "c.csv").read_bytes()
+    assert rows[0].startswith('"[0.0, 1.0, 0.0]",0.5,')

@@ -8,7 +8,8 @@ import numpy.typing as npt
 
 Array = npt.NDArray[np.float64]
 StateDict = dict[str, Array]
-"""``q``, ``omega``: (n, 3); ``R``: (3, 3); ``Omega``, ``x``, ``v``: (3,)."""
+"""``q``, ``omega``: (n, 3); ``R``: (3, 3); ``Omega``, ``x``, ``v``: (3,); relative
+to the ground station (inertial for a fixed anchor)."""
 ControllerFn = Callable[[float, StateDict], Union[Tuple[float, Sequence[float]], Sequence[float]]]
 """``(t, state) -> (f, M)`` for the full model, ``-> u`` for the simplified one."""
 ScenarioLike = Union["Scenario", str, "PathLike[str]"]
@@ -38,8 +39,10 @@ class Scenario:
         """From a dict of the file's tables (numpy arrays allowed)."""
     @staticmethod
     def shipped(name: str) -> "Scenario":
-        """One of the paper's examples: ``fig2-taut-n1``, ``fig3-taut-n5-T10``,
-        ``fig4-taut-n5-T20``, ``fig5-flexible-n5``."""
+        """A shipped scenario by file stem: the paper's ``fig2-taut-n1``,
+        ``fig3-taut-n5-T10``, ``fig4-taut-n5-T20``, ``fig5-flexible-n5``; the
+        environment's ``wind-taut-n5``, ``wind-flexible-n5``, ``truck-taut-n10``,
+        ``ship-flexible-n5`` (``shipped_names()``)."""
     @staticmethod
     def shipped_names() -> list[str]: ...
     def with_values(self, values: Mapping[str, Any]) -> "Scenario":

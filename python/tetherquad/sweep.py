@@ -3,7 +3,7 @@
 The same grid and the same rows as ``tetherquad sweep`` (one row per grid
 point, in grid order: the values, then ``final_eq, final_eR,
 final_tension_error, max_tension, rms_lateral_x1, rms_lateral_x3,
-max_lateral, final_position_error, status``), byte for byte: the grid, its
+max_lateral, final_position_error, status, tension_range``), byte for byte: the grid, its
 validation and each row come from the Rust crate (``tetherquad::sweep``)
 through the extension; this module only distributes the grid points.
 
@@ -16,6 +16,7 @@ so that a cluster runs what one machine cannot.
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import os
 import sys
@@ -130,7 +131,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (ValueError, OSError) as e:
         print(f"tetherquad: error: {e}", file=sys.stderr)
         return 1
-    failed = sum(1 for line in lines if not line.endswith(",ok"))
+    # Axis values (arrays) and reasons may hold quoted commas: read as CSV.
+    status = header.split(",").index("status") - len(header.split(","))
+    failed = sum(1 for row in csv.reader(lines) if row[status] != "ok")
     print(f"tetherquad: {len(lines)} runs ({failed} diverged) written to {a.out}", file=sys.stderr)
     return 0
 
