@@ -113,8 +113,8 @@ def main():
     ap.add_argument("--tries", type=int, default=3)
     a = ap.parse_args()
     print(
-        f"mujoco {mujoco.__version__}, {os.cpu_count()} cores, batch of {a.batch} rollouts of "
-        f"{a.duration} s at dt = {a.dt} (RK4), steps/s (best of {a.tries})"
+        f"mujoco {mujoco.__version__}, {os.cpu_count()} cores (load average {os.getloadavg()[0]:.1f} at start), "
+        f"batch of {a.batch} rollouts of {a.duration} s at dt = {a.dt} (RK4), steps/s (best of {a.tries})"
     )
     print()
     print("| n | threads | tetherquad (first/last row) | tetherquad (every row) | MuJoCo rollout | tetherquad / MuJoCo |")
@@ -127,6 +127,8 @@ def main():
             mj = bench_mujoco(n, a.dt, a.duration, a.batch, th, a.tries)
             print(f"| {n} | {th} | {lean:,.0f} | {full:,.0f} | {mj:,.0f} | {lean / mj:.2f} |")
     native, const, builtin = bench_callback(2000, a.tries)
+    print()
+    print(f"(load average {os.getloadavg()[0]:.1f} at the end)")
     print()
     print("| Fig. 3 (n = 5), one step | µs | Python overhead per call (µs) |")
     print("|---|---|---|")
