@@ -768,7 +768,10 @@ impl PyController {
         });
         self.controller.set_frame(frame);
         self.controller.begin_step(t);
-        Ok(self.controller.evaluate(&self.model, t, &self.state))
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.controller.evaluate(&self.model, t, &self.state)
+        }))
+        .map_err(|_| PyRuntimeError::new_err("internal error: the controller panicked"))
     }
 }
 
@@ -911,7 +914,10 @@ impl Simulation {
                     Err(e) => failure = Some(e),
                 }
             };
-            let r = self.sim.step_with(&mut hook);
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                self.sim.step_with(&mut hook)
+            }))
+            .map_err(|_| PyRuntimeError::new_err("internal error: the step panicked"))?;
             if let Some(e) = failure {
                 self.sim.state = state;
                 self.sim.t = t;
@@ -974,7 +980,10 @@ impl Simulation {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
                 };
-                self.sim.sample_into_with(&mut self.sample, &mut hook);
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    self.sim.sample_into_with(&mut self.sample, &mut hook)
+                }))
+                .map_err(|_| PyRuntimeError::new_err("internal error: the sample panicked"))?;
                 if let Some(e) = failure {
                     return Err(e);
                 }
