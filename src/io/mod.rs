@@ -6,6 +6,7 @@ pub mod atomic;
 #[cfg(feature = "gui")]
 pub mod png;
 pub mod temp;
+#[cfg(feature = "gui")]
 pub mod video;
 
 pub use atomic::{AtomicFile, temp_name};
