@@ -9,6 +9,7 @@ pub mod physics_thread;
 pub mod pick;
 pub mod plots;
 pub mod record;
+pub mod refresh;
 pub mod timeline;
 pub mod window;
 

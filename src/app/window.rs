@@ -9,10 +9,12 @@ use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
 use super::pick;
 use super::plots::{History, plots_ui};
 use super::record::{Format, Recorder, next_free_name, record_fps};
+use super::refresh::{Activity, Schedule};
 use crate::physics::controller::ControllerConfig;
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::Pull;
 use crate::physics::trajectory::PositionRef;
+use crate::render::panel_cache::{FramePanel, PanelCache, PanelRect};
 use crate::render::renderer::SceneRenderer;
 use crate::view::{Playback, ScenarioView, v};
 use anyhow::{Context, Result, anyhow};
@@ -47,6 +49,8 @@ struct Gfx {
     msaa: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
     can_copy: bool,
+    /// The surface takes copies (`COPY_DST`): side panels can be cached.
+    can_composite: bool,
     adapter: String,
     /// A CPU rasterizer (lavapipe, llvmpipe, WARP).
     software: bool,
@@ -95,6 +99,11 @@ impl Gfx {
         if can_copy {
             config.usage |= wgpu::TextureUsages::COPY_SRC;
         }
+        let can_composite = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
+        if can_composite {
+            config.usage |= wgpu::TextureUsages::COPY_DST;
+        }
+        let software = adapter.get_info().device_type == wgpu::DeviceType::Cpu;
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&device, &config);
         // MSAA costs a quarter of the frame on a software rasterizer: 4× on
@@ -108,7 +117,7 @@ impl Gfx {
         let egui = egui_wgpu::Renderer::new(
             &device,
             config.format,
-            egui_wgpu::RendererOptions::default(),
+            crate::render::egui_pass::renderer_options(software),
         );
         let (msaa, depth) = Self::targets(&device, &config, samples);
         Ok(Self {
@@ -123,8 +132,9 @@ impl Gfx {
             msaa,
             depth,
             can_copy,
+            can_composite,
             adapter: crate::render::gpu::describe(&adapter),
-            software: adapter.get_info().device_type == wgpu::DeviceType::Cpu,
+            software,
         })
     }
 
@@ -137,14 +147,14 @@ impl Gfx {
     }
 
     /// The scene pass: clears the target and draws `scene` (if any) into
-    /// the viewport `vp` (physical pixels).
+    /// the viewport `vp` (physical pixels). Returns the clear colour.
     fn draw_scene(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         vp: egui::Rect,
         scene: Option<&crate::render::scene::Scene>,
-    ) {
+    ) -> wgpu::Color {
         let clear = scene
             .map(|s| self.scene.clear_color(s))
             .unwrap_or(wgpu::Color::BLACK);
@@ -167,6 +177,7 @@ impl Gfx {
             pass.set_viewport(vp.min.x, vp.min.y, vp.width(), vp.height(), 0.0, 1.0);
             self.scene.draw(&mut pass);
         }
+        clear
     }
 
     /// Queues a copy of the frame for the screenshot.
@@ -242,6 +253,61 @@ pub fn default_view_aspect(size: (u32, u32)) -> f32 {
     w / size.1.max(1) as f32
 }
 
+/// The window's side panels, controls on the left and plots on the right,
+/// each running its UI (`left`, `right`) only where `due` says so: a panel
+/// that is not due keeps its rectangle, empty, and the window copies its
+/// last pixels in ([`crate::render::panel_cache`]). Returns the two
+/// rectangles. Public so that the tests lay out the window's own panels.
+pub fn side_panels(
+    ui: &mut egui::Ui,
+    due: [bool; 2],
+    left: impl FnOnce(&mut egui::Ui),
+    right: impl FnOnce(&mut egui::Ui),
+) -> [PanelRect; 2] {
+    let mut clips = [egui::Rect::NOTHING; 2];
+    // The side panels have no fill of their own: they sit on the scene's
+    // clear colour, which is close to egui's dark panel grey. Their fill was
+    // 60 % of the pixels egui draws, and pixels are what a software
+    // rasterizer pays for (lavapipe, 1280 × 800: 16 → 25 fps).
+    let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+    let l = egui::Panel::left("controls")
+        .frame(side)
+        .resizable(true)
+        .default_size(CONTROLS_WIDTH)
+        .show(ui, |ui| {
+            clips[0] = ui.clip_rect();
+            if due[0] {
+                left(ui);
+            } else {
+                // An empty panel would shrink to its minimum width.
+                ui.expand_to_include_rect(ui.max_rect());
+            }
+        });
+    let r = egui::Panel::right("plots")
+        .frame(side)
+        .resizable(true)
+        .default_size(PLOTS_WIDTH)
+        .show(ui, |ui| {
+            clips[1] = ui.clip_rect();
+            if due[1] {
+                right(ui);
+            } else {
+                // An empty panel would shrink to its minimum width.
+                ui.expand_to_include_rect(ui.max_rect());
+            }
+        });
+    [
+        PanelRect {
+            rect: l.response.rect,
+            clip: clips[0],
+        },
+        PanelRect {
+            rect: r.response.rect,
+            clip: clips[1],
+        },
+    ]
+}
+
 /// Keeps a [`ScenarioView`] on the controller the physics reports: its
 /// desired path and the tension colour's `T_ref` follow every live change
 /// (a slider, "reset gains", a mode switch) at once.
@@ -301,6 +367,32 @@ struct App {
     /// The recording of the 3D view in progress, and its readback buffer.
     recorder: Option<Recorder>,
     record_readback: Option<crate::render::readback::Readback>,
+    /// The side panels (controls, plots), drawn anew when used or due and
+    /// otherwise copied from their last pixels ([`super::refresh`]).
+    panels: [SidePanel; 2],
+    /// This frame's side panels go through their caches.
+    caching: bool,
+}
+
+/// A side panel's schedule, cache and rectangles.
+struct SidePanel {
+    schedule: Schedule,
+    cache: PanelCache,
+    /// Its rectangles as laid out in the last frame.
+    laid_out: Option<PanelRect>,
+    /// Its rectangles if its UI ran this frame.
+    drawn: Option<PanelRect>,
+}
+
+impl SidePanel {
+    fn new(schedule: Schedule) -> Self {
+        Self {
+            schedule,
+            cache: PanelCache::new(),
+            laid_out: None,
+            drawn: None,
+        }
+    }
 }
 
 impl App {
@@ -331,6 +423,11 @@ impl App {
             ghost_history: History::default(),
             recorder: None,
             record_readback: None,
+            panels: [
+                SidePanel::new(Schedule::new(0.0)),
+                SidePanel::new(Schedule::new(0.0)),
+            ],
+            caching: false,
             opts,
         })
     }
@@ -482,6 +579,23 @@ impl App {
         let gfx = self.gfx.as_mut()?;
         let state = self.egui_state.as_mut()?;
         let raw = state.take_egui_input(&gfx.window);
+        // Which side panels run their UI this frame (the others show their
+        // last pixels).
+        let now = Instant::now();
+        let mut activity = self.egui_ctx.input(|i| Activity::of(&raw, i));
+        activity.forced = self.opts.screenshot.is_some()
+            && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300);
+        let size = [gfx.config.width, gfx.config.height];
+        let ppp = self.egui_ctx.pixels_per_point();
+        let cached = gfx.can_composite && self.panels.iter().all(|p| p.schedule.caches());
+        self.caching = cached;
+        let due = self.panels.each_ref().map(|p| {
+            let holds = p.laid_out.is_some_and(|r| p.cache.holds(r, ppp, size));
+            !cached
+                || p.schedule
+                    .due(now, p.laid_out.map(|r| r.rect), holds, &activity)
+        });
+        let mut laid_out = [None; 2];
         let mut actions = Vec::new();
         let mut viewport = self.viewport;
         let snap = self.snapshot.as_deref();
@@ -496,27 +610,17 @@ impl App {
         let view = &self.view;
         let mut pull: Option<Option<Pull>> = None;
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
-            // The side panels have no fill of their own: they sit on the
-            // scene's clear colour, which is close to egui's dark panel grey.
-            // Their fill was 60 % of the pixels egui draws, and pixels are
-            // what a software rasterizer pays for (lavapipe, 1280 × 800:
-            // 16 → 25 fps).
-            let side = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
-            egui::Panel::left("controls")
-                .frame(side)
-                .resizable(true)
-                .default_size(CONTROLS_WIDTH)
-                .show(ui, |ui| {
-                    actions = panel.ui(ui, snap, frame_ms);
-                });
-            egui::Panel::right("plots")
-                .frame(side)
-                .resizable(true)
-                .default_size(PLOTS_WIDTH)
-                .show(ui, |ui| {
+            let plot_window = panel.plot_window;
+            let rects = side_panels(
+                ui,
+                due,
+                |ui| actions = panel.ui(ui, snap, frame_ms),
+                |ui| {
                     let shown = snap.and_then(|s| s.timeline).and_then(|i| i.shown);
-                    plots_ui(ui, history, ghost_history, shown, panel.plot_window);
-                });
+                    plots_ui(ui, history, ghost_history, shown, plot_window);
+                },
+            );
+            laid_out = rects.map(Some);
             egui::CentralPanel::no_frame().show(ui, |ui| {
                 let rect = ui.max_rect();
                 viewport = rect;
@@ -590,6 +694,13 @@ impl App {
             });
         });
         self.viewport = viewport;
+        for ((p, rect), due) in self.panels.iter_mut().zip(laid_out).zip(due) {
+            p.laid_out = rect;
+            p.drawn = if due { rect } else { None };
+            if due && cached {
+                p.schedule.drawn(now);
+            }
+        }
         state.handle_platform_output(&gfx.window, std::mem::take(&mut full.platform_output));
         if self.panel.follow
             && let Some(s) = &self.snapshot
@@ -648,7 +759,7 @@ impl App {
             scene
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
-        gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
+        let clear = gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
         // The recording: the 3D view alone, before egui paints over it.
         let record = match &self.recorder {
             Some(r) if (vp.width() as u32, vp.height() as u32) == r.size => {
@@ -679,13 +790,31 @@ impl App {
             view: &target,
             size: [gfx.config.width, gfx.config.height],
         };
-        let mut cmds = crate::render::egui_pass::paint(
-            &target_info,
-            &mut gfx.egui,
-            &self.egui_ctx,
-            &mut encoder,
-            full,
-        );
+        let mut cmds = if self.caching {
+            let [a, b] = &mut self.panels;
+            let mut panels = [a, b].map(|p| FramePanel {
+                cache: &mut p.cache,
+                drawn: p.drawn,
+            });
+            crate::render::panel_cache::paint_with_panels(
+                &target_info,
+                &surface_tex.texture,
+                &mut gfx.egui,
+                &self.egui_ctx,
+                &mut encoder,
+                full,
+                &mut panels,
+                clear,
+            )
+        } else {
+            crate::render::egui_pass::paint(
+                &target_info,
+                &mut gfx.egui,
+                &self.egui_ctx,
+                &mut encoder,
+                full,
+            )
+        };
         self.frames += 1;
         if self.frames == 10 {
             self.warm = Some(Instant::now());
@@ -793,6 +922,15 @@ impl ApplicationHandler for App {
                     // (13 → 16 fps at 1280 × 800 on lavapipe).
                     self.egui_ctx
                         .tessellation_options_mut(|o| o.feathering = false);
+                }
+                let hz = std::env::var("TETHERQUAD_PANEL_HZ").ok();
+                match super::refresh::panel_hz(g.software, hz.as_deref()) {
+                    Ok(hz) => self.panels = [0, 1].map(|_| SidePanel::new(Schedule::new(hz))),
+                    Err(e) => {
+                        self.fatal = Some(anyhow!(e));
+                        event_loop.exit();
+                        return;
+                    }
                 }
                 let max = g.device.limits().max_texture_dimension_2d as usize;
                 self.egui_state = Some(egui_winit::State::new(

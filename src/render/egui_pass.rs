@@ -28,26 +28,46 @@ pub fn apply_textures(
     out.textures_delta.clear();
 }
 
-/// Uploads `out`'s textures, tessellates its shapes and records a pass that
-/// draws them over what the target holds. Returns the command buffers egui
-/// needs submitted with (before) the encoder's.
-pub fn paint(
+/// Uploads the textures egui added or changed this frame.
+pub fn upload_textures(
     t: &Target<'_>,
     renderer: &mut egui_wgpu::Renderer,
-    ctx: &egui::Context,
-    encoder: &mut wgpu::CommandEncoder,
-    mut out: egui::FullOutput,
-) -> Vec<wgpu::CommandBuffer> {
-    let mut delta = std::mem::take(&mut out.textures_delta);
+    delta: &egui::TexturesDelta,
+) {
     for (id, deltas) in &delta.set {
         for d in deltas {
             renderer.update_texture(t.device, t.queue, *id, d);
         }
     }
-    let prims = ctx.tessellate(std::mem::take(&mut out.shapes), out.pixels_per_point);
+}
+
+/// Frees the textures egui let go of this frame (after the frame's last
+/// draw that could use them is recorded).
+pub fn free_textures(renderer: &mut egui_wgpu::Renderer, mut delta: egui::TexturesDelta) {
+    for id in &delta.free {
+        renderer.free_texture(id);
+    }
+    // Cleared: egui's debug builds panic on dropped, unapplied deltas.
+    delta.clear();
+}
+
+/// Tessellates `shapes` and records a pass that draws them over what the
+/// target holds. Returns the command buffers egui needs submitted with
+/// (before) the encoder's. egui's vertex buffers are written once per call
+/// and read when the queue runs: a second call must come after the first
+/// one's commands are submitted.
+pub fn draw(
+    t: &Target<'_>,
+    renderer: &mut egui_wgpu::Renderer,
+    ctx: &egui::Context,
+    encoder: &mut wgpu::CommandEncoder,
+    shapes: Vec<egui::epaint::ClippedShape>,
+    pixels_per_point: f32,
+) -> Vec<wgpu::CommandBuffer> {
+    let prims = ctx.tessellate(shapes, pixels_per_point);
     let screen = egui_wgpu::ScreenDescriptor {
         size_in_pixels: t.size,
-        pixels_per_point: out.pixels_per_point,
+        pixels_per_point,
     };
     let extra = renderer.update_buffers(t.device, t.queue, encoder, &prims, &screen);
     {
@@ -66,9 +86,39 @@ pub fn paint(
         });
         renderer.render(&mut pass.forget_lifetime(), &prims, &screen);
     }
-    for id in &delta.free {
-        renderer.free_texture(id);
-    }
-    delta.clear();
     extra
+}
+
+/// Uploads `out`'s textures, tessellates its shapes and records a pass that
+/// draws them over what the target holds. Returns the command buffers egui
+/// needs submitted with (before) the encoder's.
+pub fn paint(
+    t: &Target<'_>,
+    renderer: &mut egui_wgpu::Renderer,
+    ctx: &egui::Context,
+    encoder: &mut wgpu::CommandEncoder,
+    mut out: egui::FullOutput,
+) -> Vec<wgpu::CommandBuffer> {
+    let delta = std::mem::take(&mut out.textures_delta);
+    upload_textures(t, renderer, &delta);
+    let extra = draw(
+        t,
+        renderer,
+        ctx,
+        encoder,
+        std::mem::take(&mut out.shapes),
+        out.pixels_per_point,
+    );
+    free_textures(renderer, delta);
+    extra
+}
+
+/// egui's options for this adapter: dithering (noise against banding in
+/// gradients, which the panel hardly has) costs a tenth of the frame on a
+/// software rasterizer, so it is off there.
+pub fn renderer_options(software: bool) -> egui_wgpu::RendererOptions {
+    egui_wgpu::RendererOptions {
+        dithering: !software,
+        ..Default::default()
+    }
 }

@@ -6,6 +6,7 @@ pub mod gpu;
 pub mod mesh;
 pub mod offscreen;
 pub mod overlay;
+pub mod panel_cache;
 pub mod readback;
 pub mod renderer;
 pub mod scene;
