@@ -1549,3 +1549,44 @@ fn the_environment_section_applies_wind_drag_and_the_ship_live() {
     assert!(s.sample.drag_power != 0.0);
     assert_eq!(s.sample.link_drag.len(), 5);
 }
+
+#[test]
+fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
+    // In menu order; every file of assets/scenarios is offered.
+    let files = [
+        "fig2-taut-n1",
+        "fig3-taut-n5-T10",
+        "fig4-taut-n5-T20",
+        "fig5-flexible-n5",
+        "wind-taut-n5",
+        "wind-flexible-n5",
+        "truck-taut-n10",
+        "ship-flexible-n5",
+    ];
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    on_disk.sort();
+    let mut offered: Vec<String> = files.iter().map(|f| f.to_string()).collect();
+    offered.sort();
+    assert_eq!(on_disk, offered, "the menu and assets/scenarios");
+    assert_eq!(SHIPPED.len(), files.len());
+    let mut h = harness(&shipped(0));
+    h.run();
+    for ((name, _), file) in SHIPPED.iter().zip(files) {
+        h.get_by_role_and_label(Role::ComboBox, "shipped").click();
+        h.run();
+        h.get_by_label(name).click();
+        h.run();
+        let actions = take_actions(&mut h);
+        let [Action::Physics(Command::Reset(s))] = &actions[..] else {
+            panic!("{name}: {actions:?}");
+        };
+        let expected = Scenario::load(&dir.join(format!("{file}.toml"))).unwrap();
+        assert!(s.file == expected.file, "{name} is not {file}.toml");
+    }
+}

@@ -12,8 +12,9 @@ use crate::physics::so3::V3;
 use crate::view::ViewOptions;
 use std::path::PathBuf;
 
-/// The paper's scenarios, built into the binary.
-pub const SHIPPED: [(&str, &str); 4] = [
+/// The shipped scenarios, built into the binary: the paper's four, then
+/// the environment's (SPEC §6), in the "load…" menu in this order.
+pub const SHIPPED: [(&str, &str); 8] = [
     (
         "Fig. 2 — taut, n = 1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -29,6 +30,22 @@ pub const SHIPPED: [(&str, &str); 4] = [
     (
         "Fig. 5 — flexible, n = 5",
         include_str!("../../assets/scenarios/fig5-flexible-n5.toml"),
+    ),
+    (
+        "Fig. 3 in an 8 m/s crosswind with gusts",
+        include_str!("../../assets/scenarios/wind-taut-n5.toml"),
+    ),
+    (
+        "Fig. 5 in an 8 m/s crosswind with gusts",
+        include_str!("../../assets/scenarios/wind-flexible-n5.toml"),
+    ),
+    (
+        "truck at 8 m/s — taut, n = 10",
+        include_str!("../../assets/scenarios/truck-taut-n10.toml"),
+    ),
+    (
+        "ship heaving ±0.5 m — flexible, n = 5",
+        include_str!("../../assets/scenarios/ship-flexible-n5.toml"),
     ),
 ];
 

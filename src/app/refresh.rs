@@ -2,8 +2,9 @@
 //! last pixels instead ([`crate::render::panel_cache`]).
 //!
 //! A panel is drawn anew when it is used (the pointer is over it, a drag
-//! began in it, a key is typed), when its cache does not hold it (the first
-//! frame, a resize, a moved edge), for a screenshot, and otherwise at
+//! began in it, a key is typed, a popup is open), when its cache does not
+//! hold it (the first frame, a resize, a moved edge), for a screenshot, and
+//! otherwise at
 //! [`PANEL_HZ`]: its numbers and curves are then at most 1/15 s old.
 
 use std::time::{Duration, Instant};
@@ -20,7 +21,8 @@ pub struct Activity {
     pub press_origin: Option<egui::Pos2>,
     /// A key, text or a paste this frame: a focused field must show it.
     pub typing: bool,
-    /// Draw every panel anew (a screenshot frame).
+    /// Draw every panel anew: a screenshot frame, or an open popup or
+    /// menu (shown only while its panel's UI runs, wherever the pointer is).
     pub forced: bool,
 }
 

@@ -583,8 +583,9 @@ impl App {
         // last pixels).
         let now = Instant::now();
         let mut activity = self.egui_ctx.input(|i| Activity::of(&raw, i));
-        activity.forced = self.opts.screenshot.is_some()
-            && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300);
+        activity.forced = self.egui_ctx.any_popup_open()
+            || (self.opts.screenshot.is_some()
+                && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300));
         let size = [gfx.config.width, gfx.config.height];
         let ppp = self.egui_ctx.pixels_per_point();
         let cached = gfx.can_composite && self.panels.iter().all(|p| p.schedule.caches());
