@@ -1,8 +1,9 @@
 //! When the window draws a side panel anew, and when it shows the panel's
 //! last pixels instead ([`crate::render::panel_cache`]).
 //!
-//! A panel is drawn anew when it is used (the pointer is over it, a drag
-//! began in it, a key is typed, a popup is open), when its cache does not
+//! A panel is drawn anew when it is used (the pointer moves or scrolls over
+//! it, a drag began in it, a key is typed, a popup is open; a pointer that
+//! rests over it changes nothing there), when its cache does not
 //! hold it (the first frame, a resize, a moved edge), for a screenshot, and
 //! otherwise at
 //! [`PANEL_HZ`]: its numbers and curves are then at most 1/15 s old.
@@ -17,6 +18,8 @@ pub const PANEL_HZ: f64 = 15.0;
 pub struct Activity {
     /// Where the pointer is (points), if over the window.
     pub pointer: Option<egui::Pos2>,
+    /// The pointer moved, pressed, released or scrolled this frame.
+    pub moved: bool,
     /// Where the press began, while a button is held.
     pub press_origin: Option<egui::Pos2>,
     /// A key, text or a paste this frame: a focused field must show it.
@@ -38,14 +41,24 @@ impl Activity {
             .then(|| before.pointer.press_origin())
             .flatten();
         let mut typing = false;
+        let mut moved = false;
         for e in &raw.events {
             match e {
-                egui::Event::PointerMoved(p) => pointer = Some(*p),
+                egui::Event::PointerMoved(p) => {
+                    pointer = Some(*p);
+                    moved = true;
+                }
                 egui::Event::PointerButton { pos, pressed, .. } => {
                     pointer = Some(*pos);
+                    moved = true;
                     if *pressed {
                         press_origin = Some(*pos);
                     }
+                }
+                egui::Event::MouseWheel { .. }
+                | egui::Event::Zoom(_)
+                | egui::Event::Touch { .. } => {
+                    moved = true;
                 }
                 egui::Event::PointerGone => pointer = None,
                 egui::Event::Key { .. }
@@ -57,6 +70,7 @@ impl Activity {
         }
         Self {
             pointer,
+            moved,
             press_origin,
             typing,
             forced: false,
@@ -95,7 +109,7 @@ impl Schedule {
         let (Some(interval), Some(last), Some(rect)) = (self.interval, self.last, rect) else {
             return true;
         };
-        let used = a.pointer.is_some_and(|p| rect.contains(p))
+        let used = (a.moved && a.pointer.is_some_and(|p| rect.contains(p)))
             || a.press_origin.is_some_and(|p| rect.contains(p));
         !holds || used || a.typing || a.forced || now.duration_since(last) >= interval
     }
@@ -151,9 +165,24 @@ mod tests {
         );
         let over = Activity {
             pointer: Some(egui::pos2(1000.0, 400.0)),
+            moved: true,
             ..Default::default()
         };
         assert!(s.due(ms(1), Some(rect()), true, &over), "pointed at");
+        let resting = Activity {
+            moved: false,
+            ..over
+        };
+        assert!(
+            !s.due(ms(1), Some(rect()), true, &resting),
+            "a resting pointer"
+        );
+        assert!(s.due(ms(67), Some(rect()), true, &resting));
+        let moving_elsewhere = Activity {
+            moved: true,
+            ..away
+        };
+        assert!(!s.due(ms(1), Some(rect()), true, &moving_elsewhere));
         let dragged_out = Activity {
             pointer: Some(egui::pos2(500.0, 400.0)),
             press_origin: Some(egui::pos2(1000.0, 10.0)),
@@ -199,7 +228,9 @@ mod tests {
         let a = Activity::of(&raw, &before);
         assert_eq!(a.pointer, Some(egui::pos2(5.0, 6.0)));
         assert_eq!(a.press_origin, Some(egui::pos2(3.0, 4.0)));
-        assert!(!a.typing);
+        assert!(a.moved && !a.typing);
+        let still = Activity::of(&egui::RawInput::default(), &before);
+        assert!(!still.moved);
         let typed = egui::RawInput {
             events: vec![egui::Event::Text("k".into()), egui::Event::PointerGone],
             ..Default::default()
