@@ -11,7 +11,7 @@ use tetherquad::app::window::side_panels;
 use tetherquad::render::egui_pass::{self, Target};
 use tetherquad::render::gpu;
 use tetherquad::render::panel_cache::{
-    FramePanel, PanelCache, PanelRect, paint_with_panels, pixel_rect, split,
+    FramePanel, PanelCache, PanelRect, paint_with_panels, pixel_rect,
 };
 use tetherquad::render::readback::Readback;
 
@@ -88,9 +88,9 @@ impl Rig {
         }
     }
 
-    /// One pass of the window's layout: the control panel and the plots
-    /// where `due`, the tension colour bar over the view.
-    fn run(&self, panel: &mut Panel, history: &History, due: [bool; 2]) -> Laid {
+    /// One pass of the window's layout: the control panel, the plots, the
+    /// tension colour bar over the view.
+    fn run(&self, panel: &mut Panel, history: &History) -> Laid {
         let ppp = self.ctx.pixels_per_point();
         let raw = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
@@ -107,7 +107,6 @@ impl Rig {
         let out = self.ctx.run_ui(raw, |ui| {
             panels = side_panels(
                 ui,
-                due,
                 |ui| drop(panel.ui(ui, None, 16.0)),
                 |ui| plots_ui(ui, history, None, None, 20.0),
             );
@@ -125,7 +124,7 @@ impl Rig {
     /// axes settle on new data (label widths) in the next.
     fn settle(&mut self, panel: &mut Panel, history: &History) {
         for _ in 0..3 {
-            let laid = self.run(panel, history, [true, true]);
+            let laid = self.run(panel, history);
             let (view, size) = self.target();
             let t = Target {
                 device: &self.device,
@@ -221,9 +220,9 @@ impl Rig {
         self.finish(cmds, encoder)
     }
 
-    /// The frame through the caches: the panels in `drawn` were run this
-    /// frame (drawn into their caches), the others are copied.
-    fn cached(&mut self, laid: Laid, caches: &mut [PanelCache; 2], drawn: [bool; 2]) -> Vec<u8> {
+    /// The frame through the caches: the panels in `draw` are drawn into
+    /// their caches, the others' shapes dropped; then all are copied in.
+    fn cached(&mut self, laid: Laid, caches: &mut [PanelCache; 2], draw: [bool; 2]) -> Vec<u8> {
         let mut encoder = self.device.create_command_encoder(&Default::default());
         let _fill = self.background(&mut encoder, laid.view);
         let (view, size) = self.target();
@@ -237,11 +236,13 @@ impl Rig {
         let mut panels = [
             FramePanel {
                 cache: a,
-                drawn: drawn[0].then_some(laid.panels[0]),
+                rect: laid.panels[0],
+                draw: draw[0],
             },
             FramePanel {
                 cache: b,
-                drawn: drawn[1].then_some(laid.panels[1]),
+                rect: laid.panels[1],
+                draw: draw[1],
             },
         ];
         let cmds = paint_with_panels(
@@ -295,7 +296,7 @@ fn cached_frames_equal_direct_ones(ppp: f32) {
     let early = history(3.0);
     let late = history(6.0);
     rig.settle(&mut panel, &early);
-    let laid = rig.run(&mut panel, &early, [true, true]);
+    let laid = rig.run(&mut panel, &early);
     let rects = laid.panels;
     let direct = rig.direct(laid);
     // The frame is the window's: the view between the panels, each panel
@@ -303,7 +304,7 @@ fn cached_frames_equal_direct_ones(ppp: f32) {
     let view_px = count(&direct, VIEW);
     assert!(view_px > 50_000, "the view shows: {view_px} px");
     let mut caches = [PanelCache::new(), PanelCache::new()];
-    let laid = rig.run(&mut panel, &early, [true, true]);
+    let laid = rig.run(&mut panel, &early);
     assert_eq!(laid.panels, rects);
     let refreshed = rig.cached(laid, &mut caches, [true, true]);
     let (n, at) = differing(&direct, &refreshed);
@@ -314,22 +315,8 @@ fn cached_frames_equal_direct_ones(ppp: f32) {
     for (c, r) in caches.iter().zip(rects) {
         assert!(c.holds(r, ppp, [W, H]));
     }
-    // The panels not run: empty, the same rectangles, their pixels copied.
-    let laid = rig.run(&mut panel, &early, [false, false]);
-    assert_eq!(laid.panels, rects, "a panel not run keeps its rectangle");
-    for r in rects {
-        let (own, _) = split(laid.out.shapes.clone(), r.clip);
-        // The panel's frame is there, without a fill or a stroke.
-        let visible: Vec<_> = own
-            .iter()
-            .filter(|s| match &s.shape {
-                egui::Shape::Noop => false,
-                egui::Shape::Rect(r) => r.fill.a() > 0 || r.stroke.width > 0.0,
-                _ => true,
-            })
-            .collect();
-        assert!(visible.is_empty(), "shapes in a panel not run: {visible:?}");
-    }
+    // The panels' shapes dropped, their pixels copied.
+    let laid = rig.run(&mut panel, &early);
     let copied = rig.cached(laid, &mut caches, [false, false]);
     let (n, at) = differing(&direct, &copied);
     assert_eq!(
@@ -337,7 +324,7 @@ fn cached_frames_equal_direct_ones(ppp: f32) {
         "copying the caches: {n} pixels differ, first at {at:?}"
     );
     // Without the copies the panels are missing: the comparison can fail.
-    let laid = rig.run(&mut panel, &early, [false, false]);
+    let laid = rig.run(&mut panel, &early);
     let mut empty = [PanelCache::new(), PanelCache::new()];
     let bare = rig.cached(laid, &mut empty, [false, false]);
     let (n, _) = differing(&direct, &bare);
@@ -345,16 +332,16 @@ fn cached_frames_equal_direct_ones(ppp: f32) {
     // Newer data: the copied plots are the cached (older) ones until the
     // plots are drawn again, and then the new ones.
     rig.settle(&mut panel, &late);
-    let laid = rig.run(&mut panel, &late, [true, true]);
+    let laid = rig.run(&mut panel, &late);
     let direct_late = rig.direct(laid);
     assert!(
         differing(&direct, &direct_late).0 > 1000,
         "the plots moved on"
     );
-    let laid = rig.run(&mut panel, &late, [true, false]);
+    let laid = rig.run(&mut panel, &late);
     let stale = rig.cached(laid, &mut caches, [true, false]);
     assert_eq!(differing(&direct, &stale).0, 0, "the old plots, copied");
-    let laid = rig.run(&mut panel, &late, [false, true]);
+    let laid = rig.run(&mut panel, &late);
     let fresh = rig.cached(laid, &mut caches, [false, true]);
     let (n, at) = differing(&direct_late, &fresh);
     assert_eq!(

@@ -254,13 +254,13 @@ pub fn default_view_aspect(size: (u32, u32)) -> f32 {
 }
 
 /// The window's side panels, controls on the left and plots on the right,
-/// each running its UI (`left`, `right`) only where `due` says so: a panel
-/// that is not due keeps its rectangle, empty, and the window copies its
-/// last pixels in ([`crate::render::panel_cache`]). Returns the two
-/// rectangles. Public so that the tests lay out the window's own panels.
+/// with their UIs `left` and `right`. Both run every frame, so that egui's
+/// hit-testing, hover and popups always know their widgets; whether a
+/// panel's shapes are drawn or its last pixels copied instead is decided
+/// after ([`crate::render::panel_cache`]). Returns the two rectangles.
+/// Public so that the tests lay out the window's own panels.
 pub fn side_panels(
     ui: &mut egui::Ui,
-    due: [bool; 2],
     left: impl FnOnce(&mut egui::Ui),
     right: impl FnOnce(&mut egui::Ui),
 ) -> [PanelRect; 2] {
@@ -276,12 +276,7 @@ pub fn side_panels(
         .default_size(CONTROLS_WIDTH)
         .show(ui, |ui| {
             clips[0] = ui.clip_rect();
-            if due[0] {
-                left(ui);
-            } else {
-                // An empty panel would shrink to its minimum width.
-                ui.expand_to_include_rect(ui.max_rect());
-            }
+            left(ui);
         });
     let r = egui::Panel::right("plots")
         .frame(side)
@@ -289,12 +284,7 @@ pub fn side_panels(
         .default_size(PLOTS_WIDTH)
         .show(ui, |ui| {
             clips[1] = ui.clip_rect();
-            if due[1] {
-                right(ui);
-            } else {
-                // An empty panel would shrink to its minimum width.
-                ui.expand_to_include_rect(ui.max_rect());
-            }
+            right(ui);
         });
     [
         PanelRect {
@@ -378,10 +368,10 @@ struct App {
 struct SidePanel {
     schedule: Schedule,
     cache: PanelCache,
-    /// Its rectangles as laid out in the last frame.
-    laid_out: Option<PanelRect>,
-    /// Its rectangles if its UI ran this frame.
-    drawn: Option<PanelRect>,
+    /// Its rectangles as laid out this frame.
+    rect: Option<PanelRect>,
+    /// Its shapes are drawn this frame (else its cache is copied).
+    draw: bool,
 }
 
 impl SidePanel {
@@ -389,8 +379,8 @@ impl SidePanel {
         Self {
             schedule,
             cache: PanelCache::new(),
-            laid_out: None,
-            drawn: None,
+            rect: None,
+            draw: true,
         }
     }
 }
@@ -579,23 +569,12 @@ impl App {
         let gfx = self.gfx.as_mut()?;
         let state = self.egui_state.as_mut()?;
         let raw = state.take_egui_input(&gfx.window);
-        // Which side panels run their UI this frame (the others show their
-        // last pixels).
+        // What the input says about the side panels (which are drawn this
+        // frame, and which show their last pixels, is decided after the UI).
         let now = Instant::now();
         let mut activity = self.egui_ctx.input(|i| Activity::of(&raw, i));
-        activity.forced = self.egui_ctx.any_popup_open()
-            || (self.opts.screenshot.is_some()
-                && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300));
-        let size = [gfx.config.width, gfx.config.height];
-        let ppp = self.egui_ctx.pixels_per_point();
-        let cached = gfx.can_composite && self.panels.iter().all(|p| p.schedule.caches());
-        self.caching = cached;
-        let due = self.panels.each_ref().map(|p| {
-            let holds = p.laid_out.is_some_and(|r| p.cache.holds(r, ppp, size));
-            !cached
-                || p.schedule
-                    .due(now, p.laid_out.map(|r| r.rect), holds, &activity)
-        });
+        activity.forced = self.opts.screenshot.is_some()
+            && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300);
         let mut laid_out = [None; 2];
         let mut actions = Vec::new();
         let mut viewport = self.viewport;
@@ -614,7 +593,6 @@ impl App {
             let plot_window = panel.plot_window;
             let rects = side_panels(
                 ui,
-                due,
                 |ui| actions = panel.ui(ui, snap, frame_ms),
                 |ui| {
                     let shown = snap.and_then(|s| s.timeline).and_then(|i| i.shown);
@@ -695,10 +673,15 @@ impl App {
             });
         });
         self.viewport = viewport;
-        for ((p, rect), due) in self.panels.iter_mut().zip(laid_out).zip(due) {
-            p.laid_out = rect;
-            p.drawn = if due { rect } else { None };
-            if due && cached {
+        let size = [gfx.config.width, gfx.config.height];
+        let cached = gfx.can_composite && self.panels.iter().all(|p| p.schedule.caches());
+        self.caching = cached;
+        activity.forced |= self.egui_ctx.any_popup_open();
+        for (p, rect) in self.panels.iter_mut().zip(laid_out) {
+            let holds = rect.is_some_and(|r| p.cache.holds(r, full.pixels_per_point, size));
+            p.draw = !cached || p.schedule.due(now, rect.map(|r| r.rect), holds, &activity);
+            p.rect = rect;
+            if p.draw && cached {
                 p.schedule.drawn(now);
             }
         }
@@ -793,10 +776,16 @@ impl App {
         };
         let mut cmds = if self.caching {
             let [a, b] = &mut self.panels;
-            let mut panels = [a, b].map(|p| FramePanel {
-                cache: &mut p.cache,
-                drawn: p.drawn,
-            });
+            let mut panels: Vec<FramePanel> = [a, b]
+                .into_iter()
+                .filter_map(|p| {
+                    Some(FramePanel {
+                        rect: p.rect?,
+                        draw: p.draw,
+                        cache: &mut p.cache,
+                    })
+                })
+                .collect();
             crate::render::panel_cache::paint_with_panels(
                 &target_info,
                 &surface_tex.texture,

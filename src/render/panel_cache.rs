@@ -165,18 +165,20 @@ impl PanelCache {
     }
 }
 
-/// One side panel in a frame: its cache, and its rectangle if its UI ran
-/// this frame (its shapes are in the frame's output; `None`: its cached
-/// pixels stand for it).
+/// One side panel in a frame: its cache, its rectangles as laid out this
+/// frame, and whether its shapes are drawn (into the cache, then copied) or
+/// dropped (its cached pixels stand for them).
 pub struct FramePanel<'a> {
     pub cache: &'a mut PanelCache,
-    pub drawn: Option<PanelRect>,
+    pub rect: PanelRect,
+    pub draw: bool,
 }
 
 /// Paints egui's frame `out` onto `frame`, the texture behind `t` (with
-/// `COPY_DST`), over what `encoder` already drew there: each panel drawn
-/// this frame goes into its cache first, every cached panel is copied in,
-/// and the other shapes are drawn over the copies. `clear` is the frame's
+/// `COPY_DST`), over what `encoder` already drew there: each panel's shapes
+/// are taken out of the frame's and drawn into its cache (or dropped, for
+/// a panel not drawn this frame), every cached panel is copied in, and the
+/// other shapes are drawn over the copies. `clear` is the frame's
 /// background under the panels. Returns the command buffers to submit
 /// before the encoder's. The same pixels as [`egui_pass::paint`] where the
 /// panels' shapes only cover their own rectangles (tested).
@@ -196,11 +198,11 @@ pub fn paint_with_panels(
     egui_pass::upload_textures(t, renderer, &delta);
     let mut rest = std::mem::take(&mut out.shapes);
     for p in panels.iter_mut() {
-        if let Some(rect) = p.drawn {
-            let (own, others) = split(rest, rect.clip);
-            rest = others;
+        let (own, others) = split(rest, p.rect.clip);
+        rest = others;
+        if p.draw {
             p.cache
-                .refresh(t, frame.format(), renderer, ctx, own, rect, ppp, clear);
+                .refresh(t, frame.format(), renderer, ctx, own, p.rect, ppp, clear);
         }
         p.cache.composite(encoder, frame);
     }
