@@ -575,6 +575,23 @@ impl App {
         let mut activity = self.egui_ctx.input(|i| Activity::of(&raw, i));
         activity.forced = self.opts.screenshot.is_some()
             && self.frames + 1 == self.opts.exit_after_frames.unwrap_or(300);
+        // The plots' UI (the costlier one) runs only when they may be drawn
+        // or are in reach of the pointer, where egui needs their widgets.
+        let run_plots = {
+            let p = &self.panels[1];
+            let size = [gfx.config.width, gfx.config.height];
+            let ppp = self.egui_ctx.pixels_per_point();
+            let holds = p.rect.is_some_and(|r| p.cache.holds(r, ppp, size));
+            let near = p.rect.is_some_and(|r| {
+                activity.pointer.is_some_and(|q| r.rect.contains(q))
+                    || activity.press_origin.is_some_and(|q| r.rect.contains(q))
+            });
+            !self.caching
+                || near
+                || self.egui_ctx.any_popup_open()
+                || p.schedule
+                    .due(now, p.rect.map(|r| r.rect), holds, &activity)
+        };
         let mut laid_out = [None; 2];
         let mut actions = Vec::new();
         let mut viewport = self.viewport;
@@ -595,8 +612,13 @@ impl App {
                 ui,
                 |ui| actions = panel.ui(ui, snap, frame_ms),
                 |ui| {
-                    let shown = snap.and_then(|s| s.timeline).and_then(|i| i.shown);
-                    plots_ui(ui, history, ghost_history, shown, plot_window);
+                    if run_plots {
+                        let shown = snap.and_then(|s| s.timeline).and_then(|i| i.shown);
+                        plots_ui(ui, history, ghost_history, shown, plot_window);
+                    } else {
+                        // An empty panel would shrink to its minimum width.
+                        ui.expand_to_include_rect(ui.max_rect());
+                    }
                 },
             );
             laid_out = rects.map(Some);
@@ -677,9 +699,16 @@ impl App {
         let cached = gfx.can_composite && self.panels.iter().all(|p| p.schedule.caches());
         self.caching = cached;
         activity.forced |= self.egui_ctx.any_popup_open();
-        for (p, rect) in self.panels.iter_mut().zip(laid_out) {
+        for (k, (p, rect)) in self.panels.iter_mut().zip(laid_out).enumerate() {
             let holds = rect.is_some_and(|r| p.cache.holds(r, full.pixels_per_point, size));
-            p.draw = !cached || p.schedule.due(now, rect.map(|r| r.rect), holds, &activity);
+            let ran = k == 0 || run_plots;
+            p.draw =
+                ran && (!cached || p.schedule.due(now, rect.map(|r| r.rect), holds, &activity));
+            if !ran && !holds {
+                // Laid out anew without running (a resize in this frame):
+                // drawn next frame.
+                p.cache.invalidate();
+            }
             p.rect = rect;
             if p.draw && cached {
                 p.schedule.drawn(now);
