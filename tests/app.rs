@@ -1590,3 +1590,38 @@ fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
         assert!(s.file == expected.file, "{name} is not {file}.toml");
     }
 }
+
+/// A recording keeps the speed of the window: frames held while the
+/// window is slower than the file's rate, dropped while it is faster
+/// (ffprobe counts the file's frames: 1 s at 25 fps is 26 frames).
+#[test]
+fn a_recording_plays_at_the_speed_of_the_window() {
+    use std::time::Duration;
+    use tetherquad::app::record::{Format, Recorder};
+    use tetherquad::render::offscreen::Frame;
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (64u32, 48u32);
+    let frame = || Frame {
+        width: w,
+        height: h,
+        rgba: [40, 200, 90, 255].repeat((w * h) as usize),
+    };
+    for (window_fps, seconds) in [(10.0, 1.0), (60.0, 1.0), (25.0, 2.0)] {
+        let path = dir.path().join(format!("v{window_fps}.mp4"));
+        let mut r = Recorder::start(&path, Format::Mp4, (w, h), 25.0).unwrap();
+        let shown = (seconds * window_fps) as u32;
+        let mut queued = 0;
+        for k in 0..=shown {
+            let at = Duration::from_secs_f64(f64::from(k) / window_fps);
+            queued += r.push_at(frame(), at).unwrap();
+        }
+        let expected = (seconds * 25.0) as u64 + 1;
+        assert_eq!(queued, expected, "window at {window_fps} fps");
+        assert_eq!(r.finish().unwrap(), expected);
+        assert_eq!(
+            probe(&path),
+            (w.to_string(), h.to_string(), expected.to_string()),
+            "window at {window_fps} fps"
+        );
+    }
+}

@@ -41,6 +41,9 @@ pub struct Recorder {
     pub path: PathBuf,
     pub size: (u32, u32),
     pub frames: u64,
+    /// The file's frame rate.
+    pub fps: f64,
+    started: std::time::Instant,
 }
 
 impl Recorder {
@@ -75,7 +78,31 @@ impl Recorder {
             path: path.to_path_buf(),
             size,
             frames: 0,
+            fps,
+            started: std::time::Instant::now(),
         })
+    }
+
+    /// [`Self::push_at`] the wall-clock time since the recording began.
+    pub fn push_now(&mut self, frame: Frame) -> Result<u64> {
+        let elapsed = self.started.elapsed();
+        self.push_at(frame, elapsed)
+    }
+
+    /// Queues the view shown `elapsed` after the recording began, as many
+    /// times as the file's constant frame rate needs by then ([`copies_due`]):
+    /// held while the window is slower than the file's rate, dropped while
+    /// it is faster, so that the video plays at the speed of the window.
+    /// Returns the copies queued.
+    pub fn push_at(&mut self, frame: Frame, elapsed: std::time::Duration) -> Result<u64> {
+        let n = copies_due(self.frames, elapsed.as_secs_f64(), self.fps);
+        for _ in 1..n {
+            self.push(frame.clone())?;
+        }
+        if n > 0 {
+            self.push(frame)?;
+        }
+        Ok(n)
     }
 
     /// Queues a frame (of the recording's size).
@@ -129,6 +156,15 @@ pub fn next_free_name(dir: &Path, stem: &str, ext: &str) -> PathBuf {
         .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
 }
 
+/// How many copies of the view shown `elapsed_s` seconds into a recording
+/// at `fps` are due when `written` frames are in the file: frame k of the
+/// file shows what the window showed at k/fps, so `floor(elapsed_s·fps) + 1`
+/// frames are due by then.
+pub fn copies_due(written: u64, elapsed_s: f64, fps: f64) -> u64 {
+    let due = (elapsed_s.max(0.0) * fps).floor() as u64 + 1;
+    due.saturating_sub(written)
+}
+
 /// The frame rate to record at: the window's, rounded, within 5–60.
 pub fn record_fps(frame_ms: f64) -> f64 {
     if frame_ms.is_finite() && frame_ms > 0.0 {
@@ -153,6 +189,26 @@ mod tests {
             dir.path().join("run-002.csv")
         );
         assert_eq!(record_fps(40.0), 25.0);
+        // 30 fps from a window at 60 fps: every other frame; at 12 fps:
+        // each frame two or three times; the first frame at once.
+        assert_eq!(copies_due(0, 0.0, 30.0), 1);
+        let run = |window_fps: f64, frames: u32| -> Vec<u64> {
+            let mut written = 0;
+            (0..frames)
+                .map(|k| {
+                    let n = copies_due(written, f64::from(k) / window_fps, 30.0);
+                    written += n;
+                    n
+                })
+                .collect()
+        };
+        assert_eq!(run(60.0, 6), vec![1, 0, 1, 0, 1, 0]);
+        assert_eq!(run(12.0, 5), vec![1, 2, 3, 2, 3]);
+        assert_eq!(
+            run(12.0, 13).iter().sum::<u64>(),
+            31,
+            "1 s: 30 frames and the first"
+        );
         assert_eq!(record_fps(0.0), 30.0);
         assert_eq!(record_fps(1.0), 60.0);
     }

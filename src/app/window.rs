@@ -861,7 +861,7 @@ impl App {
                 rgba,
             };
             match &mut self.recorder {
-                Some(r) => r.push(frame),
+                Some(r) => r.push_now(frame).map(|_| ()),
                 None => Ok(()),
             }
         });
