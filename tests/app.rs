@@ -1,7 +1,7 @@
 //! The app without a window: the panel (egui_kittest) and the physics thread.
 
 mod common;
-use common::{shipped, wait_for};
+use common::{probe, shipped, wait_for};
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
@@ -1257,33 +1257,6 @@ fn the_ghost_of_a_pinned_run_equals_simulate_of_the_changed_scenario() {
     wait_for(&physics, "unpinned", |s| !s.pinned && s.ghost.is_none());
 }
 
-/// ffprobe's width, height and counted frames of a video file.
-fn probe(path: &std::path::Path) -> (String, String, String) {
-    let o = std::process::Command::new("ffprobe")
-        .args([
-            "-v",
-            "error",
-            "-select_streams",
-            "v:0",
-            "-count_frames",
-            "-show_entries",
-            "stream=width,height,nb_read_frames",
-            "-of",
-            "default=noprint_wrappers=1",
-        ])
-        .arg(path)
-        .output()
-        .expect("ffprobe comes with ffmpeg (apt-get install ffmpeg)");
-    let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    let field = |k: &str| {
-        text.lines()
-            .find_map(|l| l.strip_prefix(&format!("{k}=")))
-            .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
-            .to_owned()
-    };
-    (field("width"), field("height"), field("nb_read_frames"))
-}
-
 /// The record button's encoder: N frames make an MP4 of N frames of the
 /// view's size (ffprobe, not our code, counts them) and a GIF of N frames;
 /// nothing is under the final name before the end; a bad place is one line.
@@ -1307,7 +1280,7 @@ fn recording_n_frames_writes_an_mp4_and_a_gif_of_n_frames() {
         assert!(!path.exists(), "only complete files get the final name");
         assert_eq!(r.finish().unwrap(), u64::from(n));
         match format {
-            Format::Mp4 => assert_eq!(probe(&path), (w.to_string(), h.to_string(), n.to_string())),
+            Format::Mp4 => assert_eq!(probe(&path), (w, h, u32::from(n))),
             Format::Gif => {
                 use image::AnimationDecoder;
                 let file = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
@@ -1620,7 +1593,7 @@ fn a_recording_plays_at_the_speed_of_the_window() {
         assert_eq!(r.finish().unwrap(), expected);
         assert_eq!(
             probe(&path),
-            (w.to_string(), h.to_string(), expected.to_string()),
+            (w, h, expected as u32),
             "window at {window_fps} fps"
         );
     }

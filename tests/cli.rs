@@ -1,6 +1,8 @@
 //! The command line's contract (SPEC §3, §4): bad input gives exit ≠ 0, one
 //! line naming the file, the key and the reason, and no output file.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -762,33 +764,7 @@ fn render_writes_a_gif_and_streams_video_to_ffmpeg_when_present() {
     if has_ffmpeg {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         // ffprobe, not our own code, counts the frames and reads the size.
-        let probe = Command::new("ffprobe")
-            .args([
-                "-v",
-                "error",
-                "-select_streams",
-                "v:0",
-                "-count_frames",
-                "-show_entries",
-                "stream=width,height,nb_read_frames",
-                "-of",
-                "default=noprint_wrappers=1",
-            ])
-            .arg(&mp4)
-            .output()
-            .expect("ffprobe comes with ffmpeg");
-        let text = String::from_utf8_lossy(&probe.stdout).into_owned();
-        let field = |k: &str| {
-            text.lines()
-                .find_map(|l| l.strip_prefix(&format!("{k}=")))
-                .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
-                .to_owned()
-        };
-        assert_eq!(
-            (field("width"), field("height"), field("nb_read_frames")),
-            ("64".into(), "48".into(), "4".into()),
-            "ffprobe: {text}"
-        );
+        assert_eq!(common::probe(&mp4), (64, 48, 4));
     } else {
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(

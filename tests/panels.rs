@@ -4,6 +4,9 @@
 //! have the very pixels of the frame drawn straight (the window's layout,
 //! its real control panel and plots, a 3D-view stand-in between them).
 
+mod common;
+
+use common::shipped;
 use tetherquad::app::panel::Panel;
 use tetherquad::app::physics_thread::PlotPoint;
 use tetherquad::app::plots::{History, plots_ui};
@@ -14,12 +17,6 @@ use tetherquad::render::panel_cache::{
     FramePanel, PanelCache, PanelRect, paint_with_panels, pixel_rect,
 };
 use tetherquad::render::readback::Readback;
-
-/// The k-th built-in scenario (1 = Fig. 3).
-fn shipped(k: usize) -> tetherquad::physics::scenario::Scenario {
-    tetherquad::physics::scenario::Scenario::from_toml(tetherquad::app::panel::SHIPPED[k].1)
-        .unwrap()
-}
 
 const W: u32 = 1000;
 const H: u32 = 560;

@@ -2,6 +2,8 @@
 //! renders a few hundred frames, screenshots its own frame, and the picture
 //! holds both the 3D view and the panel.
 
+mod common;
+
 use std::process::Command;
 
 #[test]
@@ -118,34 +120,12 @@ fn the_record_button_under_xvfb_writes_the_view_as_mp4() {
         "no recording: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let probe = Command::new("ffprobe")
-        .args([
-            "-v",
-            "error",
-            "-select_streams",
-            "v:0",
-            "-count_frames",
-            "-show_entries",
-            "stream=width,height,nb_read_frames",
-            "-of",
-            "default=noprint_wrappers=1",
-        ])
-        .arg(&mp4)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&probe.stdout).into_owned();
-    let field = |k: &str| -> u32 {
-        text.lines()
-            .find_map(|l| l.strip_prefix(&format!("{k}=")))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or_else(|| panic!("ffprobe gave no {k}: {text}"))
-    };
-    assert_eq!(field("height"), 800, "{text}");
-    let w = field("width");
+    let (width, height, frames) = common::probe(&mp4);
+    assert_eq!(height, 800);
     assert!(
-        (400..1000).contains(&w),
-        "the view between the panels: {text}"
+        (400..1000).contains(&width),
+        "the view between the panels: {width}"
     );
     // About 4 s of frames at a few frames per second at least.
-    assert!(field("nb_read_frames") >= 8, "{text}");
+    assert!(frames >= 8, "{frames} frames");
 }

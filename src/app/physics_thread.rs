@@ -758,59 +758,52 @@ impl Worker {
             .scrub
             .as_ref()
             .and_then(|(i, s)| Some((self.timeline.get(*i)?, s)));
-        let snap = match shown {
-            // A recorded instant: its sample and what ran then.
-            Some((r, sample)) => {
-                let sim = &r.branch().sim;
-                Box::new(Snapshot {
-                    sample: (**sample).clone(),
-                    paused: self.paused,
-                    error: self.error.clone(),
-                    rate: self.rate,
-                    measured_rate: 0.0,
-                    steps_per_second: 0.0,
-                    generation: self.generation,
-                    controller: *sim.controller.config(),
-                    flexible_reference: sim.controller.flexible_reference(),
-                    steps: r.steps,
-                    dt: sim.dt,
-                    dt_by_hand: r.branch().dt_by_hand.is_some(),
-                    pull: r.pull,
-                    timeline,
-                    branched_from: self.branched_from,
-                    notice: self.notice.clone(),
-                    pinned: self.pinned,
-                    ghost,
-                    refusals: self.refusals,
-                    refusal: self.refusal.clone(),
-                })
-            }
+        // A recorded instant (its sample and what ran then) or the live run.
+        let (sample, sim, steps, dt_by_hand, pull, measured_rate, steps_per_second) = match shown {
+            Some((r, sample)) => (
+                (**sample).clone(),
+                &r.branch().sim,
+                r.steps,
+                r.branch().dt_by_hand.is_some(),
+                r.pull,
+                0.0,
+                0.0,
+            ),
             None => {
                 self.sim.sample_into(&mut self.sample);
-                Box::new(Snapshot {
-                    sample: self.sample.clone(),
-                    paused: self.paused,
-                    error: self.error.clone(),
-                    rate: self.rate,
-                    measured_rate: self.measured_rate,
-                    steps_per_second: self.steps_per_second,
-                    generation: self.generation,
-                    controller: *self.sim.controller.config(),
-                    flexible_reference: self.sim.controller.flexible_reference(),
-                    steps: self.sim.steps,
-                    dt: self.sim.dt,
-                    dt_by_hand: self.dt_by_hand.is_some(),
-                    pull: self.sim.pull(),
-                    timeline,
-                    branched_from: self.branched_from,
-                    notice: self.notice.clone(),
-                    pinned: self.pinned,
-                    ghost,
-                    refusals: self.refusals,
-                    refusal: self.refusal.clone(),
-                })
+                (
+                    self.sample.clone(),
+                    &self.sim,
+                    self.sim.steps,
+                    self.dt_by_hand.is_some(),
+                    self.sim.pull(),
+                    self.measured_rate,
+                    self.steps_per_second,
+                )
             }
         };
+        let snap = Box::new(Snapshot {
+            sample,
+            paused: self.paused,
+            error: self.error.clone(),
+            rate: self.rate,
+            measured_rate,
+            steps_per_second,
+            generation: self.generation,
+            controller: *sim.controller.config(),
+            flexible_reference: sim.controller.flexible_reference(),
+            steps,
+            dt: sim.dt,
+            dt_by_hand,
+            pull,
+            timeline,
+            branched_from: self.branched_from,
+            notice: self.notice.clone(),
+            pinned: self.pinned,
+            ghost,
+            refusals: self.refusals,
+            refusal: self.refusal.clone(),
+        });
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);
         }

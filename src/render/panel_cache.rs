@@ -60,11 +60,6 @@ impl PanelCache {
         self.pixels = None;
     }
 
-    /// The panel the cache was drawn for.
-    pub fn rect(&self) -> Option<PanelRect> {
-        self.rect.map(|(r, _)| r)
-    }
-
     /// Draws `shapes` (the panel's own, from [`split`]) over `clear` into
     /// the cache, for the panel `rect` of a frame described by `t`
     /// (`format`: the frame's). Submits its own commands: egui's vertex
