@@ -104,7 +104,7 @@ fn windy(n: usize) -> Simulation {
             mean,
             reference_height: 10.0,
             shear_exponent: 0.0,
-            gusts: Some(Gusts::dryden(1.5, 50.0, &mean, 7)),
+            gusts: Some(Gusts::dryden(1.5, 50.0, &mean, mean.norm(), 7)),
         },
         tether_diameter: 0.004,
         tether_cd: 1.2,

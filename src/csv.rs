@@ -16,8 +16,11 @@ pub const COLUMNS: [&str; 29] = [
 /// the desired position `x_d` (NaN-free: 0 where the mode has none), the
 /// desired tension `T_d` (0 where none) and whether a limit clipped the input;
 /// then SPEC §6's ground station `p0`, the wind at the vehicle and the power
-/// of all drag forces (0 without an environment).
-pub const EXTRA_COLUMNS: [&str; 12] = [
+/// of all drag forces (0 without an environment); then the power of the
+/// thrust and moment and of the ground station, so that
+/// `E(t) − E(0) = ∫ (thrust_power + drag_power + anchor_power) dt` closes
+/// from the file alone (SPEC §6).
+pub const EXTRA_COLUMNS: [&str; 14] = [
     "xd_x",
     "xd_y",
     "xd_z",
@@ -30,6 +33,8 @@ pub const EXTRA_COLUMNS: [&str; 12] = [
     "wind_y",
     "wind_z",
     "drag_power",
+    "thrust_power",
+    "anchor_power",
 ];
 
 /// The column of coordinate `axis` (0, 1, 2: x, y, z) of the end point of
@@ -87,6 +92,7 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
     ]);
     let (p, w) = (&s.anchor, &s.wind);
     out.extend([p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power]);
+    out.extend([s.thrust_power, s.anchor_power]);
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an

@@ -261,7 +261,9 @@ pub struct Summary {
     /// `|T − T_d|` at the end (taut), else NaN.
     pub tension_error: f64,
     pub max_tension: f64,
-    /// RMS lateral deviation of x_1, x_3 from the line pivot → quadrotor after 5 s.
+    /// RMS lateral deviation of x_1, x_3 from the line pivot → quadrotor
+    /// after 5 s: NaN where that point is the vehicle or absent (x_1 needs
+    /// n ≥ 2, x_3 n ≥ 4), since the vehicle is on the line by construction.
     pub lateral_rms: (f64, f64),
     /// Last time e_q was above 0.02 (settling time of the tether direction), s.
     pub settling_time: f64,
@@ -304,7 +306,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
                 t_lo = t_lo.min(smp.tension);
                 t_hi = t_hi.max(smp.tension);
             }
-            if smp.t >= 5.0 && n >= 3 {
+            if smp.t >= 5.0 && n >= 2 {
                 // Relative to the ground station (SPEC §6: positions are inertial).
                 let a = smp.anchor;
                 let dir = (smp.x - a).normalize();
@@ -313,9 +315,15 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
                     (p - dir * p.dot(&dir)).norm()
                 };
                 s1 += lat(&smp.link_ends[0]).powi(2);
-                s3 += lat(&smp.link_ends[2]).powi(2);
+                if n >= 4 {
+                    s3 += lat(&smp.link_ends[2]).powi(2);
+                }
                 k += 1;
-                max_lat = smp.link_ends.iter().map(lat).fold(max_lat, f64::max);
+                // The joints; the vehicle's own end is on the line.
+                max_lat = smp.link_ends[..n - 1]
+                    .iter()
+                    .map(lat)
+                    .fold(max_lat, f64::max);
             }
         }
     }
@@ -337,7 +345,8 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
             .unwrap_or(f64::NAN),
         max_tension: max_t,
         lateral_rms: if k > 0 {
-            ((s1 / k as f64).sqrt(), (s3 / k as f64).sqrt())
+            let x3 = if n >= 4 { (s3 / k as f64).sqrt() } else { f64::NAN };
+            ((s1 / k as f64).sqrt(), x3)
         } else {
             (f64::NAN, f64::NAN)
         },

@@ -105,9 +105,10 @@ fn the_section_iv_switch_happens_once_at_a_step_boundary() {
 #[test]
 fn attitude_error_converges_for_the_flexible_tether_figures() {
     for (name, bound) in [
-        ("fig3-taut-n5-T10.toml", 1e-6),
-        ("fig4-taut-n5-T20.toml", 1e-6),
-        ("fig2-taut-n1.toml", 6.9e-9),
+        // About 10× what is measured (1.9e-11, 2.6e-11, 1.4e-11).
+        ("fig3-taut-n5-T10.toml", 2e-10),
+        ("fig4-taut-n5-T20.toml", 3e-10),
+        ("fig2-taut-n1.toml", 1.5e-10),
     ] {
         let s = edited(name, &[]);
         let last = run(&s, 10.0, |_| {});
@@ -141,7 +142,9 @@ fn attitude_error_vanishes_for_a_fixed_direction_with_three_links() {
         "n = 3, fixed direction: e_R(6 s) = {:.2e}",
         last.control.e_r
     );
-    assert!(last.control.e_r < 1e-8, "e_R(6 s) = {:e}", last.control.e_r);
+    // 3.2e-12 measured (the second differences of the old feedforward
+    // floored it near 4e-8).
+    assert!(last.control.e_r < 3e-11, "e_R(6 s) = {:e}", last.control.e_r);
 }
 
 /// The controller's `Ω_c` against `R_c` recorded along the run at dt = 1e-4
@@ -184,26 +187,30 @@ fn omega_c_matches_the_recorded_commanded_attitude() {
             ],
         )
     };
+    // Bounds about 10× what is measured (1.1e-8, 1.3e-7, 1.3e-7, 2.6e-6,
+    // 5.4e-6): the five-point stencil at dt = 1e-4 is the limit here.
     let mut cases = vec![
         (
             "taut n = 1".to_string(),
             edited("fig2-taut-n1.toml", &[]),
             1.5,
+            1.2e-7,
         ),
-        ("taut n = 3".into(), taut(3), 1.5),
-        ("taut n = 5".into(), taut(5), 1.5),
+        ("taut n = 3".into(), taut(3), 1.5, 1.5e-6),
+        ("taut n = 5".into(), taut(5), 1.5, 1.5e-6),
     ];
-    for n in [3usize, 5] {
+    for (n, bound) in [(3usize, 3e-5), (5, 6e-5)] {
         cases.push((
             format!("flexible n = {n}"),
             edited("fig5-flexible-n5.toml", &[("links", &n.to_string())]),
             1.5,
+            bound,
         ));
     }
-    for (what, s, duration) in &cases {
+    for (what, s, duration, bound) in &cases {
         let worst = check_omega_c(s, *duration);
         eprintln!("{what}: Ω_c agrees to {worst:.1e} relative");
-        assert!(worst < 1e-4, "{what}: Ω_c off by {worst:e} relative");
+        assert!(worst < *bound, "{what}: Ω_c off by {worst:e} relative");
     }
 }
 
@@ -361,4 +368,52 @@ fn the_feedforward_sweep_is_the_one_the_integrator_needs() {
     assert_eq!(cached, &own[..]);
     // Another force is not served from it.
     assert!(c.omega_dot_for(&(out.u + V3::x())).is_none());
+}
+
+/// The controller's `Ω̇_c` against a five-point difference of its own
+/// recorded `Ω_c` at dt = 1e-5 (error O(dt⁴)): the second feedforward of
+/// (eqn Mi), on Figs. 3 and 5.
+fn check_omega_c_dot(s: &Scenario, duration: f64) -> f64 {
+    let mut s = s.clone();
+    s.dt = 1e-5;
+    let (mut oc, mut ocd): (Vec<V3>, Vec<V3>) = (Vec::new(), Vec::new());
+    run(&s, duration, |smp| {
+        oc.push(smp.control.omega_c.unwrap());
+        ocd.push(smp.control.omega_c_dot.unwrap());
+    });
+    let scale = ocd.iter().map(|w| w.norm()).fold(0.0, f64::max);
+    assert!(scale > 0.1, "Ω_c barely changes: max |Ω̇_c| = {scale}");
+    let mut worst = 0.0f64;
+    for k in 2..oc.len() - 2 {
+        let fd = (oc[k - 2] - oc[k - 1] * 8.0 + oc[k + 1] * 8.0 - oc[k + 2]) / (12.0 * s.dt);
+        let rel = (fd - ocd[k]).norm() / ocd[k].norm().max(0.01 * scale);
+        worst = worst.max(rel);
+    }
+    worst
+}
+
+#[test]
+fn omega_c_dot_matches_the_recorded_omega_c() {
+    for (name, duration) in [("fig3-taut-n5-T10.toml", 0.2), ("fig5-flexible-n5.toml", 0.2)] {
+        let worst = check_omega_c_dot(&edited(name, &[]), duration);
+        eprintln!("{name}: Ω̇_c agrees to {worst:.1e} relative");
+        assert!(worst < 1e-4, "{name}: Ω̇_c off by {worst:e} relative");
+    }
+}
+
+/// A deck heaving ±0.5 m every 2 s (snap 0.5 (2π/2)⁴ ≈ 49 m/s⁴): the
+/// feedforward's predictions at t ± h carry the apparent gravity to second
+/// order, so `Ω̇_c` has the snap and `e_R` still converges (8.8e-6 at 8 s
+/// with the gravity's rate alone; 4.7e-11 measured with its second rate).
+#[test]
+fn a_fast_heave_does_not_floor_the_attitude_error() {
+    let mut text = shipped_text("ship-flexible-n5.toml")
+        .replace("period = 8.0", "period = 2.0")
+        .replace("diameter = 0.004", "diameter = 0.0");
+    text = text.replace("duration = 20.0", "duration = 8.0");
+    let s = Scenario::from_toml(&text).unwrap();
+    assert!(!s.environment.drags(), "no drag: the controller knows every load");
+    let last = run(&s, 8.0, |_| {});
+    eprintln!("heave 0.5 m / 2 s: e_R(8 s) = {:.2e}", last.control.e_r);
+    assert!(last.control.e_r < 5e-10, "e_R(8 s) = {:e}", last.control.e_r);
 }

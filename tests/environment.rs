@@ -62,9 +62,13 @@ fn samples(text: &str, every: u64) -> Vec<Sample> {
 }
 
 fn csv_of(text: &str) -> String {
+    csv_every(text, 10)
+}
+
+fn csv_every(text: &str, every: u64) -> String {
     let s = Scenario::from_toml(text).unwrap();
     let mut out = csv::header(s.model.n());
-    run::<anyhow::Error>(&s, 10, |x| {
+    run::<anyhow::Error>(&s, every, |x| {
         csv::row(x, &mut out);
         Ok(())
     })
@@ -88,7 +92,9 @@ fn a_still_environment_changes_no_bit_of_the_csv() {
         assert!(a == b, "{name}: the CSVs differ");
         // The environment columns are there, all zero.
         let header = a.lines().next().unwrap();
-        assert!(header.ends_with("anchor_x,anchor_y,anchor_z,wind_x,wind_y,wind_z,drag_power"));
+        assert!(header.ends_with(
+            "anchor_x,anchor_y,anchor_z,wind_x,wind_y,wind_z,drag_power,thrust_power,anchor_power"
+        ));
         // Wind with nothing to drag changes the dynamics in no bit, and is
         // reported at the vehicle.
         let windy = base.clone() + "\n[environment.wind]\nmean = [5.0, 0.0, 0.0]\n";
@@ -457,9 +463,10 @@ fn band_power(x: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
 #[test]
 fn gusts_have_the_dryden_spectrum_per_octave() {
     let mean = V3::new(8.0, 0.0, 0.0);
-    let g = Gusts::dryden(1.3, 50.0, &mean, 11);
+    let g = Gusts::dryden(1.3, 50.0, &mean, 8.0, 11);
     let corner = 8.0 / 50.0;
-    let (dt, n) = (0.25, 1 << 18);
+    // dt within Nyquist of the high tail's harmonic (≤ 128 ω_c = 20.5 rad/s).
+    let (dt, n) = (0.1, 1 << 18);
     for axis in 0..3 {
         let x: Vec<f64> = (0..n).map(|k| g.component(axis, k as f64 * dt)).collect();
         // The Dryden spectrum, written out here, integrated per octave by
@@ -563,4 +570,149 @@ fn tether_drag_at_rest_in_uniform_wind_is_the_midpoint_formula() {
     env.loads(&model, &s, t, &mut loads);
     let a = -0.5 * (std::f64::consts::TAU / 8.0).powi(2);
     assert!((loads.vehicle - E3 * (0.755 * (model.g - a))).norm() < 1e-12);
+}
+
+/// SPEC §6: `E(t) − E(0) = ∫ (thrust_power + drag_power + anchor_power) dt`
+/// from the CSV's own columns alone (trapezoid over every row), on a truck
+/// (the ground station does work on link 1), a heaving deck and in gusty
+/// wind: the worst gap over the run, against the total work done.
+#[test]
+fn the_energy_balance_closes_from_the_csv_alone() {
+    // About 10× the gaps measured (2.8e-7, 5.5e-6, 2.9e-5 of ∫|P| dt): the
+    // trapezoid rule's error over 1 ms rows of a controlled, gusty run.
+    for (name, bound) in [
+        ("truck-taut-n10.toml", 3e-6),
+        ("ship-flexible-n5.toml", 6e-5),
+        ("wind-taut-n5.toml", 3e-4),
+    ] {
+        let text = set(&shipped(name), "duration", "4.0");
+        let table = csv::Table::parse(&csv_every(&text, 1)).unwrap();
+        let col = |c: &str| table.column(c).unwrap();
+        let (t, e) = (col("t"), col("energy"));
+        let powers = [col("thrust_power"), col("drag_power"), col("anchor_power")];
+        let p = |r: &Vec<f64>| powers.iter().map(|&k| r[k]).sum::<f64>();
+        let (mut work, mut moved, mut worst) = (0.0, 0.0f64, 0.0f64);
+        let mut anchor_work = 0.0f64;
+        for w in table.rows.windows(2) {
+            let h = w[1][t] - w[0][t];
+            work += 0.5 * h * (p(&w[0]) + p(&w[1]));
+            let a = |r: &Vec<f64>| powers.iter().map(|&k| r[k].abs()).sum::<f64>();
+            moved += 0.5 * h * (a(&w[0]) + a(&w[1]));
+            anchor_work += 0.5 * h * (w[0][powers[2]] + w[1][powers[2]]);
+            let change = w[1][e] - table.rows[0][e];
+            worst = worst.max((change - work).abs());
+        }
+        let rel = worst / moved;
+        println!(
+            "{name}: ∫|P| dt = {moved:.3} J, anchor's work {anchor_work:.3} J, worst |ΔE − W| = {worst:.2e} J ({rel:.1e})"
+        );
+        assert!(moved > 1.0, "{name}: little work was done: {moved}");
+        assert!(rel < bound, "{name}: the balance is off by {rel:e} of the work");
+        if name.starts_with("truck") || name.starts_with("ship") {
+            // Without the ground station's power the balance would not close.
+            assert!(anchor_work.abs() > 1e3 * worst, "{name}: {anchor_work}");
+        }
+    }
+}
+
+/// The cross-flow drag of a link that spins in the wind (the integrand is
+/// not a polynomial along it) against a 1000-point midpoint rule done here:
+/// the 3-point Gauss rule is close, a 1-point (midpoint) rule is not.
+#[test]
+fn tether_drag_on_a_spinning_link_is_its_integral() {
+    let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 1, 0.3, 5.0).unwrap();
+    let mut s = State::upright(1);
+    s.q[0] = V3::new(0.6, 0.0, -0.8);
+    s.omega[0] = V3::new(0.3, 1.7, 0.225); // ω·q = 0
+    assert!(s.omega[0].dot(&s.q[0]).abs() < 1e-15);
+    let wind = V3::new(7.0, 2.0, 0.0);
+    let (rho, cd, d, l) = (1.2, 1.1, 0.01, 5.0);
+    let mut env = Environment {
+        air_density: rho,
+        wind: Wind {
+            mean: wind,
+            reference_height: 10.0,
+            shear_exponent: 0.0,
+            gusts: None,
+        },
+        tether_diameter: d,
+        tether_cd: cd,
+        vehicle_drag_area: 0.0,
+        anchor: Anchor::default(),
+    };
+    let mut loads = Default::default();
+    env.loads(&model, &s, 0.0, &mut loads);
+    let (q, qdot) = (s.q[0], s.omega[0].cross(&s.q[0]));
+    let per_length = |xi: f64| {
+        let rel = wind - qdot * (xi * l);
+        let n = rel - q * q.dot(&rel);
+        n * (0.5 * rho * cd * d * n.norm())
+    };
+    let k = 1000;
+    let (mut force, mut moment_arm) = (V3::zeros(), V3::zeros());
+    for i in 0..k {
+        let xi = (i as f64 + 0.5) / k as f64;
+        let f = per_length(xi) * (l / k as f64);
+        force += f;
+        moment_arm += f * xi;
+    }
+    let weight = E3 * (0.3 * model.g);
+    let gauss = loads.force[0] - weight;
+    let one_point = per_length(0.5) * l;
+    let (e3p, e1p) = ((gauss - force).norm(), (one_point - force).norm());
+    println!(
+        "drag {:.4} N: 3-point Gauss off by {e3p:.1e} N, 1-point by {e1p:.1e} N",
+        force.norm()
+    );
+    assert!(e1p > 1e-2 * force.norm(), "the test needs a curved integrand: {e1p}");
+    assert!(e3p < 1e-5 * force.norm(), "{e3p}");
+    let gauss_moment = loads.moment[0] - weight * 0.5;
+    assert!((gauss_moment - moment_arm).norm() < 1e-5 * moment_arm.norm());
+}
+
+/// SPEC §6: the shear measures height from the anchor's mean position, so a
+/// heaving deck does not heave the wind profile; a truck's drift carries it.
+#[test]
+fn shear_is_measured_from_the_anchors_mean_position() {
+    let mut env = Environment {
+        air_density: 1.2,
+        wind: Wind {
+            mean: V3::new(6.0, 0.0, 0.0),
+            reference_height: 10.0,
+            shear_exponent: 0.2,
+            gusts: None,
+        },
+        anchor: Anchor {
+            velocity: V3::new(3.0, 0.0, -0.5),
+            acceleration: V3::zeros(),
+            harmonics: vec![AnchorHarmonic {
+                amplitude: V3::new(0.0, 0.0, 0.5),
+                period: 8.0,
+                phase: 0.0,
+            }],
+        },
+        ..Environment::default()
+    };
+    // At t = 2 s the deck is 0.5 m down (sin(π/2) = 1, e3 down) and the
+    // drift has climbed 1 m: a point 6 m above the inertial origin is 5 m
+    // above the datum, whatever the heave.
+    let x = V3::new(1.0, 0.0, -6.0);
+    let w = env.wind_at(&x, 2.0);
+    let expected = 6.0 * (5.0f64 / 10.0).powf(0.2);
+    assert!((w.x - expected).abs() < 1e-12, "{} vs {expected}", w.x);
+}
+
+/// SPEC §6: the gusts' spectrum is that of the local mean speed at the
+/// vehicle (at the height of an upright 5 m tether in a sheared wind given
+/// at 10 m), not of the wind at the reference height.
+#[test]
+fn the_gust_corner_uses_the_local_mean_speed_at_the_vehicle() {
+    let text = shipped("wind-taut-n5.toml")
+        .replace("reference_height = 5.0", "reference_height = 10.0")
+        .replace("shear_exponent = 0.0", "shear_exponent = 0.25");
+    let s = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"));
+    let g = s.environment.wind.gusts.as_ref().expect("gusts");
+    let local = 8.0 * 0.5f64.powf(0.25);
+    println!("local mean at 5 m: {local:.3} m/s, at 10 m: 8 m/s; gusts carried at {:.3}", g.speed);
+    assert!((g.speed - local).abs() < 1e-12, "{} vs {local}", g.speed);
 }

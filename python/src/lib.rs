@@ -622,35 +622,13 @@ fn apply_input(
     s: &State,
     limits: &tetherquad::physics::controller::Limits,
 ) {
-    c.saturated = false;
     match *input {
         Input::Full(f, m) => {
-            c.f = f;
-            c.moment = m;
-            if let Some(max) = limits.max_thrust
-                && c.f.abs() > max
-            {
-                c.f = c.f.clamp(-max, max);
-                c.saturated = true;
-            }
-            if let Some(max) = limits.max_moment {
-                let nm = c.moment.norm();
-                if nm > max {
-                    c.moment *= max / nm;
-                    c.saturated = true;
-                }
-            }
+            (c.f, c.moment, c.saturated) = limits.apply_full(f, m);
             c.u = -(s.r * E3) * c.f;
         }
         Input::Simplified(u) => {
-            c.u = u;
-            if let Some(max) = limits.max_thrust {
-                let nu = c.u.norm();
-                if nu > max {
-                    c.u *= max / nu;
-                    c.saturated = true;
-                }
-            }
+            (c.u, c.saturated) = limits.apply_simplified(u);
             c.f = c.u.norm();
         }
     }
@@ -723,10 +701,12 @@ impl PyController {
         })
     }
 
-    /// The controller's input at `(t, state)`; `state` as `Simulation.state()`
-    /// gives it (`q`, `omega`, `R`, `Omega`). The flexible mode decides its
-    /// law (tracking or stabilizing) at `t` itself, where a simulation
-    /// decides it once per step.
+    /// The controller's input at `(t, state)`; `state` as a Simulation's
+    /// controller callback gets it (`q`, `omega`, `R`, `Omega`, all four
+    /// required; `x`, `v` checked against them; `t_step`, the time the RK4
+    /// step began). The flexible mode decides its law (tracking or
+    /// stabilizing) once per step, at `t_step` as a Simulation does, or at
+    /// `t` for a state without it.
     fn __call__<'py>(
         &mut self,
         py: Python<'py>,
@@ -758,16 +738,15 @@ impl PyController {
     /// The controller's output at `(t, state)`, in the frame of the ground
     /// station at `t` as a simulation tells it (`Simulation::update_loads`).
     fn output(&mut self, t: f64, state: &Bound<'_, PyAny>) -> PyResult<ControlOutput> {
-        read_state(state, &mut self.state, false)?;
-        let frame = self.anchor.accelerates().then(|| {
-            let a = self.anchor.at(t);
-            Frame {
-                gravity: E3 * self.model.g - a.a,
-                gravity_rate: -a.j,
-            }
-        });
+        let link_len = self.model.link_len.clone();
+        let t_step = read_state(state, &mut self.state, Read::Controller, &link_len)?;
+        let frame = self
+            .anchor
+            .accelerates()
+            .then(|| Frame::of(&self.anchor.at(t), self.model.g));
         self.controller.set_frame(frame);
-        self.controller.begin_step(t);
+        // The law of the step the state belongs to, as a Simulation fixes it.
+        self.controller.begin_step(t_step.unwrap_or(t));
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             self.controller.evaluate(&self.model, t, &self.state)
         }))
@@ -791,50 +770,94 @@ fn control_dict<'py>(py: Python<'py>, c: &ControlOutput) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-/// Reads a state dict (`q`, `omega` (n, 3), `R` (3, 3), `Omega` (3,); any
-/// key missing keeps its value in `out`) into `out`, checked, and projected
-/// onto the manifold if `project` (a controller is evaluated at the state
-/// exactly as given: RK4's stage states are off the manifold by design).
-fn read_state(ob: &Bound<'_, PyAny>, out: &mut State, project: bool) -> PyResult<()> {
+/// Who reads a state dict, and so what it must hold.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Read {
+    /// `Simulation.set_state`: any of `q`, `omega`, `R`, `Omega` (the rest
+    /// keep their values), projected onto the manifold.
+    SetState,
+    /// `Controller`: all four, as given (RK4's stage states are off the
+    /// manifold by design), and `t_step`.
+    Controller,
+}
+
+/// The keys of a state dict.
+const STATE_KEYS: [&str; 4] = ["q", "omega", "R", "Omega"];
+
+/// Reads a state dict (`q`, `omega` (n, 3), `R` (3, 3), `Omega` (3,), and
+/// the derived `x`, `v` (3,), which must agree with them) into `out`,
+/// checked. An unknown key, or (for a controller) a missing one, is a
+/// `ValueError` naming it. Returns `t_step` where the controller's state
+/// has it.
+fn read_state(
+    ob: &Bound<'_, PyAny>,
+    out: &mut State,
+    read: Read,
+    link_len: &[f64],
+) -> PyResult<Option<f64>> {
     let d = ob
         .cast::<PyDict>()
         .map_err(|_| PyTypeError::new_err("state must be a dict (q, omega, R, Omega)"))?;
-    let n = out.n();
-    let mut next = out.clone();
-    if let Some(q) = d.get_item("q")? {
-        let q = vec3s(&q, "state['q']", n)?;
-        for (i, v) in q.iter().enumerate() {
-            if !(v.iter().all(|x| x.is_finite()) && v.norm() > 1e-12) {
+    let mut t_step = None;
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| value_error(format!("state keys must be strings, got {k}")))?;
+        match key.as_str() {
+            "q" | "omega" | "R" | "Omega" | "x" | "v" => {}
+            "t_step" if read == Read::Controller => {
+                let t: f64 = v
+                    .extract()
+                    .map_err(|_| value_error("state['t_step'] must be a number"))?;
+                t_step = Some(t);
+            }
+            _ => {
+                let known = if read == Read::Controller {
+                    "q, omega, R, Omega (x, v derived; t_step)"
+                } else {
+                    "q, omega, R, Omega (x, v derived)"
+                };
                 return Err(value_error(format!(
-                    "state['q'][{i}] must be a finite non-zero vector, got {:?}",
-                    [v.x, v.y, v.z]
+                    "state has no key {key:?}: its keys are {known}"
                 )));
             }
         }
-        next.q = q;
     }
-    if let Some(w) = d.get_item("omega")? {
-        next.omega = vec3s(&w, "state['omega']", n)?;
+    if read == Read::Controller
+        && let Some(k) = STATE_KEYS.iter().find(|k| !d.contains(**k).unwrap_or(false))
+    {
+        return Err(value_error(format!(
+            "state[{k:?}] is missing: a controller needs the whole state (q, omega, R, Omega)"
+        )));
     }
-    if let Some(r) = d.get_item("R")? {
-        let rows = vec3s(&r, "state['R']", 3)?;
-        next.r = M3::from_rows(&[
-            rows[0].transpose(),
-            rows[1].transpose(),
-            rows[2].transpose(),
-        ]);
-    }
-    if let Some(w) = d.get_item("Omega")? {
-        next.big_omega = vec3(&w, "state['Omega']")?;
-    }
+    let n = out.n();
+    let mut next = out.clone();
     if !next.is_finite() {
         return Err(value_error("the state must be finite"));
     }
-    if project {
+    // x and v are derived from q and ω: a value that disagrees was meant
+    // to change something it cannot.
+    let scale = 1e-9 * (1.0 + link_len.iter().sum::<f64>());
+    for (key, derived) in [
+        ("x", next.position(link_len)),
+        ("v", next.velocity(link_len)),
+    ] {
+        if let Some(given) = d.get_item(key)? {
+            let given = vec3(&given, &format!("state['{key}']"))?;
+            if !((given - derived).norm() <= scale * (1.0 + derived.norm())) {
+                return Err(value_error(format!(
+                    "state['{key}'] = {:?} disagrees with q and omega, from which it follows ({:?}): set q and omega instead",
+                    [given.x, given.y, given.z],
+                    [derived.x, derived.y, derived.z]
+                )));
+            }
+        }
+    }
+    if read == Read::SetState {
         next.project();
     }
     *out = next;
-    Ok(())
+    Ok(t_step)
 }
 
 /// A simulation in progress: step it, read its state and samples, change
@@ -851,7 +874,9 @@ pub struct Simulation {
 impl Simulation {
     /// `controller`: None (the scenario's controller), or a callable
     /// `(t, state) -> (f, M)` (full model) or `-> u` (simplified), called at
-    /// every RK4 stage with `state` as `state()` gives it. Its input
+    /// every RK4 stage with `state` as `state()` gives it plus `t_step`, the
+    /// time the RK4 step began (pass the dict on to `tetherquad.Controller`
+    /// as it is: the flexible law is fixed per step from it). Its input
     /// replaces the scenario controller's (which still gives the error
     /// columns of `sample()`); the scenario's actuator limits apply.
     #[new]
@@ -901,6 +926,7 @@ impl Simulation {
         let ctrl = ctrl.bind(py);
         for _ in 0..k {
             let (state, t, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
+            let t0 = t;
             let mut failure: Option<PyErr> = None;
             let kind = self.sim.controller.config().model;
             let limits = self.sim.controller.config().limits;
@@ -909,7 +935,7 @@ impl Simulation {
                 if failure.is_some() {
                     return;
                 }
-                match call_controller(py, ctrl, t, s, &link_len, kind) {
+                match call_controller(py, ctrl, t, t0, s, &link_len, kind) {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
                 }
@@ -957,10 +983,12 @@ impl Simulation {
         state_dict(py, &self.sim.state, &self.sim.model.link_len)
     }
 
-    /// Replaces the state (keys as `state()` gives them; `x`, `v` are
-    /// ignored, missing keys keep their value), projected onto the manifold.
+    /// Replaces the state (keys as `state()` gives them; missing keys keep
+    /// their value; `x`, `v` must agree with `q`, `omega`; an unknown key is
+    /// a `ValueError`), projected onto the manifold.
     fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        read_state(state, &mut self.sim.state, true)
+        let link_len = self.sim.model.link_len.clone();
+        read_state(state, &mut self.sim.state, Read::SetState, &link_len).map(|_| ())
     }
 
     /// One CSV row of the current instant, as `{column: float}` (what the
@@ -974,8 +1002,9 @@ impl Simulation {
                 let limits = self.sim.controller.config().limits;
                 let link_len = self.sim.model.link_len.clone();
                 let mut failure: Option<PyErr> = None;
+                let t0 = self.sim.t;
                 let mut hook = |t: f64, s: &State, c: &mut ControlOutput| match call_controller(
-                    py, ctrl, t, s, &link_len, kind,
+                    py, ctrl, t, t0, s, &link_len, kind,
                 ) {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
@@ -1034,15 +1063,19 @@ impl Simulation {
 }
 
 /// Calls the Python controller at one RK4 stage and checks what it returns.
+/// `t_step`: when the RK4 step began (a state key, so that
+/// `tetherquad.Controller` fixes its law once per step as the native run does).
 fn call_controller(
     py: Python<'_>,
     ctrl: &Bound<'_, PyAny>,
     t: f64,
+    t_step: f64,
     s: &State,
     link_len: &[f64],
     kind: ModelKind,
 ) -> PyResult<Input> {
     let d = state_dict(py, s, link_len)?;
+    d.set_item("t_step", t_step)?;
     let out = ctrl.call1((t, d))?;
     parse_input(&out, kind)
 }

@@ -46,8 +46,9 @@ pub struct AnchorMotion {
     pub p: V3,
     pub v: V3,
     pub a: V3,
-    /// `p⃛0`, for the rate of the apparent gravity.
+    /// `p⃛0` and `p0⁗`, for the rates of the apparent gravity.
     pub j: V3,
+    pub s: V3,
 }
 
 /// One harmonic of the anchor's motion: `amplitude·sin(2πt/period + phase)`.
@@ -76,6 +77,7 @@ impl Anchor {
             v: self.velocity + self.acceleration * t,
             a: self.acceleration,
             j: V3::zeros(),
+            s: V3::zeros(),
         };
         for h in &self.harmonics {
             let w = std::f64::consts::TAU / h.period;
@@ -84,8 +86,16 @@ impl Anchor {
             m.v += h.amplitude * (w * c);
             m.a -= h.amplitude * (w * w * s);
             m.j -= h.amplitude * (w * w * w * c);
+            m.s += h.amplitude * (w * w * w * w * s);
         }
         m
+    }
+
+    /// The height datum at `t`: the anchor's mean position (its drift,
+    /// without the harmonics), from which the wind's shear measures height,
+    /// so that a heaving deck does not heave the wind profile with it.
+    pub fn datum(&self, t: f64) -> V3 {
+        self.velocity * t + self.acceleration * (0.5 * t * t)
     }
 
     /// Whether `p0` ever leaves the origin.
@@ -111,12 +121,20 @@ pub struct GustHarmonic {
 /// Dryden gusts as a smooth, seeded function of time, spatially uniform.
 ///
 /// Each component is a sum of [`GUST_PER_OCTAVE`] harmonics per octave over
-/// [`GUST_OCTAVES`] octaves on each side of the corner `ω_c = V/L`
-/// (98 % of the variance of the longitudinal component). The k-th harmonic
-/// of a band `[a, b]` has a frequency drawn uniformly in the band, a random
-/// phase, and the amplitude `√(2 ∫_a^b Φ(ω) dω)`, so each band carries
-/// exactly the Dryden power of its frequencies. Being a function of `t`
-/// alone, the gusts are the same at any dt and in every front end.
+/// [`GUST_OCTAVES`] octaves on each side of the corner `ω_c = V/L`, plus
+/// one harmonic for each tail beyond them (`[0, ω_c/64]` and `[64 ω_c, ∞)`),
+/// so that the harmonics carry the whole variance `σ²`. The k-th harmonic
+/// of a band `[a, b]` has a frequency drawn uniformly in the band (the high
+/// tail's in `[b, 2b]`), a random phase, and the amplitude
+/// `√(2 ∫_a^b Φ(ω) dω)`, so each band carries exactly the Dryden power of
+/// its frequencies. Being a function of `t` alone, the gusts are the same
+/// at any dt and in every front end.
+///
+/// `V` is the local mean speed at the vehicle (SPEC §6) at the height it
+/// flies on an upright tether, `h = L` above the anchor's mean position
+/// ([`Gusts::dryden`]'s `speed`, set by the scenario): a corner that
+/// followed the vehicle's height through the run would make the gusts
+/// depend on its path, and its height at the start may be the ground's.
 ///
 /// Dryden's one-sided spectra in ω (rad/s), `a = L ω / V`:
 /// `Φ_u = σ² (2L/πV) / (1 + a²)`, `Φ_v = Φ_w = σ² (L/πV) (1 + 3a²)/(1 + a²)²`.
@@ -126,6 +144,7 @@ pub struct Gusts {
     pub length_scale: f64,
     /// The speed that carries the turbulence, m/s.
     pub speed: f64,
+    pub seed: u64,
     /// Inertial x, y, z: the longitudinal spectrum along the mean wind's
     /// horizontal direction, the lateral ones across it (e1 is taken as
     /// longitudinal when there is no mean wind).
@@ -163,11 +182,25 @@ fn lateral_integral(a: f64) -> f64 {
     2.0 * a.atan() - a / (1.0 + a * a)
 }
 
+/// The share of a Dryden component's variance at `a = Lω/V` below `a`:
+/// `(2/π) atan a` (longitudinal, `axis` 0), `(2 atan a − a/(1 + a²))/π`
+/// (lateral and vertical); both → 1 as `a` → ∞.
+fn variance_below(axis: usize, a: f64) -> f64 {
+    if a == f64::INFINITY {
+        1.0
+    } else if axis == 0 {
+        (2.0 / std::f64::consts::PI) * a.atan()
+    } else {
+        lateral_integral(a) / std::f64::consts::PI
+    }
+}
+
 impl Gusts {
     /// The Dryden gusts of intensity `sigma`, length scale `length_scale`,
-    /// carried at `mean_wind` (its norm, at least [`GUST_MIN_SPEED`]).
-    pub fn dryden(sigma: f64, length_scale: f64, mean_wind: &V3, seed: u64) -> Self {
-        let speed = mean_wind.norm().max(GUST_MIN_SPEED);
+    /// along the horizontal direction of `mean_wind`, carried at `speed`
+    /// (the local mean speed, at least [`GUST_MIN_SPEED`]).
+    pub fn dryden(sigma: f64, length_scale: f64, mean_wind: &V3, speed: f64, seed: u64) -> Self {
+        let speed = speed.max(GUST_MIN_SPEED);
         let corner = speed / length_scale;
         let horizontal = V3::new(mean_wind.x, mean_wind.y, 0.0);
         let long = if horizontal.norm() > 1e-12 {
@@ -177,37 +210,46 @@ impl Gusts {
         };
         let axes = [long, E3.cross(&long), E3];
         let mut rng = SplitMix64(seed);
+        // The tails draw from a stream of their own, so the in-band
+        // harmonics are those of the seed whatever the tails do.
+        let mut tails = SplitMix64(seed ^ 0x7a11_5eed_0f0d_a7a5);
         let bands = 2 * GUST_OCTAVES as usize * GUST_PER_OCTAVE;
         let ratio = 2f64.powf(1.0 / GUST_PER_OCTAVE as f64);
         let lowest = corner * 2f64.powi(-GUST_OCTAVES);
+        let highest = lowest * ratio.powi(bands as i32);
         let components = std::array::from_fn(|axis| {
-            (0..bands)
+            let harmonic = |lo: f64, hi: f64, omega: f64, phase: f64| {
+                let fraction = variance_below(axis, hi / corner) - variance_below(axis, lo / corner);
+                GustHarmonic {
+                    amplitude: sigma * (2.0 * fraction).sqrt(),
+                    omega,
+                    phase,
+                }
+            };
+            let mut hs: Vec<GustHarmonic> = (0..bands)
                 .map(|k| {
                     let (lo, hi) = (
                         lowest * ratio.powi(k as i32),
                         lowest * ratio.powi(k as i32 + 1),
                     );
-                    let (alo, ahi) = (lo / corner, hi / corner);
-                    // ∫_lo^hi Φ dω in closed form (σ² × the fraction of the variance).
-                    let fraction = if axis == 0 {
-                        (2.0 / std::f64::consts::PI) * (ahi.atan() - alo.atan())
-                    } else {
-                        (lateral_integral(ahi) - lateral_integral(alo)) / std::f64::consts::PI
-                    };
                     let omega = lo + (hi - lo) * rng.next_f64();
                     let phase = std::f64::consts::TAU * rng.next_f64();
-                    GustHarmonic {
-                        amplitude: sigma * (2.0 * fraction).sqrt(),
-                        omega,
-                        phase,
-                    }
+                    harmonic(lo, hi, omega, phase)
                 })
-                .collect()
+                .collect();
+            let low = lowest * (1.0 - tails.next_f64());
+            let phase = std::f64::consts::TAU * tails.next_f64();
+            hs.push(harmonic(0.0, lowest, low, phase));
+            let high = highest * (1.0 + tails.next_f64());
+            let phase = std::f64::consts::TAU * tails.next_f64();
+            hs.push(harmonic(highest, f64::INFINITY, high, phase));
+            hs
         });
         Self {
             sigma,
             length_scale,
             speed,
+            seed,
             components,
             axes,
             cache: [(f64::NAN, V3::zeros()); 2],
@@ -266,8 +308,9 @@ impl Wind {
         self.mean != V3::zeros() || self.gusts.is_some()
     }
 
-    /// The mean wind at height `h` above the anchor, `mean·(h/h_ref)^α`
-    /// (zero below the anchor when α > 0; uniform when α = 0).
+    /// The mean wind at height `h` above the anchor's mean position
+    /// ([`Anchor::datum`]), `mean·(h/h_ref)^α` (zero below it when α > 0;
+    /// uniform when α = 0).
     pub fn mean_at(&self, h: f64) -> V3 {
         if self.shear_exponent == 0.0 {
             self.mean
@@ -316,7 +359,6 @@ impl Environment {
     /// The cross-flow drag on a link from `x` (inertial, moving at `v`)
     /// along `q` (`q̇`), length `l`, by [`GAUSS`]: the 3 point forces
     /// `l w_k ½ρC_d d ‖v⊥‖ v⊥` at `s_k`, summed.
-    #[allow(clippy::too_many_arguments)]
     fn link_drag(
         &mut self,
         x: &V3,
@@ -324,7 +366,6 @@ impl Environment {
         q: &V3,
         qdot: &V3,
         l: f64,
-        p0: &V3,
         t: f64,
     ) -> LinkDrag {
         let cl = self.tether_drag();
@@ -336,7 +377,7 @@ impl Environment {
         for (node, weight) in GAUSS {
             let xs = x + q * (node * l);
             let vs = v + qdot * (node * l);
-            let rel = self.wind_at(&xs, p0, t) - vs;
+            let rel = self.wind_at(&xs, t) - vs;
             let normal = rel - q * q.dot(&rel);
             let f = normal * (cl * normal.norm() * weight * l);
             d.force += f;
@@ -355,7 +396,7 @@ impl Environment {
             let (q, l) = (s.q[i], model.link_len[i]);
             let qdot = s.omega[i].cross(&q);
             out.push(if self.tether_drag() > 0.0 {
-                self.link_drag(&x, &v, &q, &qdot, l, &anchor.p, t).force
+                self.link_drag(&x, &v, &q, &qdot, l, t).force
             } else {
                 V3::zeros()
             });
@@ -386,10 +427,11 @@ impl Environment {
         !self.drags() && !self.anchor.moves()
     }
 
-    /// The wind at the inertial point `x` at `t` (`p0`: the anchor, for the
-    /// height). Needs `&mut` for the gust cache.
-    pub fn wind_at(&mut self, x: &V3, p0: &V3, t: f64) -> V3 {
-        let h = -(x - p0).dot(&E3);
+    /// The wind at the inertial point `x` at `t`, its height measured from
+    /// the anchor's mean position ([`Anchor::datum`]). Needs `&mut` for the
+    /// gust cache.
+    pub fn wind_at(&mut self, x: &V3, t: f64) -> V3 {
+        let h = -(x - self.anchor.datum(t)).dot(&E3);
         let mut w = self.wind.mean_at(h);
         if let Some(g) = &mut self.wind.gusts {
             w += g.at(t);
@@ -419,7 +461,7 @@ impl Environment {
             let (q, l) = (s.q[i], model.link_len[i]);
             let qdot = s.omega[i].cross(&q);
             if cl > 0.0 {
-                let d = self.link_drag(&x, &v, &q, &qdot, l, &anchor.p, t);
+                let d = self.link_drag(&x, &v, &q, &qdot, l, t);
                 loads.force[i] += d.force;
                 loads.moment[i] += d.moment;
                 power += d.power;
@@ -427,7 +469,7 @@ impl Environment {
             x += q * l;
             v += qdot * l;
         }
-        let wind_at_vehicle = self.wind_at(&x, &anchor.p, t);
+        let wind_at_vehicle = self.wind_at(&x, t);
         if cv > 0.0 {
             let rel = wind_at_vehicle - v;
             let f = rel * (cv * rel.norm());
@@ -495,7 +537,7 @@ mod tests {
 
     #[test]
     fn the_spectra_integrate_to_the_variance() {
-        let g = Gusts::dryden(1.5, 50.0, &V3::new(6.0, 8.0, 0.0), 3);
+        let g = Gusts::dryden(1.5, 50.0, &V3::new(6.0, 8.0, 0.0), 10.0, 3);
         for axis in 0..3 {
             // Trapezoid in log ω from 1e-6 to 1e6 of the corner.
             let corner = g.speed / g.length_scale;
@@ -511,37 +553,49 @@ mod tests {
                 .sum::<f64>()
                 * dx;
             assert!((total - 2.25).abs() < 1e-4, "axis {axis}: {total}");
-            // The harmonics carry the band [ω_c/64, 64 ω_c]: Σ A²/2.
-            let carried: f64 = g.components[axis]
-                .iter()
-                .map(|h| 0.5 * h.amplitude.powi(2))
-                .sum();
+            // The harmonics carry the whole variance σ² (the two tails
+            // included): Σ A²/2 = σ², where the 48 in-band ones carry only
+            // the band [ω_c/64, 64 ω_c].
+            let hs = &g.components[axis];
+            let carried: f64 = hs.iter().map(|h| 0.5 * h.amplitude.powi(2)).sum();
+            assert!((carried - 2.25).abs() < 1e-12, "axis {axis}: {carried}");
+            let in_band: f64 = hs[..48].iter().map(|h| 0.5 * h.amplitude.powi(2)).sum();
             let share = if axis == 0 {
                 (2.0 / std::f64::consts::PI) * (64f64.atan() - (1.0 / 64f64).atan())
             } else {
                 (lateral_integral(64.0) - lateral_integral(1.0 / 64.0)) / std::f64::consts::PI
             };
-            assert!((carried - 2.25 * share).abs() < 1e-12, "{carried}");
-            assert!(share > 0.97, "{share}");
+            assert!((in_band - 2.25 * share).abs() < 1e-12, "{in_band}");
+            assert!(share < 0.99, "the tails matter: {share}");
+            // The tails' frequencies lie in their bands.
+            let corner = g.speed / g.length_scale;
+            assert!(hs[48].omega > 0.0 && hs[48].omega <= corner / 64.0 * (1.0 + 1e-12));
+            assert!(hs[49].omega >= corner * 64.0 * (1.0 - 1e-12) && hs[49].omega <= corner * 128.0);
         }
         // The longitudinal axis lies along the horizontal mean wind.
         assert!((g.axes[0] - V3::new(0.6, 0.8, 0.0)).norm() < 1e-15);
         assert_eq!(g.speed, 10.0);
+        // The corner follows the speed given, not the mean wind's norm.
+        let slow = Gusts::dryden(1.5, 50.0, &V3::new(6.0, 8.0, 0.0), 4.0, 3);
+        assert_eq!(slow.speed, 4.0);
+        for (a, b) in slow.components[1].iter().zip(&g.components[1]) {
+            assert!((a.omega / b.omega - 0.4).abs() < 1e-12, "{} vs {}", a.omega, b.omega);
+        }
     }
 
     #[test]
     fn one_seed_one_gust_record_other_seeds_others() {
         let mean = V3::new(8.0, 0.0, 0.0);
         let (mut a, mut b) = (
-            Gusts::dryden(1.0, 50.0, &mean, 7),
-            Gusts::dryden(1.0, 50.0, &mean, 7),
+            Gusts::dryden(1.0, 50.0, &mean, 8.0, 7),
+            Gusts::dryden(1.0, 50.0, &mean, 8.0, 7),
         );
-        let mut c = Gusts::dryden(1.0, 50.0, &mean, 8);
+        let mut c = Gusts::dryden(1.0, 50.0, &mean, 8.0, 8);
         let t = 12.345;
         assert_eq!(a.at(t), b.at(t));
         assert_ne!(a.at(t), c.at(t));
         // The cache returns what a fresh evaluation gives.
-        let fresh = Gusts::dryden(1.0, 50.0, &mean, 7).at(t);
+        let fresh = Gusts::dryden(1.0, 50.0, &mean, 8.0, 7).at(t);
         let _ = a.at(1.0);
         assert_eq!(a.at(t), fresh);
     }

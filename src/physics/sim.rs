@@ -144,6 +144,10 @@ pub struct Sample {
     pub wind: V3,
     /// Power of all drag forces, W.
     pub drag_power: f64,
+    /// Power of the thrust and the moment, `u·v + M·Ω` (inertial `v`), W.
+    pub thrust_power: f64,
+    /// Power of the ground station on link 1, `−G_0·ṗ0` (SPEC §6), W.
+    pub anchor_power: f64,
     /// The drag force on each link (empty without tether drag).
     pub link_drag: Vec<V3>,
 }
@@ -310,10 +314,7 @@ impl Simulation {
             let a = self.env.anchor.at(t);
             self.env_now.anchor = a;
             if self.env.anchor.accelerates() {
-                frame = Some(Frame {
-                    gravity: E3 * self.model.g - a.a,
-                    gravity_rate: -a.j,
-                });
+                frame = Some(Frame::of(&a, self.model.g));
             }
         }
         self.controller.set_frame(frame);
@@ -479,6 +480,8 @@ impl Simulation {
             anchor: V3::zeros(),
             wind: V3::zeros(),
             drag_power: 0.0,
+            thrust_power: 0.0,
+            anchor_power: 0.0,
             link_drag: Vec::new(),
         };
         self.sample_into(&mut out);
@@ -538,11 +541,20 @@ impl Simulation {
         out.q.clear();
         out.q.extend_from_slice(&s.q);
         out.anchor = p0;
+        // The powers that close the energy balance (SPEC §6): thrust and
+        // moment on the vehicle, and the pivot's force −G_0 moving at ṗ0.
+        let c = &out.control;
+        out.thrust_power = c.u.dot(&out.v) + c.moment.dot(&s.big_omega);
+        out.anchor_power = if moves {
+            -self.accel.joint_force[0].dot(&v0)
+        } else {
+            0.0
+        };
         if self.env.wind.blows() || self.env.drags() {
             if !self.env_loads() {
                 // Wind, but nothing it acts on: still reported at the vehicle.
                 let x = out.x;
-                self.env_now.wind_at_vehicle = self.env.wind_at(&x, &p0, self.t);
+                self.env_now.wind_at_vehicle = self.env.wind_at(&x, self.t);
             }
             out.wind = self.env_now.wind_at_vehicle;
             out.drag_power = self.env_now.drag_power;

@@ -51,27 +51,57 @@ impl AttitudeGains {
     }
 }
 
+/// Below this `‖b1d − b3c (b3c·b1d)‖` (the sine of the angle between
+/// `b3c` and `b1d`), `b1c` blends towards a fixed axis normal to `b1d`.
+pub const B1_BLEND_START: f64 = 1e-3;
+/// Below this, `b1c` is that axis's projection alone.
+pub const B1_BLEND_END: f64 = 1e-4;
+
 /// (eqn b3i), (eqn Rc): the commanded attitude for thrust `u`.
 ///
-/// Singular cases, handled without NaN: if `‖u‖ < 1e-9` the body axis is
-/// kept (`b3c = fallback_b3`, the current `R e3`); if `b3c ∥ b1d` (within
-/// 1e-6) the world axis least aligned with `b3c` replaces `b1d`.
+/// Singular cases, handled without NaN and without a jump: if `‖u‖ < 1e-9`
+/// the body axis is kept (`b3c = fallback_b3`, the current `R e3`). As
+/// `b3c` comes within [`B1_BLEND_START`] (sine of the angle) of `±b1d`,
+/// where (eqn Rc) is undefined, `b1c` is the normalized projection of
+/// `b1d + w c` onto the plane normal to `b3c`, with `c` a fixed unit axis
+/// normal to `b1d` and `w` a smoothstep from 0 (at the start) to 1 (at
+/// [`B1_BLEND_END`]), then held at 1: `b1c` is continuous in `u` across
+/// both thresholds (a snap to a world axis would make one RK4 stage see
+/// `Ω_c ≈ 1/2h`). No tangent field on the sphere is continuous everywhere
+/// (the hairy-ball theorem): the points where `b1d + w c` is parallel to
+/// `b3c` (one near each of `±b1d`) lie within `B1_BLEND_START` of them, as
+/// the paper's own singularities do.
 pub fn commanded_attitude(u: &V3, b1d: &V3, fallback_b3: &V3) -> M3 {
     let nu = u.norm();
     let b3 = if nu > 1e-9 { -u / nu } else { *fallback_b3 };
     // −b̂3² b1d is the projection of b1d onto the plane normal to b3.
-    let mut b1 = b1d - b3 * b3.dot(b1d);
-    if b1.norm() < 1e-6 {
-        let k = (0..3)
-            .min_by(|&a, &b| b3[a].abs().total_cmp(&b3[b].abs()))
-            .unwrap_or(0);
-        let mut e = V3::zeros();
-        e[k] = 1.0;
-        b1 = e - b3 * b3.dot(&e);
+    let project = |v: &V3| v - b3 * b3.dot(v);
+    let mut b1 = project(b1d);
+    let s = b1.norm();
+    if s < B1_BLEND_START {
+        let x = ((B1_BLEND_START - s) / (B1_BLEND_START - B1_BLEND_END)).min(1.0);
+        let w = x * x * (3.0 - 2.0 * x);
+        b1 = project(&(b1d + fixed_normal(b1d) * w));
+        if b1.norm() < 1e-12 {
+            // The one point of the hairy-ball theorem: any normal axis.
+            b1 = project(&fixed_normal(&fixed_normal(b1d)));
+        }
     }
     let b1 = b1 / b1.norm();
     let b2 = b3.cross(&b1);
     M3::from_columns(&[b1, b2, b3])
+}
+
+/// A unit axis normal to `v`, fixed for a given `v`: `v × e_k` for the
+/// world axis `e_k` least aligned with it.
+fn fixed_normal(v: &V3) -> V3 {
+    let k = (0..3)
+        .min_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
+        .unwrap_or(0);
+    let mut e = V3::zeros();
+    e[k] = 1.0;
+    let c = v.cross(&e);
+    c / c.norm()
 }
 
 /// What the attitude controller computed.
@@ -83,6 +113,7 @@ pub struct AttitudeOutput {
     pub e_omega: V3,
     pub r_c: M3,
     pub omega_c: V3,
+    pub omega_c_dot: V3,
 }
 
 /// (eqn fi), (eqn Mi) for desired thrusts `[u(t − h), u(t), u(t + h)]`.
@@ -120,6 +151,7 @@ pub fn control(
         e_omega,
         r_c: rc,
         omega_c,
+        omega_c_dot,
     }
 }
 
@@ -150,6 +182,51 @@ mod tests {
         let b3 = exp_so3(&V3::new(0.3, 0.1, 0.0)) * E3;
         let r = commanded_attitude(&V3::zeros(), &V3::y(), &b3);
         assert!((r.column(2) - b3).norm() < 1e-14);
+    }
+
+    /// `b3c` at angle `asin(sine)` from `b1d = e2`, turned about `e2` by `phi`.
+    fn thrust_near_b1d(sine: f64, phi: f64) -> V3 {
+        let c = (1.0 - sine * sine).sqrt();
+        let b3 = V3::new(sine * phi.cos(), c, sine * phi.sin());
+        -b3 * 7.0
+    }
+
+    #[test]
+    fn b1c_is_continuous_across_the_blend_thresholds() {
+        let d = 1e-7;
+        for phi in [0.0, 0.4, 1.3, 2.0, 3.0, 4.4, 5.9] {
+            for s in [B1_BLEND_START, B1_BLEND_END] {
+                let (a, b) = (
+                    commanded_attitude(&thrust_near_b1d(s - d, phi), &V3::y(), &E3),
+                    commanded_attitude(&thrust_near_b1d(s + d, phi), &V3::y(), &E3),
+                );
+                // The paper's own rate near the singularity: b1c turns by
+                // about δ/s for a step δ in the sine; a snap is O(1).
+                let jump = (a.column(0) - b.column(0)).norm();
+                assert!(jump < 50.0 * d / s, "φ {phi}, s {s}: b1c jumps by {jump}");
+                assert!(orthogonality_error(&a) < 1e-12 && (a.determinant() - 1.0).abs() < 1e-12);
+            }
+            // Far from b1d, (eqn Rc) itself: b1c is b1d projected.
+            let u = thrust_near_b1d(0.01, phi);
+            let r = commanded_attitude(&u, &V3::y(), &E3);
+            let b3 = -u.normalize();
+            let p = V3::y() - b3 * b3.dot(&V3::y());
+            assert!((r.column(0) - p.normalize()).norm() < 1e-14);
+            // Inside the blend's end, b1c no longer depends on φ's tiny circle.
+            let r = commanded_attitude(&thrust_near_b1d(1e-9, phi), &V3::y(), &E3);
+            assert!(r.iter().all(|v| v.is_finite()) && orthogonality_error(&r) < 1e-12);
+        }
+        // Along a path straight through b1d, b1c changes smoothly: no step
+        // of 1e-7 in the sine moves it by more than the paper's own rate.
+        let mut last = commanded_attitude(&thrust_near_b1d(2e-3, 0.7), &V3::y(), &E3);
+        let mut worst = 0.0f64;
+        for k in 1..=20_000 {
+            let s = 2e-3 - k as f64 * 1e-7;
+            let r = commanded_attitude(&thrust_near_b1d(s.max(0.0), 0.7), &V3::y(), &E3);
+            worst = worst.max((r.column(0) - last.column(0)).norm());
+            last = r;
+        }
+        assert!(worst < 5e-2, "largest step of b1c: {worst}");
     }
 
     #[test]

@@ -36,7 +36,7 @@ use crate::physics::so3::{E3, V3};
 use crate::physics::state::State;
 
 /// Step of the forward difference that gives `ω̈_i`, s.
-pub const JERK_EPS: f64 = 1e-6;
+pub const JERK_EPS: f64 = 1e-8;
 
 /// Scratch of the feedforward; allocated once.
 #[derive(Clone, Debug)]

@@ -57,13 +57,60 @@ impl Mode {
     }
 }
 
-/// Optional actuator limits (`[quadrotor] max_thrust`, `max_moment`).
+/// Actuator limits (`[quadrotor] min_thrust`, `max_thrust`, `max_moment`).
+///
+/// The default is what a quadrotor can do with nothing else said: its
+/// rotors push, they cannot pull, so `f ≥ 0` (`min_thrust = 0`), and no
+/// upper bound.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Limits {
-    /// Bound on `‖u‖` (simplified) or `|f|` (full), N.
+    /// Lower bound on `f` (full model) or `‖u‖` (simplified), N; 0 by
+    /// default (a rotor cannot push down); negative for reversible rotors.
+    pub min_thrust: f64,
+    /// Bound on `‖u‖` (simplified) or `f` (full), N.
     pub max_thrust: Option<f64>,
     /// Bound on `‖M‖`, N m.
     pub max_moment: Option<f64>,
+}
+
+impl Limits {
+    /// `f` within `[min_thrust, max_thrust]`, and whether it was clipped.
+    pub fn bound_f(&self, f: f64) -> (f64, bool) {
+        let hi = self.max_thrust.unwrap_or(f64::INFINITY);
+        let bounded = f.clamp(self.min_thrust, hi);
+        (bounded, bounded != f)
+    }
+
+    /// The full model's input `(f, M)` within the limits, and whether any
+    /// limit clipped it.
+    pub fn apply_full(&self, f: f64, moment: V3) -> (f64, V3, bool) {
+        let (f, mut clipped) = self.bound_f(f);
+        let mut moment = moment;
+        if let Some(max) = self.max_moment {
+            let nm = moment.norm();
+            if nm > max {
+                moment *= max / nm;
+                clipped = true;
+            }
+        }
+        (f, moment, clipped)
+    }
+
+    /// The simplified model's `u` with `‖u‖` within the limits (its
+    /// direction kept; a zero `u` has none and stays zero), and whether
+    /// a limit clipped it.
+    pub fn apply_simplified(&self, u: V3) -> (V3, bool) {
+        let nu = u.norm();
+        if let Some(max) = self.max_thrust
+            && nu > max
+        {
+            return (u * (max / nu), true);
+        }
+        if nu < self.min_thrust && nu > 0.0 {
+            return (u * (self.min_thrust / nu), true);
+        }
+        (u, false)
+    }
 }
 
 /// Everything the controller needs to know.
@@ -114,6 +161,8 @@ pub struct ControlOutput {
     pub r_c: Option<M3>,
     /// Its rate `Ω_c = (R_cᵀṘ_c)^∨` (body frame), the feedforward of (eqn Mi).
     pub omega_c: Option<V3>,
+    /// Its rate `Ω̇_c` (body frame), the other feedforward of (eqn Mi).
+    pub omega_c_dot: Option<V3>,
     /// Flexible mode: the linear stabilizer (eqn uLC) is active.
     pub stabilizing: bool,
     /// An actuator limit clipped the input.
@@ -133,19 +182,31 @@ pub enum ControllerError {
 }
 
 /// What a moving ground station reports to the controller (SPEC §6): the
-/// apparent gravity `g e3 − p̈0(t)` of its frame, and its rate `−p⃛0(t)`,
-/// for the feedforward's predictions at `t ± h`. The controller acts on the
-/// state relative to the anchor; it does not know the wind.
+/// apparent gravity `g e3 − p̈0(t)` of its frame and its first two rates,
+/// `−p⃛0(t)` and `−p0⁗(t)`, for the feedforward's predictions at `t ± h`
+/// (`Ω̇_c` needs the second: a heaving deck's snap). The controller acts on
+/// the state relative to the anchor; it does not know the wind.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
     pub gravity: V3,
     pub gravity_rate: V3,
+    pub gravity_accel: V3,
 }
 
 impl Frame {
-    /// The apparent gravity `tau` seconds later, to first order.
+    /// The frame of a ground station moving as `a`, with gravity `g e3`.
+    pub fn of(a: &crate::physics::environment::AnchorMotion, g: f64) -> Self {
+        Self {
+            gravity: E3 * g - a.a,
+            gravity_rate: -a.j,
+            gravity_accel: -a.s,
+        }
+    }
+
+    /// The apparent gravity `tau` seconds later, to second order (exact
+    /// for the second differences of the feedforward).
     pub fn gravity_at(&self, tau: f64) -> V3 {
-        self.gravity + self.gravity_rate * tau
+        self.gravity + self.gravity_rate * tau + self.gravity_accel * (0.5 * tau * tau)
     }
 }
 
@@ -340,11 +401,8 @@ impl Controller {
                 if full {
                     // (eqn fi), as the plant will apply it.
                     let f = -out.u_cmd.dot(&(s.r * E3));
-                    let bounded = limits.max_thrust.map_or(f, |max| f.clamp(-max, max));
-                    let thrust = feedforward::AppliedThrust {
-                        f: bounded,
-                        clipped: bounded != f,
-                    };
+                    let (bounded, clipped) = limits.bound_f(f);
+                    let thrust = feedforward::AppliedThrust { f: bounded, clipped };
                     let h = attitude::FEEDFORWARD_H;
                     let [um, up] = self.predicted_thrusts(model, t, s, &out.u_cmd, thrust, h);
                     let a = attitude::control(
@@ -361,6 +419,7 @@ impl Controller {
                     out.e_big_omega = a.e_omega.norm();
                     out.r_c = Some(a.r_c);
                     out.omega_c = Some(a.omega_c);
+                    out.omega_c_dot = Some(a.omega_c_dot);
                 } else {
                     out.u = out.u_cmd;
                 }
@@ -381,28 +440,15 @@ impl Controller {
             }
         };
         if full {
-            if let Some(max) = limits.max_thrust
-                && out.f.abs() > max
-            {
-                out.f = out.f.clamp(-max, max);
-                out.saturated = true;
-            }
-            if let Some(max) = limits.max_moment {
-                let nm = out.moment.norm();
-                if nm > max {
-                    out.moment *= max / nm;
-                    out.saturated = true;
-                }
-            }
+            let (f, moment, clipped) = limits.apply_full(out.f, out.moment);
+            out.f = f;
+            out.moment = moment;
+            out.saturated = clipped;
             out.u = -(s.r * E3) * out.f;
         } else {
-            if let Some(max) = limits.max_thrust {
-                let nu = out.u.norm();
-                if nu > max {
-                    out.u *= max / nu;
-                    out.saturated = true;
-                }
-            }
+            let (u, clipped) = limits.apply_simplified(out.u);
+            out.u = u;
+            out.saturated = clipped;
             out.f = out.u.norm();
         }
         out
@@ -425,6 +471,7 @@ impl ControlOutput {
             tension_d: None,
             r_c: None,
             omega_c: None,
+            omega_c_dot: None,
             stabilizing: false,
             saturated: false,
         }

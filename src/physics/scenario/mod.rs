@@ -9,12 +9,13 @@
 //! `[controller.attitude]` `kR = 0.5, kOmega = 0.12, eps = 0.2, b1d = [0, 1, 0]`;
 //! `[controller.flexible]` `kx = 4, kv = 4, delta = 0.01, gamma = 1,
 //! switch_time = 3, lqr_q = 1, lqr_r = 1`; `[controller.open_loop]`
-//! `thrust = −m_T g e3`, `f = m_T g`, `moment = 0`; no actuator limits.
+//! `thrust = −m_T g e3`, `f = m_T g`, `moment = 0`; `[quadrotor]`
+//! `min_thrust = 0` (f ≥ 0), no upper actuator limits.
 
 use super::controller::{
     AttitudeGains, ControllerConfig, FlexibleGains, Limits, Mode, ModelKind, OpenLoop, TautGains,
 };
-use super::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
+use super::environment::Environment;
 use super::hanging::{HangingError, hanging_directions};
 use super::model::Model;
 use super::so3::{V3, rotation_from_quaternion};
@@ -22,6 +23,13 @@ use super::state::State;
 use super::trajectory::DirectionTrajectory;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+mod environment;
+pub use environment::{
+    AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GUST_INTENSITY, DEFAULT_GUST_LENGTH,
+    DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection, HarmonicSection, WindSection,
+};
+use environment::environment;
 
 /// The most links a scenario may ask for.
 pub const MAX_LINKS: usize = 100_000;
@@ -49,6 +57,9 @@ pub struct ScenarioFile {
 pub struct QuadrotorSection {
     pub mass: f64,
     pub inertia: [f64; 3],
+    /// Lower bound on f, N (default 0: rotors push, they cannot pull).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_thrust: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_thrust: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -164,71 +175,6 @@ pub struct SimulationSection {
     pub dt: f64,
     pub duration: f64,
 }
-
-/// `[environment]` (SPEC §6).
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EnvironmentSection {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub air_density: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind: Option<WindSection>,
-}
-
-/// `[environment.wind]` (SPEC §6).
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WindSection {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mean: Option<[f64; 3]>,
-    /// An extension of SPEC §6, so that `sweep` can vary one number: the
-    /// mean wind as `speed · direction/‖direction‖` (instead of `mean`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub speed: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub direction: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub reference_height: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shear_exponent: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub turbulence: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub intensity: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub length_scale: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seed: Option<i64>,
-}
-
-/// `[anchor]` (SPEC §6; `acceleration` is an extension).
-#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AnchorSection {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub acceleration: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub harmonic: Vec<HarmonicSection>,
-}
-
-/// `[[anchor.harmonic]]`: `p0 += amplitude·sin(2πt/period + phase)`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HarmonicSection {
-    pub amplitude: [f64; 3],
-    pub period: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub phase: Option<f64>,
-}
-
-/// Defaults of SPEC §6 for omitted keys.
-pub const DEFAULT_AIR_DENSITY: f64 = 1.225;
-pub const DEFAULT_REFERENCE_HEIGHT: f64 = 10.0;
-pub const DEFAULT_GUST_INTENSITY: f64 = 1.0;
-pub const DEFAULT_GUST_LENGTH: f64 = 50.0;
-pub const DEFAULT_TETHER_CD: f64 = 1.2;
 
 // The defaults of the gain tables are the controllers' own defaults
 // ([`TautGains::default`] and the others): one source for the scenario, the
@@ -384,7 +330,7 @@ impl Scenario {
             .into_iter()
             .collect();
         let (dt, duration) = simulation(&file.simulation)?;
-        let environment = environment(&file)?;
+        let environment = environment(&file, model.tether_length())?;
         Ok(Self {
             name: file.name.clone(),
             model,
@@ -432,11 +378,31 @@ fn quadrotor(
             ));
         }
     }
+    let max_thrust = q
+        .max_thrust
+        .map(|v| positive("[quadrotor] max_thrust", v))
+        .transpose()?;
+    let min_thrust = match q.min_thrust {
+        None => 0.0,
+        Some(v) if !v.is_finite() => {
+            return err(
+                "[quadrotor] min_thrust",
+                format!("must be a finite number, got {v}"),
+            );
+        }
+        Some(v) => match max_thrust {
+            Some(max) if v >= max => {
+                return err(
+                    "[quadrotor] min_thrust",
+                    format!("must be < max_thrust = {max}, got {v}"),
+                );
+            }
+            _ => v,
+        },
+    };
     let limits = Limits {
-        max_thrust: q
-            .max_thrust
-            .map(|v| positive("[quadrotor] max_thrust", v))
-            .transpose()?,
+        min_thrust,
+        max_thrust,
         max_moment: q
             .max_moment
             .map(|v| positive("[quadrotor] max_moment", v))
@@ -726,157 +692,6 @@ fn simulation(sim: &SimulationSection) -> Result<(f64, f64), ScenarioError> {
         );
     }
     Ok((dt, duration))
-}
-
-/// A number ≥ 0 (a density, a diameter, an intensity).
-fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
-    if !v.is_finite() {
-        return err(key, format!("must be a finite number, got {v}"));
-    }
-    if v < 0.0 {
-        return err(key, format!("must be ≥ 0, got {v}"));
-    }
-    Ok(v)
-}
-
-/// `[environment]`, `[environment.wind]`, the drag keys of `[tether]` and
-/// `[quadrotor]`, and `[anchor]` (SPEC §6), in the order of the file.
-fn environment(file: &ScenarioFile) -> Result<Environment, ScenarioError> {
-    let drag_area = file
-        .quadrotor
-        .drag_area
-        .map(|v| non_negative("[quadrotor] drag_area", v))
-        .transpose()?
-        .unwrap_or(0.0);
-    let diameter = file
-        .tether
-        .diameter
-        .map(|v| non_negative("[tether] diameter", v))
-        .transpose()?
-        .unwrap_or(0.0);
-    let cd = file
-        .tether
-        .drag_coefficient
-        .map(|v| non_negative("[tether] drag_coefficient", v))
-        .transpose()?
-        .unwrap_or(DEFAULT_TETHER_CD);
-    let section = file.environment.clone().unwrap_or_default();
-    let air_density = section
-        .air_density
-        .map(|v| non_negative("[environment] air_density", v))
-        .transpose()?
-        .unwrap_or(DEFAULT_AIR_DENSITY);
-    let wind = wind(&section.wind.unwrap_or_default())?;
-    let anchor = anchor(&file.anchor.clone().unwrap_or_default())?;
-    Ok(Environment {
-        air_density,
-        wind,
-        tether_diameter: diameter,
-        tether_cd: cd,
-        vehicle_drag_area: drag_area,
-        anchor,
-    })
-}
-
-fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
-    const T: &str = "[environment.wind]";
-    let mean = match (w.mean, w.speed, w.direction) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return err(
-                &format!("{T} mean"),
-                "give either mean or speed (with direction), not both",
-            );
-        }
-        (Some(v), None, None) => finite3(&format!("{T} mean"), &v)?,
-        (None, speed, direction) => {
-            let speed = speed
-                .map(|v| non_negative(&format!("{T} speed"), v))
-                .transpose()?
-                .unwrap_or(0.0);
-            let dir = direction
-                .map(|d| unit3(&format!("{T} direction"), &d))
-                .transpose()?
-                .unwrap_or_else(V3::x);
-            dir * speed
-        }
-    };
-    let reference_height = w
-        .reference_height
-        .map(|v| positive(&format!("{T} reference_height"), v))
-        .transpose()?
-        .unwrap_or(DEFAULT_REFERENCE_HEIGHT);
-    let shear_exponent = w
-        .shear_exponent
-        .map(|v| non_negative(&format!("{T} shear_exponent"), v))
-        .transpose()?
-        .unwrap_or(0.0);
-    let intensity = w
-        .intensity
-        .map(|v| non_negative(&format!("{T} intensity"), v))
-        .transpose()?
-        .unwrap_or(DEFAULT_GUST_INTENSITY);
-    let length_scale = w
-        .length_scale
-        .map(|v| positive(&format!("{T} length_scale"), v))
-        .transpose()?
-        .unwrap_or(DEFAULT_GUST_LENGTH);
-    let seed = match w.seed {
-        Some(s) if s < 0 => return err(&format!("{T} seed"), format!("must be ≥ 0, got {s}")),
-        Some(s) => s as u64,
-        None => 0,
-    };
-    let gusts = match w.turbulence.as_deref() {
-        None | Some("none") => None,
-        Some("dryden") if intensity == 0.0 => None,
-        Some("dryden") => Some(Gusts::dryden(intensity, length_scale, &mean, seed)),
-        Some(other) => {
-            return err(
-                &format!("{T} turbulence"),
-                format!("must be \"none\" or \"dryden\", got \"{other}\""),
-            );
-        }
-    };
-    Ok(Wind {
-        mean,
-        reference_height,
-        shear_exponent,
-        gusts,
-    })
-}
-
-fn anchor(a: &AnchorSection) -> Result<Anchor, ScenarioError> {
-    let velocity = a
-        .velocity
-        .map(|v| finite3("[anchor] velocity", &v))
-        .transpose()?
-        .unwrap_or_else(V3::zeros);
-    let acceleration = a
-        .acceleration
-        .map(|v| finite3("[anchor] acceleration", &v))
-        .transpose()?
-        .unwrap_or_else(V3::zeros);
-    let harmonics = a
-        .harmonic
-        .iter()
-        .enumerate()
-        .map(|(k, h)| {
-            let key = |name: &str| format!("[[anchor.harmonic]] #{} {name}", k + 1);
-            let phase = h.phase.unwrap_or(0.0);
-            if !phase.is_finite() {
-                return err(&key("phase"), format!("must be finite, got {phase}"));
-            }
-            Ok(AnchorHarmonic {
-                amplitude: finite3(&key("amplitude"), &h.amplitude)?,
-                period: positive(&key("period"), h.period)?,
-                phase,
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    Ok(Anchor {
-        velocity,
-        acceleration,
-        harmonics,
-    })
 }
 
 /// Parsing TOML text failed.
