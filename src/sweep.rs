@@ -345,7 +345,11 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
             .unwrap_or(f64::NAN),
         max_tension: max_t,
         lateral_rms: if k > 0 {
-            let x3 = if n >= 4 { (s3 / k as f64).sqrt() } else { f64::NAN };
+            let x3 = if n >= 4 {
+                (s3 / k as f64).sqrt()
+            } else {
+                f64::NAN
+            };
             ((s1 / k as f64).sqrt(), x3)
         } else {
             (f64::NAN, f64::NAN)

@@ -144,7 +144,11 @@ fn attitude_error_vanishes_for_a_fixed_direction_with_three_links() {
     );
     // 3.2e-12 measured (the second differences of the old feedforward
     // floored it near 4e-8).
-    assert!(last.control.e_r < 3e-11, "e_R(6 s) = {:e}", last.control.e_r);
+    assert!(
+        last.control.e_r < 3e-11,
+        "e_R(6 s) = {:e}",
+        last.control.e_r
+    );
 }
 
 /// The controller's `Ω_c` against `R_c` recorded along the run at dt = 1e-4
@@ -394,7 +398,10 @@ fn check_omega_c_dot(s: &Scenario, duration: f64) -> f64 {
 
 #[test]
 fn omega_c_dot_matches_the_recorded_omega_c() {
-    for (name, duration) in [("fig3-taut-n5-T10.toml", 0.2), ("fig5-flexible-n5.toml", 0.2)] {
+    for (name, duration) in [
+        ("fig3-taut-n5-T10.toml", 0.2),
+        ("fig5-flexible-n5.toml", 0.2),
+    ] {
         let worst = check_omega_c_dot(&edited(name, &[]), duration);
         eprintln!("{name}: Ω̇_c agrees to {worst:.1e} relative");
         assert!(worst < 1e-4, "{name}: Ω̇_c off by {worst:e} relative");
@@ -412,8 +419,15 @@ fn a_fast_heave_does_not_floor_the_attitude_error() {
         .replace("diameter = 0.004", "diameter = 0.0");
     text = text.replace("duration = 20.0", "duration = 8.0");
     let s = Scenario::from_toml(&text).unwrap();
-    assert!(!s.environment.drags(), "no drag: the controller knows every load");
+    assert!(
+        !s.environment.drags(),
+        "no drag: the controller knows every load"
+    );
     let last = run(&s, 8.0, |_| {});
     eprintln!("heave 0.5 m / 2 s: e_R(8 s) = {:.2e}", last.control.e_r);
-    assert!(last.control.e_r < 5e-10, "e_R(8 s) = {:e}", last.control.e_r);
+    assert!(
+        last.control.e_r < 5e-10,
+        "e_R(8 s) = {:e}",
+        last.control.e_r
+    );
 }

@@ -607,7 +607,10 @@ fn the_energy_balance_closes_from_the_csv_alone() {
             "{name}: ∫|P| dt = {moved:.3} J, anchor's work {anchor_work:.3} J, worst |ΔE − W| = {worst:.2e} J ({rel:.1e})"
         );
         assert!(moved > 1.0, "{name}: little work was done: {moved}");
-        assert!(rel < bound, "{name}: the balance is off by {rel:e} of the work");
+        assert!(
+            rel < bound,
+            "{name}: the balance is off by {rel:e} of the work"
+        );
         if name.starts_with("truck") || name.starts_with("ship") {
             // Without the ground station's power the balance would not close.
             assert!(anchor_work.abs() > 1e3 * worst, "{name}: {anchor_work}");
@@ -664,7 +667,10 @@ fn tether_drag_on_a_spinning_link_is_its_integral() {
         "drag {:.4} N: 3-point Gauss off by {e3p:.1e} N, 1-point by {e1p:.1e} N",
         force.norm()
     );
-    assert!(e1p > 1e-2 * force.norm(), "the test needs a curved integrand: {e1p}");
+    assert!(
+        e1p > 1e-2 * force.norm(),
+        "the test needs a curved integrand: {e1p}"
+    );
     assert!(e3p < 1e-5 * force.norm(), "{e3p}");
     let gauss_moment = loads.moment[0] - weight * 0.5;
     assert!((gauss_moment - moment_arm).norm() < 1e-5 * moment_arm.norm());
@@ -713,6 +719,9 @@ fn the_gust_corner_uses_the_local_mean_speed_at_the_vehicle() {
     let s = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"));
     let g = s.environment.wind.gusts.as_ref().expect("gusts");
     let local = 8.0 * 0.5f64.powf(0.25);
-    println!("local mean at 5 m: {local:.3} m/s, at 10 m: 8 m/s; gusts carried at {:.3}", g.speed);
+    println!(
+        "local mean at 5 m: {local:.3} m/s, at 10 m: 8 m/s; gusts carried at {:.3}",
+        g.speed
+    );
     assert!((g.speed - local).abs() < 1e-12, "{} vs {local}", g.speed);
 }

@@ -104,8 +104,8 @@ fn a_constant_signal_is_drawn_where_expected() {
             "5".into(),
             "0".into(),
         ]);
-        // anchor, wind, drag power (SPEC §6).
-        line.extend(std::iter::repeat_n("0".to_string(), 7));
+        // anchor, wind, drag, thrust and anchor power (SPEC §6).
+        line.extend(std::iter::repeat_n("0".to_string(), 9));
         csv.push_str(&line.join(","));
         csv.push('\n');
     }

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tetherquad as tq
-from conftest import SCENARIOS, assert_bitwise_equal
+from conftest import SCENARIOS, SHIPPED, assert_bitwise_equal
 
 
 def run(sim, steps):
@@ -18,18 +18,16 @@ def run(sim, steps):
     return {k: np.array([r[k] for r in rows]) for k in rows[0]}
 
 
-@pytest.mark.parametrize(
-    "name, values",
-    [
-        ("fig2-taut-n1.toml", {}),
-        ("fig3-taut-n5-T10.toml", {}),
-        # Wind and drag, and a truck that speeds up (its apparent gravity).
-        ("truck-taut-n10.toml", {"anchor.acceleration": [1.0, 0.5, 0.0]}),
-        ("wind-taut-n5.toml", {}),
-    ],
-)
-def test_the_taut_controller_through_python_reproduces_its_run(name, values):
-    sc = tq.Scenario.load(SCENARIOS / name).with_values({"simulation.duration": 0.4, **values})
+# Every shipped scenario, run past its Section IV switch (3 s) where it has
+# one, plus a truck that speeds up (its apparent gravity).
+CASES = [(name, {}) for name in SHIPPED] + [("truck-taut-n10.toml", {"anchor.acceleration": [1.0, 0.5, 0.0]})]
+
+
+@pytest.mark.parametrize("name, values", CASES)
+def test_the_builtin_controller_through_python_reproduces_its_run(name, values):
+    sc = tq.Scenario.load(SCENARIOS / name)
+    duration = 3.1 if sc.mode == "flexible" else 0.4
+    sc = sc.with_values({"simulation.duration": duration, **values})
     native = tq.simulate(sc)
     builtin = tq.Controller(sc)
     calls = []
@@ -42,6 +40,19 @@ def test_the_taut_controller_through_python_reproduces_its_run(name, values):
     assert_bitwise_equal(got, native, name)
     # Four RK4 stages a step, plus one evaluation per sample.
     assert len(calls) == 4 * sc.steps + sc.steps + 1
+
+
+def test_the_controller_decides_its_law_at_the_step_it_is_given():
+    # Fig. 5 one stage before its switch: the stage at t = 3.0 of the step
+    # that began at 2.999 still tracks; a step that begins at 3.0 stabilizes.
+    sc = tq.Scenario.shipped("fig5-flexible-n5")
+    sim = tq.Simulation(sc)
+    state = sim.state()
+    c = tq.Controller(sc)
+    tracking = c.evaluate(3.0, {**state, "t_step": 2.999})
+    stabilizing = c.evaluate(3.0, {**state, "t_step": 3.0})
+    assert tracking["f"] != stabilizing["f"]
+    assert c.evaluate(3.0, state)["f"] == stabilizing["f"]  # no t_step: decided at t
 
 
 def test_zeros_reproduce_mode_none():
@@ -181,3 +192,26 @@ def test_state_round_trips_and_bad_states_are_refused():
         with pytest.raises(exc):
             sim.set_state(bad)
     assert np.array_equal(sim.state()["q"], s["q"])
+
+
+def test_unknown_keys_and_incomplete_states_are_refused_by_name():
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10")
+    sim = tq.Simulation(sc)
+    s = sim.state()
+    with pytest.raises(ValueError, match="'qq'"):
+        sim.set_state({"qq": s["q"]})
+    # x and v follow from q and omega: a value that disagrees is refused, one
+    # that agrees (the dict state() gave) is accepted.
+    sim.set_state(s)
+    with pytest.raises(ValueError, match=r"state\['x'\]"):
+        sim.set_state({**s, "x": s["x"] + 1.0})
+    c = tq.Controller(sc)
+    with pytest.raises(ValueError, match="'q'"):
+        c(0.0, {"x": 1})
+    for missing in ["q", "omega", "R", "Omega"]:
+        with pytest.raises(ValueError, match=repr(missing)):
+            c(0.0, {k: v for k, v in s.items() if k != missing})
+    with pytest.raises(ValueError, match="'bogus'"):
+        c(0.0, {**s, "bogus": 1.0})
+    f, m = c(0.0, s)
+    assert np.isfinite(f) and np.all(np.isfinite(m))

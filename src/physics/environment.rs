@@ -219,7 +219,8 @@ impl Gusts {
         let highest = lowest * ratio.powi(bands as i32);
         let components = std::array::from_fn(|axis| {
             let harmonic = |lo: f64, hi: f64, omega: f64, phase: f64| {
-                let fraction = variance_below(axis, hi / corner) - variance_below(axis, lo / corner);
+                let fraction =
+                    variance_below(axis, hi / corner) - variance_below(axis, lo / corner);
                 GustHarmonic {
                     amplitude: sigma * (2.0 * fraction).sqrt(),
                     omega,
@@ -359,15 +360,7 @@ impl Environment {
     /// The cross-flow drag on a link from `x` (inertial, moving at `v`)
     /// along `q` (`q̇`), length `l`, by [`GAUSS`]: the 3 point forces
     /// `l w_k ½ρC_d d ‖v⊥‖ v⊥` at `s_k`, summed.
-    fn link_drag(
-        &mut self,
-        x: &V3,
-        v: &V3,
-        q: &V3,
-        qdot: &V3,
-        l: f64,
-        t: f64,
-    ) -> LinkDrag {
+    fn link_drag(&mut self, x: &V3, v: &V3, q: &V3, qdot: &V3, l: f64, t: f64) -> LinkDrag {
         let cl = self.tether_drag();
         let mut d = LinkDrag {
             force: V3::zeros(),
@@ -570,7 +563,9 @@ mod tests {
             // The tails' frequencies lie in their bands.
             let corner = g.speed / g.length_scale;
             assert!(hs[48].omega > 0.0 && hs[48].omega <= corner / 64.0 * (1.0 + 1e-12));
-            assert!(hs[49].omega >= corner * 64.0 * (1.0 - 1e-12) && hs[49].omega <= corner * 128.0);
+            assert!(
+                hs[49].omega >= corner * 64.0 * (1.0 - 1e-12) && hs[49].omega <= corner * 128.0
+            );
         }
         // The longitudinal axis lies along the horizontal mean wind.
         assert!((g.axes[0] - V3::new(0.6, 0.8, 0.0)).norm() < 1e-15);
@@ -579,7 +574,12 @@ mod tests {
         let slow = Gusts::dryden(1.5, 50.0, &V3::new(6.0, 8.0, 0.0), 4.0, 3);
         assert_eq!(slow.speed, 4.0);
         for (a, b) in slow.components[1].iter().zip(&g.components[1]) {
-            assert!((a.omega / b.omega - 0.4).abs() < 1e-12, "{} vs {}", a.omega, b.omega);
+            assert!(
+                (a.omega / b.omega - 0.4).abs() < 1e-12,
+                "{} vs {}",
+                a.omega,
+                b.omega
+            );
         }
     }
 

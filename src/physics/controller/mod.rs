@@ -402,7 +402,10 @@ impl Controller {
                     // (eqn fi), as the plant will apply it.
                     let f = -out.u_cmd.dot(&(s.r * E3));
                     let (bounded, clipped) = limits.bound_f(f);
-                    let thrust = feedforward::AppliedThrust { f: bounded, clipped };
+                    let thrust = feedforward::AppliedThrust {
+                        f: bounded,
+                        clipped,
+                    };
                     let h = attitude::FEEDFORWARD_H;
                     let [um, up] = self.predicted_thrusts(model, t, s, &out.u_cmd, thrust, h);
                     let a = attitude::control(

@@ -118,7 +118,13 @@ pub(super) fn environment(file: &ScenarioFile, height: f64) -> Result<Environmen
     if let Some(g) = &wind.gusts {
         // SPEC §6: the spectrum at the local mean speed at the vehicle.
         let local = wind.mean_at(height).norm();
-        wind.gusts = Some(Gusts::dryden(g.sigma, g.length_scale, &wind.mean, local, g.seed));
+        wind.gusts = Some(Gusts::dryden(
+            g.sigma,
+            g.length_scale,
+            &wind.mean,
+            local,
+            g.seed,
+        ));
     }
     Ok(Environment {
         air_density,
@@ -180,7 +186,13 @@ fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
     let gusts = match w.turbulence.as_deref() {
         None | Some("none") => None,
         Some("dryden") if intensity == 0.0 => None,
-        Some("dryden") => Some(Gusts::dryden(intensity, length_scale, &mean, mean.norm(), seed)),
+        Some("dryden") => Some(Gusts::dryden(
+            intensity,
+            length_scale,
+            &mean,
+            mean.norm(),
+            seed,
+        )),
         Some(other) => {
             return err(
                 &format!("{T} turbulence"),

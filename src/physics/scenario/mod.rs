@@ -25,11 +25,11 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 mod environment;
+use environment::environment;
 pub use environment::{
     AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GUST_INTENSITY, DEFAULT_GUST_LENGTH,
     DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection, HarmonicSection, WindSection,
 };
-use environment::environment;
 
 /// The most links a scenario may ask for.
 pub const MAX_LINKS: usize = 100_000;
