@@ -818,7 +818,7 @@ fn read_state(
                     "q, omega, R, Omega (x, v derived)"
                 };
                 return Err(value_error(format!(
-                    "state has no key {key:?}: its keys are {known}"
+                    "state has no key '{key}': its keys are {known}"
                 )));
             }
         }
@@ -827,11 +827,37 @@ fn read_state(
         && let Some(k) = STATE_KEYS.iter().find(|k| !d.contains(**k).unwrap_or(false))
     {
         return Err(value_error(format!(
-            "state[{k:?}] is missing: a controller needs the whole state (q, omega, R, Omega)"
+            "state['{k}'] is missing: a controller needs the whole state (q, omega, R, Omega)"
         )));
     }
     let n = out.n();
     let mut next = out.clone();
+    if let Some(q) = d.get_item("q")? {
+        let q = vec3s(&q, "state['q']", n)?;
+        for (i, v) in q.iter().enumerate() {
+            if !(v.iter().all(|x| x.is_finite()) && v.norm() > 1e-12) {
+                return Err(value_error(format!(
+                    "state['q'][{i}] must be a finite non-zero vector, got {:?}",
+                    [v.x, v.y, v.z]
+                )));
+            }
+        }
+        next.q = q;
+    }
+    if let Some(w) = d.get_item("omega")? {
+        next.omega = vec3s(&w, "state['omega']", n)?;
+    }
+    if let Some(r) = d.get_item("R")? {
+        let rows = vec3s(&r, "state['R']", 3)?;
+        next.r = M3::from_rows(&[
+            rows[0].transpose(),
+            rows[1].transpose(),
+            rows[2].transpose(),
+        ]);
+    }
+    if let Some(w) = d.get_item("Omega")? {
+        next.big_omega = vec3(&w, "state['Omega']")?;
+    }
     if !next.is_finite() {
         return Err(value_error("the state must be finite"));
     }

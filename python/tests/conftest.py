@@ -80,3 +80,13 @@ def with_(text, table, key, value):
 
 def add(text, table, line):
     return text.replace(f"[{table}]\n", f"[{table}]\n{line}\n")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Under CI (`.ci/run` sets CI) a skipped test fails the run: a skip
+    there hides a test that should have run (a missing package, a core)."""
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    skipped = reporter.stats.get("skipped", []) if reporter else []
+    if os.environ.get("CI") and skipped and session.exitstatus == 0:
+        reporter.write_line(f"CI: {len(skipped)} test(s) skipped; under CI every test must run", red=True)
+        session.exitstatus = 1

@@ -6,86 +6,47 @@ import numpy as np
 import pytest
 
 import tetherquad as tq
-from conftest import SCENARIOS, add, with_
+import tomllib
 
-BASE = (SCENARIOS / "fig2-taut-n1.toml").read_text()
-FLEX = (SCENARIOS / "fig5-flexible-n5.toml").read_text()
+from conftest import REPO, SCENARIOS, add, with_
 
-
-def flex(key, v):
-    return with_(FLEX, "controller.flexible", key, v)
-
-
-def open_loop(line):
-    return with_(BASE, "controller", "mode", '"open-loop"') + "[controller.open_loop]\n" + line + "\n"
-
-
-b = BASE
-CASES = {
-    "missing section": b.replace("[simulation]\ndt = 0.001\nduration = 10.0\n", ""),
-    "unknown key": add(b, "tether", "colour = 3"),
-    "unknown table": b + "[wind]\nspeed = 3.0\n",
-    "wrong type": with_(b, "quadrotor", "mass", '"heavy"'),
-    "nan": with_(b, "quadrotor", "mass", "nan"),
-    "inf": with_(b, "simulation", "dt", "inf"),
-    "mass <= 0": with_(b, "quadrotor", "mass", "-1.0"),
-    "zero inertia": with_(b, "quadrotor", "inertia", "[0.0, 0.0043, 0.0103]"),
-    "tether mass 0": with_(b, "tether", "mass", "0.0"),
-    "tether length < 0": with_(b, "tether", "length", "-5.0"),
-    "n = 0": with_(b, "tether", "links", "0"),
-    "n absurd": with_(b, "tether", "links", "100000000"),
-    "n negative": with_(b, "tether", "links", "-3"),
-    "directions wrong length": with_(b, "initial", "directions", "[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]"),
-    "zero direction": with_(b, "initial", "directions", "[[0.0, 0.0, 0.0]]"),
-    "omega wrong length": with_(b, "initial", "angular_velocities", "[]"),
-    "non-unit quaternion": add(b, "initial", "attitude = [1.0, 1.0, 0.0, 0.0]"),
-    "hanging out of reach": with_(b, "initial", "directions", None).replace(
-        "[initial]\n", "[initial]\nhanging = [6.0, 0.0, 0.0]\n"
-    ),
-    "hanging and directions": add(b, "initial", "hanging = [1.0, 0.0, 0.0]"),
-    "kq <= 0": with_(b, "controller.taut", "kq", "0.0"),
-    "kw < 0": with_(b, "controller.taut", "kw", "-1.0"),
-    "tension <= 0": with_(b, "controller.taut", "tension", "0.0"),
-    "kR <= 0": with_(b, "controller.attitude", "kR", "-0.5"),
-    "eps <= 0": with_(b, "controller.attitude", "eps", "0.0"),
-    "b1d zero": with_(b, "controller.attitude", "b1d", "[0.0, 0.0, 0.0]"),
-    "bad mode": with_(b, "controller", "mode", '"hover"'),
-    "bad model": with_(b, "controller", "model", '"exact"'),
-    "bad trajectory": with_(b, "controller.taut", "trajectory", '"circle"'),
-    "flexible with n=1": with_(b, "controller", "mode", '"flexible"'),
-    "dt <= 0": with_(b, "simulation", "dt", "0.0"),
-    "duration <= 0": with_(b, "simulation", "duration", "-10.0"),
-    "max_thrust <= 0": add(b, "quadrotor", "max_thrust = 0.0"),
-    "not toml": "this is [not toml",
-    "max_moment <= 0": add(b, "quadrotor", "max_moment = 0.0"),
-    "max_moment < 0": add(b, "quadrotor", "max_moment = -1.0"),
-    "max_moment nan": add(b, "quadrotor", "max_moment = nan"),
-    "kx = 0": flex("kx", "0.0"),
-    "kx < 0": flex("kx", "-4.0"),
-    "kv < 0": flex("kv", "-1.0"),
-    "delta = 0": flex("delta", "0.0"),
-    "delta = 1": flex("delta", "1.0"),
-    "delta > 1": flex("delta", "1.5"),
-    "delta < 0": flex("delta", "-0.01"),
-    "delta nan": flex("delta", "nan"),
-    "lqr_q = 0": flex("lqr_q", "0.0"),
-    "lqr_q < 0": flex("lqr_q", "-1.0"),
-    "lqr_r = 0": flex("lqr_r", "0.0"),
-    "switch_time < 0": flex("switch_time", "-1.0"),
-    "switch_time nan": flex("switch_time", "nan"),
-    "switch_time inf": flex("switch_time", "inf"),
-    "thrust nan": open_loop("thrust = [0.0, 0.0, nan]"),
-    "thrust inf": open_loop("thrust = [inf, 0.0, -10.0]"),
-    "f nan": open_loop("f = nan"),
-    "f inf": open_loop("f = inf"),
-    "f -inf": open_loop("f = -inf"),
-    "moment nan": open_loop("moment = [0.0, nan, 0.0]"),
-    "moment inf": open_loop("moment = [0.0, 0.0, -inf]"),
-}
+def load_cases():
+    """The bad files of tests/data/bad-scenarios.toml, the table the CLI's
+    tests (tests/cli.rs) read too: {what: text}."""
+    table = tomllib.loads((REPO / "tests" / "data" / "bad-scenarios.toml").read_text())
+    cases = {}
+    for c in table["case"]:
+        text = (SCENARIOS / c.get("base", "fig2-taut-n1.toml")).read_text()
+        for edit in c["edits"]:
+            ((op, a),) = edit.items()
+            if op == "set":
+                text = with_(text, a[0], a[1], a[2])
+            elif op == "unset":
+                text = with_(text, a[0], a[1], None)
+            elif op == "add":
+                assert f"[{a[0]}]\n" in text, a
+                text = add(text, a[0], a[1])
+            elif op == "append":
+                text = text + a[0]
+            elif op == "replace":
+                assert a[0] in text, a
+                text = text.replace(a[0], a[1], 1)
+            elif op == "text":
+                text = a[0]
+            else:
+                raise AssertionError(f"unknown edit {op}")
+        cases[c["what"]] = text
+    return cases
 
 
-def test_the_table_has_every_case_of_the_cli_tests():
-    assert len(CASES) == 57
+CASES = load_cases()
+
+
+def test_the_table_has_the_cases_of_every_section():
+    # The environment's keys (SPEC §6) and the actuator limits are in it.
+    assert len(CASES) >= 76
+    assert any("anchor.harmonic" in t for t in CASES.values())
+    assert "min_thrust nan" in CASES
 
 
 @pytest.mark.parametrize("what", list(CASES))

@@ -57,3 +57,79 @@ def test_bad_options_are_refused():
         TetherEnv(action="torque")
     with pytest.raises(ValueError):
         TetherEnv(tq.Scenario.shipped("fig2-taut-n1").with_values({"controller.mode": "none"}))
+
+
+@pytest.mark.parametrize("name", [p.removesuffix(".toml") for p in __import__("conftest").SHIPPED])
+def test_the_papers_controller_alone_runs_every_shipped_scenario_to_its_end(name):
+    # A zero residual is the paper's controller: it recovers from the
+    # figures' 7 m initial error, so nothing may end the episode early.
+    sc = tq.Scenario.shipped(name)
+    env = TetherEnv(sc, init_noise=0.0, control_dt=0.02)
+    env.reset(seed=0)
+    steps, term, trunc = 0, False, False
+    while not (term or trunc):
+        _, r, term, trunc, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+        steps += 1
+        assert np.isfinite(r)
+    assert trunc and not term, f"{name}: ended at t = {info['t']}"
+    assert abs(info["t"] - sc.duration) < 1e-9 and steps == round(sc.duration / 0.02)
+
+
+def test_reward_is_the_tracking_and_tension_error_of_the_run():
+    # With a zero action the env's run is the scenario's: its reward at each
+    # control step follows from the CSV columns of `simulate`.
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10").with_values({"simulation.duration": 0.5})
+    env = TetherEnv(sc, init_noise=0.0, control_dt=0.01, tension_weight=0.3, action_weight=2.0)
+    env.reset(seed=0)
+    cols = tq.simulate(sc)
+    for k in range(1, 51):
+        obs, r, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
+        i = 10 * k
+        ex = np.array([cols[c][i] - cols["xd_" + c][i] for c in "xyz"])
+        et = cols["tension"][i] - cols["tension_d"][i]
+        assert r == pytest.approx(-(ex @ ex + 0.3 * et * et), rel=1e-12, abs=1e-15)
+        assert not term and trunc == (k == 50)
+    # An action costs action_weight ‖a‖² on top.
+    env.reset(seed=0)
+    a = np.array([0.1, 0.0, 0.0, 0.0], dtype=np.float32)
+    obs, r, *_ = env.step(a)
+    ex, et = obs[:3], obs[-1]
+    assert r == pytest.approx(-(ex @ ex + 0.3 * et * et + 2.0 * float(a[0]) ** 2), rel=1e-12)
+
+
+def test_a_diverging_run_terminates_with_the_penalty():
+    sc = tq.Scenario.shipped("fig2-taut-n1").with_values({"controller.attitude.eps": 0.002})
+    env = TetherEnv(sc, init_noise=0.0)
+    env.reset(seed=0)
+    for _ in range(1000):
+        obs, r, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
+        if term or trunc:
+            break
+    assert term and not trunc and r == -100.0 and "diverged" in info
+
+
+def test_a_raw_zero_action_is_hover_thrust():
+    # Raw mode: a = 0 is f = m_T g and M = 0, the open-loop run with those.
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10").with_values({"simulation.duration": 0.3})
+    env = TetherEnv(sc, action="raw", init_noise=0.0, control_dt=0.01)
+    env.reset(seed=0)
+    for _ in range(30):
+        env.step(np.zeros(4, dtype=np.float32))
+    open_loop = sc.with_values(
+        {
+            "controller.mode": "open-loop",
+            "controller.open_loop.f": sc.total_mass * sc.g,
+            "controller.open_loop.moment": [0.0, 0.0, 0.0],
+        }
+    )
+    cols = tq.simulate(open_loop)
+    x = env._sim.state()["x"]
+    assert np.array_equal(x, np.array([cols["x"][-1], cols["y"][-1], cols["z"][-1]]))
+
+
+def test_max_error_ends_an_episode_only_when_asked():
+    sc = tq.Scenario.shipped("fig2-taut-n1")
+    env = TetherEnv(sc, init_noise=0.0, max_error=5.0)
+    env.reset(seed=0)
+    _, _, term, _, _ = env.step(np.zeros(4, dtype=np.float32))
+    assert term  # it starts 7.07 m from x_d

@@ -13,8 +13,13 @@ paper's controller of the scenario (``tetherquad.Controller``), with
 ``m_T g (1 + a₀)`` about hover).
 
 Reward per step: ``−(‖x − x_d‖² + tension_weight (T − T_d)² +
-action_weight ‖a‖²)``. An episode ends (terminated) when the run diverges
-or ``‖x − x_d‖ > max_error``, and is truncated at ``episode_seconds``.
+action_weight ‖a‖²)``. An episode ends (terminated, reward −100) only when
+the simulator stops it: the run diverged (a non-finite state, or a link or
+the body spinning past the simulator's bound), which no controller can
+recover from. It is truncated at ``episode_seconds``. A large tracking
+error does not end it: the paper's figures start 7 m from ``x_d`` and the
+controller brings them in (the tether bounds ``‖x − x_d‖`` by twice its
+length anyway). Pass ``max_error`` (m) to end episodes beyond it as well.
 
 ``reset(seed=…)`` tilts every link direction of the scenario's initial
 state by Gaussian noise of ``init_noise`` (rad, roughly), drawn from the
@@ -48,7 +53,7 @@ class TetherEnv(gym.Env):
         m_scale: float = 0.02,
         tension_weight: float = 0.01,
         action_weight: float = 1e-3,
-        max_error: float = 5.0,
+        max_error: Optional[float] = None,
     ) -> None:
         if scenario is None:
             scenario = _native.Scenario.shipped("fig2-taut-n1")
@@ -72,7 +77,7 @@ class TetherEnv(gym.Env):
         self.m_scale = float(m_scale)
         self.tension_weight = float(tension_weight)
         self.action_weight = float(action_weight)
-        self.max_error = float(max_error)
+        self.max_error = None if max_error is None else float(max_error)
         n = scenario.links
         dim = 3 + 3 + 9 + 3 + 6 * n + 1
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(dim,), dtype=np.float64)
@@ -128,6 +133,8 @@ class TetherEnv(gym.Env):
             return obs, -100.0, True, False, {"t": self._sim.t, "diverged": str(e)}
         obs, ex2, et = self._observe()
         reward = -(ex2 + self.tension_weight * et * et + self.action_weight * float(self._action @ self._action))
-        terminated = bool(not np.all(np.isfinite(obs)) or ex2 > self.max_error**2)
+        terminated = bool(
+            not np.all(np.isfinite(obs)) or (self.max_error is not None and ex2 > self.max_error**2)
+        )
         truncated = bool(self._sim.t >= self.episode_seconds - 1e-9)
         return obs, float(reward), terminated, truncated, {"t": self._sim.t}

@@ -343,6 +343,11 @@ mod tests {
     #[test]
     fn avx_lanes_compute_what_they_say() {
         if !std::arch::is_x86_feature_detected!("avx2") {
+            // CI's machines have AVX2: there a skip would hide the lanes.
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "this CPU has no AVX2: CI must test the AVX2 lanes"
+            );
             println!("skipped: this CPU has no AVX2");
             return;
         }

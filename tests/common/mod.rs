@@ -55,3 +55,90 @@ pub fn probe(path: &std::path::Path) -> (u32, u32, u32) {
     };
     (field("width"), field("height"), field("nb_read_frames"))
 }
+
+/// Replaces the first line `key = …` inside `[table]` (removes it when
+/// `value` is None); panics when there is none to replace.
+pub fn with_key(text: &str, table: &str, key: &str, value: Option<&str>) -> String {
+    let mut out = Vec::new();
+    let mut in_table = false;
+    let mut done = false;
+    for line in text.lines() {
+        if line.starts_with('[') {
+            in_table = line.trim() == format!("[{table}]");
+        }
+        if in_table && !done && line.split('=').next().map(str::trim) == Some(key) {
+            done = true;
+            if let Some(v) = value {
+                out.push(format!("{key} = {v}"));
+            }
+            continue;
+        }
+        out.push(line.to_string());
+    }
+    assert!(done, "{table}.{key} not in the base scenario");
+    out.join("\n") + "\n"
+}
+
+/// One bad scenario file of `tests/data/bad-scenarios.toml`: its name, its
+/// text and what its one-line error must name.
+pub struct BadCase {
+    pub what: String,
+    pub text: String,
+    pub needle: String,
+}
+
+/// The bad scenario files that the CLI's tests and the Python package's
+/// share (`tests/data/bad-scenarios.toml`, edits of shipped scenarios).
+pub fn bad_scenarios() -> Vec<BadCase> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let table: toml::Table =
+        std::fs::read_to_string(format!("{root}/tests/data/bad-scenarios.toml"))
+            .unwrap()
+            .parse()
+            .unwrap();
+    let strs = |v: &toml::Value| -> Vec<String> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap().to_string())
+            .collect()
+    };
+    table["case"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let base = c
+                .get("base")
+                .and_then(|b| b.as_str())
+                .unwrap_or("fig2-taut-n1.toml");
+            let mut text =
+                std::fs::read_to_string(format!("{root}/assets/scenarios/{base}")).unwrap();
+            for edit in c["edits"].as_array().unwrap() {
+                let (op, args) = edit.as_table().unwrap().iter().next().unwrap();
+                let a = strs(args);
+                text = match op.as_str() {
+                    "set" => with_key(&text, &a[0], &a[1], Some(&a[2])),
+                    "unset" => with_key(&text, &a[0], &a[1], None),
+                    "add" => {
+                        let header = format!("[{}]\n", a[0]);
+                        assert!(text.contains(&header), "no [{}] to add to", a[0]);
+                        text.replacen(&header, &format!("{header}{}\n", a[1]), 1)
+                    }
+                    "append" => text + &a[0],
+                    "replace" => {
+                        assert!(text.contains(&a[0]), "nothing to replace: {:?}", a[0]);
+                        text.replacen(&a[0], &a[1], 1)
+                    }
+                    "text" => a[0].clone(),
+                    other => panic!("unknown edit {other}"),
+                };
+            }
+            BadCase {
+                what: c["what"].as_str().unwrap().into(),
+                text,
+                needle: c["needle"].as_str().unwrap().into(),
+            }
+        })
+        .collect()
+}
