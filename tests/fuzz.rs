@@ -6,13 +6,19 @@ use tetherquad::physics::controller::{Controller, Mode};
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::Simulation;
 
-/// Every shipped scenario, so that every section's keys get mutated.
-const BASES: [&str; 5] = [
+/// Every shipped scenario, so that every section's keys get mutated: the
+/// environment's (`[environment]`, `[environment.wind]`, the drag keys,
+/// `[anchor]`, `[[anchor.harmonic]]`) through the last four.
+const BASES: [&str; 9] = [
     include_str!("../assets/scenarios/fig2-taut-n1.toml"),
     include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
     include_str!("../assets/scenarios/fig4-taut-n5-T20.toml"),
     include_str!("../assets/scenarios/fig5-flexible-n5.toml"),
     include_str!("../bench/taut-n100.toml"),
+    include_str!("../assets/scenarios/wind-taut-n5.toml"),
+    include_str!("../assets/scenarios/wind-flexible-n5.toml"),
+    include_str!("../assets/scenarios/truck-taut-n10.toml"),
+    include_str!("../assets/scenarios/ship-flexible-n5.toml"),
 ];
 
 /// The `key = value` lines of a file (comments and section headers are not
@@ -82,10 +88,56 @@ fn assert_fully_valid(s: &Scenario) -> Result<(), TestCaseError> {
         }
         Mode::None => {}
     }
+    let limits = &s.controller.limits;
+    prop_assert!(limits.min_thrust.is_finite());
+    prop_assert!(
+        limits
+            .max_thrust
+            .is_none_or(|m| finite_positive(m) && m > limits.min_thrust)
+    );
+    prop_assert!(limits.max_moment.is_none_or(finite_positive));
+    // The environment (SPEC §6): densities, diameters, drag areas ≥ 0 and
+    // finite; the wind and the anchor finite; periods positive; gusts that
+    // carry a positive, finite variance at a positive speed.
+    let env = &s.environment;
+    for v in [
+        env.air_density,
+        env.tether_diameter,
+        env.tether_cd,
+        env.vehicle_drag_area,
+    ] {
+        prop_assert!(v.is_finite() && v >= 0.0, "{}", v);
+    }
+    let w = &env.wind;
+    prop_assert!(w.mean.iter().all(|v| v.is_finite()));
+    prop_assert!(finite_positive(w.reference_height));
+    prop_assert!(w.shear_exponent.is_finite() && w.shear_exponent >= 0.0);
+    if let Some(g) = &w.gusts {
+        prop_assert!(finite_positive(g.sigma) && finite_positive(g.length_scale));
+        prop_assert!(finite_positive(g.speed));
+        prop_assert!(
+            g.components
+                .iter()
+                .flatten()
+                .all(|h| h.amplitude.is_finite() && h.omega.is_finite() && h.phase.is_finite())
+        );
+    }
+    let a = &env.anchor;
+    prop_assert!(
+        a.velocity
+            .iter()
+            .chain(a.acceleration.iter())
+            .all(|v| v.is_finite())
+    );
+    for h in &a.harmonics {
+        prop_assert!(finite_positive(h.period) && h.phase.is_finite());
+        prop_assert!(h.amplitude.iter().all(|v| v.is_finite()));
+    }
     // A controller that cannot be built (e.g. an LQR that fails) is an
     // error the front ends report; a panic here is a bug.
     if let Ok(c) = Controller::new(s.controller, m, &s.initial) {
         let mut sim = Simulation::new(m.clone(), c, s.initial.clone(), s.dt);
+        sim.set_environment(env.clone());
         for _ in 0..5 {
             if sim.step().is_err() {
                 break;

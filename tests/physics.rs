@@ -634,3 +634,79 @@ fn a_spring_pull_conserves_energy_with_the_spring_and_ends_on_release() {
         / (model.total_mass() * model.g * model.tether_length());
     assert!(drift < 1e-9, "after release: drift {drift:e}");
 }
+
+/// `sweep`'s metrics against a recomputation from the run's own samples
+/// (every 10th step, as `summarize` samples): the tension range, the RMS
+/// and largest lateral deviation relative to a moving anchor, the final
+/// position error; and x_3's deviation is NaN where x_3 is the vehicle.
+#[test]
+fn sweep_metrics_are_those_of_the_recorded_run() {
+    use tetherquad::physics::run::run;
+    use tetherquad::sweep::summarize;
+    let truck = scenario("truck-taut-n10.toml");
+    let mut three = scenario("fig3-taut-n5-T10.toml");
+    three.file.tether.links = 3;
+    three.file.initial.directions = Some(vec![[1.0, 0.0, 0.0]; 3]);
+    three.file.initial.angular_velocities = Some(vec![[0.0; 3]; 3]);
+    three.file.simulation.duration = 6.0;
+    let three = Scenario::from_file(three.file.clone()).unwrap();
+    for s in [&truck, &three] {
+        let n = s.model.n();
+        let mut rows = Vec::new();
+        run::<anyhow::Error>(s, 10, |x| {
+            rows.push(x.clone());
+            Ok(())
+        })
+        .unwrap();
+        let late: Vec<_> = rows.iter().filter(|r| r.t >= 5.0 - 1e-9).collect();
+        let (lo, hi) = late.iter().fold((f64::MAX, f64::MIN), |(a, b), r| {
+            (a.min(r.tension), b.max(r.tension))
+        });
+        let lateral = |r: &tetherquad::physics::sim::Sample, p: &V3| {
+            let (p, x) = (p - r.anchor, r.x - r.anchor);
+            let d = x / x.norm();
+            (p - d * p.dot(&d)).norm()
+        };
+        let rms = |k: usize| {
+            (late
+                .iter()
+                .map(|r| lateral(r, &r.link_ends[k]).powi(2))
+                .sum::<f64>()
+                / late.len() as f64)
+                .sqrt()
+        };
+        let max_lat = late
+            .iter()
+            .flat_map(|r| r.link_ends[..n - 1].iter().map(move |p| lateral(r, p)))
+            .fold(0.0, f64::max);
+        let last = rows.last().unwrap();
+        let x_d = last.control.x_d.unwrap();
+        let got = summarize(s).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+        assert!(
+            close(got.tension_range, hi - lo),
+            "{} vs {}",
+            got.tension_range,
+            hi - lo
+        );
+        assert!(
+            close(got.max_lateral, max_lat),
+            "{} vs {max_lat}",
+            got.max_lateral
+        );
+        assert!(
+            close(got.lateral_rms.0, rms(0)),
+            "{:?} vs {}",
+            got.lateral_rms,
+            rms(0)
+        );
+        assert!(close(got.position_error, (last.x - x_d).norm()));
+        if n >= 4 {
+            assert!(close(got.lateral_rms.1, rms(2)) && got.lateral_rms.1 > 1e-3);
+        } else {
+            // x_3 is the vehicle: on the line by construction.
+            assert!(got.lateral_rms.1.is_nan(), "{:?}", got.lateral_rms);
+            assert!(rms(2) < 1e-12);
+        }
+    }
+}
