@@ -158,6 +158,13 @@ fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
             dir * speed
         }
     };
+    if !mean.norm().is_finite() {
+        let key = if w.mean.is_some() { "mean" } else { "speed" };
+        return err(
+            &format!("{T} {key}"),
+            format!("must give a finite wind speed, got {}", mean.norm()),
+        );
+    }
     let reference_height = w
         .reference_height
         .map(|v| positive(&format!("{T} reference_height"), v))
