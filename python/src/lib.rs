@@ -870,7 +870,8 @@ fn read_state(
     ] {
         if let Some(given) = d.get_item(key)? {
             let given = vec3(&given, &format!("state['{key}']"))?;
-            if !((given - derived).norm() <= scale * (1.0 + derived.norm())) {
+            let gap = (given - derived).norm();
+            if gap.is_nan() || gap > scale * (1.0 + derived.norm()) {
                 return Err(value_error(format!(
                     "state['{key}'] = {:?} disagrees with q and omega, from which it follows ({:?}): set q and omega instead",
                     [given.x, given.y, given.z],
