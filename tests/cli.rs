@@ -1012,3 +1012,23 @@ fn an_unreachable_display_is_one_plain_line() {
         "winit's source path in: {err}"
     );
 }
+
+/// `simulate --out -` writes the very CSV to stdout that `--out FILE` writes
+/// to the file, and nothing else there.
+#[test]
+fn simulate_to_stdout_writes_the_files_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("0.2"));
+    let (code, stderr, out) = simulate(dir.path(), &text);
+    assert_eq!(code, 0, "{stderr}");
+    let file = std::fs::read(&out).unwrap();
+    let o = Command::new(BIN)
+        .args(["simulate"])
+        .arg(dir.path().join("s.toml"))
+        .args(["--out", "-"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(file.len() > 1000);
+    assert!(o.stdout == file, "stdout differs from the file");
+}

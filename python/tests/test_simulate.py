@@ -2,6 +2,7 @@
 the same double, for the paper's four scenarios; a diverged run carries
 the rows the CLI leaves in its partial file."""
 
+import numpy as np
 import pytest
 
 import tetherquad as tq
@@ -70,3 +71,33 @@ def test_a_pickled_scenario_runs_the_same_bits():
         copy = pickle.loads(pickle.dumps(sc))
         assert copy.to_toml() == sc.to_toml()
         assert_bitwise_equal(tq.simulate(copy), tq.simulate(sc), name)
+
+
+def test_summarize_gives_the_metrics_of_its_own_run():
+    # Recomputed here from the CSV columns of `simulate` (every 10th row
+    # from 5 s, as the metrics sample): the tension range, the RMS lateral
+    # deviation of x_1, x_3 from the pivot–vehicle line, the final errors.
+    sc = tq.Scenario.shipped("fig3-taut-n5-T10").with_values({"simulation.duration": 6.0})
+    m = tq.summarize(sc)
+    cols = tq.simulate(sc, record_every=10)
+    late = cols["t"] >= 5.0 - 1e-9
+    assert m["status"] == "ok"
+    T = cols["tension"][late]
+    assert m["tension_range"] == pytest.approx(T.max() - T.min(), rel=1e-12)
+    assert m["max_tension"] == pytest.approx(cols["tension"][1:].max(), rel=1e-12)
+    x = np.stack([cols["x"], cols["y"], cols["z"]], axis=1)[late]
+    d = x / np.linalg.norm(x, axis=1)[:, None]
+
+    def rms(k):
+        p = np.stack([cols[f"link{k}_{c}"] for c in "xyz"], axis=1)[late]
+        lat = p - d * np.sum(p * d, axis=1)[:, None]
+        return np.sqrt(np.mean(np.sum(lat * lat, axis=1)))
+
+    assert m["rms_lateral_x1"] == pytest.approx(rms(1), rel=1e-12)
+    assert m["rms_lateral_x3"] == pytest.approx(rms(3), rel=1e-12)
+    xd = np.array([cols["xd_x"][-1], cols["xd_y"][-1], cols["xd_z"][-1]])
+    assert m["final_position_error"] == pytest.approx(np.linalg.norm(x[-1] - xd), rel=1e-12)
+    assert m["final_eq"] == cols["eq"][-1] and m["final_eR"] == cols["eR"][-1]
+    # A one-link run has no joint off the line: NaN, as the CLI's sweep writes.
+    one = tq.summarize(tq.Scenario.shipped("fig2-taut-n1").with_values({"simulation.duration": 6.0}))
+    assert np.isnan(one["rms_lateral_x1"]) and np.isnan(one["rms_lateral_x3"])
