@@ -16,30 +16,7 @@ fn base() -> String {
     .unwrap()
 }
 
-/// Replaces the first line starting with `key =` inside `[table]`.
-fn with(text: &str, table: &str, key: &str, value: Option<&str>) -> String {
-    let mut out = Vec::new();
-    let mut in_table = false;
-    let mut done = false;
-    for line in text.lines() {
-        if line.starts_with('[') {
-            in_table = line.trim() == format!("[{table}]");
-        }
-        if in_table && !done && line.split('=').next().map(str::trim) == Some(key) {
-            done = true;
-            if let Some(v) = value {
-                out.push(format!("{key} = {v}"));
-            }
-            continue;
-        }
-        out.push(line.to_string());
-    }
-    assert!(
-        done || value.is_none(),
-        "{table}.{key} not in base scenario"
-    );
-    out.join("\n") + "\n"
-}
+use common::with_key as with;
 
 /// Fig. 5: flexible, n = 5, hanging start.
 fn flexible() -> String {

@@ -49,6 +49,24 @@ fn set(text: &str, key: &str, value: &str) -> String {
     out.join("\n") + "\n"
 }
 
+/// Air of density `rho` in a uniform wind `wind`, a tether of diameter `d`
+/// and drag coefficient `cd`, a vehicle of drag area `cda`, a fixed anchor.
+fn uniform_wind(rho: f64, cd: f64, d: f64, cda: f64, wind: V3) -> Environment {
+    Environment {
+        air_density: rho,
+        wind: Wind {
+            mean: wind,
+            reference_height: 10.0,
+            shear_exponent: 0.0,
+            gusts: None,
+        },
+        tether_diameter: d,
+        tether_cd: cd,
+        vehicle_drag_area: cda,
+        anchor: Anchor::default(),
+    }
+}
+
 fn samples(text: &str, every: u64) -> Vec<Sample> {
     let s = Scenario::from_toml(text).unwrap_or_else(|e| panic!("{e}"));
     let mut out = Vec::new();
@@ -156,19 +174,7 @@ fn a_chain_started_in_its_crosswind_balance_stays_there() {
         config.limits = Default::default();
         let controller = Controller::new(config, &model, &state).unwrap();
         let mut sim = Simulation::new(model.clone(), controller, state.clone(), 1e-3);
-        sim.set_environment(Environment {
-            air_density: rho,
-            wind: Wind {
-                mean: wind,
-                reference_height: 10.0,
-                shear_exponent: 0.0,
-                gusts: None,
-            },
-            tether_diameter: d,
-            tether_cd: cd,
-            vehicle_drag_area: cda,
-            anchor: Anchor::default(),
-        });
+        sim.set_environment(uniform_wind(rho, cd, d, cda, wind));
         let start = sim.sample().link_ends;
         let mut worst = 0.0f64;
         for _ in 0..5000 {
@@ -536,19 +542,7 @@ fn tether_drag_at_rest_in_uniform_wind_is_the_midpoint_formula() {
     let mut s = State::upright(1);
     s.q[0] = V3::new(0.6, 0.0, -0.8);
     let wind = V3::new(7.0, 2.0, 0.0);
-    let mut env = Environment {
-        air_density: 1.2,
-        wind: Wind {
-            mean: wind,
-            reference_height: 10.0,
-            shear_exponent: 0.0,
-            gusts: None,
-        },
-        tether_diameter: 0.01,
-        tether_cd: 1.1,
-        vehicle_drag_area: 0.0,
-        anchor: Anchor::default(),
-    };
+    let mut env = uniform_wind(1.2, 1.1, 0.01, 0.0, wind);
     let mut loads = Default::default();
     env.loads(&model, &s, 0.0, &mut loads);
     let q = s.q[0];
@@ -630,19 +624,7 @@ fn tether_drag_on_a_spinning_link_is_its_integral() {
     assert!(s.omega[0].dot(&s.q[0]).abs() < 1e-15);
     let wind = V3::new(7.0, 2.0, 0.0);
     let (rho, cd, d, l) = (1.2, 1.1, 0.01, 5.0);
-    let mut env = Environment {
-        air_density: rho,
-        wind: Wind {
-            mean: wind,
-            reference_height: 10.0,
-            shear_exponent: 0.0,
-            gusts: None,
-        },
-        tether_diameter: d,
-        tether_cd: cd,
-        vehicle_drag_area: 0.0,
-        anchor: Anchor::default(),
-    };
+    let mut env = uniform_wind(rho, cd, d, 0.0, wind);
     let mut loads = Default::default();
     env.loads(&model, &s, 0.0, &mut loads);
     let (q, qdot) = (s.q[0], s.omega[0].cross(&s.q[0]));

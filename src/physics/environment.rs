@@ -144,7 +144,6 @@ pub struct Gusts {
     pub length_scale: f64,
     /// The speed that carries the turbulence, m/s.
     pub speed: f64,
-    pub seed: u64,
     /// Inertial x, y, z: the longitudinal spectrum along the mean wind's
     /// horizontal direction, the lateral ones across it (e1 is taken as
     /// longitudinal when there is no mean wind).
@@ -250,7 +249,6 @@ impl Gusts {
             sigma,
             length_scale,
             speed,
-            seed,
             components,
             axes,
             cache: [(f64::NAN, V3::zeros()); 2],

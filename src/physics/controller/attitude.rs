@@ -81,10 +81,12 @@ pub fn commanded_attitude(u: &V3, b1d: &V3, fallback_b3: &V3) -> M3 {
     if s < B1_BLEND_START {
         let x = ((B1_BLEND_START - s) / (B1_BLEND_START - B1_BLEND_END)).min(1.0);
         let w = x * x * (3.0 - 2.0 * x);
-        b1 = project(&(b1d + fixed_normal(b1d) * w));
+        let c = fixed_normal(b1d);
+        b1 = project(&(b1d + c * w));
         if b1.norm() < 1e-12 {
-            // The one point of the hairy-ball theorem: any normal axis.
-            b1 = project(&fixed_normal(&fixed_normal(b1d)));
+            // A point of the hairy-ball theorem (b1d + w c ∥ b3c): there
+            // b3c is near b1d, so c, normal to b1d, is far from b3c.
+            b1 = project(&c);
         }
     }
     let b1 = b1 / b1.norm();
@@ -212,9 +214,12 @@ mod tests {
             let b3 = -u.normalize();
             let p = V3::y() - b3 * b3.dot(&V3::y());
             assert!((r.column(0) - p.normalize()).norm() < 1e-14);
-            // Inside the blend's end, b1c no longer depends on φ's tiny circle.
-            let r = commanded_attitude(&thrust_near_b1d(1e-9, phi), &V3::y(), &E3);
-            assert!(r.iter().all(|v| v.is_finite()) && orthogonality_error(&r) < 1e-12);
+            // Inside the blend's end, b1c no longer turns with φ on the
+            // tiny circle around b1d: it is the fixed axis, projected.
+            let near = |phi: f64| commanded_attitude(&thrust_near_b1d(1e-9, phi), &V3::y(), &E3);
+            let r = near(phi);
+            assert!(orthogonality_error(&r) < 1e-12);
+            assert!((r.column(0) - near(0.0).column(0)).norm() < 1e-8, "φ {phi}");
         }
         // Along a path straight through b1d, b1c changes smoothly: no step
         // of 1e-7 in the sine moves it by more than the paper's own rate.

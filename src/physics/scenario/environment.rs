@@ -112,20 +112,8 @@ pub(super) fn environment(file: &ScenarioFile, height: f64) -> Result<Environmen
         .map(|v| non_negative("[environment] air_density", v))
         .transpose()?
         .unwrap_or(DEFAULT_AIR_DENSITY);
-    let wind_section = section.wind.unwrap_or_default();
-    let mut wind = wind(&wind_section)?;
+    let wind = wind(&section.wind.unwrap_or_default(), height)?;
     let anchor = anchor(&file.anchor.clone().unwrap_or_default())?;
-    if let Some(g) = &wind.gusts {
-        // SPEC §6: the spectrum at the local mean speed at the vehicle.
-        let local = wind.mean_at(height).norm();
-        wind.gusts = Some(Gusts::dryden(
-            g.sigma,
-            g.length_scale,
-            &wind.mean,
-            local,
-            g.seed,
-        ));
-    }
     Ok(Environment {
         air_density,
         wind,
@@ -136,7 +124,8 @@ pub(super) fn environment(file: &ScenarioFile, height: f64) -> Result<Environmen
     })
 }
 
-fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
+/// `height`: where the gusts take the local mean speed (see [`Gusts`]).
+fn wind(w: &WindSection, height: f64) -> Result<Wind, ScenarioError> {
     const T: &str = "[environment.wind]";
     let mean = match (w.mean, w.speed, w.direction) {
         (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
@@ -190,16 +179,20 @@ fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
         Some(s) => s as u64,
         None => 0,
     };
-    let gusts = match w.turbulence.as_deref() {
+    let mut wind = Wind {
+        mean,
+        reference_height,
+        shear_exponent,
+        gusts: None,
+    };
+    wind.gusts = match w.turbulence.as_deref() {
         None | Some("none") => None,
         Some("dryden") if intensity == 0.0 => None,
-        Some("dryden") => Some(Gusts::dryden(
-            intensity,
-            length_scale,
-            &mean,
-            mean.norm(),
-            seed,
-        )),
+        // SPEC §6: the spectrum at the local mean speed at the vehicle.
+        Some("dryden") => {
+            let local = wind.mean_at(height).norm();
+            Some(Gusts::dryden(intensity, length_scale, &mean, local, seed))
+        }
         Some(other) => {
             return err(
                 &format!("{T} turbulence"),
@@ -207,12 +200,7 @@ fn wind(w: &WindSection) -> Result<Wind, ScenarioError> {
             );
         }
     };
-    Ok(Wind {
-        mean,
-        reference_height,
-        shear_exponent,
-        gusts,
-    })
+    Ok(wind)
 }
 
 fn anchor(a: &AnchorSection) -> Result<Anchor, ScenarioError> {

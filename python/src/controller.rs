@@ -1,0 +1,95 @@
+//! `tetherquad.Controller`: a scenario's built-in controller as a Python
+//! callable, for residual policies on the paper's controllers.
+
+use crate::state::{Read, array, control_dict, read_state};
+use crate::{scenario_arg, value_error};
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tetherquad::physics::controller::{ControlOutput, Controller, Frame, ModelKind};
+use tetherquad::physics::state::State;
+
+/// The built-in controller of a scenario, callable from Python as a
+/// controller callback: `Controller(scenario)(t, state)` returns `(f, M)`
+/// (full model) or `u` (simplified), as the scenario's controller computes
+/// them. Used to build residual policies on the paper's controllers.
+#[pyclass(name = "Controller", module = "tetherquad")]
+pub struct PyController {
+    controller: Controller,
+    model: tetherquad::physics::model::Model,
+    state: State,
+    /// The ground station's motion, which the controller knows (SPEC §6).
+    anchor: tetherquad::physics::environment::Anchor,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = scenario_arg(scenario)?;
+        let controller = Controller::new(s.inner.controller, &s.inner.model, &s.inner.initial)
+            .map_err(value_error)?;
+        Ok(Self {
+            controller,
+            model: s.inner.model.clone(),
+            state: s.inner.initial.clone(),
+            anchor: s.inner.environment.anchor.clone(),
+        })
+    }
+
+    /// The controller's input at `(t, state)`; `state` as a Simulation's
+    /// controller callback gets it (`q`, `omega`, `R`, `Omega`, all four
+    /// required; `x`, `v` checked against them; `t_step`, the time the RK4
+    /// step began). The flexible mode decides its law (tracking or
+    /// stabilizing) once per step, at `t_step` as a Simulation does, or at
+    /// `t` for a state without it.
+    fn __call__<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let c = self.output(t, state)?;
+        Ok(match self.controller.config().model {
+            ModelKind::Full => (c.f, array(py, c.moment.as_slice(), None)?)
+                .into_pyobject(py)?
+                .into_any(),
+            ModelKind::Simplified => array(py, c.u.as_slice(), None)?,
+        })
+    }
+
+    /// The controller's whole output at `(t, state)`: inputs, errors and references.
+    fn evaluate<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        state: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.output(t, state)?;
+        control_dict(py, &c)
+    }
+}
+
+impl PyController {
+    /// The controller's output at `(t, state)`, in the frame of the ground
+    /// station at `t` as a simulation tells it (`Simulation::update_loads`).
+    fn output(&mut self, t: f64, state: &Bound<'_, PyAny>) -> PyResult<ControlOutput> {
+        let t_step = read_state(
+            state,
+            &mut self.state,
+            Read::Controller,
+            &self.model.link_len,
+        )?;
+        let frame = self
+            .anchor
+            .accelerates()
+            .then(|| Frame::of(&self.anchor.at(t), self.model.g));
+        self.controller.set_frame(frame);
+        // The law of the step the state belongs to, as a Simulation fixes it.
+        self.controller.begin_step(t_step.unwrap_or(t));
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.controller.evaluate(&self.model, t, &self.state)
+        }))
+        .map_err(|_| PyRuntimeError::new_err("internal error: the controller panicked"))
+    }
+}

@@ -1,0 +1,232 @@
+//! `tetherquad.Simulation`: a run in progress, stepped from Python, driven
+//! by its scenario's controller or by a Python callable at every RK4 stage.
+
+use crate::state::{Input, Read, apply_input, parse_input, read_state, state_dict};
+use crate::{Scenario, columns, diverged, dotted_pairs, scenario_arg, value_error};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tetherquad::csv;
+use tetherquad::physics::controller::{ControlOutput, ModelKind};
+use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
+use tetherquad::physics::state::State;
+
+/// A simulation in progress: step it, read its state and samples, change
+/// its gains, or drive it with a Python controller.
+#[pyclass(name = "Simulation", module = "tetherquad")]
+pub struct Simulation {
+    sim: RsSimulation,
+    scenario: Scenario,
+    controller: Option<Py<PyAny>>,
+    sample: Sample,
+}
+
+#[pymethods]
+impl Simulation {
+    /// `controller`: None (the scenario's controller), or a callable
+    /// `(t, state) -> (f, M)` (full model) or `-> u` (simplified), called at
+    /// every RK4 stage with `state` as `state()` gives it plus `t_step`, the
+    /// time the RK4 step began (pass the dict on to `tetherquad.Controller`
+    /// as it is: the flexible law is fixed per step from it). Its input
+    /// replaces the scenario controller's (which still gives the error
+    /// columns of `sample()`); the scenario's actuator limits apply.
+    #[new]
+    #[pyo3(signature = (scenario, controller = None))]
+    fn new(scenario: &Bound<'_, PyAny>, controller: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+        let scenario = scenario_arg(scenario)?;
+        if let Some(c) = &controller
+            && !c.is_callable()
+        {
+            return Err(PyTypeError::new_err(format!(
+                "controller must be callable (t, state) -> (f, M) or u, got {}",
+                c.get_type().name()?
+            )));
+        }
+        let mut sim = RsSimulation::from_scenario(&scenario.inner).map_err(value_error)?;
+        let sample = sim.sample();
+        Ok(Self {
+            sim,
+            scenario,
+            controller: controller.map(Bound::unbind),
+            sample,
+        })
+    }
+
+    /// Advances `k` steps of dt. A diverged step raises `Diverged` (the
+    /// state is left where it diverged); an exception in the controller
+    /// stops the run and propagates, the state left at the last whole step.
+    #[pyo3(signature = (k = 1))]
+    fn step(&mut self, py: Python<'_>, k: i64) -> PyResult<()> {
+        if k < 0 {
+            return Err(value_error(format!("k must be ≥ 0, got {k}")));
+        }
+        let shown = self.scenario.shown.clone();
+        let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
+            let sim = &mut self.sim;
+            let r = py.detach(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    (0..k).try_for_each(|_| sim.step())
+                }))
+            });
+            return match r {
+                Ok(Ok(())) => Ok(()),
+                Ok(Err(e)) => Err(diverged(py, &shown, &e, None)),
+                Err(_) => Err(PyRuntimeError::new_err("internal error: the step panicked")),
+            };
+        };
+        let ctrl = ctrl.bind(py);
+        for _ in 0..k {
+            // The step's start: where it is restored to, and each stage's `t_step`.
+            let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
+            let mut failure: Option<PyErr> = None;
+            let kind = self.sim.controller.config().model;
+            let limits = self.sim.controller.config().limits;
+            let link_len = self.sim.model.link_len.clone();
+            let mut hook = |t: f64, s: &State, c: &mut ControlOutput| {
+                if failure.is_some() {
+                    return;
+                }
+                match call_controller(py, ctrl, t, t0, s, &link_len, kind) {
+                    Ok(input) => apply_input(&input, c, s, &limits),
+                    Err(e) => failure = Some(e),
+                }
+            };
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                self.sim.step_with(&mut hook)
+            }))
+            .map_err(|_| PyRuntimeError::new_err("internal error: the step panicked"))?;
+            if let Some(e) = failure {
+                self.sim.state = state;
+                self.sim.t = t0;
+                self.sim.steps = steps;
+                return Err(e);
+            }
+            r.map_err(|e| diverged(py, &shown, &e, None))?;
+        }
+        Ok(())
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.sim.t
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.sim.steps
+    }
+
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.sim.dt
+    }
+
+    /// The scenario it runs (with any gains set since).
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        self.scenario.clone()
+    }
+
+    /// The state now: `q`, `omega` (n, 3), `R` (3, 3), `Omega` (3,), `x`, `v` (3,).
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        state_dict(py, &self.sim.state, &self.sim.model.link_len)
+    }
+
+    /// Replaces the state (keys as `state()` gives them; missing keys keep
+    /// their value; `x`, `v` must agree with `q`, `omega`; an unknown key is
+    /// a `ValueError`), projected onto the manifold.
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let sim = &mut self.sim;
+        read_state(state, &mut sim.state, Read::SetState, &sim.model.link_len).map(|_| ())
+    }
+
+    /// One CSV row of the current instant, as `{column: float}` (what the
+    /// controller — a Python one included — applies now).
+    fn sample<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match self.controller.as_ref().map(|c| c.clone_ref(py)) {
+            None => self.sim.sample_into(&mut self.sample),
+            Some(ctrl) => {
+                let ctrl = ctrl.bind(py);
+                let kind = self.sim.controller.config().model;
+                let limits = self.sim.controller.config().limits;
+                let link_len = self.sim.model.link_len.clone();
+                let mut failure: Option<PyErr> = None;
+                let t0 = self.sim.t;
+                let mut hook = |t: f64, s: &State, c: &mut ControlOutput| match call_controller(
+                    py, ctrl, t, t0, s, &link_len, kind,
+                ) {
+                    Ok(input) => apply_input(&input, c, s, &limits),
+                    Err(e) => failure = Some(e),
+                };
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    self.sim.sample_into_with(&mut self.sample, &mut hook)
+                }))
+                .map_err(|_| PyRuntimeError::new_err("internal error: the sample panicked"))?;
+                if let Some(e) = failure {
+                    return Err(e);
+                }
+            }
+        }
+        let mut vals = Vec::new();
+        csv::values(&self.sample, &mut vals);
+        let d = PyDict::new(py);
+        for (name, v) in columns(self.sim.model.n()).iter().zip(vals) {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Changes controller keys live (dotted, as `Scenario.with_values`:
+    /// `{"controller.taut.kq": 20.0}`), validated as a scenario is; the run
+    /// goes on from where it is.
+    fn set_gains(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let pairs = dotted_pairs(values)?;
+        if let Some((k, _)) = pairs.iter().find(|(k, _)| !k.starts_with("controller.")) {
+            return Err(value_error(format!(
+                "set_gains changes controller keys only (controller.…), got {k:?}"
+            )));
+        }
+        let next = self.scenario.with_values(values)?;
+        self.sim
+            .controller
+            .set_config(
+                next.inner.controller,
+                &self.sim.model,
+                &self.sim.state,
+                self.sim.t,
+            )
+            .map_err(value_error)?;
+        self.scenario = next;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(t={}, steps={}, links={}, python_controller={})",
+            self.sim.t,
+            self.sim.steps,
+            self.sim.model.n(),
+            self.controller.is_some()
+        )
+    }
+}
+
+/// Calls the Python controller at one RK4 stage and checks what it returns.
+/// `t_step`: when the RK4 step began (a state key, so that
+/// `tetherquad.Controller` fixes its law once per step as the native run does).
+fn call_controller(
+    py: Python<'_>,
+    ctrl: &Bound<'_, PyAny>,
+    t: f64,
+    t_step: f64,
+    s: &State,
+    link_len: &[f64],
+    kind: ModelKind,
+) -> PyResult<Input> {
+    let d = state_dict(py, s, link_len)?;
+    d.set_item("t_step", t_step)?;
+    let out = ctrl.call1((t, d))?;
+    parse_input(&out, kind)
+}
