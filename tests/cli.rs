@@ -1009,3 +1009,37 @@ fn simulate_to_stdout_writes_the_files_bytes() {
     assert!(file.len() > 1000);
     assert!(o.stdout == file, "stdout differs from the file");
 }
+
+/// Issue 21, item 3: a flexible chain past the LQR's limit is refused up
+/// front, in one line naming the limit, before any work; a long one that
+/// is accepted says on stderr that its gain is being computed, and when it
+/// is ready (no silent minutes).
+#[test]
+fn a_long_flexible_chain_is_refused_up_front_or_announced() {
+    use tetherquad::physics::controller::flexible::MAX_LINKS;
+    let dir = tempfile::tempdir().unwrap();
+    let long = |n: usize| {
+        let s = with(&flexible(), "tether", "links", Some(&n.to_string()));
+        with(&s, "simulation", "duration", Some("0.002"))
+    };
+    let t0 = std::time::Instant::now();
+    let (code, err, out) = simulate(dir.path(), &long(MAX_LINKS + 1));
+    assert_ne!(code, 0);
+    assert!(!out.exists());
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("[controller] mode") && err.contains(&format!("at most {MAX_LINKS} links")),
+        "{err}"
+    );
+    assert!(t0.elapsed().as_secs_f64() < 2.0, "refused before any work");
+    let (code, err, out) = simulate(dir.path(), &long(60));
+    assert_eq!(code, 0, "{err}");
+    assert!(out.exists());
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(lines[0].contains("LQR gain for 60 links"), "{err}");
+    assert!(lines[1].starts_with("LQR gain ready in"), "{err}");
+    // A short chain says nothing.
+    let (code, err, _) = simulate(dir.path(), &long(5));
+    assert_eq!((code, err.as_str()), (0, ""));
+}

@@ -6,6 +6,7 @@
 //! [`Command::SetEnvironment`].
 
 use super::panel::{Action, Panel};
+use super::panel::{number_drag, number_slider};
 use super::physics_thread::Command;
 use crate::physics::scenario::{
     AnchorSection, EnvironmentSection, HarmonicSection, Scenario, ScenarioFile, WindSection,
@@ -108,14 +109,14 @@ impl Panel {
             .unwrap_or_default();
         let (mut speed, mut azimuth) = speed_and_azimuth(&wind);
         let mut wind_changed = ui
-            .add(egui::Slider::new(&mut speed, 0.0..=25.0).text("wind speed, m/s"))
+            .add(number_slider(&mut speed, 0.0..=25.0).text("wind speed, m/s"))
             .changed();
         wind_changed |= ui
-            .add(egui::Slider::new(&mut azimuth, 0.0..=360.0).text("wind from e1 toward e2, °"))
+            .add(number_slider(&mut azimuth, 0.0..=360.0).text("wind from e1 toward e2, °"))
             .changed();
         let mut shear = wind.shear_exponent.unwrap_or(0.0);
         if ui
-            .add(egui::Slider::new(&mut shear, 0.0..=0.5).text("shear exponent α"))
+            .add(number_slider(&mut shear, 0.0..=0.5).text("shear exponent α"))
             .changed()
         {
             wind.shear_exponent = Some(shear);
@@ -129,7 +130,7 @@ impl Panel {
         if gusts {
             let mut sigma = wind.intensity.unwrap_or(1.0);
             if ui
-                .add(egui::Slider::new(&mut sigma, 0.0..=5.0).text("gust σ, m/s"))
+                .add(number_slider(&mut sigma, 0.0..=5.0).text("gust σ, m/s"))
                 .changed()
             {
                 wind.intensity = Some(sigma);
@@ -137,11 +138,7 @@ impl Panel {
             }
             let mut seed = wind.seed.unwrap_or(0).max(0);
             if ui
-                .add(
-                    egui::DragValue::new(&mut seed)
-                        .range(0..=1_000_000)
-                        .prefix("seed "),
-                )
+                .add(number_drag(&mut seed).range(0..=1_000_000).prefix("seed "))
                 .changed()
             {
                 wind.seed = Some(seed);
@@ -164,7 +161,7 @@ impl Panel {
         }
         let mut d_mm = self.file.tether.diameter.unwrap_or(0.0) * 1e3;
         if ui
-            .add(egui::Slider::new(&mut d_mm, 0.0..=20.0).text("tether diameter, mm (0: no drag)"))
+            .add(number_slider(&mut d_mm, 0.0..=20.0).text("tether diameter, mm (0: no drag)"))
             .changed()
         {
             self.file.tether.diameter = Some(d_mm * 1e-3);
@@ -172,7 +169,7 @@ impl Panel {
         }
         let mut area = self.file.quadrotor.drag_area.unwrap_or(0.0);
         if ui
-            .add(egui::Slider::new(&mut area, 0.0..=0.1).text("vehicle C_d A, m²"))
+            .add(number_slider(&mut area, 0.0..=0.1).text("vehicle C_d A, m²"))
             .changed()
         {
             self.file.quadrotor.drag_area = Some(area);

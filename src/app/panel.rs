@@ -189,6 +189,10 @@ pub struct Panel {
     /// refusals seen: a refusal of `applied` returns the panel to it.
     pub last_good: ControllerSection,
     pub refusals_seen: u64,
+    /// Resets and controller changes this panel sent: once the physics has
+    /// done as many ([`Snapshot::controller_commands`]), the panel shows the
+    /// controller the snapshot says runs ([`Panel::show_running`]).
+    pub controller_sent: u64,
 }
 
 impl Panel {
@@ -220,6 +224,7 @@ impl Panel {
             show_legend: true,
             last_good: scenario.file.controller.clone(),
             refusals_seen: 0,
+            controller_sent: 0,
         }
     }
 
@@ -241,6 +246,7 @@ impl Panel {
             Ok(s) => {
                 self.message = None;
                 self.last_good = std::mem::replace(&mut self.applied, self.file.controller.clone());
+                self.controller_sent += 1;
                 out.push(Action::Physics(Command::SetController(s.controller)));
             }
             Err(e) => {
@@ -275,12 +281,34 @@ impl Panel {
         self.message = Some((why, true));
     }
 
+    /// Shows the controller that runs: the live run's (after a scrub, a
+    /// "resume here" or an unpin, that of the branch it goes on), or, while
+    /// pinned with a ghost, the ghost's (the gains being tried). Only once
+    /// the physics has done every change this panel sent, so an edit in
+    /// flight is not undone; save and the ghost then use these values.
+    pub fn show_running(&mut self, s: &Snapshot) {
+        if s.controller_commands < self.controller_sent || s.computing.is_some() {
+            return;
+        }
+        let running = match (&s.ghost, s.pinned) {
+            (Some(g), true) => &g.controller,
+            _ => &s.controller,
+        };
+        let section = ControllerSection::describing(running, &self.file.controller);
+        if section != self.file.controller {
+            self.file.controller = section.clone();
+            self.applied = section.clone();
+            self.last_good = section;
+        }
+    }
+
     /// Validates the edited file and restarts from it.
     fn reset(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
             self.applied = self.file.controller.clone();
             self.last_good = self.applied.clone();
+            self.controller_sent += 1;
             out.push(Action::Physics(Command::Reset(Box::new(s))));
         }
     }
@@ -295,6 +323,7 @@ impl Panel {
                 self.applied = s.file.controller.clone();
                 self.last_good = self.applied.clone();
                 self.message = Some((format!("loaded {origin}"), false));
+                self.controller_sent += 1;
                 out.push(Action::Physics(Command::Reset(Box::new(s))));
             }
             Err(e) => self.message = Some((format!("{origin}: {e}"), true)),
@@ -306,6 +335,7 @@ impl Panel {
         let mut out = Vec::new();
         if let Some(s) = snap {
             self.undo_refused(s);
+            self.show_running(s);
         }
         egui::ScrollArea::vertical().show(ui, |ui| {
             self.status_ui(ui, snap, frame_ms);
@@ -340,8 +370,7 @@ impl Panel {
                     ui.checkbox(&mut self.view.show_thrust, "thrust arrow");
                     ui.checkbox(&mut self.show_legend, "tension colour bar");
                     ui.add(
-                        egui::Slider::new(&mut self.plot_window, 10.0..=60.0)
-                            .text("plot window, s"),
+                        number_slider(&mut self.plot_window, 10.0..=60.0).text("plot window, s"),
                     );
                     if ui.button("reset view").clicked() {
                         out.push(Action::ResetView);
@@ -364,39 +393,77 @@ impl Panel {
             return;
         };
         let c = &s.sample.control;
+        // The values truncate (hover shows them whole): the panel's width
+        // never follows its text.
+        let value = |ui: &mut egui::Ui, text: String| {
+            ui.add(egui::Label::new(text).truncate());
+        };
         egui::Grid::new("status").num_columns(2).show(ui, |ui| {
             ui.label("time");
-            ui.label(format!("{:.3} s", s.sample.t));
+            value(ui, format!("{} s", bounded(s.sample.t, 3)));
             ui.end_row();
             ui.label("tension");
-            ui.label(match c.tension_d {
-                Some(td) => format!("{:.3} N (T_d {td:.2} N)", s.sample.tension),
-                None => format!("{:.3} N", s.sample.tension),
-            });
+            value(
+                ui,
+                match c.tension_d {
+                    Some(td) => format!(
+                        "{} N (T_d {} N)",
+                        bounded(s.sample.tension, 3),
+                        bounded(td, 2)
+                    ),
+                    None => format!("{} N", bounded(s.sample.tension, 3)),
+                },
+            );
             ui.end_row();
             ui.label("e_q, e_ω");
-            ui.label(format!("{:.2e}, {:.2e}", c.e_q, c.e_w));
+            value(ui, format!("{:.2e}, {:.2e}", c.e_q, c.e_w));
             ui.end_row();
             ui.label("e_R, e_Ω");
-            ui.label(format!("{:.2e}, {:.2e}", c.e_r, c.e_big_omega));
+            value(ui, format!("{:.2e}, {:.2e}", c.e_r, c.e_big_omega));
             ui.end_row();
             ui.label("real-time factor");
             let target = match s.rate {
                 Rate::Factor(f) => format!("{f:.2}×"),
                 Rate::Max => "max".into(),
             };
-            ui.label(format!("{:.2}× (target {target})", s.measured_rate));
+            value(
+                ui,
+                format!("{}× (target {target})", bounded(s.measured_rate, 2)),
+            );
             ui.end_row();
             ui.label("physics");
-            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            value(
+                ui,
+                match &s.computing {
+                    // Nothing steps while the gain is computed: no rate.
+                    Some(_) => "waiting for the LQR gain".to_string(),
+                    None if s.paused || s.error.is_some() => "not stepping".to_string(),
+                    None => format!("{:.0} steps/s", s.steps_per_second),
+                },
+            );
             ui.end_row();
             ui.label("step");
-            ui.label(step_text(s.dt, self.file.simulation.dt, s.dt_by_hand));
+            value(ui, step_text(s.dt, self.file.simulation.dt, s.dt_by_hand));
             ui.end_row();
             ui.label("frame");
-            ui.label(format!("{frame_ms:.1} ms"));
+            value(ui, format!("{frame_ms:.1} ms"));
             ui.end_row();
         });
+        if let Some(k) = &s.computing {
+            let it = match k.progress {
+                Some(p) => format!(", iteration {} (change {:.1e})", p.iteration, p.change),
+                None => String::new(),
+            };
+            ui.colored_label(
+                egui::Color32::LIGHT_BLUE,
+                format!(
+                    "computing the LQR gain for {} links: {:.1} s{it}; the run waits (O(n³), at most {} links)",
+                    k.links,
+                    k.elapsed,
+                    crate::physics::controller::flexible::MAX_LINKS
+                ),
+            );
+        }
         if c.saturated {
             ui.colored_label(egui::Color32::YELLOW, "actuator limit active");
         }
@@ -438,7 +505,7 @@ impl Panel {
         });
         let mut changed = ui
             .add(
-                egui::Slider::new(&mut self.rate_factor, 0.1..=10.0)
+                number_slider(&mut self.rate_factor, 0.1..=10.0)
                     .logarithmic(true)
                     .text("real-time factor"),
             )
@@ -474,7 +541,7 @@ impl Panel {
             } else {
                 self.scrub_t = i.shown.unwrap_or(i.end);
                 let r = ui.add(
-                    egui::Slider::new(&mut self.scrub_t, i.start..=i.end.max(i.start + 1e-3))
+                    number_slider(&mut self.scrub_t, i.start..=i.end.max(i.start + 1e-3))
                         .text("timeline, s")
                         .fixed_decimals(2),
                 );
@@ -639,7 +706,7 @@ impl Panel {
         let slider =
             |ui: &mut egui::Ui, v: &mut f64, range: std::ops::RangeInclusive<f64>, name: &str| {
                 ui.add(
-                    egui::Slider::new(v, range)
+                    number_slider(v, range)
                         .logarithmic(true)
                         .text(name)
                         .clamping(egui::SliderClamping::Never),
@@ -658,7 +725,7 @@ impl Panel {
                     .scope(|ui| {
                         ui.spacing_mut().slider_width = TD_SLIDER_WIDTH;
                         ui.add(
-                            egui::Slider::new(&mut t.tension, TD_RANGE)
+                            number_slider(&mut t.tension, TD_RANGE)
                                 .step_by(0.1)
                                 .text("T_d, N")
                                 .clamping(egui::SliderClamping::Never),
@@ -674,7 +741,7 @@ impl Panel {
                 live |= slider(ui, &mut f.delta, 0.001..=0.5, "delta");
                 live |= slider(ui, &mut f.gamma, 0.05..=10.0, "gamma");
                 live |= ui
-                    .add(egui::Slider::new(&mut f.switch_time, 0.0..=30.0).text("switch_time, s"))
+                    .add(number_slider(&mut f.switch_time, 0.0..=30.0).text("switch_time, s"))
                     .changed();
                 live |= slider(ui, &mut f.lqr_q, 0.01..=100.0, "lqr_q");
                 live |= slider(ui, &mut f.lqr_r, 0.01..=100.0, "lqr_r");
@@ -683,7 +750,7 @@ impl Panel {
                 let o = c.open_loop.get_or_insert_with(OpenLoopSection::default);
                 let mut fval = o.f.unwrap_or(10.3);
                 if ui
-                    .add(egui::Slider::new(&mut fval, 0.0..=40.0).text("f, N (full)"))
+                    .add(number_slider(&mut fval, 0.0..=40.0).text("f, N (full)"))
                     .changed()
                 {
                     o.f = Some(fval);
@@ -691,7 +758,7 @@ impl Panel {
                 }
                 let mut up = o.thrust.map(|t| -t[2]).unwrap_or(10.3);
                 if ui
-                    .add(egui::Slider::new(&mut up, 0.0..=40.0).text("upward u, N (simplified)"))
+                    .add(number_slider(&mut up, 0.0..=40.0).text("upward u, N (simplified)"))
                     .changed()
                 {
                     o.thrust = Some([0.0, 0.0, -up]);
@@ -723,7 +790,7 @@ impl Panel {
         let mut n = t.links.clamp(1, i64::from(MAX_LINKS_OFFERED)) as u32;
         if ui
             .add(
-                egui::Slider::new(&mut n, 1..=MAX_LINKS_OFFERED)
+                number_slider(&mut n, 1..=MAX_LINKS_OFFERED)
                     .logarithmic(true)
                     .text("links n"),
             )
@@ -737,7 +804,7 @@ impl Panel {
             .unwrap_or_else(|| t.link_masses.iter().flatten().sum());
         if ui
             .add(
-                egui::Slider::new(&mut mass, 0.01..=5.0)
+                number_slider(&mut mass, 0.01..=5.0)
                     .logarithmic(true)
                     .text("tether mass, kg"),
             )
@@ -750,7 +817,7 @@ impl Panel {
             .unwrap_or_else(|| t.link_lengths.iter().flatten().sum());
         if ui
             .add(
-                egui::Slider::new(&mut length, 0.5..=50.0)
+                number_slider(&mut length, 0.5..=50.0)
                     .logarithmic(true)
                     .text("tether length, m"),
             )
@@ -774,7 +841,7 @@ impl Panel {
         if self.dt_by_hand {
             changed |= ui
                 .add(
-                    egui::Slider::new(&mut self.dt_ms, 0.001..=10.0)
+                    number_slider(&mut self.dt_ms, 0.001..=10.0)
                         .logarithmic(true)
                         .text("step dt, ms"),
                 )
@@ -797,11 +864,11 @@ impl Panel {
             ui.label("gust force, N");
             for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
                 let l = ui.label(axis);
-                ui.add(egui::DragValue::new(&mut self.gust_force[k]).speed(0.1))
+                ui.add(number_drag(&mut self.gust_force[k]).speed(0.1))
                     .labelled_by(l.id);
             }
         });
-        ui.add(egui::Slider::new(&mut self.gust_duration, 0.1..=10.0).text("duration, s"));
+        ui.add(number_slider(&mut self.gust_duration, 0.1..=10.0).text("duration, s"));
         if ui.button("gust").clicked() {
             let f = V3::new(self.gust_force[0], self.gust_force[1], self.gust_force[2]);
             if f.iter().all(|v| v.is_finite()) {
@@ -812,4 +879,34 @@ impl Panel {
             }
         }
     }
+}
+
+/// A number for the status block in a bounded width: `digits` decimals
+/// within 1e-3 ≤ |v| < 1e5 (and 0), three significant digits with an
+/// exponent outside, so that a diverged value never widens the panel.
+pub fn bounded(v: f64, digits: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e5).contains(&a) {
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// A slider whose typed value applies on Enter or when the field loses
+/// focus, not on every keystroke (typing "20" into the links must not run
+/// n = 2 first).
+pub fn number_slider<'a, N: egui::emath::Numeric>(
+    value: &'a mut N,
+    range: std::ops::RangeInclusive<N>,
+) -> egui::Slider<'a> {
+    egui::Slider::new(value, range).update_while_editing(false)
+}
+
+/// A number field that applies on Enter or focus loss ([`number_slider`]).
+pub fn number_drag<'a, N: egui::emath::Numeric>(value: &'a mut N) -> egui::DragValue<'a> {
+    egui::DragValue::new(value).update_while_editing(false)
 }

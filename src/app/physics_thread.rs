@@ -11,6 +11,7 @@ use crate::physics::sim::{Pull, Sample, Simulation, stable_dt};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::PositionRef;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -173,6 +174,44 @@ pub struct Snapshot {
     /// last one was: the panel undoes its edit when the count grows.
     pub refusals: u64,
     pub refusal: Option<String>,
+    /// A flexible run's LQR gain being computed (off this thread) before a
+    /// reset or a controller change can take effect: the run waits, and no
+    /// rate is claimed meanwhile.
+    pub computing: Option<Computing>,
+    /// Resets and controller changes done (applied, refused or superseded,
+    /// not waiting): the panel takes `controller` as what runs once this
+    /// reaches the number it sent.
+    pub controller_commands: u64,
+}
+
+/// A Riccati solve under way, for the status line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Computing {
+    pub links: usize,
+    /// Wall time since it started, s.
+    pub elapsed: f64,
+    /// The sign function's last iteration and relative change, once one is done.
+    pub progress: Option<crate::physics::lqr::Progress>,
+}
+
+/// A reset or controller change waiting for its LQR gain, computed on a
+/// thread of its own so that the physics thread keeps answering (pause,
+/// another change, quit) and publishing.
+struct Pending {
+    /// Taken when it runs.
+    command: Option<Command>,
+    links: usize,
+    started: Instant,
+    progress: Arc<Mutex<Option<crate::physics::lqr::Progress>>>,
+    cancel: Arc<AtomicBool>,
+    done: Receiver<Result<(), String>>,
+}
+
+impl Drop for Pending {
+    /// A superseded or abandoned solve stops at its next iteration.
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
 }
 
 /// The step the window integrates at: the scenario's dt, or less where the
@@ -340,6 +379,8 @@ struct Worker {
     ghost_generation: u64,
     refusals: u64,
     refusal: Option<String>,
+    pending: Option<Pending>,
+    controller_commands: u64,
     ghost_plots: SyncSender<PlotPoint>,
     rate: Rate,
     paused: bool,
@@ -389,6 +430,8 @@ impl Worker {
             ghost_generation: 0,
             refusals: 0,
             refusal: None,
+            pending: None,
+            controller_commands: 0,
             ghost_plots,
             rate,
             paused: false,
@@ -415,7 +458,104 @@ impl Worker {
         self.anchor_sim = self.sim.t;
     }
 
+    /// The scenario a reset or a controller change would build, if it
+    /// needs an LQR gain not yet computed ([`crate::physics::run::needs_lqr`]).
+    fn lqr_scenario(&self, c: &Command) -> Option<Scenario> {
+        let sc = match c {
+            Command::Reset(s) => (**s).clone(),
+            Command::SetController(cfg) => {
+                let mut sc = (*self.scenario).clone();
+                sc.model = self.sim.model.clone();
+                sc.controller = *cfg;
+                sc
+            }
+            _ => return None,
+        };
+        crate::physics::run::needs_lqr(&sc).then_some(sc)
+    }
+
+    /// Starts computing the LQR gain `c` needs; `c` runs once it is ready
+    /// (then from the cache, at once). A later reset or controller change
+    /// replaces it (and cancels the solve).
+    fn defer(&mut self, c: Command, sc: Scenario) {
+        let progress = Arc::new(Mutex::new(None));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (tx, rx) = mpsc::channel();
+        let (p, stop) = (progress.clone(), cancel.clone());
+        let spawned = std::thread::Builder::new()
+            .name("lqr".into())
+            .spawn(move || {
+                let r = crate::physics::run::prepare_lqr(&sc, &mut |pr| {
+                    if let Ok(mut slot) = p.lock() {
+                        *slot = Some(pr);
+                    }
+                    !stop.load(Ordering::Relaxed)
+                });
+                let _ = tx.send(r.map_err(|e| e.to_string()));
+            });
+        if let Err(e) = spawned {
+            self.error = Some(format!("cannot start the LQR computation: {e}"));
+            return;
+        }
+        self.pending = Some(Pending {
+            links: match &c {
+                Command::Reset(s) => s.model.n(),
+                _ => self.sim.model.n(),
+            },
+            command: Some(c),
+            started: Instant::now(),
+            progress,
+            cancel,
+            done: rx,
+        });
+        self.new_meter();
+    }
+
+    /// A deferred command whose gain is ready runs now; one whose solve
+    /// failed is refused (a reset: the error; a controller: a refusal).
+    fn poll_pending(&mut self) {
+        let Some(p) = &self.pending else {
+            return;
+        };
+        let outcome = match p.done.try_recv() {
+            Ok(r) => r,
+            Err(TryRecvError::Empty) => return,
+            Err(TryRecvError::Disconnected) => Err("the LQR computation stopped".into()),
+        };
+        let Some(command) = self.pending.take().and_then(|mut p| p.command.take()) else {
+            return;
+        };
+        match outcome {
+            Ok(()) => {
+                self.handle(command);
+            }
+            Err(e) => {
+                self.controller_commands += 1;
+                match command {
+                    Command::Reset(_) => self.error = Some(e),
+                    _ => {
+                        self.refusals += 1;
+                        self.refusal = Some(format!("controller not applied: {e}"));
+                    }
+                }
+            }
+        }
+        // The run waited: its clock starts again from now.
+        self.new_meter();
+    }
+
     fn handle(&mut self, c: Command) -> bool {
+        if matches!(c, Command::Reset(_) | Command::SetController(_)) {
+            // A newer change supersedes one still waiting for its gain.
+            if self.pending.take().is_some() {
+                self.controller_commands += 1;
+            }
+            if let Some(sc) = self.lqr_scenario(&c) {
+                self.defer(c, sc);
+                return true;
+            }
+            self.controller_commands += 1;
+        }
         // What a step does not change is kept once per command that may
         // change it (the timeline's branch).
         if matches!(
@@ -535,9 +675,16 @@ impl Worker {
     fn new_generation(&mut self, from: Option<f64>) {
         self.generation += 1;
         self.branched_from = from;
+        self.new_meter();
+    }
+
+    /// Measures the rates afresh from now (nothing was stepped meanwhile).
+    fn new_meter(&mut self) {
         self.meter_sim = self.sim.t;
         self.meter_wall = Instant::now();
         self.meter_steps = 0;
+        self.measured_rate = 0.0;
+        self.steps_per_second = 0.0;
         self.rebase();
     }
 
@@ -803,6 +950,12 @@ impl Worker {
             ghost,
             refusals: self.refusals,
             refusal: self.refusal.clone(),
+            controller_commands: self.controller_commands,
+            computing: self.pending.as_ref().map(|p| Computing {
+                links: p.links,
+                elapsed: p.started.elapsed().as_secs_f64(),
+                progress: p.progress.lock().ok().and_then(|g| *g),
+            }),
         });
         if let Ok(mut s) = self.shared.lock() {
             *s = Some(snap);
@@ -825,8 +978,9 @@ impl Worker {
                     Err(TryRecvError::Disconnected) => return,
                 }
             }
+            self.poll_pending();
             let work_start = Instant::now();
-            if !self.paused && self.error.is_none() {
+            if !self.paused && self.error.is_none() && self.pending.is_none() {
                 match self.rate {
                     Rate::Factor(f) => {
                         let target = self.anchor_sim + f * self.anchor_wall.elapsed().as_secs_f64();
@@ -859,7 +1013,11 @@ impl Worker {
                 self.publish();
                 last_publish = Instant::now();
             }
-            if self.paused || self.error.is_some() || matches!(self.rate, Rate::Factor(_)) {
+            if self.paused
+                || self.error.is_some()
+                || self.pending.is_some()
+                || matches!(self.rate, Rate::Factor(_))
+            {
                 std::thread::sleep(IDLE_SLEEP);
             }
         }

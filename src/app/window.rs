@@ -274,6 +274,7 @@ pub fn side_panels(
         .frame(side)
         .resizable(true)
         .default_size(CONTROLS_WIDTH)
+        .max_size(2.0 * CONTROLS_WIDTH)
         .show(ui, |ui| {
             clips[0] = ui.clip_rect();
             left(ui);
@@ -282,6 +283,7 @@ pub fn side_panels(
         .frame(side)
         .resizable(true)
         .default_size(PLOTS_WIDTH)
+        .max_size(2.0 * PLOTS_WIDTH)
         .show(ui, |ui| {
             clips[1] = ui.clip_rect();
             right(ui);

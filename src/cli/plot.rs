@@ -501,6 +501,7 @@ fn draw_snapshots(
             sc.duration
         );
     }
+    crate::physics::run::prepare_lqr_verbose(sc)?;
     let mut sim = crate::physics::sim::Simulation::from_scenario(sc)?;
     let view = crate::view::ScenarioView::new(sc);
     let mut r =

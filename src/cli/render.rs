@@ -90,6 +90,7 @@ pub fn render_frames(
     msaa: crate::render::gpu::Msaa,
     mut sink: impl FnMut(u64, &Frame) -> Result<()>,
 ) -> Result<u64> {
+    crate::physics::run::prepare_lqr_verbose(scenario)?;
     let mut sim = Simulation::from_scenario(scenario)?;
     let mut offscreen = Offscreen::new(OffscreenOptions {
         width: size.0,

@@ -49,6 +49,8 @@ pub fn simulate(scenario_path: &Path, out: &Path, record_every: u64) -> Result<(
     for w in &scenario.warnings {
         eprintln!("tetherquad: warning: {}: {w}", scenario_path.display());
     }
+    crate::physics::run::prepare_lqr_verbose(&scenario)
+        .with_context(|| scenario_path.display().to_string())?;
     if out == Path::new("-") {
         let mut w = std::io::BufWriter::new(std::io::stdout().lock());
         let diverged = write_csv(&scenario, record_every, &mut w)?;

@@ -4,10 +4,11 @@
 //! Checked against a finite-difference Jacobian of [`crate::physics::dynamics`]
 //! in the tests: the paper's matrices are right sign by sign.
 
-use super::lqr::{Lqr, LqrError, care};
+use super::lqr::{LqrError, Progress, care_with_progress};
 use super::model::Model;
 use super::so3::{E3, V3};
 use nalgebra::DMatrix;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// `(𝐌, 𝐆, 𝐁)` of (eqn LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3.
 pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
@@ -51,16 +52,129 @@ pub fn state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrErr
     Ok((a, b))
 }
 
-/// LQR gain for (eqn uLC), `δu = −K z` with `Q = q I`, `R = r I`.
-pub fn lqr_gain(model: &Model, q_weight: f64, r_weight: f64) -> Result<Lqr, LqrError> {
-    let (a, b) = state_space(model)?;
-    let nz = a.nrows();
-    care(
+/// One horizontal axis of (eqn LEOM) as a first-order system.
+///
+/// `𝐌 = M ⊗ I₂` and `𝐆 = G ⊗ I₂` never couple the e1 and e2 components of
+/// the `ξ_i`, and `𝐁` drives the e1 components by `u_2` and the e2
+/// components by `−u_1` through the same column `b = [l_1 … l_n]`. So
+/// (eqn LEOM) is two copies of `M ẍ + G x = b v` (`v = u_2`, then `v = −u_1`),
+/// and with `Q = q I`, `R = r I` the Riccati equation of the 4n states is two
+/// copies of the one of these 2n: eight times fewer operations, and a
+/// Hamiltonian half the order, which is what keeps large chains accurate.
+///
+/// Returns `A = [[0, I], [−M⁻¹G, 0]]` and `b = [0; M⁻¹ b]`.
+pub fn axis_state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
+    let n = model.n();
+    let mt = model.total_mass();
+    let m = DMatrix::from_fn(n, n, |i, j| model.m_ij(i, j));
+    let g = DMatrix::from_fn(n, n, |i, j| {
+        if i == j {
+            (mt - model.m_g[i]) * model.g * model.link_len[i]
+        } else {
+            0.0
+        }
+    });
+    let l = DMatrix::from_fn(n, 1, |i, _| model.link_len[i]);
+    let chol = m.cholesky().ok_or(LqrError::NotPositiveDefinite)?;
+    let mg = chol.solve(&g);
+    let ml = chol.solve(&l);
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-mg));
+    let mut b = DMatrix::zeros(2 * n, 1);
+    b.view_mut((n, 0), (n, 1)).copy_from(&ml);
+    Ok((a, b))
+}
+
+/// LQR gain for (eqn uLC), `δu = −K z` with `Q = q I`, `R = r I` on the
+/// 4n states of [`state_space`]: `K` is 3 × 4n (its third row zero).
+///
+/// Solved axis by axis ([`axis_state_space`]) and kept in a small cache, so
+/// a ghost, a reset or a window that computed it beforehand (off its
+/// physics thread, [`lqr_gain_with_progress`]) does not solve it again.
+pub fn lqr_gain(
+    model: &Model,
+    q_weight: f64,
+    r_weight: f64,
+) -> Result<Arc<DMatrix<f64>>, LqrError> {
+    lqr_gain_with_progress(model, q_weight, r_weight, &mut |_| true)
+}
+
+/// [`lqr_gain`], reporting each iteration of the Riccati solve to
+/// `progress` (which returns `false` to cancel it).
+pub fn lqr_gain_with_progress(
+    model: &Model,
+    q_weight: f64,
+    r_weight: f64,
+    progress: &mut dyn FnMut(Progress) -> bool,
+) -> Result<Arc<DMatrix<f64>>, LqrError> {
+    let key = cache_key(model, q_weight, r_weight);
+    if let Some(k) = cached(&key) {
+        return Ok(k);
+    }
+    let n = model.n();
+    let (a, b) = axis_state_space(model)?;
+    let axis = care_with_progress(
         &a,
         &b,
-        &(DMatrix::identity(nz, nz) * q_weight),
-        &(DMatrix::identity(3, 3) * r_weight),
-    )
+        &(DMatrix::identity(2 * n, 2 * n) * q_weight),
+        &DMatrix::from_element(1, 1, r_weight),
+        progress,
+    )?;
+    // z = [𝐱; 𝐱̇], 𝐱 = [ξ_1·e1, ξ_1·e2, ξ_2·e1, …]: the e1 components are
+    // driven by u_2 with gain k, the e2 components by −u_1, so u_1 = +k·(e2
+    // part) (δu = −K z with v = −u_1 = −k z_e2 ⇒ u_1 = k z_e2).
+    let mut k = DMatrix::zeros(3, 4 * n);
+    for i in 0..n {
+        for (half, offset) in [(0usize, 0usize), (1, 2 * n)] {
+            let g = axis.k[(0, half * n + i)];
+            k[(1, offset + 2 * i)] = g;
+            k[(0, offset + 2 * i + 1)] = -g;
+        }
+    }
+    let k = Arc::new(k);
+    remember(key, k.clone());
+    Ok(k)
+}
+
+/// Whether [`lqr_gain`] has this gain at hand (no Riccati solve needed).
+pub fn lqr_cached(model: &Model, q_weight: f64, r_weight: f64) -> bool {
+    cached(&cache_key(model, q_weight, r_weight)).is_some()
+}
+
+/// Everything the linearization depends on, bit for bit.
+fn cache_key(model: &Model, q_weight: f64, r_weight: f64) -> Vec<u64> {
+    [model.m, model.g, q_weight, r_weight]
+        .into_iter()
+        .chain(model.link_mass.iter().copied())
+        .chain(model.link_len.iter().copied())
+        .map(f64::to_bits)
+        .collect()
+}
+
+/// Gains kept at most: a run, its ghost and a few recent edits.
+const CACHE_SIZE: usize = 8;
+
+type GainCache = Mutex<Vec<(Vec<u64>, Arc<DMatrix<f64>>)>>;
+
+fn cache() -> &'static GainCache {
+    static CACHE: OnceLock<GainCache> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(Vec::new()))
+}
+
+fn cached(key: &[u64]) -> Option<Arc<DMatrix<f64>>> {
+    let c = cache().lock().ok()?;
+    c.iter().find(|(k, _)| k == key).map(|(_, g)| g.clone())
+}
+
+fn remember(key: Vec<u64>, gain: Arc<DMatrix<f64>>) {
+    if let Ok(mut c) = cache().lock() {
+        c.retain(|(k, _)| *k != key);
+        if c.len() >= CACHE_SIZE {
+            c.remove(0);
+        }
+        c.push((key, gain));
+    }
 }
 
 /// `ξ` with `q = −exp(ξ̂) e3`, `ξ · e3 = 0`: the log map at the upright
@@ -174,8 +288,8 @@ mod tests {
         for n in [2usize, 5, 10] {
             let m = model(n);
             let (a, b) = state_space(&m).unwrap();
-            let lqr = lqr_gain(&m, 1.0, 1.0).unwrap();
-            let closed = &a - &b * &lqr.k;
+            let k = lqr_gain(&m, 1.0, 1.0).unwrap();
+            let closed = &a - &b * &*k;
             let abscissa = crate::physics::lqr::spectral_abscissa(&closed);
             assert!(
                 abscissa < -1e-6,
@@ -184,8 +298,54 @@ mod tests {
             // Open loop is neutrally stable (undamped chain).
             assert!(crate::physics::lqr::spectral_abscissa(&a).abs() < 1e-6);
             // u_3 row of K is zero.
-            assert!(lqr.k.row(2).norm() < 1e-9);
+            assert!(k.row(2).norm() < 1e-9);
         }
+    }
+
+    /// The axis-by-axis gain against the dense CARE of all 4n states (an
+    /// independent solve: the decoupling, the sign of `−u_1` and the
+    /// placement of every block are what this checks).
+    #[test]
+    fn the_axis_gain_is_the_dense_gain() {
+        for (n, q, r) in [
+            (1usize, 1.0, 1.0),
+            (2, 3.0, 0.5),
+            (5, 1.0, 1.0),
+            (10, 0.2, 4.0),
+        ] {
+            let m = model(n);
+            let (a, b) = state_space(&m).unwrap();
+            let nz = a.nrows();
+            let dense = crate::physics::lqr::care(
+                &a,
+                &b,
+                &(DMatrix::identity(nz, nz) * q),
+                &(DMatrix::identity(3, 3) * r),
+            )
+            .unwrap();
+            let k = lqr_gain(&m, q, r).unwrap();
+            let err = (&dense.k - &*k).norm() / dense.k.norm();
+            assert!(
+                err < 1e-9,
+                "n={n}: axis gain differs from the dense one by {err:e}"
+            );
+            assert!(lqr_cached(&m, q, r));
+            assert!(!lqr_cached(&m, q, r * 1.5));
+        }
+    }
+
+    #[test]
+    fn a_cancelled_solve_says_so_and_caches_nothing() {
+        let m = model(7);
+        let mut calls = 0;
+        let r = lqr_gain_with_progress(&m, 1.0, 0.123, &mut |p| {
+            calls += 1;
+            assert_eq!(p.order, 4 * 7);
+            p.iteration < 3
+        });
+        assert_eq!(r.unwrap_err(), LqrError::Cancelled);
+        assert_eq!(calls, 3);
+        assert!(!lqr_cached(&m, 1.0, 0.123));
     }
 
     #[test]

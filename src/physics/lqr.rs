@@ -7,7 +7,10 @@
 //! Schur method because nalgebra has no *ordered* Schur form; the Newton
 //! iteration `Z ← (cZ + (cZ)⁻¹)/2` needs only inverses, converges
 //! quadratically, and the stable invariant subspace of `H` is the null space
-//! of `sign(H) + I`. Tests check the Riccati residual and that `A − BK` is
+//! of `sign(H) + I`. On a long chain the sign function's rounding leaves a
+//! residual near 1e-7, so up to three Newton (Kleinman) steps follow, each a
+//! Lyapunov equation of the closed loop solved by the same sign iteration at
+//! half the order. Tests check the Riccati residual and that `A − BK` is
 //! Hurwitz.
 
 use nalgebra::DMatrix;
@@ -24,7 +27,25 @@ pub enum LqrError {
     Inaccurate(f64),
     #[error("the inertia matrix 𝐌 of eqn (LEOM) is not positive definite in floating point")]
     NotPositiveDefinite,
+    #[error("the LQR computation was cancelled")]
+    Cancelled,
 }
+
+/// How far a Riccati solve has come, for a caller that shows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Newton iterations of the sign function done so far.
+    pub iteration: usize,
+    /// The last relative change of the iterate (quadratic convergence: it
+    /// squares each iteration near the end).
+    pub change: f64,
+    /// Order of the Hamiltonian.
+    pub order: usize,
+}
+
+/// Iterations of the sign function at most (quadratic convergence with
+/// determinant scaling reaches rounding in 10–30 on every chain tried).
+pub const MAX_ITERATIONS: usize = 100;
 
 /// Solution of the CARE and the optimal gain `K = R⁻¹ Bᵀ X` (`δu = −K z`).
 #[derive(Debug, Clone)]
@@ -40,6 +61,18 @@ pub fn care(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Result<Lqr, LqrError> {
+    care_with_progress(a, b, q, r, &mut |_| true)
+}
+
+/// [`care`], calling `progress` after every iteration; it returns `false`
+/// to cancel ([`LqrError::Cancelled`]).
+pub fn care_with_progress(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    progress: &mut dyn FnMut(Progress) -> bool,
+) -> Result<Lqr, LqrError> {
     let n = a.nrows();
     let r_inv = r.clone().try_inverse().ok_or(LqrError::SingularR)?;
     let g = b * &r_inv * b.transpose();
@@ -51,7 +84,8 @@ pub fn care(
 
     let mut z = h;
     let mut converged = false;
-    for _ in 0..100 {
+    let mut last_change = f64::INFINITY;
+    for iteration in 1..=MAX_ITERATIONS {
         let lu = z.clone().lu();
         let log_det: f64 = lu.u().diagonal().iter().map(|d| d.abs().ln()).sum();
         if !log_det.is_finite() {
@@ -62,10 +96,21 @@ pub fn care(
         let next = (&z * c + z_inv / c) * 0.5;
         let change = (&next - &z).norm() / next.norm();
         z = next;
-        if change < 1e-13 {
+        if !progress(Progress {
+            iteration,
+            change,
+            order: 2 * n,
+        }) {
+            return Err(LqrError::Cancelled);
+        }
+        // Close enough for the Newton steps below to finish (they square
+        // the error), or at the rounding floor of a large Hamiltonian, where
+        // the change stops shrinking; the residual check decides.
+        if change < 1e-9 || (change < 1e-6 && change > 0.25 * last_change) {
             converged = true;
             break;
         }
+        last_change = change;
     }
     if !converged || !z.iter().all(|v| v.is_finite()) {
         return Err(LqrError::NoConvergence);
@@ -82,19 +127,96 @@ pub fn care(
         .copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
     rhs.view_mut((n, 0), (n, n))
         .copy_from(&(-z.view((n, 0), (n, n))));
-    let svd = lhs.svd(true, true);
-    let x = svd
-        .solve(&rhs, 1e-12)
-        .map_err(|_| LqrError::NoConvergence)?;
-    let x = (&x + x.transpose()) * 0.5;
-    let resid = a.transpose() * &x + &x * a - &x * &g * &x + q;
+    // Least squares through QR (the stacked system has full column rank):
+    // an order cheaper than an SVD of the 2n × n block at large n.
+    let qr = lhs.qr();
+    let qt_rhs = qr.q().transpose() * &rhs;
+    let x = qr
+        .r()
+        .solve_upper_triangular(&qt_rhs)
+        .ok_or(LqrError::NoConvergence)?;
+    let mut x = (&x + x.transpose()) * 0.5;
     let scale = 1.0 + q.norm() + (a.transpose() * &x).norm();
-    let rel = resid.norm() / scale;
+    let mut rel = residual(a, &g, q, &x).norm() / scale;
+    // Newton (Kleinman) steps from the sign function's solution: on a large
+    // chain its rounding leaves a residual near 1e-7; each step solves the
+    // Lyapunov equation of the closed loop and squares the error.
+    for _ in 0..REFINEMENTS {
+        if rel.is_nan() || rel <= 1e-13 {
+            break;
+        }
+        let Some(next) = newton_step(a, &g, q, &x) else {
+            break;
+        };
+        let next_rel = residual(a, &g, q, &next).norm() / scale;
+        if next_rel.is_nan() || next_rel >= rel {
+            break;
+        }
+        x = next;
+        rel = next_rel;
+    }
     if rel.is_nan() || rel >= 1e-8 {
         return Err(LqrError::Inaccurate(rel));
     }
     let k = &r_inv * b.transpose() * &x;
     Ok(Lqr { x, k })
+}
+
+/// Newton steps at most after the sign function.
+const REFINEMENTS: usize = 3;
+
+/// `AᵀX + XA − XGX + Q`.
+fn residual(
+    a: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    let ax = a.transpose() * x;
+    &ax + ax.transpose() - x * g * x + q
+}
+
+/// One Newton step of the CARE at `x`: with `F = A − G X` (stable),
+/// `Fᵀ Δ + Δ F = −Res(X)`, `X + Δ`.
+fn newton_step(
+    a: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+) -> Option<DMatrix<f64>> {
+    let f = a - g * x;
+    let delta = lyapunov(&f, &residual(a, g, q, x))?;
+    let next = x + delta;
+    Some((&next + next.transpose()) * 0.5)
+}
+
+/// Solves `Fᵀ X + X F + C = 0` for a stable `F` by the sign function
+/// (Roberts): `F ← (cF + (cF)⁻¹)/2`, `C ← (cC + F⁻ᵀ C F⁻¹ / c)/2`, which
+/// keeps the solution and drives `F` to `−I`, where `X = C/2`.
+pub fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = f.nrows();
+    let (mut f, mut c) = (f.clone(), c.clone());
+    for _ in 0..MAX_ITERATIONS {
+        let lu = f.clone().lu();
+        let log_det: f64 = lu.u().diagonal().iter().map(|d| d.abs().ln()).sum();
+        if !log_det.is_finite() {
+            return None;
+        }
+        let s = (-log_det / n as f64).exp();
+        let f_inv = lu.try_inverse()?;
+        let next = (&f * s + &f_inv / s) * 0.5;
+        c = (&c * s + f_inv.transpose() * &c * &f_inv / s) * 0.5;
+        let change = (&next - &f).norm() / next.norm();
+        f = next;
+        if change < 1e-14 * (n as f64).sqrt() {
+            break;
+        }
+        if !c.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+    }
+    // sign(F) = −I, the converged F; X = C/2.
+    Some(c * 0.5)
 }
 
 /// Largest real part of the eigenvalues of `m` (via nalgebra's Schur form).
@@ -132,6 +254,59 @@ mod tests {
         // Known: K = [1, sqrt(3)].
         assert!((s.k[(0, 0)] - 1.0).abs() < 1e-10);
         assert!((s.k[(0, 1)] - 3f64.sqrt()).abs() < 1e-10);
+        assert!(spectral_abscissa(&(&a - &b * &s.k)) < 0.0);
+    }
+
+    /// The sign-function Lyapunov solve against the dense Kronecker form
+    /// `(I ⊗ Fᵀ + Fᵀ ⊗ I) vec X = −vec C` (an independent solve).
+    #[test]
+    fn lyapunov_matches_the_kronecker_solve() {
+        let n = 6;
+        // A stable, non-normal F: −2 I plus a strictly upper part.
+        let f = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -2.0 - 0.3 * i as f64
+            } else if j > i {
+                ((i * 7 + j * 3) % 5) as f64 * 0.4 - 0.6
+            } else {
+                0.1 * (i + j) as f64 / n as f64
+            }
+        });
+        let c0 = DMatrix::from_fn(n, n, |i, j| ((i + 2 * j) % 4) as f64 - 1.0);
+        let c = &c0 + c0.transpose();
+        let x = lyapunov(&f, &c).unwrap();
+        let eye = DMatrix::<f64>::identity(n, n);
+        let ft = f.transpose();
+        let big = eye.kronecker(&ft) + ft.kronecker(&eye);
+        let vec_c = DMatrix::from_column_slice(n * n, 1, c.as_slice());
+        let vec_x = big.lu().solve(&(-vec_c)).unwrap();
+        let dense = DMatrix::from_column_slice(n, n, vec_x.as_slice());
+        assert!((&x - &dense).norm() < 1e-10 * dense.norm(), "{x}\n{dense}");
+    }
+
+    /// A 100-link chain's axis problem (a Hamiltonian of order 400): the
+    /// Newton steps bring the residual from the sign function's ~1e-9 to
+    /// rounding, and the closed loop is stable.
+    #[test]
+    fn a_long_chains_riccati_solution_is_accurate() {
+        use crate::physics::linearization::axis_state_space;
+        use crate::physics::model::Model;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 100, 0.3, 5.0).unwrap();
+        let (a, b) = axis_state_space(&model).unwrap();
+        let nz = a.nrows();
+        let q = DMatrix::identity(nz, nz);
+        let r = DMatrix::from_element(1, 1, 1.0);
+        let mut iterations = 0;
+        let s = care_with_progress(&a, &b, &q, &r, &mut |p| {
+            iterations = p.iteration;
+            true
+        })
+        .unwrap();
+        let g = &b * b.transpose();
+        let rel =
+            residual(&a, &g, &q, &s.x).norm() / (1.0 + q.norm() + (a.transpose() * &s.x).norm());
+        assert!(rel < 1e-13, "relative residual {rel:e}");
+        assert!(iterations < 40, "{iterations} iterations");
         assert!(spectral_abscissa(&(&a - &b * &s.k)) < 0.0);
     }
 }

@@ -2,7 +2,9 @@
 //! front end (the CLI, the window, the plots, the tests and the benchmarks)
 //! does the same way, so it lives here, beside the dynamics.
 
-use super::controller::{Controller, ControllerError};
+use super::controller::{Controller, ControllerError, Mode, flexible};
+use super::linearization::{lqr_cached, lqr_gain_with_progress};
+use super::lqr::Progress;
 use super::scenario::Scenario;
 use super::sim::{Sample, SimError, Simulation};
 
@@ -14,6 +16,46 @@ impl Simulation {
         sim.set_environment(s.environment.clone());
         Ok(sim)
     }
+}
+
+/// Whether building this scenario's controller solves a Riccati equation
+/// first (flexible mode, a gain not yet in [`lqr_gain`]'s cache): the one
+/// step of building a run that can take seconds (O(n³)).
+pub fn needs_lqr(s: &Scenario) -> bool {
+    match s.controller.mode {
+        Mode::Flexible(g) => !lqr_cached(&s.model, g.lqr_q, g.lqr_r),
+        _ => false,
+    }
+}
+
+/// Computes the LQR gain a flexible scenario needs (so that
+/// [`Simulation::from_scenario`] then finds it in the cache), reporting each
+/// iteration to `progress`, which returns `false` to cancel. Refuses a chain
+/// longer than [`flexible::MAX_LINKS`] before any work.
+pub fn prepare_lqr(
+    s: &Scenario,
+    progress: &mut dyn FnMut(Progress) -> bool,
+) -> Result<(), ControllerError> {
+    if let Mode::Flexible(g) = s.controller.mode {
+        flexible::check_links(s.model.n())?;
+        lqr_gain_with_progress(&s.model, g.lqr_q, g.lqr_r, progress)?;
+    }
+    Ok(())
+}
+
+/// [`prepare_lqr`] for a command-line tool: a line on stderr before and
+/// after a solve that takes noticeable time (from 50 links), so a long
+/// chain does not sit in silence.
+pub fn prepare_lqr_verbose(s: &Scenario) -> Result<(), ControllerError> {
+    if !needs_lqr(s) || s.model.n() < 50 {
+        return prepare_lqr(s, &mut |_| true);
+    }
+    let n = s.model.n();
+    eprintln!("computing the flexible controller's LQR gain for {n} links (O(n³))…");
+    let t0 = std::time::Instant::now();
+    prepare_lqr(s, &mut |_| true)?;
+    eprintln!("LQR gain ready in {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
 }
 
 /// Runs the whole scenario, calling `record` on the initial sample, on every

@@ -47,6 +47,24 @@ impl Default for FlexibleGains {
 /// loses rank along `q`, gives a bounded thrust instead of NaN or ∞.
 pub const B_DAMPING: f64 = 1e-6;
 
+/// The most links the flexible law accepts. Its LQR gain is a Riccati
+/// equation of order 4n solved in O(n³) (`cargo run --release --example
+/// lqr_scaling` prints the times: n = 200 takes about 5 s on a 2-core VM);
+/// beyond this a user would wait minutes, so it is refused up front.
+pub const MAX_LINKS: usize = 200;
+
+/// Refuses a chain too long for the LQR ([`MAX_LINKS`]).
+pub fn check_links(n: usize) -> Result<(), super::ControllerError> {
+    if n > MAX_LINKS {
+        return Err(super::ControllerError::FlexibleTooManyLinks {
+            n,
+            max: MAX_LINKS,
+            factor: (n as f64 / MAX_LINKS as f64).powi(3),
+        });
+    }
+    Ok(())
+}
+
 /// The control law proper (no scratch for predictions).
 #[derive(Clone, Debug)]
 pub struct FlexibleLaw {
@@ -107,11 +125,11 @@ impl FlexibleLaw {
         if w == self.lqr_weights {
             return Ok(());
         }
-        let lqr = lqr_gain(model, w.0, w.1)?;
+        let k = lqr_gain(model, w.0, w.1)?;
         let n = model.n();
         for i in 0..n {
-            self.k_x[i] = lqr.k.fixed_view::<3, 2>(0, 2 * i).into_owned();
-            self.k_v[i] = lqr.k.fixed_view::<3, 2>(0, 2 * n + 2 * i).into_owned();
+            self.k_x[i] = k.fixed_view::<3, 2>(0, 2 * i).into_owned();
+            self.k_v[i] = k.fixed_view::<3, 2>(0, 2 * n + 2 * i).into_owned();
         }
         self.lqr_weights = w;
         Ok(())

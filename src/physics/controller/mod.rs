@@ -177,8 +177,21 @@ pub enum ControllerError {
         "the flexible controller needs a tether of at least 2 links (with one link it cannot move the quadrotor freely)"
     )]
     FlexibleNeedsTwoLinks,
+    /// The LQR of (eqn LEOM) costs O(n³) ([`flexible::MAX_LINKS`]).
+    #[error(
+        "the flexible controller supports at most {max} links (its LQR gain costs O(n³): {max} links take a few seconds, {n} would take {factor:.0}× longer); use fewer links or the taut mode"
+    )]
+    FlexibleTooManyLinks { n: usize, max: usize, factor: f64 },
+    /// (Not a `#[source]`: the message carries the reason already, and a
+    /// chain printed with `{:#}` would say it twice.)
     #[error("LQR for (eqn LEOM) failed: {0}")]
-    Lqr(#[from] crate::physics::lqr::LqrError),
+    Lqr(crate::physics::lqr::LqrError),
+}
+
+impl From<crate::physics::lqr::LqrError> for ControllerError {
+    fn from(e: crate::physics::lqr::LqrError) -> Self {
+        Self::Lqr(e)
+    }
 }
 
 /// What a moving ground station reports to the controller (SPEC §6): the
@@ -268,6 +281,7 @@ impl Controller {
             if model.n() < 2 {
                 return Err(ControllerError::FlexibleNeedsTwoLinks);
             }
+            flexible::check_links(model.n())?;
             match (&mut self.flexible, self.config.mode) {
                 (Some(law), Mode::Flexible(_)) => law.set_gains(model, g)?,
                 _ => {

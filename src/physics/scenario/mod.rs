@@ -119,6 +119,64 @@ pub struct ControllerSection {
     pub open_loop: Option<OpenLoopSection>,
 }
 
+impl ControllerSection {
+    /// The section that describes `config`, the controller a run uses: the
+    /// mode, the model and the active mode's gains from `config`; the other
+    /// modes' tables kept from `previous` (so a later switch finds them).
+    /// The window shows and saves this, so that what it shows is what runs.
+    pub fn describing(config: &ControllerConfig, previous: &ControllerSection) -> Self {
+        let a = &config.attitude;
+        let mut s = previous.clone();
+        s.mode = config.mode.name().into();
+        s.model = match config.model {
+            ModelKind::Full => "full",
+            ModelKind::Simplified => "simplified",
+        }
+        .into();
+        s.attitude = Some(AttitudeSection {
+            k_r: a.k_r,
+            k_omega: a.k_omega,
+            eps: a.eps,
+            b1d: [a.b1d.x, a.b1d.y, a.b1d.z],
+        });
+        match config.mode {
+            Mode::Taut(g) => {
+                let (trajectory, direction) = match g.trajectory {
+                    DirectionTrajectory::FigureEight => (Some("figure-eight".into()), None),
+                    DirectionTrajectory::Fixed(d) => (None, Some([d.x, d.y, d.z])),
+                };
+                s.taut = Some(TautSection {
+                    kq: g.kq,
+                    kw: g.kw,
+                    tension: g.tension,
+                    trajectory,
+                    direction,
+                });
+            }
+            Mode::Flexible(g) => {
+                s.flexible = Some(FlexibleSection {
+                    kx: g.kx,
+                    kv: g.kv,
+                    delta: g.delta,
+                    gamma: g.gamma,
+                    switch_time: g.switch_time,
+                    lqr_q: g.lqr_q,
+                    lqr_r: g.lqr_r,
+                });
+            }
+            Mode::OpenLoop(o) => {
+                s.open_loop = Some(OpenLoopSection {
+                    thrust: Some([o.thrust.x, o.thrust.y, o.thrust.z]),
+                    f: Some(o.f),
+                    moment: Some([o.moment.x, o.moment.y, o.moment.z]),
+                });
+            }
+            Mode::None => {}
+        }
+        s
+    }
+}
+
 fn default_model() -> String {
     "full".into()
 }
@@ -613,6 +671,9 @@ fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
             "[controller] mode",
             "\"flexible\" needs [tether] links ≥ 2 (for n = 1, 𝓑(q) of (eqn xddotFT) is singular)",
         );
+    }
+    if let Err(e) = crate::physics::controller::flexible::check_links(n) {
+        return err("[controller] mode", format!("\"flexible\": {e}"));
     }
     let delta = s.delta;
     if !(delta.is_finite() && delta > 0.0 && delta < 1.0) {
