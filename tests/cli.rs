@@ -157,6 +157,17 @@ fn a_diverging_run_leaves_a_partial_file_only() {
     let partial = dir.path().join("out.partial.csv");
     assert!(partial.exists(), "{stderr}");
     assert!(std::fs::read_to_string(partial).unwrap().lines().count() >= 2);
+    // The message names the step that would be stable, and that step runs.
+    let dt = stderr
+        .split("try [simulation] dt = ")
+        .nth(1)
+        .and_then(|r| r.split([' ', ';']).next())
+        .unwrap_or_else(|| panic!("no dt suggested: {stderr}"));
+    assert!(dt.parse::<f64>().unwrap() < 1e-3, "{dt}");
+    let text = with(&text, "simulation", "dt", Some(dt));
+    let (code, stderr, out) = simulate(dir.path(), &text);
+    assert_eq!(code, 0, "the suggested dt = {dt}: {stderr}");
+    assert!(out.exists());
 }
 
 #[test]
@@ -705,6 +716,38 @@ fn the_readmes_install_command_updates_the_package_lists_first() {
             "a fresh Debian machine has no package lists: {l}"
         );
     }
+}
+
+/// The README's CSV table names every column of the header, in order (the
+/// link columns as `link1_x` … `linkN_z`), so it cannot go stale.
+#[test]
+fn the_readme_lists_every_csv_column() {
+    let readme =
+        std::fs::read_to_string(format!("{}/README.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let table = readme
+        .split("<!-- csv-columns")
+        .nth(1)
+        .and_then(|t| t.split("<!-- /csv-columns -->").next())
+        .expect("the README's CSV table");
+    let mut listed = Vec::new();
+    for row in table.lines().filter(|l| l.starts_with("| `")) {
+        let cell = row.split('|').nth(1).unwrap();
+        let names: Vec<&str> = cell.split('`').skip(1).step_by(2).collect();
+        match names[..] {
+            ["r11", "r33"] => {
+                listed.extend((1..=3).flat_map(|r| (1..=3).map(move |c| format!("r{r}{c}"))))
+            }
+            ["link1_x", "linkN_z"] => listed.push("LINKS".to_string()),
+            _ => listed.extend(names.iter().map(|n| n.to_string())),
+        }
+    }
+    let mut header: Vec<String> = tetherquad::csv::COLUMNS
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    header.push("LINKS".into());
+    header.extend(tetherquad::csv::EXTRA_COLUMNS.iter().map(|c| c.to_string()));
+    assert_eq!(listed, header);
 }
 
 /// A CSV as (header, rows of numbers).

@@ -188,17 +188,32 @@ pub fn unknown_command(args: &[std::ffi::OsString]) -> Option<String> {
 }
 
 /// clap's error message on one line: the reason without the usage block,
-/// the tips and the "For more information" line.
+/// the tips and the "For more information" line — except clap's guess at a
+/// mistyped flag or value, which becomes "(did you mean '--record-every'?)",
+/// as a mistyped command gets.
 pub fn one_line(clap_text: &str) -> String {
+    let mut guess = None;
     let parts: Vec<&str> = clap_text
         .lines()
         .take_while(|l| !l.starts_with("Usage:"))
         .map(str::trim)
         .filter(|l| {
-            !l.is_empty() && !l.starts_with("tip:") && !l.starts_with("For more information")
+            if let Some(tip) = l.strip_prefix("tip:") {
+                // "a similar argument exists: '--record-every'", "a similar
+                // value exists: 'x'", "some similar …: 'a', 'b'".
+                if let Some((_, quoted)) = tip.split_once("exists: ") {
+                    guess.get_or_insert_with(|| quoted.trim().to_string());
+                }
+                return false;
+            }
+            !l.is_empty() && !l.starts_with("For more information")
         })
         .collect();
-    parts.join(" ").trim_start_matches("error: ").to_string()
+    let line = parts.join(" ").trim_start_matches("error: ").to_string();
+    match guess {
+        Some(g) => format!("{line} (did you mean {g}?)"),
+        None => line,
+    }
 }
 
 #[cfg(test)]
@@ -233,6 +248,24 @@ mod tests {
         ] {
             assert_eq!(unknown_command(&args(ok)), None, "{ok:?}");
         }
+    }
+
+    #[test]
+    fn a_mistyped_flag_gets_clap_s_guess() {
+        let e = Cli::try_parse_from([
+            "tq",
+            "simulate",
+            "x.toml",
+            "--out",
+            "o.csv",
+            "--recordevery",
+            "10",
+        ])
+        .unwrap_err();
+        assert_eq!(
+            one_line(&e.render().to_string()),
+            "unexpected argument '--recordevery' found (did you mean '--record-every'?)"
+        );
     }
 
     #[test]

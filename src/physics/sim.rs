@@ -87,6 +87,12 @@ pub fn stable_dt(model: &Model, config: &ControllerConfig) -> f64 {
     chain.min(attitude)
 }
 
+/// `x` rounded down to one significant digit (a step to suggest).
+fn round_down_1(x: f64) -> f64 {
+    let p = 10f64.powf(x.log10().floor());
+    (x / p).floor() * p
+}
+
 /// Why a run stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -437,7 +443,21 @@ impl Simulation {
 
     fn check(&self) -> Result<(), SimError> {
         let s = &self.state;
-        let fail = |reason: String| Err(SimError::Diverged { t: self.t, reason });
+        let fail = |reason: String| {
+            // When the step is past what RK4 runs this chain at stably, say
+            // so and which step would do (the usual cause with many links).
+            let stable = stable_dt(&self.model, self.controller.config());
+            let reason = if self.dt > stable {
+                format!(
+                    "{reason}; dt = {:.3e} s is above the step RK4 is stable at for these links and gains, about {stable:.2e} s: try [simulation] dt = {:.1e}",
+                    self.dt,
+                    round_down_1(stable)
+                )
+            } else {
+                reason
+            };
+            Err(SimError::Diverged { t: self.t, reason })
+        };
         if !s.is_finite() {
             return fail("the state is no longer finite (NaN or ∞)".into());
         }
