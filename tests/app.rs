@@ -1,6 +1,7 @@
 //! The app without a window: the panel (egui_kittest) and the physics thread.
 
 mod common;
+use common::panel::*;
 use common::{probe, shipped, wait_for};
 
 use egui::accesskit::Role;
@@ -8,112 +9,13 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use std::time::Duration;
 use tetherquad::app::panel::{Action, Panel, SHIPPED};
-use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate, Snapshot};
+use tetherquad::app::physics_thread::{Command, PhysicsThread, PlotPoint, Rate};
 use tetherquad::app::plots::History;
 use tetherquad::app::window::{ViewSync, dispatch, pull_plots};
 use tetherquad::physics::controller::{ControllerConfig, Mode};
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::so3::V3;
-
-type State = (Panel, Vec<Action>);
-
-fn harness(scenario: &Scenario) -> Harness<'static, State> {
-    Harness::builder()
-        .with_size(egui::vec2(360.0, 1400.0))
-        .build_ui_state(
-            |ui, state: &mut State| {
-                let a = state.0.ui(ui, None, 16.0);
-                state.1.extend(a);
-            },
-            (Panel::new(scenario), Vec::new()),
-        )
-}
-
-/// The actions the panel produced since the last call.
-fn take_actions(h: &mut Harness<'static, State>) -> Vec<Action> {
-    std::mem::take(&mut h.state_mut().1)
-}
-
-/// Hands the actions to the physics thread the way the window does.
-fn send(physics: &PhysicsThread, actions: Vec<Action>) {
-    dispatch(actions, physics, |_| {}, || {});
-}
-
-/// A physics thread paused near t = 0 (it starts at 1×, so it has taken a
-/// few steps at most), and its paused snapshot.
-fn paused_physics(sc: &Scenario) -> (PhysicsThread, Box<Snapshot>) {
-    let p = PhysicsThread::spawn(sc.clone(), Rate::Factor(1.0)).unwrap();
-    p.send(Command::Pause(true));
-    let s = wait_for(&p, "pause", |s| s.paused);
-    (p, s)
-}
-
-/// Steps the paused physics (one `Step` command a step, so nothing races
-/// the clock) up to the first step at or past `t_end`; returns the plot
-/// points of the way and the paused snapshot there. The shipped scenarios
-/// step at dt = 1 ms.
-fn run_to(p: &PhysicsThread, t_end: f64) -> (Vec<PlotPoint>, Box<Snapshot>) {
-    const DT: f64 = 1e-3;
-    p.send(Command::Pause(true));
-    let s = wait_for(p, "pause", |s| s.paused);
-    let target = (t_end / DT - 1e-6).ceil() as u64;
-    for _ in s.steps..target {
-        p.send(Command::Step);
-    }
-    let start = std::time::Instant::now();
-    let mut points = Vec::new();
-    loop {
-        points.extend(p.drain_plots());
-        if let Some(s) = p.take_snapshot() {
-            assert!(s.error.is_none(), "{:?}", s.error);
-            if s.steps >= target {
-                assert!((s.sample.t - s.steps as f64 * DT).abs() < 1e-9);
-                std::thread::sleep(Duration::from_millis(20));
-                points.extend(p.drain_plots());
-                return (points, s);
-            }
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "timed out at {t_end} s"
-        );
-        std::thread::sleep(Duration::from_millis(1));
-    }
-}
-
-/// The plot point at time `t` (a multiple of the plot interval).
-fn at(points: &[PlotPoint], t: f64) -> PlotPoint {
-    *points
-        .iter()
-        .find(|p| (p.t - t).abs() < 1e-9)
-        .unwrap_or_else(|| {
-            let ts: Vec<f64> = points.iter().map(|p| p.t).collect();
-            panic!(
-                "no plot point at {t}: {} points, first {:?}, last {:?}",
-                ts.len(),
-                ts.first(),
-                ts.last()
-            )
-        })
-}
-
-/// `steps` steps of the scenario, outside the app.
-fn simulation_after(sc: &Scenario, steps: u64) -> Simulation {
-    let mut sim = Simulation::from_scenario(sc).unwrap();
-    while sim.steps < steps {
-        sim.step().unwrap();
-    }
-    sim
-}
-
-/// The taut controller's gains in a config.
-fn taut(c: &ControllerConfig) -> tetherquad::physics::controller::TautGains {
-    match c.mode {
-        Mode::Taut(g) => g,
-        m => panic!("taut expected, got {m:?}"),
-    }
-}
 
 #[test]
 fn a_gain_slider_changes_how_the_physics_converges() {
@@ -1471,7 +1373,7 @@ fn the_environment_section_applies_wind_drag_and_the_ship_live() {
     h.get_by_role_and_label(Role::Slider, "wind speed, m/s")
         .set_value_accesskit(8.0);
     h.run();
-    h.get_by_role_and_label(Role::Slider, "wind from e1 toward e2, °")
+    h.get_by_role_and_label(Role::Slider, "wind blows toward, °")
         .set_value_accesskit(90.0);
     h.run();
     h.get_by_role_and_label(Role::Slider, "tether diameter, mm (0: no drag)")
@@ -1597,200 +1499,6 @@ fn a_recording_plays_at_the_speed_of_the_window() {
             "window at {window_fps} fps"
         );
     }
-}
-
-/// The window in miniature: the panel drawn each frame with the newest
-/// snapshot, its actions dispatched to the physics thread.
-type Live = (Panel, PhysicsThread, Option<Box<Snapshot>>);
-
-fn live_harness(sc: &Scenario, physics: PhysicsThread) -> Harness<'static, Live> {
-    Harness::builder()
-        .with_size(egui::vec2(360.0, 1400.0))
-        .build_ui_state(
-            |ui, state: &mut Live| {
-                if let Some(s) = state.1.take_snapshot() {
-                    state.2 = Some(s);
-                }
-                let actions = state.0.ui(ui, state.2.as_deref(), 16.0);
-                dispatch(actions, &state.1, |_| {}, || {});
-            },
-            (Panel::new(sc), physics, None),
-        )
-}
-
-/// Runs frames until `pred` holds for the panel and the newest snapshot.
-fn frames_until(h: &mut Harness<'static, Live>, what: &str, pred: impl Fn(&Live) -> bool) {
-    let start = std::time::Instant::now();
-    loop {
-        h.run();
-        if pred(h.state()) {
-            return;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "timed out: {what}"
-        );
-        std::thread::sleep(Duration::from_millis(2));
-    }
-}
-
-fn panel_taut(p: &Panel) -> (f64, f64) {
-    let t = p.file.controller.taut.as_ref().unwrap();
-    (t.kq, t.tension)
-}
-
-/// Issue 21, item 2: T_d 10 → 20 at 1 s, scrub back to 0.5 s, "resume
-/// here": the branch runs at 10 N and the panel says so (and saves it);
-/// pinned, a kq change runs as a ghost at the T_d that runs; unpinned, the
-/// panel shows the live run's gains again.
-#[test]
-fn the_panel_shows_the_controller_that_runs_after_scrub_resume_pin_and_unpin() {
-    let sc = shipped(1);
-    let (physics, _) = paused_physics(&sc);
-    run_to(&physics, 1.0);
-    let mut h = live_harness(&sc, physics);
-    frames_until(&mut h, "a snapshot", |s| s.2.is_some());
-    h.get_by_role_and_label(Role::Slider, "T_d, N")
-        .set_value_accesskit(20.0);
-    frames_until(&mut h, "T_d = 20 runs", |s| {
-        s.2.as_ref()
-            .is_some_and(|s| taut(&s.controller).tension == 20.0)
-    });
-    assert_eq!(panel_taut(&h.state().0).1, 20.0);
-    run_to(&h.state().1, 2.0);
-    h.state().1.send(Command::Scrub(0.5));
-    frames_until(&mut h, "the scrubbed instant", |s| {
-        s.2.as_ref()
-            .is_some_and(|s| s.timeline.and_then(|i| i.shown) == Some(0.5))
-    });
-    // While scrubbed, the panel shows what ran then.
-    assert_eq!(panel_taut(&h.state().0), (4.0, 10.0));
-    h.state().1.send(Command::ResumeHere);
-    h.state().1.send(Command::Pause(true));
-    frames_until(&mut h, "the branch", |s| {
-        s.2.as_ref()
-            .is_some_and(|s| s.branched_from == Some(0.5) && s.paused)
-    });
-    let snap = h.state().2.clone().unwrap();
-    assert_eq!(taut(&snap.controller).tension, 10.0, "the branch runs 10 N");
-    assert_eq!(
-        panel_taut(&h.state().0),
-        (4.0, 10.0),
-        "and the panel shows it"
-    );
-    // Save writes what runs.
-    let saved = Scenario::from_toml(&toml::to_string(&h.state().0.file).unwrap()).unwrap();
-    assert_eq!(saved.controller, snap.controller);
-    // Pinned: a kq change starts a ghost at the T_d that runs.
-    h.state().1.send(Command::Pin(true));
-    frames_until(&mut h, "pinned", |s| s.0.pinned);
-    h.get_by_role_and_label(Role::Slider, "kq")
-        .set_value_accesskit(9.0);
-    frames_until(&mut h, "the ghost", |s| {
-        s.2.as_ref().and_then(|s| s.ghost.as_ref()).is_some()
-    });
-    let ghost = h.state().2.as_ref().unwrap().ghost.clone().unwrap();
-    assert_eq!(
-        (taut(&ghost.controller).kq, taut(&ghost.controller).tension),
-        (9.0, 10.0)
-    );
-    assert_eq!(
-        panel_taut(&h.state().0),
-        (9.0, 10.0),
-        "the gains being tried"
-    );
-    let live = h.state().2.as_ref().unwrap().controller;
-    assert_eq!(taut(&live).kq, 4.0, "the live run keeps its gains");
-    // Unpinned: back to the live run's gains.
-    h.state().1.send(Command::Pin(false));
-    frames_until(&mut h, "unpinned", |s| {
-        s.2.as_ref().is_some_and(|s| !s.pinned && s.ghost.is_none())
-    });
-    frames_until(&mut h, "the live gains shown", |s| {
-        panel_taut(&s.0) == (4.0, 10.0)
-    });
-}
-
-/// Issue 21, item 4: typing "20" into the links field restarts once, with
-/// 20 links, on Enter — not with n = 2 at the first keystroke.
-#[test]
-fn a_typed_link_count_applies_on_enter_not_per_keystroke() {
-    let sc = shipped(1);
-    let mut h = harness(&sc);
-    h.run();
-    h.get_by_label("Tether").click();
-    h.run();
-    let rail = h.get_by_role_and_label(Role::Slider, "links n").rect();
-    h.get_all_by_role(Role::SpinButton)
-        .find(|n| (n.rect().center().y - rail.center().y).abs() < rail.height())
-        .expect("the links slider's number field")
-        .click();
-    h.run();
-    h.run();
-    for key in ["2", "0"] {
-        h.event(egui::Event::Text(key.into()));
-        h.run();
-        let actions = take_actions(&mut h);
-        assert!(actions.is_empty(), "typing {key} applied: {actions:?}");
-    }
-    h.key_press(egui::Key::Enter);
-    h.run();
-    let actions = take_actions(&mut h);
-    let resets: Vec<usize> = actions
-        .iter()
-        .filter_map(|a| match a {
-            Action::Physics(Command::Reset(s)) => Some(s.model.n()),
-            _ => None,
-        })
-        .collect();
-    assert_eq!(resets, [20], "{actions:?}");
-}
-
-/// Issue 21, item 4: a diverged run's huge numbers neither print 90 digits
-/// nor widen the control panel.
-#[test]
-fn huge_status_numbers_keep_their_width_and_the_panels() {
-    use tetherquad::app::panel::bounded;
-    assert_eq!(bounded(1.23456e90, 3), "1.23e90");
-    assert_eq!(bounded(-2.5e-7, 3), "-2.50e-7");
-    assert_eq!(bounded(12.3456, 3), "12.346");
-    assert_eq!(bounded(0.0, 2), "0.00");
-    assert_eq!(bounded(f64::NAN, 2), "NaN");
-    let sc = shipped(1);
-    let (physics, mut s) = paused_physics(&sc);
-    drop(physics);
-    s.sample.tension = 1.234e90;
-    s.sample.t = 123456789.0;
-    s.measured_rate = 3.0e200;
-    s.error = Some("diverged: the state is not finite at t = 0.001 s".into());
-    let widths = |snap: Box<Snapshot>| {
-        let mut panel = Panel::new(&sc);
-        let mut rects = None;
-        let mut h = Harness::builder()
-            .with_size(egui::vec2(1280.0, 800.0))
-            .build_ui(|ui| {
-                let r = tetherquad::app::window::side_panels(
-                    ui,
-                    |ui| {
-                        panel.ui(ui, Some(&snap), 16.0);
-                    },
-                    |_| {},
-                );
-                rects = Some(r[0].rect.width());
-            });
-        h.run();
-        drop(h);
-        rects.unwrap()
-    };
-    let huge = widths(s.clone());
-    s.sample.tension = 10.0;
-    s.sample.t = 1.0;
-    s.measured_rate = 1.0;
-    let normal = widths(s);
-    assert!(
-        (huge - normal).abs() < 1.0,
-        "the panel is {huge} px wide with huge numbers, {normal} px without"
-    );
 }
 
 /// Issue 21, item 3: a flexible chain of 150 links is built off the physics

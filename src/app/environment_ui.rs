@@ -6,7 +6,7 @@
 //! [`Command::SetEnvironment`].
 
 use super::panel::{Action, Panel};
-use super::panel::{number_drag, number_slider};
+use super::panel::{checkbox, number_drag, number_slider, tipped};
 use super::physics_thread::Command;
 use crate::physics::scenario::{
     AnchorSection, EnvironmentSection, HarmonicSection, Scenario, ScenarioFile, WindSection,
@@ -112,7 +112,13 @@ impl Panel {
             .add(number_slider(&mut speed, 0.0..=25.0).text("wind speed, m/s"))
             .changed();
         wind_changed |= ui
-            .add(number_slider(&mut azimuth, 0.0..=360.0).text("wind from e1 toward e2, °"))
+            .horizontal(|ui| {
+                let r =
+                    ui.add(number_slider(&mut azimuth, 0.0..=360.0).text("wind blows toward, °"));
+                compass_rose(ui, (speed > 0.0).then_some(azimuth));
+                r
+            })
+            .inner
             .changed();
         let mut shear = wind.shear_exponent.unwrap_or(0.0);
         if ui
@@ -123,7 +129,7 @@ impl Panel {
             changed = true;
         }
         let mut gusts = wind.turbulence.as_deref() == Some("dryden");
-        if ui.checkbox(&mut gusts, "Dryden gusts").changed() {
+        if checkbox(ui, &mut gusts, "Dryden gusts").changed() {
             wind.turbulence = Some(if gusts { "dryden" } else { "none" }.into());
             changed = true;
         }
@@ -139,6 +145,7 @@ impl Panel {
             let mut seed = wind.seed.unwrap_or(0).max(0);
             if ui
                 .add(number_drag(&mut seed).range(0..=1_000_000).prefix("seed "))
+                .on_hover_text("The gust field's seed: the same seed, the same gusts.")
                 .changed()
             {
                 wind.seed = Some(seed);
@@ -177,21 +184,55 @@ impl Panel {
         }
         let current = AnchorPreset::of(&self.file);
         let mut preset = current;
-        egui::ComboBox::from_label("ground station")
+        let station = egui::ComboBox::from_label("ground station")
             .selected_text(current.label())
             .show_ui(ui, |ui| {
                 for p in AnchorPreset::OFFERED {
                     ui.selectable_value(&mut preset, p, p.label());
                 }
             });
+        tipped(station.response, "ground station");
         if preset != current {
             self.file.anchor = preset.section();
             changed = true;
         }
-        ui.checkbox(&mut self.view.show_drag, "drag arrows on the links");
+        checkbox(ui, &mut self.view.show_drag, "drag arrows on the links");
         if changed {
             self.apply_environment(out);
         }
+    }
+}
+
+/// A compass rose of the horizontal plane seen from above (e3 points down,
+/// into the screen, so with e1 up e2 is to the right, as north and east on
+/// a map), with an arrow the way the wind blows (`None`: no wind).
+fn compass_rose(ui: &mut egui::Ui, toward_deg: Option<f64>) {
+    let size = 40.0;
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(size, size), egui::Sense::hover());
+    let p = ui.painter();
+    let c = rect.center();
+    let r = 0.5 * size - 9.0;
+    let stroke = egui::Stroke::new(1.0, egui::Color32::GRAY);
+    p.circle_stroke(c, r, stroke);
+    let font = egui::FontId::proportional(9.0);
+    for (label, dir) in [("e1", egui::vec2(0.0, -1.0)), ("e2", egui::vec2(1.0, 0.0))] {
+        p.text(
+            c + dir * (r + 5.0),
+            egui::Align2::CENTER_CENTER,
+            label,
+            font.clone(),
+            egui::Color32::GRAY,
+        );
+    }
+    if let Some(a) = toward_deg {
+        let a = a.to_radians() as f32;
+        // e1 → up, e2 → right on the rose (egui's y points down).
+        let d = egui::vec2(a.sin(), -a.cos());
+        p.arrow(
+            c - d * r,
+            d * (2.0 * r),
+            egui::Stroke::new(2.0, egui::Color32::LIGHT_BLUE),
+        );
     }
 }
 

@@ -4,13 +4,16 @@
 
 pub mod camera;
 pub mod environment_ui;
+pub mod help;
 pub mod panel;
 pub mod physics_thread;
 pub mod pick;
 pub mod plots;
 pub mod record;
 pub mod refresh;
+pub mod status;
 pub mod timeline;
+pub mod widgets;
 pub mod window;
 
 use crate::physics::scenario::Scenario;

@@ -3,7 +3,11 @@
 //! and status. It edits a [`ScenarioFile`] and turns edits into [`Action`]s;
 //! it never touches the physics itself, so tests can drive it headless.
 
+use super::help;
 use super::physics_thread::{Command, Rate, Snapshot};
+pub use super::widgets::{
+    NumberSlider, bounded, button, checkbox, choice, number_drag, number_slider, tipped,
+};
 use crate::physics::scenario::{
     AttitudeSection, ControllerSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile,
     TautSection,
@@ -189,6 +193,8 @@ pub struct Panel {
     /// refusals seen: a refusal of `applied` returns the panel to it.
     pub last_good: ControllerSection,
     pub refusals_seen: u64,
+    /// The help overlay (h, F1 or the "?" button).
+    pub show_help: bool,
     /// Resets and controller changes this panel sent: once the physics has
     /// done as many ([`Snapshot::controller_commands`]), the panel shows the
     /// controller the snapshot says runs ([`Panel::show_running`]).
@@ -224,6 +230,7 @@ impl Panel {
             show_legend: true,
             last_good: scenario.file.controller.clone(),
             refusals_seen: 0,
+            show_help: false,
             controller_sent: 0,
         }
     }
@@ -303,7 +310,7 @@ impl Panel {
     }
 
     /// Validates the edited file and restarts from it.
-    fn reset(&mut self, out: &mut Vec<Action>) {
+    pub(super) fn reset(&mut self, out: &mut Vec<Action>) {
         if let Some(s) = self.validated() {
             self.message = None;
             self.applied = self.file.controller.clone();
@@ -337,9 +344,12 @@ impl Panel {
             self.undo_refused(s);
             self.show_running(s);
         }
+        self.shortcuts(ui, &mut out);
+        // The status and the messages stay in view; the controls scroll.
+        self.status_ui(ui, snap, frame_ms);
+        self.messages_ui(ui, snap);
+        ui.separator();
         egui::ScrollArea::vertical().show(ui, |ui| {
-            self.status_ui(ui, snap, frame_ms);
-            ui.separator();
             self.run_ui(ui, snap, &mut out);
             self.timeline_ui(ui, snap, &mut out);
             egui::CollapsingHeader::new("Record")
@@ -363,124 +373,22 @@ impl Panel {
             egui::CollapsingHeader::new("View")
                 .default_open(false)
                 .show(ui, |ui| {
-                    ui.checkbox(&mut self.follow, "follow the quadrotor");
-                    ui.checkbox(&mut self.view.show_axes, "body axes");
-                    ui.checkbox(&mut self.view.show_path, "desired path");
-                    ui.checkbox(&mut self.view.show_trail, "trail");
-                    ui.checkbox(&mut self.view.show_thrust, "thrust arrow");
-                    ui.checkbox(&mut self.show_legend, "tension colour bar");
+                    checkbox(ui, &mut self.follow, "follow the quadrotor");
+                    checkbox(ui, &mut self.view.show_axes, "body axes");
+                    checkbox(ui, &mut self.view.show_path, "desired path");
+                    checkbox(ui, &mut self.view.show_trail, "trail");
+                    checkbox(ui, &mut self.view.show_thrust, "thrust arrow");
+                    checkbox(ui, &mut self.show_legend, "tension colour bar");
                     ui.add(
                         number_slider(&mut self.plot_window, 10.0..=60.0).text("plot window, s"),
                     );
-                    if ui.button("reset view").clicked() {
+                    if button(ui, "reset view").clicked() {
                         out.push(Action::ResetView);
                     }
                 });
         });
+        self.help_ui(ui.ctx());
         out
-    }
-
-    fn status_ui(&self, ui: &mut egui::Ui, snap: Option<&Snapshot>, frame_ms: f64) {
-        ui.heading("tetherquad");
-        if let Some(e) = &self.physics_failure {
-            ui.colored_label(
-                egui::Color32::from_rgb(255, 110, 90),
-                format!("the physics thread crashed: {e}"),
-            );
-        }
-        let Some(s) = snap else {
-            ui.label("starting…");
-            return;
-        };
-        let c = &s.sample.control;
-        // The values truncate (hover shows them whole): the panel's width
-        // never follows its text.
-        let value = |ui: &mut egui::Ui, text: String| {
-            ui.add(egui::Label::new(text).truncate());
-        };
-        egui::Grid::new("status").num_columns(2).show(ui, |ui| {
-            ui.label("time");
-            value(ui, format!("{} s", bounded(s.sample.t, 3)));
-            ui.end_row();
-            ui.label("tension");
-            value(
-                ui,
-                match c.tension_d {
-                    Some(td) => format!(
-                        "{} N (T_d {} N)",
-                        bounded(s.sample.tension, 3),
-                        bounded(td, 2)
-                    ),
-                    None => format!("{} N", bounded(s.sample.tension, 3)),
-                },
-            );
-            ui.end_row();
-            ui.label("e_q, e_ω");
-            value(ui, format!("{:.2e}, {:.2e}", c.e_q, c.e_w));
-            ui.end_row();
-            ui.label("e_R, e_Ω");
-            value(ui, format!("{:.2e}, {:.2e}", c.e_r, c.e_big_omega));
-            ui.end_row();
-            ui.label("real-time factor");
-            let target = match s.rate {
-                Rate::Factor(f) => format!("{f:.2}×"),
-                Rate::Max => "max".into(),
-            };
-            value(
-                ui,
-                format!("{}× (target {target})", bounded(s.measured_rate, 2)),
-            );
-            ui.end_row();
-            ui.label("physics");
-            value(
-                ui,
-                match &s.computing {
-                    // Nothing steps while the gain is computed: no rate.
-                    Some(_) => "waiting for the LQR gain".to_string(),
-                    None if s.paused || s.error.is_some() => "not stepping".to_string(),
-                    None => format!("{:.0} steps/s", s.steps_per_second),
-                },
-            );
-            ui.end_row();
-            ui.label("step");
-            value(ui, step_text(s.dt, self.file.simulation.dt, s.dt_by_hand));
-            ui.end_row();
-            ui.label("frame");
-            value(ui, format!("{frame_ms:.1} ms"));
-            ui.end_row();
-        });
-        if let Some(k) = &s.computing {
-            let it = match k.progress {
-                Some(p) => format!(", iteration {} (change {:.1e})", p.iteration, p.change),
-                None => String::new(),
-            };
-            ui.colored_label(
-                egui::Color32::LIGHT_BLUE,
-                format!(
-                    "computing the LQR gain for {} links: {:.1} s{it}; the run waits (O(n³), at most {} links)",
-                    k.links,
-                    k.elapsed,
-                    crate::physics::controller::flexible::MAX_LINKS
-                ),
-            );
-        }
-        if c.saturated {
-            ui.colored_label(egui::Color32::YELLOW, "actuator limit active");
-        }
-        if let Some(e) = &s.error {
-            ui.colored_label(
-                egui::Color32::from_rgb(255, 110, 90),
-                format!("stopped: {e}"),
-            );
-        }
-        if let Some((m, err)) = &self.message {
-            let color = if *err {
-                egui::Color32::from_rgb(255, 110, 90)
-            } else {
-                egui::Color32::LIGHT_GREEN
-            };
-            ui.colored_label(color, m);
-        }
     }
 
     fn run_ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, out: &mut Vec<Action>) {
@@ -489,17 +397,18 @@ impl Panel {
         }
         ui.horizontal(|ui| {
             let label = if self.paused { "resume" } else { "pause" };
-            if ui.button(label).clicked() {
+            if button(ui, label).clicked() {
                 self.paused = !self.paused;
                 out.push(Action::Physics(Command::Pause(self.paused)));
             }
             if ui
                 .add_enabled(self.paused, egui::Button::new("step"))
+                .on_hover_text(help::tip("step").unwrap_or_default())
                 .clicked()
             {
                 out.push(Action::Physics(Command::Step));
             }
-            if ui.button("reset").clicked() {
+            if button(ui, "reset").clicked() {
                 self.reset(out);
             }
         });
@@ -510,9 +419,7 @@ impl Panel {
                     .text("real-time factor"),
             )
             .changed();
-        changed |= ui
-            .checkbox(&mut self.as_fast_as_possible, "as fast as possible")
-            .changed();
+        changed |= checkbox(ui, &mut self.as_fast_as_possible, "as fast as possible").changed();
         if changed {
             out.push(Action::Physics(Command::SetRate(
                 if self.as_fast_as_possible {
@@ -554,17 +461,19 @@ impl Panel {
                     } else {
                         ("replay", true)
                     };
-                    if ui.button(label).clicked() {
+                    if button(ui, label).clicked() {
                         out.push(Action::Physics(Command::Replay(on)));
                     }
                     if ui
                         .add_enabled(i.shown.is_some(), egui::Button::new("live"))
+                        .on_hover_text(help::tip("live").unwrap_or_default())
                         .clicked()
                     {
                         out.push(Action::Physics(Command::Live));
                     }
                     if ui
                         .add_enabled(i.shown.is_some(), egui::Button::new("resume here"))
+                        .on_hover_text(help::tip("resume here").unwrap_or_default())
                         .clicked()
                     {
                         out.push(Action::Physics(Command::ResumeHere));
@@ -572,10 +481,7 @@ impl Panel {
                 });
             }
         }
-        if ui
-            .checkbox(&mut self.pinned, "pin: gain changes run as a ghost")
-            .changed()
-        {
+        if checkbox(ui, &mut self.pinned, "pin: gain changes run as a ghost").changed() {
             out.push(Action::Physics(Command::Pin(self.pinned)));
         }
         if let Some(g) = snap.and_then(|s| s.ghost.as_ref()) {
@@ -591,8 +497,8 @@ impl Panel {
     fn record_ui(&mut self, ui: &mut egui::Ui, snap: Option<&Snapshot>, out: &mut Vec<Action>) {
         use super::record::{Format, next_free_name};
         ui.horizontal(|ui| {
-            for (f, name) in [(Format::Mp4, "MP4"), (Format::Gif, "GIF")] {
-                if ui.selectable_label(self.record_format == f, name).clicked() {
+            for (f, name) in [(Format::Mp4, "mp4"), (Format::Gif, "gif")] {
+                if choice(ui, self.record_format == f, name).clicked() {
                     self.record_format = f;
                 }
             }
@@ -601,13 +507,13 @@ impl Panel {
             } else {
                 "record view"
             };
-            if ui.button(label).clicked() {
+            if button(ui, label).clicked() {
                 out.push(Action::Record(
                     (!self.recording).then_some(self.record_format),
                 ));
             }
         });
-        if ui.button("save run as CSV").clicked() {
+        if button(ui, "save run as CSV").clicked() {
             let path = next_free_name(&self.out_dir, "tetherquad-run", "csv");
             out.push(Action::Physics(Command::SaveCsv(path)));
         }
@@ -632,7 +538,7 @@ impl Panel {
         if !self.file.name.is_empty() {
             ui.label(&self.file.name);
         }
-        egui::ComboBox::from_label("shipped")
+        let shipped = egui::ComboBox::from_label("shipped")
             .selected_text("load…")
             .show_ui(ui, |ui| {
                 for (name, text) in SHIPPED {
@@ -641,13 +547,17 @@ impl Panel {
                     }
                 }
             });
+        tipped(shipped.response, "shipped");
         ui.horizontal(|ui| {
             ui.add(
                 egui::TextEdit::singleline(&mut self.open_path)
                     .hint_text("path/to/scenario.toml")
                     .desired_width(150.0),
+            )
+            .on_hover_text(
+                "The scenario file to open (TOML); Enter does not open it, the button does.",
             );
-            if ui.button("open").clicked() {
+            if button(ui, "open").clicked() {
                 let path = PathBuf::from(self.open_path.trim());
                 match std::fs::read_to_string(&path) {
                     Ok(text) => self.load(&text, &path.display().to_string(), out),
@@ -660,8 +570,9 @@ impl Panel {
         ui.horizontal(|ui| {
             let l = ui.label("save as");
             ui.add(egui::TextEdit::singleline(&mut self.save_path).desired_width(140.0))
-                .labelled_by(l.id);
-            if ui.button("save scenario").clicked() {
+                .labelled_by(l.id)
+                .on_hover_text("Where \"save scenario\" writes (TOML).");
+            if button(ui, "save scenario").clicked() {
                 self.save();
             }
         });
@@ -689,7 +600,7 @@ impl Panel {
         let c = &mut self.file.controller;
         ui.horizontal(|ui| {
             for m in ["taut", "flexible", "open-loop", "none"] {
-                if ui.selectable_label(c.mode == m, m).clicked() && c.mode != m {
+                if choice(ui, c.mode == m, m).clicked() && c.mode != m {
                     c.mode = m.into();
                     live = true;
                 }
@@ -697,22 +608,24 @@ impl Panel {
         });
         ui.horizontal(|ui| {
             for m in ["full", "simplified"] {
-                if ui.selectable_label(c.model == m, m).clicked() && c.model != m {
+                if choice(ui, c.model == m, m).clicked() && c.model != m {
                     c.model = m.into();
                     live = true;
                 }
             }
         });
-        let slider =
-            |ui: &mut egui::Ui, v: &mut f64, range: std::ops::RangeInclusive<f64>, name: &str| {
-                ui.add(
-                    number_slider(v, range)
-                        .logarithmic(true)
-                        .text(name)
-                        .clamping(egui::SliderClamping::Never),
-                )
-                .changed()
-            };
+        let slider = |ui: &mut egui::Ui,
+                      v: &mut f64,
+                      range: std::ops::RangeInclusive<f64>,
+                      name: &'static str| {
+            ui.add(
+                number_slider(v, range)
+                    .logarithmic(true)
+                    .text(name)
+                    .clamping(egui::SliderClamping::Never),
+            )
+            .changed()
+        };
         match c.mode.as_str() {
             "taut" => {
                 let t = c.taut.get_or_insert_with(TautSection::default);
@@ -774,7 +687,7 @@ impl Panel {
             live |= slider(ui, &mut a.k_omega, 0.001..=10.0, "kOmega");
             live |= slider(ui, &mut a.eps, 0.01..=1.0, "eps");
         }
-        if ui.button("reset gains").clicked() {
+        if button(ui, "reset gains").clicked() {
             self.file.controller = self.baseline.controller.clone();
             live = true;
         }
@@ -835,9 +748,8 @@ impl Panel {
     /// Expert: the integration step by hand (the window otherwise picks it
     /// from the scenario's dt and the shortest link).
     fn step_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
-        let mut changed = ui
-            .checkbox(&mut self.dt_by_hand, "set the step by hand (expert)")
-            .changed();
+        let mut changed =
+            checkbox(ui, &mut self.dt_by_hand, "set the step by hand (expert)").changed();
         if self.dt_by_hand {
             changed |= ui
                 .add(
@@ -854,7 +766,7 @@ impl Panel {
     }
 
     fn disturbance_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Action>) {
-        if ui.button("impulse (2 N·s along e1)").clicked() {
+        if button(ui, "impulse (2 N·s along e1)").clicked() {
             out.push(Action::Physics(Command::Disturb {
                 force: V3::new(40.0, 0.0, 0.0),
                 duration: 0.05,
@@ -865,11 +777,14 @@ impl Panel {
             for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
                 let l = ui.label(axis);
                 ui.add(number_drag(&mut self.gust_force[k]).speed(0.1))
+                    .on_hover_text(
+                        "The gust's force on the vehicle along this axis, N (e3 points down).",
+                    )
                     .labelled_by(l.id);
             }
         });
         ui.add(number_slider(&mut self.gust_duration, 0.1..=10.0).text("duration, s"));
-        if ui.button("gust").clicked() {
+        if button(ui, "gust").clicked() {
             let f = V3::new(self.gust_force[0], self.gust_force[1], self.gust_force[2]);
             if f.iter().all(|v| v.is_finite()) {
                 out.push(Action::Physics(Command::Disturb {
@@ -879,34 +794,4 @@ impl Panel {
             }
         }
     }
-}
-
-/// A number for the status block in a bounded width: `digits` decimals
-/// within 1e-3 ≤ |v| < 1e5 (and 0), three significant digits with an
-/// exponent outside, so that a diverged value never widens the panel.
-pub fn bounded(v: f64, digits: usize) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if a == 0.0 || (1e-3..1e5).contains(&a) {
-        format!("{v:.digits$}")
-    } else {
-        format!("{v:.2e}")
-    }
-}
-
-/// A slider whose typed value applies on Enter or when the field loses
-/// focus, not on every keystroke (typing "20" into the links must not run
-/// n = 2 first).
-pub fn number_slider<'a, N: egui::emath::Numeric>(
-    value: &'a mut N,
-    range: std::ops::RangeInclusive<N>,
-) -> egui::Slider<'a> {
-    egui::Slider::new(value, range).update_while_editing(false)
-}
-
-/// A number field that applies on Enter or focus loss ([`number_slider`]).
-pub fn number_drag<'a, N: egui::emath::Numeric>(value: &'a mut N) -> egui::DragValue<'a> {
-    egui::DragValue::new(value).update_while_editing(false)
 }

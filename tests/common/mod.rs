@@ -1,6 +1,8 @@
 //! Helpers shared by the test binaries (each uses some of them).
 #![allow(dead_code)]
 
+pub mod panel;
+
 use std::time::{Duration, Instant};
 use tetherquad::app::panel::SHIPPED;
 use tetherquad::app::physics_thread::{PhysicsThread, Snapshot};
