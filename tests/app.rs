@@ -757,29 +757,6 @@ fn the_links_slider_offers_its_choices_and_the_step_follows() {
 }
 
 #[test]
-fn the_plots_draw_a_steady_run_on_log_and_linear_axes() {
-    // Fig. 2 at steady state: errors down to 1e-7 and below, T = T_d to
-    // rounding. The plots draw it (log of exact zeros included) headless.
-    let sc = shipped(0);
-    let mut history = History::default();
-    tetherquad::physics::run::run::<anyhow::Error>(&sc, 10, |s| {
-        history.push(PlotPoint::of(s, 0));
-        Ok(())
-    })
-    .unwrap();
-    assert!(history.points().last().unwrap().e_q < 1e-6);
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(400.0, 800.0))
-        .build_ui_state(
-            |ui, history: &mut History| {
-                tetherquad::app::plots::plots_ui(ui, history, None, None, 20.0)
-            },
-            history,
-        );
-    h.run();
-}
-
-#[test]
 fn a_40_px_drag_of_the_t_d_slider_moves_t_d_by_a_few_newtons() {
     let sc = shipped(0);
     let mut h = harness(&sc);

@@ -105,7 +105,9 @@ impl Rig {
             panels = side_panels(
                 ui,
                 |ui| drop(panel.ui(ui, None, 16.0)),
-                |ui| plots_ui(ui, history, None, None, 20.0),
+                |ui| {
+                    plots_ui(ui, history, None, None, 20.0);
+                },
             );
             egui::CentralPanel::no_frame().show(ui, |ui| {
                 view = ui.max_rect();

@@ -185,7 +185,9 @@ pub const LOG_FLOOR: f64 = 1e-16;
 /// The vertical coordinate of `y` on `axis` (log10 on a log axis).
 pub fn y_on(axis: YAxis, y: f64) -> f64 {
     match axis {
-        YAxis::Log if y.is_finite() => y.max(LOG_FLOOR).log10(),
+        // An exact zero (e_ω at a start from rest) has no logarithm: it is
+        // left out, not drawn at a floor that would stretch the axis.
+        YAxis::Log if y.is_finite() && y > 0.0 => y.max(LOG_FLOOR).log10(),
         YAxis::Log => f64::NAN,
         YAxis::Linear => y,
     }
@@ -263,52 +265,183 @@ fn line<'a>(
     )
 }
 
-/// The colour of a ghost run's curves: translucent white.
-pub const GHOST_COLOR: egui::Color32 = egui::Color32::from_rgba_premultiplied(120, 120, 120, 120);
+/// The colours of the live plots: Okabe and Ito's palette, told apart with
+/// the common colour-vision deficiencies. A reference is drawn in its
+/// signal's colour, dashed (x solid, x_d dashed).
+pub const VERMILLION: egui::Color32 = egui::Color32::from_rgb(213, 94, 0);
+pub const SKY_BLUE: egui::Color32 = egui::Color32::from_rgb(86, 180, 233);
+pub const GREEN: egui::Color32 = egui::Color32::from_rgb(0, 158, 115);
+pub const ORANGE: egui::Color32 = egui::Color32::from_rgb(230, 159, 0);
+pub const BLUE: egui::Color32 = egui::Color32::from_rgb(90, 150, 230);
+pub const PURPLE: egui::Color32 = egui::Color32::from_rgb(204, 121, 167);
 
-/// Five stacked plots with a linked time axis: the errors on log axes, the
-/// rest linear with a minimum span ([`PANELS`]). A ghost run's main curves
-/// ([`crate::app::physics_thread::Command::Pin`]) are overlaid, translucent.
-///
-/// `shown`: the recorded instant the view shows (a paused, scrubbed run),
-/// marked by a vertical line in every panel.
+/// The ghost run's curves: its signal's colour, faint and dotted, one
+/// legend entry for all of them.
+pub const GHOST_NAME: &str = "ghost (new gains)";
+
+/// One curve of a live plot.
+pub struct Series {
+    pub name: &'static str,
+    /// The unit shown with a value at the scrub cursor ("" for none).
+    pub unit: &'static str,
+    pub color: egui::Color32,
+    /// A reference (dashed, no ghost).
+    pub reference: bool,
+    pub value: fn(&PlotPoint) -> f64,
+}
+
+/// One live plot: its id and axis (from [`PANELS`]), its y axis label with
+/// the unit, and its curves.
+pub struct PanelSpec {
+    pub id: &'static str,
+    pub axis: YAxis,
+    pub y_label: &'static str,
+    pub series: Vec<Series>,
+}
+
+const fn series(
+    name: &'static str,
+    unit: &'static str,
+    color: egui::Color32,
+    reference: bool,
+    value: fn(&PlotPoint) -> f64,
+) -> Series {
+    Series {
+        name,
+        unit,
+        color,
+        reference,
+        value,
+    }
+}
+
+/// The five live plots, top to bottom.
+pub fn panel_specs() -> [PanelSpec; 5] {
+    [
+        PanelSpec {
+            id: PANELS[0].0,
+            axis: PANELS[0].1,
+            y_label: "e_q (–), e_ω (rad/s)",
+            series: vec![
+                series("e_q", "", VERMILLION, false, |p| p.e_q),
+                series("e_ω", "rad/s", SKY_BLUE, false, |p| p.e_w),
+            ],
+        },
+        PanelSpec {
+            id: PANELS[1].0,
+            axis: PANELS[1].1,
+            y_label: "e_R (–), e_Ω (rad/s)",
+            series: vec![
+                series("e_R", "", VERMILLION, false, |p| p.e_r),
+                series("e_Ω", "rad/s", SKY_BLUE, false, |p| p.e_big_omega),
+            ],
+        },
+        PanelSpec {
+            id: PANELS[2].0,
+            axis: PANELS[2].1,
+            y_label: "tension, N",
+            series: vec![
+                series("T", "N", ORANGE, false, |p| p.tension),
+                series("T_d", "N", ORANGE, true, |p| p.tension_d),
+            ],
+        },
+        PanelSpec {
+            id: PANELS[3].0,
+            axis: PANELS[3].1,
+            y_label: "position, m",
+            series: vec![
+                series("x", "m", VERMILLION, false, |p| p.x[0]),
+                series("x_d", "m", VERMILLION, true, |p| p.x_d[0]),
+                series("y", "m", GREEN, false, |p| p.x[1]),
+                series("y_d", "m", GREEN, true, |p| p.x_d[1]),
+                series("z", "m", BLUE, false, |p| p.x[2]),
+                series("z_d", "m", BLUE, true, |p| p.x_d[2]),
+            ],
+        },
+        PanelSpec {
+            id: PANELS[4].0,
+            axis: PANELS[4].1,
+            y_label: "thrust f, N",
+            series: vec![series("f", "N", PURPLE, false, |p| p.f)],
+        },
+    ]
+}
+
+/// A legend entry: the name, and at the scrub cursor its value there.
+pub fn entry_name(s: &Series, axis: YAxis, at: Option<&PlotPoint>) -> String {
+    match at.map(|p| (s.value)(p)) {
+        Some(v) if v.is_finite() => {
+            let v = match axis {
+                YAxis::Log => format!("{v:.2e}"),
+                YAxis::Linear => super::widgets::bounded(v, 3),
+            };
+            match s.unit {
+                "" => format!("{} = {v}", s.name),
+                u => format!("{} = {v} {u}", s.name),
+            }
+        }
+        _ => s.name.to_string(),
+    }
+}
+
+/// The live plots of the recent `window` seconds, the ghost run's beside
+/// them, and (while scrubbing) a cursor at the instant `shown` with every
+/// value there in the legends. The y axes follow the data (only the time
+/// axis can be dragged or zoomed), log axes leave out exact zeros, and the
+/// legends sit at the left, away from the newest data. Returns each plot's
+/// bounds (x: time, y: on the plot's axis), for the tests.
 pub fn plots_ui(
     ui: &mut egui::Ui,
     history: &History,
     ghost: Option<&History>,
     shown: Option<f64>,
     window: f64,
-) {
+) -> Vec<egui_plot::PlotBounds> {
     let pts = history.recent(window);
     let t_end = history.points().last().map_or(0.0, |p| p.t);
+    // The ghost over the same span: up to the live run's time.
     let ghost_pts = ghost.map(|g| {
         let points = g.points.items();
         let a = points.partition_point(|p| p.t < t_end - window);
         let b = points.partition_point(|p| p.t <= t_end + 1e-9);
         points.range(a..b)
     });
-    let ghost_line = |name: &str, axis: YAxis, f: &dyn Fn(&PlotPoint) -> f64| {
-        ghost_pts.as_ref().map(|g| {
-            line(&format!("{name} ghost"), g, 256, axis, f)
-                .color(GHOST_COLOR)
-                .width(2.0)
-        })
-    };
-    // One min/max pair per pixel column of the plot.
+    let at = shown.and_then(|t| {
+        history
+            .points()
+            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+    });
+    // Two points (lowest and highest) per bucket, POINTS_PER_PIXEL per
+    // physical pixel of width.
     let buckets = (ui.available_width() as f64 * ui.pixels_per_point() as f64 * POINTS_PER_PIXEL
         / 2.0)
         .ceil()
         .max(16.0) as usize;
     let group = egui::Id::unique("tetherquad-time");
-    let h = ((ui.available_height() - 20.0) / 5.0).max(60.0);
-    let plot = |(id, axis): (&str, YAxis), values: &dyn Fn(&PlotPoint) -> [f64; 6]| {
-        let p = Plot::new(id)
+    let specs = panel_specs();
+    let h = ((ui.available_height() - 40.0) / specs.len() as f32).max(60.0);
+    let mut bounds = Vec::with_capacity(specs.len());
+    for (k, spec) in specs.iter().enumerate() {
+        let axis = spec.axis;
+        let corner = match axis {
+            // Errors start high and decay: the bottom left is free.
+            YAxis::Log => egui_plot::Corner::LeftBottom,
+            YAxis::Linear => egui_plot::Corner::LeftTop,
+        };
+        let mut p = Plot::new(spec.id)
             .height(h)
-            .legend(Legend::default())
+            .legend(Legend::default().position(corner))
             .link_axis(group, [true, false])
             .link_cursor(group, [true, false])
-            .allow_scroll(false);
-        match axis {
+            .allow_scroll(false)
+            .allow_drag([true, false])
+            .allow_zoom([true, false])
+            .auto_bounds([true, true])
+            .y_axis_label(spec.y_label);
+        if k + 1 == specs.len() {
+            p = p.x_axis_label("t, s");
+        }
+        p = match axis {
             YAxis::Log => p
                 .y_grid_spacer(log_grid)
                 .y_axis_formatter(|mark, _| log_tick_label(mark.value))
@@ -325,74 +458,42 @@ pub fn plots_ui(
                     _ => None,
                 }),
             YAxis::Linear => {
-                let range = linear_y_range(pts.clone().flat_map(values));
+                let range = linear_y_range(
+                    pts.clone()
+                        .flat_map(|q| spec.series.iter().map(move |s| (s.value)(q))),
+                );
                 match range {
                     Some((lo, hi)) => p.include_y(lo).include_y(hi),
                     None => p,
                 }
             }
-        }
-    };
-    let nan = f64::NAN;
-    plot(PANELS[0], &|_| [nan; 6]).show(ui, |p| {
-        if let Some(t) = shown {
-            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
-        }
-        p.line(line("e_q", &pts, buckets, PANELS[0].1, |p| p.e_q));
-        p.line(line("e_ω", &pts, buckets, PANELS[0].1, |p| p.e_w));
-        if let Some(l) = ghost_line("e_q", PANELS[0].1, &|p| p.e_q) {
-            p.line(l);
-        }
-    });
-    plot(PANELS[1], &|_| [nan; 6]).show(ui, |p| {
-        if let Some(t) = shown {
-            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
-        }
-        p.line(line("e_R", &pts, buckets, PANELS[1].1, |p| p.e_r));
-        p.line(line("e_Ω", &pts, buckets, PANELS[1].1, |p| p.e_big_omega));
-        if let Some(l) = ghost_line("e_R", PANELS[1].1, &|p| p.e_r) {
-            p.line(l);
-        }
-    });
-    plot(PANELS[2], &|p| [p.tension, p.tension_d, nan, nan, nan, nan]).show(ui, |p| {
-        if let Some(t) = shown {
-            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
-        }
-        p.line(line("T, N", &pts, buckets, PANELS[2].1, |p| p.tension));
-        p.line(line("T_d, N", &pts, buckets, PANELS[2].1, |p| p.tension_d));
-        if let Some(l) = ghost_line("T, N", PANELS[2].1, &|p| p.tension) {
-            p.line(l);
-        }
-    });
-    plot(PANELS[3], &|p| {
-        [p.x[0], p.x[1], p.x[2], p.x_d[0], p.x_d[1], p.x_d[2]]
-    })
-    .show(ui, |p| {
-        if let Some(t) = shown {
-            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
-        }
-        for (k, name) in ["x", "y", "z"].iter().enumerate() {
-            p.line(line(name, &pts, buckets, PANELS[3].1, |q| q.x[k]));
-            p.line(
-                line(&format!("{name}_d"), &pts, buckets, PANELS[3].1, |q| {
-                    q.x_d[k]
-                })
-                .style(egui_plot::LineStyle::dashed_dense()),
-            );
-            if let Some(l) = ghost_line(name, PANELS[3].1, &|q| q.x[k]) {
+        };
+        let r = p.show(ui, |p| {
+            if let Some(t) = shown {
+                p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
+            }
+            for s in &spec.series {
+                let mut l =
+                    line(&entry_name(s, axis, at), &pts, buckets, axis, s.value).color(s.color);
+                if s.reference {
+                    l = l.style(egui_plot::LineStyle::dashed_dense());
+                }
                 p.line(l);
             }
-        }
-    });
-    plot(PANELS[4], &|p| [p.f, nan, nan, nan, nan, nan]).show(ui, |p| {
-        if let Some(t) = shown {
-            p.vline(egui_plot::VLine::new("shown", t).color(egui::Color32::YELLOW));
-        }
-        p.line(line("f, N", &pts, buckets, PANELS[4].1, |p| p.f));
-        if let Some(l) = ghost_line("f, N", PANELS[4].1, &|p| p.f) {
-            p.line(l);
-        }
-    });
+            if let Some(g) = &ghost_pts {
+                for s in spec.series.iter().filter(|s| !s.reference) {
+                    p.line(
+                        line(GHOST_NAME, g, 256, axis, s.value)
+                            .color(s.color.gamma_multiply(0.45))
+                            .style(egui_plot::LineStyle::dotted_dense())
+                            .width(2.0),
+                    );
+                }
+            }
+        });
+        bounds.push(*r.transform.bounds());
+    }
+    bounds
 }
 
 #[cfg(test)]
@@ -433,7 +534,8 @@ mod tests {
         }
         // Fig. 2's e_q from 1 to 1e-7: seven decades, evenly spaced.
         assert_eq!(y_on(YAxis::Log, 1e-7), -7.0);
-        assert_eq!(y_on(YAxis::Log, 0.0), -16.0);
+        assert!(y_on(YAxis::Log, 0.0).is_nan(), "an exact zero is left out");
+        assert_eq!(y_on(YAxis::Log, 1e-300), -16.0);
         assert!(y_on(YAxis::Log, f64::NAN).is_nan());
         assert_eq!(log_tick_label(-7.0), "1e-7");
         assert_eq!(log_tick_label(0.0), "1");
