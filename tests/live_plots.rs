@@ -8,19 +8,19 @@ use tetherquad::app::plots::{GHOST_NAME, History, PANELS, YAxis, panel_specs, pl
 
 mod common;
 
+/// What the harness holds: the history, the ghost's and the last bounds.
+type Drawn = (History, Option<History>, Vec<egui_plot::PlotBounds>);
+
 /// The plots of `history` (and `ghost`), drawn headless; each plot's bounds.
 fn draw(
     history: History,
     ghost: Option<History>,
     shown: Option<f64>,
-) -> (
-    Harness<'static, (History, Option<History>, Vec<egui_plot::PlotBounds>)>,
-    Vec<egui_plot::PlotBounds>,
-) {
+) -> (Harness<'static, Drawn>, Vec<egui_plot::PlotBounds>) {
     let mut h = Harness::builder()
         .with_size(egui::vec2(400.0, 900.0))
         .build_ui_state(
-            move |ui, s: &mut (History, Option<History>, Vec<egui_plot::PlotBounds>)| {
+            move |ui, s: &mut Drawn| {
                 s.2 = plots_ui(ui, &s.0, s.1.as_ref(), shown, 20.0);
             },
             (history, ghost, Vec::new()),
