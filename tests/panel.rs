@@ -344,3 +344,89 @@ fn a_message_does_not_move_the_controls() {
         Some("simulation diverged at t = 0.0040 s: the body rate reached 2.3e4 rad/s".into());
     assert_eq!(quiet, y_of_pause(stopped, Some("and a message")));
 }
+
+/// Every control of the Environment section moved, then "save scenario"
+/// and a load of that file: the loaded environment is, field for field, the
+/// one the panel last sent the physics, and the one these keys give in a
+/// hand-written file.
+#[test]
+fn environment_edits_save_and_load_back_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("env.toml");
+    let sc = shipped(1);
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Environment").click();
+    h.run();
+    for (label, v) in [
+        ("wind speed, m/s", 6.0),
+        ("wind blows toward, °", 90.0),
+        ("shear exponent α", 0.2),
+        ("tether diameter, mm (0: no drag)", 3.0),
+        ("vehicle C_d A, m²", 0.02),
+    ] {
+        h.get_by_role_and_label(Role::Slider, label)
+            .set_value_accesskit(v);
+        h.run();
+    }
+    h.get_by_label("Dryden gusts").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "gust σ, m/s")
+        .set_value_accesskit(1.5);
+    h.run();
+    h.get_by_label("ground station").click();
+    h.run();
+    h.get_by_label("ship heave ±0.5 m / 8 s").click();
+    h.run();
+    let sent = take_actions(&mut h)
+        .into_iter()
+        .filter_map(|a| match a {
+            Action::Physics(Command::SetEnvironment(e)) => Some(*e),
+            _ => None,
+        })
+        .last()
+        .expect("the panel sent an environment");
+    h.state_mut().0.save_path = path.display().to_string();
+    h.get_by_label("save scenario").click();
+    h.run();
+    let (msg, err) = h.state().0.message.clone().unwrap();
+    assert!(!err, "{msg}");
+    let back = Scenario::load(&path).unwrap();
+    assert_eq!(back.environment, sent, "saved and loaded back");
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("length = 5.0\n", "length = 5.0\ndiameter = 0.003\n")
+    .replace("[quadrotor]\n", "[quadrotor]\ndrag_area = 0.02\n")
+        + "\n[environment.wind]\nspeed = 6.0\ndirection = [6.123233995736766e-17, 1.0, 0.0]\nshear_exponent = 0.2\nturbulence = \"dryden\"\nintensity = 1.5\n[anchor]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 8.0\n";
+    let by_hand = Scenario::from_toml(&text).unwrap().environment;
+    assert_eq!(back.environment, by_hand, "the keys a user would write");
+}
+
+/// The saved TOML keeps the shipped files' layout: their tables in their
+/// order, every array on one line; and it loads back to the same file.
+#[test]
+fn a_saved_scenario_keeps_the_shipped_layout() {
+    for (name, text) in tetherquad::app::panel::SHIPPED {
+        let sc = Scenario::from_toml(text).unwrap();
+        let saved = Scenario::to_toml(&sc.file);
+        let headers = |t: &str| -> Vec<String> {
+            t.lines()
+                .filter(|l| l.starts_with('['))
+                .map(|l| l.trim().to_string())
+                .collect()
+        };
+        assert_eq!(headers(&saved), headers(text), "{name}");
+        for l in saved.lines().filter(|l| l.contains("= [")) {
+            let (open, close) = (l.matches('[').count(), l.matches(']').count());
+            assert_eq!(open, close, "{name}: an array over several lines: {l}");
+        }
+        assert!(
+            saved.contains("inertia = [0.0043, 0.0043, 0.0103]"),
+            "{name}:\n{saved}"
+        );
+        assert_eq!(Scenario::from_toml(&saved).unwrap().file, sc.file, "{name}");
+    }
+}

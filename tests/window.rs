@@ -101,8 +101,9 @@ fn the_record_button_under_xvfb_writes_the_view_as_mp4() {
     }
     let dir = tempfile::tempdir().unwrap();
     // The "record view" button of the panel at 1280 × 800 (the Record
-    // section is open by default, under the run controls).
-    let press = "xdotool mousemove 160 362 mousedown 1; sleep 0.3; xdotool mouseup 1";
+    // section is open by default, under the status, the message area and
+    // the run controls). The wall-clock time of each press goes to a file.
+    let press = "date +%s.%N >> presses; xdotool mousemove 160 429 mousedown 1; sleep 0.3; xdotool mouseup 1";
     let script = format!(
         "\"$APP\" & pid=$!; xdotool search --sync --name tetherquad >/dev/null; sleep 4; \
          {press}; sleep 4; {press}; sleep 3; kill $pid; wait $pid; exit 0"
@@ -128,4 +129,75 @@ fn the_record_button_under_xvfb_writes_the_view_as_mp4() {
     );
     // About 4 s of frames at a few frames per second at least.
     assert!(frames >= 8, "{frames} frames");
+    // The video lasts as long as the time between the presses (its frames
+    // are stamped with the wall clock), within 10 %.
+    let presses: Vec<f64> = std::fs::read_to_string(dir.path().join("presses"))
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect();
+    let wall = presses[1] - presses[0];
+    let duration = probe_duration(&mp4);
+    assert!(
+        (duration - wall).abs() < 0.1 * wall,
+        "the video lasts {duration:.2} s, the presses were {wall:.2} s apart"
+    );
+    // Its frames carry the overlay and the colour bar, as `render`'s do: the
+    // first frame, decoded by ffmpeg, has light text on the dark box at the
+    // top left, and the bar's red top and blue bottom at the right.
+    let png = dir.path().join("first.png");
+    let ok = Command::new("ffmpeg")
+        .args(["-v", "error", "-i"])
+        .arg(&mp4)
+        .args(["-frames:v", "1"])
+        .arg(&png)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let img = image::open(&png).unwrap().to_rgb8();
+    let light = (10..300)
+        .flat_map(|x| (10..60).map(move |y| (x, y)))
+        .filter(|&(x, y)| img.get_pixel(x, y).0.iter().all(|c| *c > 180))
+        .count();
+    assert!(
+        light > 150,
+        "no overlay text in the video ({light} light pixels)"
+    );
+    // The bar: BAR_MARGIN + BAR_WIDTH / 2 from the right, 30–190 px down.
+    let x = width - 16 - 7;
+    let top = img.get_pixel(x, 36).0;
+    let bottom = img.get_pixel(x, 184).0;
+    assert!(
+        top[0] > 150 && top[2] < 120,
+        "the bar's top is not red: {top:?}"
+    );
+    assert!(
+        bottom[2] > 150 && bottom[0] < 120,
+        "the bar's bottom is not blue: {bottom:?}"
+    );
+}
+
+/// ffprobe's duration of the file, s.
+fn probe_duration(path: &std::path::Path) -> f64 {
+    let o = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_entries",
+            "format=duration",
+            "-of",
+            "default=nw=1:nk=1",
+        ])
+        .arg(path)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&o.stdout)
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| {
+            panic!(
+                "no duration from ffprobe: {}",
+                String::from_utf8_lossy(&o.stdout)
+            )
+        })
 }

@@ -174,8 +174,39 @@ pub fn record_fps(frame_ms: f64) -> f64 {
     }
 }
 
+/// The message of a finished recording: its path, frames, size in pixels
+/// and the file's real size on disk (read back, not estimated).
+pub fn saved_message(path: &Path, frames: u64, size: (u32, u32)) -> String {
+    let bytes = std::fs::metadata(path).map(|m| m.len());
+    let on_disk = match bytes {
+        Ok(b) if b >= 1 << 20 => format!("{:.1} MB", b as f64 / (1u64 << 20) as f64),
+        Ok(b) if b >= 1 << 10 => format!("{:.0} kB", b as f64 / (1u64 << 10) as f64),
+        Ok(b) => format!("{b} B"),
+        Err(_) => "size unknown".into(),
+    };
+    format!(
+        "saved {} ({frames} frames, {}x{}, {on_disk})",
+        path.display(),
+        size.0,
+        size.1
+    )
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_saved_message_gives_the_files_real_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.gif");
+        std::fs::write(&p, vec![0u8; 3 * 1024 * 1024 + 200_000]).unwrap();
+        let m = super::saved_message(&p, 12, (640, 360));
+        assert!(m.ends_with("(12 frames, 640x360, 3.2 MB)"), "{m}");
+        std::fs::write(&p, vec![0u8; 5000]).unwrap();
+        assert!(super::saved_message(&p, 1, (2, 2)).ends_with("5 kB)"));
+        std::fs::write(&p, b"abc").unwrap();
+        assert!(super::saved_message(&p, 1, (2, 2)).ends_with("3 B)"));
+    }
+
     use super::*;
 
     #[test]

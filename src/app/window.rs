@@ -488,10 +488,7 @@ impl App {
         let path = r.path.clone();
         let (w, h) = r.size;
         let status = match (r.finish(), why) {
-            (Ok(n), None) => (
-                format!("saved {} ({n} frames, {w}x{h})", path.display()),
-                false,
-            ),
+            (Ok(n), None) => (super::record::saved_message(&path, n, (w, h)), false),
             (Ok(n), Some(e)) => (
                 format!(
                     "recording stopped: {e:#}; {n} frames saved to {}",
@@ -629,6 +626,16 @@ impl App {
                 viewport = rect;
                 if panel.show_legend {
                     crate::render::overlay::paint_bar(ui.painter(), rect, &view.tension_bar());
+                }
+                // What `render` writes on its frames: time, mode, tension,
+                // errors, and the wind, drag power and ground station.
+                if let Some(s) = snap {
+                    let lines = view.overlay(&s.sample).lines;
+                    crate::render::overlay::paint_lines(
+                        ui.ctx(),
+                        rect.min + egui::vec2(8.0, 8.0),
+                        &lines,
+                    );
                 }
                 let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
                 let d = resp.drag_delta();
@@ -775,29 +782,6 @@ impl App {
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
         let clear = gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
-        // The recording: the 3D view alone, before egui paints over it.
-        let record = match &self.recorder {
-            Some(r) if (vp.width() as u32, vp.height() as u32) == r.size => {
-                let rb = match self.record_readback.take() {
-                    Some(rb) if rb.size() == r.size => rb,
-                    _ => crate::render::readback::Readback::new(&gfx.device, r.size.0, r.size.1),
-                };
-                rb.copy_region(
-                    &mut encoder,
-                    &surface_tex.texture,
-                    [vp.min.x as u32, vp.min.y as u32],
-                );
-                Some(Ok(rb))
-            }
-            Some(r) => Some(Err(anyhow!(
-                "the view changed size ({}x{} to {}x{})",
-                r.size.0,
-                r.size.1,
-                vp.width(),
-                vp.height()
-            ))),
-            None => None,
-        };
         // egui, single-sample, on the resolved image.
         let target_info = crate::render::egui_pass::Target {
             device: &gfx.device,
@@ -835,6 +819,31 @@ impl App {
                 &mut encoder,
                 full,
             )
+        };
+        // The recording: the 3D view as shown, with its overlay and colour
+        // bar (egui has painted into `encoder` by now; a popup or tooltip
+        // over the view is in it too).
+        let record = match &self.recorder {
+            Some(r) if (vp.width() as u32, vp.height() as u32) == r.size => {
+                let rb = match self.record_readback.take() {
+                    Some(rb) if rb.size() == r.size => rb,
+                    _ => crate::render::readback::Readback::new(&gfx.device, r.size.0, r.size.1),
+                };
+                rb.copy_region(
+                    &mut encoder,
+                    &surface_tex.texture,
+                    [vp.min.x as u32, vp.min.y as u32],
+                );
+                Some(Ok(rb))
+            }
+            Some(r) => Some(Err(anyhow!(
+                "the view changed size ({}x{} to {}x{})",
+                r.size.0,
+                r.size.1,
+                vp.width(),
+                vp.height()
+            ))),
+            None => None,
         };
         self.frames += 1;
         if self.frames == 10 {

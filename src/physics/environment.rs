@@ -138,7 +138,7 @@ pub struct GustHarmonic {
 ///
 /// Dryden's one-sided spectra in ω (rad/s), `a = L ω / V`:
 /// `Φ_u = σ² (2L/πV) / (1 + a²)`, `Φ_v = Φ_w = σ² (L/πV) (1 + 3a²)/(1 + a²)²`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Gusts {
     pub sigma: f64,
     pub length_scale: f64,
@@ -153,6 +153,18 @@ pub struct Gusts {
     /// The last two evaluations (RK4 asks for t + h/2 twice and ends a step
     /// where the next begins).
     cache: [(f64, V3); 2],
+}
+
+/// The same gust field: everything but the evaluation cache (which starts
+/// as NaN, so a derived equality would never hold).
+impl PartialEq for Gusts {
+    fn eq(&self, o: &Self) -> bool {
+        self.sigma == o.sigma
+            && self.length_scale == o.length_scale
+            && self.speed == o.speed
+            && self.components == o.components
+            && self.axes == o.axes
+    }
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a fixed, documented generator, so

@@ -93,25 +93,37 @@ pub fn paint(ui: &mut egui::Ui, overlay: &Overlay) {
         ));
         paint_bar(&painter, ui.ctx().content_rect(), bar);
     }
-    if overlay.lines.is_empty() {
+    paint_lines(ui.ctx(), egui::pos2(8.0, 8.0), &overlay.lines);
+}
+
+/// The overlay's lines in a dark box with its top-left corner at `at`
+/// (points), above everything, taking no input (the window paints them
+/// over its 3D view, `render` over the frame).
+pub fn paint_lines(ctx: &egui::Context, at: egui::Pos2, lines: &[(String, Color)]) {
+    if lines.is_empty() {
         return;
     }
     egui::Area::new(egui::Id::unique("tetherquad-overlay"))
-        .fixed_pos(egui::pos2(8.0, 8.0))
+        .fixed_pos(at)
+        .interactable(false)
+        .order(egui::Order::Foreground)
         // No fade-in: a frame must not depend on the ones before it.
         .fade_in(false)
-        .show(ui.ctx(), |ui| {
+        .show(ctx, |ui| {
             egui::Frame::new()
                 .fill(egui::Color32::from_black_alpha(150))
                 .corner_radius(4.0)
                 .inner_margin(6.0)
                 .show(ui, |ui| {
-                    for (text, color) in &overlay.lines {
-                        ui.label(
-                            egui::RichText::new(text)
-                                .monospace()
-                                .size(12.0)
-                                .color(c32(*color)),
+                    for (text, color) in lines {
+                        ui.add(
+                            egui::Label::new(
+                                egui::RichText::new(text)
+                                    .monospace()
+                                    .size(12.0)
+                                    .color(c32(*color)),
+                            )
+                            .extend(),
                         );
                     }
                 });

@@ -109,14 +109,16 @@ pub struct ControllerSection {
     pub mode: String,
     #[serde(default = "default_model")]
     pub model: String,
+    // In the shipped files' order (a saved file keeps it): the mode's
+    // table, then the attitude's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub taut: Option<TautSection>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub attitude: Option<AttitudeSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexible: Option<FlexibleSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub open_loop: Option<OpenLoopSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeSection>,
 }
 
 impl ControllerSection {
@@ -410,7 +412,9 @@ impl Scenario {
 
     /// The scenario as TOML text, as `simulate` and `render` accept it.
     pub fn to_toml(file: &ScenarioFile) -> String {
-        toml::to_string_pretty(file).unwrap_or_default()
+        // Not `to_string_pretty`: it writes every array one element a line,
+        // where the shipped files keep `inertia = [0.0043, 0.0043, 0.0103]`.
+        toml::to_string(file).unwrap_or_default()
     }
 }
 
