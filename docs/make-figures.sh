@@ -2,10 +2,12 @@
 # Reproduces docs/figures/ (the README's gallery) from the shipped scenarios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=(cargo run --release --quiet --)
+# BIN=target/debug/tetherquad uses a built binary (the figures are the same
+# bits in either profile); the default builds the release one.
+if [ -n "${BIN:-}" ]; then bin=("$BIN"); else bin=(cargo run --release --quiet --); fi
 mkdir -p docs/figures
 s=assets/scenarios
-"${bin[@]}" plot $s/fig2-taut-n1.toml --out docs/figures/fig2.png --panels snapshots,position,eq,er --snapshots 0,0.9,2,6
+"${bin[@]}" plot $s/fig2-taut-n1.toml --out docs/figures/fig2.png --panels snapshots,position,eq,er,tension --snapshots 0,0.9,2,6
 "${bin[@]}" plot $s/fig3-taut-n5-T10.toml --out docs/figures/fig3.png --panels snapshots,links,lateral,tension --snapshots 0,0.9,6
 "${bin[@]}" plot $s/fig4-taut-n5-T20.toml --out docs/figures/fig4.png --panels snapshots,links,lateral,tension --snapshots 0,0.9,6
 "${bin[@]}" plot $s/fig5-flexible-n5.toml --out docs/figures/fig5.png --panels snapshots,position,eq,links --snapshots 0,1,2.5,10

@@ -384,7 +384,7 @@ fn environment_edits_save_and_load_back_whole() {
             Action::Physics(Command::SetEnvironment(e)) => Some(*e),
             _ => None,
         })
-        .last()
+        .next_back()
         .expect("the panel sent an environment");
     h.state_mut().0.save_path = path.display().to_string();
     h.get_by_label("save scenario").click();

@@ -205,3 +205,51 @@ fn malformed_csv_is_a_one_line_error_and_draws_nothing() {
         assert_eq!(files.len(), 1, "{what}: stray files {files:?}");
     }
 }
+
+/// The sweep figure's legend sits beside the points, never over them: every
+/// point's circle keeps its curve's colour at the pixel where the layout
+/// maps it, even for points at the top left, where a legend inside the
+/// plot would lie.
+#[test]
+fn the_sweep_legend_hides_no_point() {
+    use tetherquad::cli::sweep_plot::{PANELS, plot_sweeps};
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("grid.csv");
+    // Six curves (the second key), each highest at the smallest x.
+    let mut text = String::from(
+        "controller.taut.tension,controller.taut.kq,final_eq,final_eR,final_tension_error,max_tension,rms_lateral_x1,rms_lateral_x3,max_lateral,final_position_error,status,tension_range\n",
+    );
+    for kq in 1..=6 {
+        for td in [5.0, 10.0, 20.0] {
+            let y = 1.0 / td + 0.01 * kq as f64;
+            text += &format!("{td},{kq},0,0,0,0,{y},{y},0,0,ok,{y}\n");
+        }
+    }
+    std::fs::write(&csv, text).unwrap();
+    let png = dir.path().join("s.png");
+    let layouts = plot_sweeps(std::slice::from_ref(&csv), &png, 900, 300).unwrap();
+    assert_eq!(layouts.len(), PANELS.len());
+    let img = image::open(&png).unwrap().to_rgb8();
+    let palette = tetherquad::cli::sweep_plot::PALETTE;
+    for l in &layouts {
+        let (left, top, right, bottom) = l.area;
+        for kq in 1..=6usize {
+            for td in [5.0, 10.0, 20.0] {
+                let y = 1.0 / td + 0.01 * kq as f64;
+                let px = left as f64
+                    + (td - l.x_range.0) / (l.x_range.1 - l.x_range.0) * (right - left) as f64;
+                let py = bottom as f64
+                    - (y - l.y_range.0) / (l.y_range.1 - l.y_range.0) * (bottom - top) as f64;
+                let c = palette[(kq - 1) % palette.len()];
+                let p = img.get_pixel(px.round() as u32, py.round() as u32).0;
+                let d: i32 = (0..3)
+                    .map(|k| (p[k] as i32 - [c.0, c.1, c.2][k] as i32).abs())
+                    .sum();
+                assert!(
+                    d < 60,
+                    "kq = {kq}, T_d = {td}: pixel {p:?}, not the curve's {c:?}"
+                );
+            }
+        }
+    }
+}

@@ -143,7 +143,7 @@ pub fn read_sweep(path: &Path) -> Result<(String, Vec<SweepCurve>)> {
     Ok((header[0].clone(), curves))
 }
 
-const PALETTE: [RGBColor; 6] = [
+pub const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -152,13 +152,30 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-/// Draws the sweep figure (PNG) of `inputs` into `out`, atomically.
+/// Where a panel of the sweep figure drew: its plotting area (left, top,
+/// right, bottom, pixels of the whole figure) and the value ranges mapped
+/// onto it, for the tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepLayout {
+    pub area: (i32, i32, i32, i32),
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+}
+
+/// Width of the legend column right of each panel's plot, pixels: the
+/// legend sits beside the points, never over them.
+pub fn legend_width(figure_width: u32) -> u32 {
+    (figure_width / 4).clamp(120, 240)
+}
+
+/// Draws the sweep figure (PNG) of `inputs` into `out`, atomically; returns
+/// where each panel drew.
 pub fn plot_sweeps(
     inputs: &[std::path::PathBuf],
     out: &Path,
     width: u32,
     panel_height: u32,
-) -> Result<()> {
+) -> Result<Vec<SweepLayout>> {
     if !out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))
@@ -178,6 +195,8 @@ pub fn plot_sweeps(
         bail!("figure size {w}x{h} is out of range");
     }
     let mut buf = vec![255u8; (w * h * 3) as usize];
+    let mut layouts = Vec::new();
+    let lw = legend_width(w);
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE)
@@ -199,6 +218,7 @@ pub fn plot_sweeps(
             let mut chart = ChartBuilder::on(area)
                 .caption(PANELS[m].1, ("sans-serif", 18))
                 .margin(10)
+                .margin_right(lw + 10)
                 .x_label_area_size(38)
                 .y_label_area_size(62)
                 .build_cartesian_2d(x0..x1, 0.0..y1)
@@ -215,11 +235,7 @@ pub fn plot_sweeps(
                 let style = ShapeStyle::from(&color).stroke_width(2);
                 chart
                     .draw_series(LineSeries::new(c.points[m].iter().copied(), style))
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?
-                    .label(c.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
+                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
                 chart
                     .draw_series(
                         c.points[m]
@@ -228,14 +244,32 @@ pub fn plot_sweeps(
                     )
                     .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(180, 180, 180))
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
+            // The legend in its own column at the right, beside the plot.
+            let ay = area.get_base_pixel().1;
+            let (xr, yr) = chart.plotting_area().get_pixel_range();
+            layouts.push(SweepLayout {
+                area: (xr.start, yr.start, xr.end, yr.end),
+                x_range: (x0, x1),
+                y_range: (0.0, y1),
+            });
+            let left = area.dim_in_pixel().0 as i32 - lw as i32;
+            for (i, c) in curves.iter().enumerate() {
+                let color = PALETTE[i % PALETTE.len()];
+                let y = yr.start - ay + 8 + 18 * i as i32;
+                area.draw(&PathElement::new(
+                    vec![(left, y), (left + 18, y)],
+                    color.stroke_width(2),
+                ))
+                .and_then(|_| area.draw(&Circle::new((left + 9, y), 3, color.filled())))
+                .and_then(|_| {
+                    area.draw(&Text::new(
+                        c.label.clone(),
+                        (left + 24, y - 7),
+                        ("sans-serif", 13).into_font().color(&BLACK),
+                    ))
+                })
                 .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            }
         }
         root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
     }
@@ -247,7 +281,7 @@ pub fn plot_sweeps(
     std::io::Write::write_all(&mut f, &png)?;
     f.commit()
         .with_context(|| format!("cannot write {}", out.display()))?;
-    Ok(())
+    Ok(layouts)
 }
 
 #[cfg(test)]
