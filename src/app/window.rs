@@ -104,7 +104,12 @@ impl Gfx {
             config.usage |= wgpu::TextureUsages::COPY_DST;
         }
         let software = adapter.get_info().device_type == wgpu::DeviceType::Cpu;
-        config.present_mode = wgpu::PresentMode::AutoVsync;
+        // TETHERQUAD_VSYNC=off presents without waiting for the display
+        // (bench/window-fps.sh measures the frame rate so, not the refresh).
+        config.present_mode = match std::env::var("TETHERQUAD_VSYNC").as_deref() {
+            Ok("off") => wgpu::PresentMode::AutoNoVsync,
+            _ => wgpu::PresentMode::AutoVsync,
+        };
         surface.configure(&device, &config);
         // MSAA costs a quarter of the frame on a software rasterizer: 4× on
         // hardware, off on a CPU adapter; TETHERQUAD_MSAA=auto|on|off overrides.
