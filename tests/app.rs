@@ -518,12 +518,20 @@ fn a_diverging_run_stops_with_a_reason_and_can_reset() {
 
 #[test]
 fn a_crashed_physics_thread_is_reported_in_the_panel() {
-    let mut h = harness(&shipped(0));
+    let sc = shipped(0);
+    let physics = PhysicsThread::spawn(sc.clone(), Rate::Factor(1.0)).unwrap();
+    wait_for(&physics, "running", |s| s.steps > 0);
+    let mut h = live_harness(&sc, physics);
     h.run();
     assert!(h.query_by_label_contains("crashed").is_none());
-    h.state_mut().0.physics_failure = Some("index out of bounds".into());
+    // A real panic of the thread, not a flag set by hand.
+    h.state().1.send(Command::Crash("index out of bounds at t = 1.5".into()));
+    frames_until(&mut h, "the crash in the panel", |s| s.0.physics_failure.is_some());
     h.run();
-    h.get_by_label_contains("the physics thread crashed: index out of bounds");
+    h.get_by_label_contains("the physics thread crashed: index out of bounds at t = 1.5");
+    // The window goes on drawing the last snapshot; commands go nowhere.
+    h.state().1.send(Command::Step);
+    h.run();
 }
 
 /// Pulls plot points into `history` the way the window does (the newest

@@ -275,8 +275,10 @@ fn render_rejects_bad_options_in_one_line() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/proc/tetherquad-no"));
 }
 
-#[test]
-fn sigterm_leaves_no_output_file() {
+/// Interrupts a long `simulate` with `signal` once its temporary output
+/// file exists (polled, not a fixed sleep: the run is then writing), and
+/// checks that nothing but the scenario is left.
+fn interrupted_simulate_leaves_nothing(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let text = with(&base(), "simulation", "duration", Some("100000.0"));
     let sc = dir.path().join("long.toml");
@@ -289,28 +291,49 @@ fn sigterm_leaves_no_output_file() {
         .arg(&out)
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    // SIGTERM through the shell's kill builtin: no extra dependency.
+    let entries = || -> Vec<std::ffi::OsString> {
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect()
+    };
+    let start = std::time::Instant::now();
+    while entries().len() < 2 {
+        assert!(
+            start.elapsed().as_secs() < 30,
+            "no temporary file appeared: {:?}",
+            entries()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // The signal through the shell's kill builtin: no extra dependency.
     let sent = Command::new("sh")
         .arg("-c")
-        .arg(format!("kill -TERM {}", child.id()))
+        .arg(format!("kill -{signal} {}", child.id()))
         .status();
     if !sent.is_ok_and(|s| s.success()) {
         let _ = child.kill();
-        panic!("could not send SIGTERM");
+        panic!("could not send SIG{signal}");
     }
     let status = child.wait().unwrap();
-    assert!(!status.success());
-    let left: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name())
-        .collect();
+    assert!(!status.success(), "SIG{signal}: {status}");
+    let left = entries();
     assert_eq!(
         left.len(),
         1,
-        "only the scenario may remain, found {left:?}"
+        "SIG{signal}: only the scenario may remain, found {left:?}"
     );
+}
+
+#[test]
+fn sigterm_leaves_no_output_file() {
+    interrupted_simulate_leaves_nothing("TERM");
+}
+
+#[test]
+fn sigint_leaves_no_output_file() {
+    interrupted_simulate_leaves_nothing("INT");
 }
 
 #[test]
@@ -1085,4 +1108,53 @@ fn a_long_flexible_chain_is_refused_up_front_or_announced() {
     // A short chain says nothing.
     let (code, err, _) = simulate(dir.path(), &long(5));
     assert_eq!((code, err.as_str()), (0, ""));
+}
+
+/// An interrupted `render` keeps the frames it had finished (each a whole
+/// PNG that decodes) and leaves no partial one.
+#[test]
+fn an_interrupted_render_keeps_its_finished_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = with(&base(), "simulation", "duration", Some("1000.0"));
+    let sc = dir.path().join("long.toml");
+    std::fs::write(&sc, text).unwrap();
+    let frames = dir.path().join("frames");
+    let mut child = Command::new(BIN)
+        .arg("render")
+        .arg(&sc)
+        .arg("--out")
+        .arg(&frames)
+        .args(["--size", "160x90", "--fps", "10"])
+        .spawn()
+        .unwrap();
+    let pngs = || -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(&frames)
+            .map(|d| d.flatten().map(|e| e.path()).collect())
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    let start = std::time::Instant::now();
+    while pngs().iter().filter(|p| p.extension().is_some_and(|e| e == "png")).count() < 3 {
+        assert!(start.elapsed().as_secs() < 60, "no frames appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let sent = Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -TERM {}", child.id()))
+        .status();
+    assert!(sent.is_ok_and(|s| s.success()));
+    let status = child.wait().unwrap();
+    assert!(!status.success());
+    let left = pngs();
+    assert!(left.len() >= 3, "{left:?}");
+    for (k, p) in left.iter().enumerate() {
+        assert_eq!(
+            p.file_name().unwrap().to_string_lossy(),
+            format!("frame_{k:05}.png"),
+            "only finished frames, numbered from 0: {left:?}"
+        );
+        let img = image::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!((img.width(), img.height()), (160, 90));
+    }
 }

@@ -68,6 +68,10 @@ pub enum Command {
     /// run and its ghost; later ghosts and resets of gains start with it.
     SetEnvironment(Box<crate::physics::environment::Environment>),
     Quit,
+    /// The thread panics with this message, as a bug in it would: how the
+    /// tests check that a crash reaches the panel. Nothing in the app sends it.
+    #[doc(hidden)]
+    Crash(String),
 }
 
 /// One point of the live plots.
@@ -569,6 +573,7 @@ impl Worker {
         }
         match c {
             Command::Quit => return false,
+            Command::Crash(why) => panic!("{why}"),
             Command::SetEnvironment(env) => {
                 self.scenario.environment = (*env).clone();
                 if let Some(g) = &mut self.ghost {

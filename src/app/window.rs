@@ -246,6 +246,15 @@ pub fn dispatch(
     rest
 }
 
+/// A panic of the physics thread, once, into the panel (which shows it
+/// until the window closes). Public so that the tests do what the window
+/// does.
+pub fn pull_failure(panel: &mut Panel, physics: &PhysicsThread) {
+    if panel.physics_failure.is_none() {
+        panel.physics_failure = physics.failure();
+    }
+}
+
 /// Default widths of the side panels, points.
 pub const CONTROLS_WIDTH: f32 = 300.0;
 pub const PLOTS_WIDTH: f32 = 360.0;
@@ -508,9 +517,7 @@ impl App {
     }
 
     fn pull_physics(&mut self) {
-        if self.panel.physics_failure.is_none() {
-            self.panel.physics_failure = self.physics.failure();
-        }
+        pull_failure(&mut self.panel, &self.physics);
         if let Some(s) = self.physics.take_snapshot() {
             if s.generation != self.generation {
                 self.generation = s.generation;

@@ -27,8 +27,7 @@ pub fn temp_name(dest: &Path) -> PathBuf {
 impl AtomicFile {
     pub fn create(dest: &Path) -> std::io::Result<Self> {
         let tmp = temp_name(dest);
-        let file = File::create(&tmp)?;
-        crate::io::temp::register_temp(&tmp);
+        let file = crate::io::temp::create_registered(&tmp)?;
         Ok(Self {
             tmp,
             dest: dest.to_path_buf(),

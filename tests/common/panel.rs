@@ -123,6 +123,7 @@ pub fn live_harness(sc: &Scenario, physics: PhysicsThread) -> Harness<'static, L
                 if let Some(s) = state.1.take_snapshot() {
                     state.2 = Some(s);
                 }
+                tetherquad::app::window::pull_failure(&mut state.0, &state.1);
                 let actions = state.0.ui(ui, state.2.as_deref(), 16.0);
                 dispatch(actions, &state.1, |_| {}, || {});
             },
