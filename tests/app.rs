@@ -525,8 +525,12 @@ fn a_crashed_physics_thread_is_reported_in_the_panel() {
     h.run();
     assert!(h.query_by_label_contains("crashed").is_none());
     // A real panic of the thread, not a flag set by hand.
-    h.state().1.send(Command::Crash("index out of bounds at t = 1.5".into()));
-    frames_until(&mut h, "the crash in the panel", |s| s.0.physics_failure.is_some());
+    h.state()
+        .1
+        .send(Command::Crash("index out of bounds at t = 1.5".into()));
+    frames_until(&mut h, "the crash in the panel", |s| {
+        s.0.physics_failure.is_some()
+    });
     h.run();
     h.get_by_label_contains("the physics thread crashed: index out of bounds at t = 1.5");
     // The window goes on drawing the last snapshot; commands go nowhere.
@@ -1524,4 +1528,93 @@ fn a_long_flexible_chain_computes_its_lqr_off_the_physics_thread() {
     });
     assert!(s.computing.is_none() && s.error.is_none(), "{:?}", s.error);
     assert_eq!(s.controller_commands, 3);
+}
+
+/// Wind set on a run, then pinned and a gain changed: the ghost runs the
+/// changed gains in that wind from t = 0, bit for bit what `simulate` gives
+/// for the scenario with both; the live run keeps its gains.
+#[test]
+fn the_ghost_runs_in_the_environment_set_before_it() {
+    let sc = shipped(1);
+    let (physics, _) = paused_physics(&sc);
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("length = 5.0\n", "length = 5.0\ndiameter = 0.004\n")
+        + "\n[environment.wind]\nmean = [0.0, 6.0, 0.0]\n";
+    let windy = Scenario::from_toml(&text).unwrap();
+    physics.send(Command::SetEnvironment(Box::new(windy.environment.clone())));
+    physics.send(Command::Pin(true));
+    let mut changed = windy.clone();
+    if let Mode::Taut(g) = &mut changed.controller.mode {
+        g.kq = 9.0;
+    }
+    physics.send(Command::SetController(changed.controller));
+    let (_, live) = run_to(&physics, 0.5);
+    assert_eq!(
+        live.controller, sc.controller,
+        "the live run keeps its gains"
+    );
+    let s = wait_for(&physics, "the ghost at 0.5 s", |s| {
+        s.ghost.as_ref().is_some_and(|g| g.sample.t >= 0.5 - 1e-9)
+    });
+    let g = s.ghost.unwrap();
+    let mut reference = None;
+    tetherquad::physics::run::run::<anyhow::Error>(&changed, 1, |s| {
+        if (s.t - g.sample.t).abs() < 1e-12 {
+            reference = Some(s.clone());
+        }
+        Ok(())
+    })
+    .unwrap();
+    let r = reference.expect("the reference at the ghost's time");
+    assert_eq!(
+        g.sample.link_ends, r.link_ends,
+        "ghost = simulate in the wind"
+    );
+    assert_eq!(g.sample.wind, r.wind);
+    assert!((r.wind - V3::new(0.0, 6.0, 0.0)).norm() < 1e-12);
+}
+
+/// `SetRate` paces the run at the factor asked (simulated seconds per wall
+/// second, measured by the thread over a second), `Max` runs faster than
+/// that; `Live` leaves a scrubbed instant for the running one.
+#[test]
+fn set_rate_paces_the_run_and_live_leaves_the_scrub() {
+    let sc = shipped(0);
+    let physics = PhysicsThread::spawn(sc.clone(), Rate::Factor(1.0)).unwrap();
+    physics.send(Command::SetRate(Rate::Factor(0.5)));
+    let s = wait_for(&physics, "a measured rate at 0.5×", |s| {
+        s.rate == Rate::Factor(0.5) && s.measured_rate > 0.0 && s.sample.t > 1.2
+    });
+    assert!(
+        (s.measured_rate - 0.5).abs() < 0.1,
+        "0.5× measured {}",
+        s.measured_rate
+    );
+    physics.send(Command::SetRate(Rate::Max));
+    let fast = wait_for(&physics, "a measured rate at max", |s| {
+        s.rate == Rate::Max && s.measured_rate > 2.0
+    });
+    assert!(fast.measured_rate > 2.0);
+    // Live: pause, scrub back, then back to the running instant.
+    physics.send(Command::Pause(true));
+    let paused = wait_for(&physics, "paused", |s| s.paused);
+    // (At max rate the timeline keeps the recent span only.)
+    let start = paused.timeline.unwrap().start;
+    physics.send(Command::Scrub(start + 0.5));
+    let scrubbed = wait_for(&physics, "scrubbed", |s| {
+        s.timeline.and_then(|i| i.shown).is_some()
+    });
+    assert!(scrubbed.sample.t < paused.sample.t - 0.1);
+    physics.send(Command::Live);
+    let live = wait_for(&physics, "live again", |s| {
+        s.timeline.is_some_and(|i| i.shown.is_none())
+    });
+    assert_eq!(
+        live.sample.t, paused.sample.t,
+        "the running instant, not the scrubbed one"
+    );
 }

@@ -1135,7 +1135,12 @@ fn an_interrupted_render_keeps_its_finished_frames() {
         v
     };
     let start = std::time::Instant::now();
-    while pngs().iter().filter(|p| p.extension().is_some_and(|e| e == "png")).count() < 3 {
+    while pngs()
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .count()
+        < 3
+    {
         assert!(start.elapsed().as_secs() < 60, "no frames appeared");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }

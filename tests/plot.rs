@@ -253,3 +253,52 @@ fn the_sweep_legend_hides_no_point() {
         }
     }
 }
+
+/// `plot --panels wind` from a run in a steady 6 m/s wind along e2: the
+/// w_y curve lies at 6 on the panel's axis, in w_y's colour, and w_x at 0.
+#[test]
+fn the_wind_panel_draws_the_wind_at_the_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 2.0")
+        + "\n[environment.wind]\nmean = [0.0, 6.0, 0.0]\n";
+    let sc = dir.path().join("wind.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out = dir.path().join("wind.png");
+    let layouts = plot(&PlotArgs {
+        inputs: vec![sc],
+        out: out.clone(),
+        panels: vec![PlotPanel::Wind],
+        snapshots: vec![],
+        width: 1000,
+        panel_height: 400,
+    })
+    .unwrap();
+    let img = image::open(&out).unwrap().to_rgb8();
+    let l = layouts.iter().find(|l| l.panel == PlotPanel::Wind).unwrap();
+    let (left, top, right, bottom) = l.area;
+    let (y0, y1) = l.y_range;
+    let row = |v: f64| top as f64 + (y1 - v) / (y1 - y0) * (bottom - top) as f64;
+    let x = (left + 2 * right) / 3;
+    let near = |v: f64, want: [u8; 3]| {
+        let r = row(v).round() as i32;
+        (r - 2..=r + 2).any(|y| {
+            let p = img.get_pixel(x as u32, y as u32).0;
+            (0..3)
+                .map(|k| (p[k] as i32 - want[k] as i32).abs())
+                .sum::<i32>()
+                < 90
+        })
+    };
+    let [_, g, _] = tetherquad::cli::plot::COMPONENT;
+    assert!(
+        near(6.0, [g.0, g.1, g.2]),
+        "no w_y line at 6 m/s (row {:.1})",
+        row(6.0)
+    );
+    assert!(!near(3.0, [g.0, g.1, g.2]), "w_y drawn away from its value");
+}
