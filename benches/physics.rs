@@ -45,13 +45,34 @@ fn sim(n: usize, mode: Mode) -> Simulation {
         s.q = hanging_directions(&model, &Vector3::new(2.46, 0.0, -0.43)).unwrap();
     }
     let c = Controller::new(config(mode), &model, &s).unwrap();
-    Simulation::new(model, c, s, if n >= 1000 { 1e-4 } else { 1e-3 })
+    // At the step the window would take (1 ms, or less where the chain
+    // needs it): the cost of a step does not depend on it, a divergence does.
+    let dt = tetherquad::physics::sim::stable_dt(&model, c.config()).min(1e-3);
+    Simulation::new(model, c, s, dt)
 }
 
 /// Simulated steps between restarts from the initial state: the free chain
 /// whips and, at a coarse step, diverges after some seconds; the window
 /// stays well inside the time it runs cleanly.
 const WINDOW: u32 = 200;
+
+/// Simulated time every setup must run without diverging before it is
+/// timed (also in `cargo test --all-targets`, which runs each benchmark
+/// once: CI checks the setups, not only that they compile).
+const CHECKED: f64 = 2.0;
+
+/// Runs a copy of `sim` for [`CHECKED`] seconds; a divergence fails the
+/// benchmark with the setup's name and the time.
+fn checked(name: &str, sim: &Simulation) {
+    let mut s = sim.clone();
+    while s.t < CHECKED - 1e-9 {
+        if let Err(e) = s.step() {
+            panic!("{name}: the setup diverges within {CHECKED} s: {e}");
+        }
+    }
+    let q_ok = s.state.q.iter().all(|q| (q.norm() - 1.0).abs() < 1e-9);
+    assert!(q_ok, "{name}: the links left the sphere");
+}
 
 /// Times `sim.step()`. A diverged step fails the benchmark: a run that only
 /// measured how fast NaN propagates would be a lie.
@@ -75,17 +96,22 @@ fn steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4_step_full_model");
     for n in [1usize, 5, 20, 100, 1000] {
         g.bench_with_input(BenchmarkId::new("none", n), &n, |b, &n| {
-            bench_steps(b, sim(n, Mode::None))
+            let s = sim(n, Mode::None);
+            checked(&format!("none/{n}"), &s);
+            bench_steps(b, s)
         });
         if n <= 100 {
             g.bench_with_input(BenchmarkId::new("taut", n), &n, |b, &n| {
-                bench_steps(b, sim(n, taut()))
+                let s = sim(n, taut());
+                checked(&format!("taut/{n}"), &s);
+                bench_steps(b, s)
             });
         }
-        // The LQR of eqn (LEOM) does not converge for n = 100 (a 400-state CARE).
-        if (5..=20).contains(&n) {
+        if (5..=100).contains(&n) {
             g.bench_with_input(BenchmarkId::new("flexible", n), &n, |b, &n| {
-                bench_steps(b, sim(n, flexible()))
+                let s = sim(n, flexible());
+                checked(&format!("flexible/{n}"), &s);
+                bench_steps(b, s)
             });
         }
     }
@@ -126,12 +152,18 @@ fn environment(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4_step_environment");
     for n in [5usize, 100] {
         g.bench_with_input(BenchmarkId::new("taut_still", n), &n, |b, &n| {
-            bench_steps(b, sim(n, taut()))
+            let s = sim(n, taut());
+            checked(&format!("taut_still/{n}"), &s);
+            bench_steps(b, s)
         });
         g.bench_with_input(
             BenchmarkId::new("taut_wind_drag_gusts_heave", n),
             &n,
-            |b, &n| bench_steps(b, windy(n)),
+            |b, &n| {
+                let s = windy(n);
+                checked(&format!("taut_wind_drag_gusts_heave/{n}"), &s);
+                bench_steps(b, s)
+            },
         );
     }
     g.finish();
