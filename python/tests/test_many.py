@@ -37,35 +37,64 @@ def best_of(f, tries=3):
     return best
 
 
-@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs 2 cores")
-@pytest.mark.skipif(
-    os.environ.get("TETHERQUAD_SKIP_SPEEDUP") == "1",
-    reason="TETHERQUAD_SKIP_SPEEDUP=1: the cores are shared with other work, a timing means nothing",
-)
-def test_two_threads_are_at_least_1_6_times_faster_than_one():
+def thread_cpu():
+    """CPU seconds of each thread of this process, from /proc (Linux)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            with open(f"/proc/self/task/{tid}/stat") as f:
+                rest = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        # After the name: state is field 3, utime 14, stime 15.
+        out[tid] = (int(rest[11]) + int(rest[12])) / tick
+    return out
+
+
+def busy_threads(batch, threads):
+    """The threads that did a share of the work of simulate_many(batch):
+    CPU time per thread, sampled every few ms while it runs (a worker that
+    exits keeps its last sample). CPU time, unlike a wall-clock ratio, is
+    not changed by other work on the machine."""
+    seen = {}
+    done = threading.Event()
+    go = threading.Event()
+
+    def watch():
+        go.wait()
+        while not done.is_set():
+            for tid, c in thread_cpu().items():
+                seen[tid] = max(seen.get(tid, 0.0), c)
+            time.sleep(0.003)
+
+    w = threading.Thread(target=watch)
+    w.start()
+    before = thread_cpu()
+    go.set()
+    tq.simulate_many(batch, threads=threads, record_every=1000)
+    for tid, c in thread_cpu().items():
+        seen[tid] = max(seen.get(tid, 0.0), c)
+    done.set()
+    w.join()
+    used = {tid: c - before.get(tid, 0.0) for tid, c in seen.items()}
+    total = sum(used.values())
+    return sorted(c for c in used.values() if c > 0.25 * total / threads), total
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux's /proc")
+def test_two_threads_share_the_work_and_one_does_it_alone():
     # Eight equal runs of about 0.1 s each; little recorded, so the physics dominates.
     sc = tq.Scenario.shipped("fig5-flexible-n5").with_values({"simulation.duration": 12.0})
     batch = [sc] * 8
-
-    def ratio():
-        # In turns, the best of five each.
-        one, two = float("inf"), float("inf")
-        for _ in range(5):
-            one = min(one, best_of(lambda: tq.simulate_many(batch, threads=1, record_every=1000), 1))
-            two = min(two, best_of(lambda: tq.simulate_many(batch, threads=2, record_every=1000), 1))
-        return one, two
-
-    # On this shared 2-core VM the second core is now and then taken for a
-    # few seconds (seen: 1.60x in one measurement, 1.8-2.1x in the ones
-    # around it), so a short measurement is repeated up to three times; a
-    # serial simulate_many (about 1.0x) fails every one of them.
-    seen = []
-    for _ in range(3):
-        one, two = ratio()
-        seen.append(f"1 thread {one:.3f} s, 2 threads {two:.3f} s: {one / two:.2f}x")
-        if one / two >= 1.6:
-            break
-    assert one / two >= 1.6, "; ".join(seen)
+    one, cpu1 = busy_threads(batch, 1)
+    two, cpu2 = busy_threads(batch, 2)
+    assert len(one) == 1, f"threads=1 ran on {len(one)} threads: {one}"
+    assert len(two) == 2, f"threads=2 ran on {len(two)} threads: {two}"
+    # Each of the two did at least a third of the work, and splitting it
+    # cost no more than a quarter extra CPU.
+    assert min(two) > cpu2 / 3, two
+    assert cpu2 < 1.25 * cpu1 + 0.05, (cpu1, cpu2)
 
 
 def test_the_gil_is_released_while_a_run_goes_on():
