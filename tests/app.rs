@@ -712,7 +712,11 @@ fn every_offered_link_count_runs_fig3_for_20_s() {
             s.control.e_q,
             s.tension
         );
-        assert!(s.control.e_q < 0.5 && s.tension.is_finite(), "n = {n}");
+        // Measured at 20 s: e_q at most 2.2e-3 (n = 4; 1e-12 for n = 1), T
+        // within 1.4 N of T_d = 10 N (the taut law on a flexible tether
+        // leaves the chain vibrating: Fig. 3).
+        assert!(s.control.e_q < 0.02, "n = {n}: e_q {}", s.control.e_q);
+        assert!((s.tension - 10.0).abs() < 5.0, "n = {n}: T {}", s.tension);
     }
 }
 

@@ -410,6 +410,12 @@ fn flexible_thrust_stays_finite_on_a_taut_tether() {
     let out = c.evaluate(&model, 0.5, &s);
     assert!(out.u.iter().all(|v| v.is_finite()) && out.moment.iter().all(|v| v.is_finite()));
     assert!(out.u_cmd.iter().all(|v| v.is_finite()));
+    // Measured: |u_cmd| = 14.5 N (the Tikhonov damping of B_DAMPING keeps
+    // the thrust of the order of the weight, 10.3 N). The moment is finite
+    // but not small (6.3e5 N m): the attitude feedforward differentiates a
+    // command that is not smooth at this boundary of D_x.
+    assert!(out.u_cmd.norm() < 145.0, "|u_cmd| = {}", out.u_cmd.norm());
+    assert!(out.u_cmd.norm() > 1.0, "|u_cmd| = {}", out.u_cmd.norm());
 }
 
 #[test]
