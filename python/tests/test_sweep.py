@@ -84,3 +84,45 @@ def test_array_values_and_their_quotes_are_the_cli_bytes(cli, scenario, tmp_path
     text = header + "\n" + "".join(r + "\n" for r in rows)
     assert text.encode() == (tmp_path / "c.csv").read_bytes()
     assert rows[0].startswith('"[0.0, 1.0, 0.0]",0.5,')
+
+
+def test_a_ray_cluster_started_with_ray_start_gives_the_cli_rows(scenario, cli_rows, tmp_path):
+    """The README's cluster recipe, as a user runs it: a token (Ray 2.61
+    refuses `ray start --head` without one), a head node started with
+    `ray start`, then `python -m tetherquad.sweep --ray auto` in another
+    process; its file is the CLI's, byte for byte."""
+    pytest.importorskip("ray")
+    import os
+    import shutil
+
+    ray_cli = shutil.which("ray", path=os.path.dirname(sys.executable)) or shutil.which("ray")
+    assert ray_cli, "the ray command comes with ray[tune]"
+    # A fresh HOME: the token of this test, not the user's ~/.ray.
+    env = dict(os.environ, HOME=str(tmp_path), RAY_USAGE_STATS_ENABLED="0")
+    env.pop("RAY_ADDRESS", None)
+
+    def ray(*args, check=True):
+        p = subprocess.run([ray_cli, *args], capture_output=True, text=True, env=env, timeout=180)
+        assert not check or p.returncode == 0, f"ray {' '.join(args)}: {p.stdout}\n{p.stderr}"
+        return p
+
+    ray("get-auth-token", "--generate")
+    assert (tmp_path / ".ray" / "auth_token").exists()
+    ray("start", "--head", "--port=6391", "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats")
+    try:
+        out = tmp_path / "cluster.csv"
+        args = [sys.executable, "-m", "tetherquad.sweep", str(scenario)]
+        for s in SETS + ["controller.attitude.kR=0.5,1.0"]:
+            args += ["--set", s]
+        p = subprocess.run(
+            args + ["--out", str(out), "--ray", "auto", "--batch", "3"],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
+        assert p.returncode == 0, p.stderr
+        assert "Connected to Ray cluster" in p.stderr or "Connecting to existing Ray cluster" in p.stderr, p.stderr
+        assert out.read_bytes() == cli_rows
+    finally:
+        ray("stop", "--force", check=False)
