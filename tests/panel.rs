@@ -430,3 +430,131 @@ fn a_saved_scenario_keeps_the_shipped_layout() {
         assert_eq!(Scenario::from_toml(&saved).unwrap().file, sc.file, "{name}");
     }
 }
+
+/// What the 3D view's harness holds: the camera, the grab, the snapshot,
+/// the view and the last pull asked for.
+type ViewState = (
+    tetherquad::app::camera::OrbitCamera,
+    Option<tetherquad::app::pick::Grab>,
+    Box<Snapshot>,
+    tetherquad::view::ScenarioView,
+    Vec<Option<tetherquad::physics::sim::Pull>>,
+);
+
+/// Ctrl+drag on the tether, as a gesture through egui: the press on link
+/// 3's far end grabs that link there, the drag moves the spring's target
+/// with the pointer, the release lets go; a plain drag orbits the camera
+/// and grabs nothing.
+#[test]
+fn ctrl_drag_pulls_the_tether_and_a_plain_drag_orbits() {
+    use tetherquad::app::camera::OrbitCamera;
+    use tetherquad::render::renderer::SceneRenderer;
+    let sc = shipped(1);
+    let (physics, snap) = paused_physics(&sc);
+    drop(physics);
+    let view = tetherquad::view::ScenarioView::new(&sc);
+    let size = egui::vec2(600.0, 500.0);
+    let camera = OrbitCamera::new(view.default_camera_for(size.x / size.y));
+    let mut h = Harness::builder().with_size(size).build_ui_state(
+        |ui, s: &mut ViewState| {
+            egui::CentralPanel::no_frame().show(ui, |ui| {
+                let r = tetherquad::app::view_input::view_ui(
+                    ui,
+                    &mut s.0,
+                    &mut s.1,
+                    Some(&s.2),
+                    &s.3,
+                    false,
+                );
+                if let Some(p) = r.pull {
+                    s.4.push(p);
+                }
+            });
+        },
+        (camera, None, snap.clone(), view, Vec::new()),
+    );
+    h.run();
+    // Where link 3's far end is on screen (the view is drawn relative to
+    // the ground station, at the origin here).
+    let end = snap.sample.link_ends[2];
+    let p = glam::Vec3::new(end.x as f32, end.y as f32, end.z as f32);
+    let mut scene = tetherquad::render::scene::Scene::empty(tetherquad::view::UP);
+    scene.camera = h.state().0.camera();
+    let ndc = SceneRenderer::view_proj(&scene, size.x / size.y).project_point3(p);
+    let at = egui::pos2((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
+    let ctrl = egui::Modifiers::CTRL;
+    let press = |h: &mut Harness<'static, ViewState>,
+                 pos: egui::Pos2,
+                 pressed: bool,
+                 m: egui::Modifiers| {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: m,
+        });
+    };
+    // Ctrl held from here to the release (kittest's own event for it).
+    h.event(egui::Event::ModifiersChanged(ctrl));
+    h.event(egui::Event::PointerMoved(at));
+    h.run();
+    press(&mut h, at, true, ctrl);
+    h.run();
+    let to = at + egui::vec2(40.0, -30.0);
+    for k in 1..=8 {
+        h.event(egui::Event::PointerMoved(at + (to - at) * (k as f32 / 8.0)));
+        h.run();
+    }
+    let grab = h.state().1.expect("Ctrl+press on a link end grabs it");
+    assert_eq!(grab.link, 2, "{grab:?}");
+    let pulls: Vec<_> = h.state().4.iter().flatten().copied().collect();
+    assert!(!pulls.is_empty(), "the drag asks for a pull");
+    let last = pulls.last().unwrap();
+    assert_eq!(last.link, 2);
+    // The target follows the pointer: it projects back onto the pointer.
+    let t = glam::Vec3::new(
+        last.target.x as f32,
+        last.target.y as f32,
+        last.target.z as f32,
+    );
+    let ndc = SceneRenderer::view_proj(&scene, size.x / size.y).project_point3(t);
+    let seen = egui::pos2((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
+    // (egui reports the pointer of the last event it saw: within a step of 6 px.)
+    assert!(
+        (seen - to).length() < 6.0,
+        "target at {seen:?}, pointer at {to:?}"
+    );
+    press(&mut h, to, false, ctrl);
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.run();
+    h.run();
+    assert_eq!(h.state().4.last(), Some(&None), "the release lets go");
+    assert!(h.state().1.is_none());
+    // A plain drag: the camera orbits, nothing is grabbed.
+    let before = h.state().0.camera().eye;
+    h.state_mut().4.clear();
+    h.event(egui::Event::PointerMoved(at));
+    press(&mut h, at, true, egui::Modifiers::NONE);
+    h.run();
+    for k in 1..=8 {
+        h.event(egui::Event::PointerMoved(
+            at + egui::vec2(10.0 * k as f32, 0.0),
+        ));
+        h.run();
+    }
+    press(
+        &mut h,
+        at + egui::vec2(80.0, 0.0),
+        false,
+        egui::Modifiers::NONE,
+    );
+    h.run();
+    assert!(h.state().1.is_none() && h.state().4.iter().all(|p| p.is_none()));
+    for _ in 0..30 {
+        h.state_mut().0.update(0.05);
+    }
+    assert!(
+        (h.state().0.camera().eye - before).length() > 0.1,
+        "the camera orbited"
+    );
+}

@@ -13,6 +13,7 @@ pub mod record;
 pub mod refresh;
 pub mod status;
 pub mod timeline;
+pub mod view_input;
 pub mod widgets;
 pub mod window;
 

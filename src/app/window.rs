@@ -634,85 +634,9 @@ impl App {
             );
             laid_out = rects.map(Some);
             egui::CentralPanel::no_frame().show(ui, |ui| {
-                let rect = ui.max_rect();
-                viewport = rect;
-                if panel.show_legend {
-                    crate::render::overlay::paint_bar(ui.painter(), rect, &view.tension_bar());
-                }
-                // What `render` writes on its frames: time, mode, tension,
-                // errors, and the wind, drag power and ground station.
-                if let Some(s) = snap {
-                    let lines = view.overlay(&s.sample).lines;
-                    crate::render::overlay::paint_lines(
-                        ui.ctx(),
-                        rect.min + egui::vec2(8.0, 8.0),
-                        &lines,
-                    );
-                }
-                let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-                let d = resp.drag_delta();
-                let primary = egui::PointerButton::Primary;
-                let ctrl = ui.input(|i| i.modifiers.ctrl || i.modifiers.command);
-                let ray = resp.interact_pointer_pos().map(|p| {
-                    let mut scene = crate::render::scene::Scene::empty(crate::view::UP);
-                    scene.camera = camera.camera();
-                    let size = glam::Vec2::new(rect.width(), rect.height());
-                    pick::ray_through(
-                        &scene,
-                        size,
-                        glam::Vec2::new(p.x - rect.min.x, p.y - rect.min.y),
-                    )
-                });
-                if ctrl
-                    && resp.drag_started_by(primary)
-                    && let (Some(r), Some(s)) = (ray, snap)
-                {
-                    // The view is drawn relative to the ground station.
-                    let origin = v(&s.sample.anchor);
-                    let ends: Vec<glam::Vec3> =
-                        s.sample.link_ends.iter().map(|e| v(e) - origin).collect();
-                    let reach = 0.04 * s.sample.link_ends.last().map_or(1.0, |x| x.norm()) as f32;
-                    *grab = pick::pick(&r, &ends, reach.max(0.05));
-                }
-                if let Some(g) = *grab {
-                    if resp.dragged_by(primary)
-                        && let Some(r) = ray
-                    {
-                        let cam = camera.camera();
-                        // The spring's end is inertial; the view is relative
-                        // to the ground station.
-                        let origin = snap.map_or(glam::Vec3::ZERO, |s| v(&s.sample.anchor));
-                        let target =
-                            pick::on_plane(&r, g.point, (cam.eye - cam.target).normalize())
-                                + origin;
-                        pull = Some(Some(Pull {
-                            link: g.link,
-                            arm: g.arm as f64,
-                            target: crate::physics::so3::V3::new(
-                                target.x as f64,
-                                target.y as f64,
-                                target.z as f64,
-                            ),
-                            stiffness: pick::PULL_STIFFNESS,
-                            damping: pick::PULL_DAMPING,
-                        }));
-                    } else {
-                        *grab = None;
-                        pull = Some(None);
-                    }
-                } else if resp.dragged_by(primary) {
-                    camera.orbit(d.x, d.y);
-                } else if resp.dragged_by(egui::PointerButton::Secondary)
-                    || resp.dragged_by(egui::PointerButton::Middle)
-                {
-                    camera.pan(d.x, d.y);
-                }
-                if resp.hovered() {
-                    let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-                    if scroll != 0.0 {
-                        camera.zoom(scroll);
-                    }
-                }
+                let r = super::view_input::view_ui(ui, camera, grab, snap, view, panel.show_legend);
+                viewport = r.rect;
+                pull = r.pull;
             });
         });
         self.viewport = viewport;
