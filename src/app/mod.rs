@@ -4,7 +4,10 @@
 
 pub mod camera;
 pub mod environment_ui;
+mod gfx;
 pub mod help;
+pub mod lqr_job;
+pub mod messages;
 pub mod panel;
 pub mod physics_thread;
 pub mod pick;
