@@ -155,25 +155,40 @@ fn cache_key(model: &Model, q_weight: f64, r_weight: f64) -> Vec<u64> {
 /// Gains kept at most: a run, its ghost and a few recent edits.
 const CACHE_SIZE: usize = 8;
 
-type GainCache = Mutex<Vec<(Vec<u64>, Arc<DMatrix<f64>>)>>;
+/// The most recent gains, oldest first.
+#[derive(Default)]
+struct GainCache(Vec<(Vec<u64>, Arc<DMatrix<f64>>)>);
 
-fn cache() -> &'static GainCache {
-    static CACHE: OnceLock<GainCache> = OnceLock::new();
-    CACHE.get_or_init(|| Mutex::new(Vec::new()))
+impl GainCache {
+    fn get(&self, key: &[u64]) -> Option<Arc<DMatrix<f64>>> {
+        self.0
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, g)| g.clone())
+    }
+
+    /// Keeps `gain` under `key`, dropping the oldest beyond [`CACHE_SIZE`].
+    fn insert(&mut self, key: Vec<u64>, gain: Arc<DMatrix<f64>>) {
+        self.0.retain(|(k, _)| *k != key);
+        if self.0.len() >= CACHE_SIZE {
+            self.0.remove(0);
+        }
+        self.0.push((key, gain));
+    }
+}
+
+fn cache() -> &'static Mutex<GainCache> {
+    static CACHE: OnceLock<Mutex<GainCache>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(GainCache::default()))
 }
 
 fn cached(key: &[u64]) -> Option<Arc<DMatrix<f64>>> {
-    let c = cache().lock().ok()?;
-    c.iter().find(|(k, _)| k == key).map(|(_, g)| g.clone())
+    cache().lock().ok()?.get(key)
 }
 
 fn remember(key: Vec<u64>, gain: Arc<DMatrix<f64>>) {
     if let Ok(mut c) = cache().lock() {
-        c.retain(|(k, _)| *k != key);
-        if c.len() >= CACHE_SIZE {
-            c.remove(0);
-        }
-        c.push((key, gain));
+        c.insert(key, gain);
     }
 }
 
@@ -354,5 +369,26 @@ mod tests {
         let q = -(exp_so3(&xi) * E3);
         assert!((xi_of(&q) - xi).norm() < 1e-12);
         assert!(xi_of(&-E3).norm() < 1e-15);
+        // Hanging straight down: a half turn about e1.
+        assert_eq!(xi_of(&E3), V3::new(std::f64::consts::PI, 0.0, 0.0));
+    }
+
+    /// A new gain does not push out the ones before it until the cache is
+    /// full (the ghost and the live run keep theirs), then the oldest goes;
+    /// a gain stored again replaces itself.
+    #[test]
+    fn the_cache_keeps_the_recent_gains() {
+        let mut c = GainCache::default();
+        let g = |v: f64| Arc::new(DMatrix::from_element(1, 1, v));
+        for k in 0..CACHE_SIZE as u64 {
+            c.insert(vec![k], g(k as f64));
+        }
+        assert!((0..CACHE_SIZE as u64).all(|k| c.get(&[k]).is_some()));
+        c.insert(vec![3], g(30.0));
+        assert_eq!(c.0.len(), CACHE_SIZE);
+        assert_eq!(c.get(&[3]).unwrap()[(0, 0)], 30.0);
+        c.insert(vec![99], g(99.0));
+        assert!(c.get(&[0]).is_none(), "the oldest went");
+        assert!(c.get(&[1]).is_some() && c.get(&[99]).is_some());
     }
 }

@@ -309,4 +309,81 @@ mod tests {
         assert!(iterations < 40, "{iterations} iterations");
         assert!(spectral_abscissa(&(&a - &b * &s.k)) < 0.0);
     }
+
+    /// The progress reported is the scaled Newton iteration itself: for a
+    /// scalar CARE its iterates are 2 × 2 and are recomputed here by hand
+    /// (Byers' scale |det Z|^(−1/2), the relative Frobenius change), and
+    /// the stopping rule ends the same iteration.
+    #[test]
+    fn the_progress_is_the_scaled_sign_iteration() {
+        let (a, b, q, r) = (0.7, 2.0, 3.0, 0.5);
+        let mut seen = Vec::new();
+        care_with_progress(
+            &DMatrix::from_element(1, 1, a),
+            &DMatrix::from_element(1, 1, b),
+            &DMatrix::from_element(1, 1, q),
+            &DMatrix::from_element(1, 1, r),
+            &mut |p| {
+                assert_eq!(p.order, 2);
+                seen.push((p.iteration, p.change));
+                true
+            },
+        )
+        .unwrap();
+        // Z = [[a, −g], [−q, −a]], g = b² / r.
+        let g = b * b / r;
+        let mut z = [a, -g, -q, -a];
+        let mut want = Vec::new();
+        let mut last = f64::INFINITY;
+        for k in 1..=100 {
+            let det = z[0] * z[3] - z[1] * z[2];
+            let c = det.abs().powf(-0.5);
+            let inv = [z[3] / det, -z[1] / det, -z[2] / det, z[0] / det];
+            let next: Vec<f64> = (0..4).map(|i| 0.5 * (c * z[i] + inv[i] / c)).collect();
+            let d: f64 = (0..4).map(|i| (next[i] - z[i]).powi(2)).sum::<f64>().sqrt();
+            let change = d / next.iter().map(|v| v * v).sum::<f64>().sqrt();
+            want.push((k, change));
+            z = [next[0], next[1], next[2], next[3]];
+            if change < 1e-9 || (change < 1e-6 && change > 0.25 * last) {
+                break;
+            }
+            last = change;
+        }
+        assert_eq!(seen.len(), want.len(), "{seen:?} against {want:?}");
+        for ((k, c), (kw, cw)) in seen.iter().zip(&want) {
+            assert_eq!(k, kw);
+            assert!(
+                (c - cw).abs() <= 1e-12 * cw.max(1e-300) + 1e-15,
+                "iteration {k}: {c:e} against {cw:e}"
+            );
+        }
+    }
+
+    /// Byers' scaling keeps the iteration count of a long chain low (the
+    /// count is the bound: a worse scale or stopping rule takes more).
+    #[test]
+    fn the_long_chain_takes_the_iterations_measured() {
+        use crate::physics::linearization::axis_state_space;
+        use crate::physics::model::Model;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 60, 0.3, 5.0).unwrap();
+        let (a, b) = axis_state_space(&model).unwrap();
+        let nz = a.nrows();
+        let mut iterations = 0;
+        care_with_progress(
+            &a,
+            &b,
+            &DMatrix::identity(nz, nz),
+            &DMatrix::from_element(1, 1, 1.0),
+            &mut |p| {
+                iterations = p.iteration;
+                true
+            },
+        )
+        .unwrap();
+        eprintln!("60 links: {iterations} iterations");
+        assert!(iterations <= ITERATIONS_60, "{iterations} iterations");
+    }
+
+    /// Measured for the 60-link axis problem (Byers' scaling).
+    const ITERATIONS_60: usize = 15;
 }
