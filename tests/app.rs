@@ -1525,6 +1525,15 @@ fn a_long_flexible_chain_computes_its_lqr_off_the_physics_thread() {
     physics.send(Command::Reset(Box::new(long(3, 1.5))));
     let s = wait_for(&physics, "3 links", |s| s.sample.q.len() == 3);
     assert!(s.computing.is_none());
+    // And the superseded solve was cancelled, not left to finish: well past
+    // the time a whole 150-link solve takes here (3.5 s in a debug build),
+    // its gain never reached the cache.
+    std::thread::sleep(Duration::from_secs_f64((7.0 - c.elapsed).max(0.0)));
+    let superseded = long(150, 1.5);
+    assert!(
+        !tetherquad::physics::linearization::lqr_cached(&superseded.model, 1.5, 1.0),
+        "the superseded solve ran to its end"
+    );
     // Now one that completes (in debug builds a few seconds).
     physics.send(Command::Reset(Box::new(long(60, 2.5))));
     let s = wait_for(&physics, "60 links running", |s| {

@@ -1105,6 +1105,12 @@ fn a_long_flexible_chain_is_refused_up_front_or_announced() {
     assert_eq!(lines.len(), 2, "{err}");
     assert!(lines[0].contains("LQR gain for 60 links"), "{err}");
     assert!(lines[1].starts_with("LQR gain ready in"), "{err}");
+    // From 50 links on, and not below.
+    let (code, err, _) = simulate(dir.path(), &long(50));
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.lines().count(), 2, "50 links: {err}");
+    let (code, err, _) = simulate(dir.path(), &long(49));
+    assert_eq!((code, err.as_str()), (0, ""), "49 links");
     // A short chain says nothing.
     let (code, err, _) = simulate(dir.path(), &long(5));
     assert_eq!((code, err.as_str()), (0, ""));
