@@ -218,7 +218,7 @@ fn energy_drift(n: usize, dt: f64, duration: f64) -> Result<f64, String> {
 
 #[test]
 fn energy_is_conserved_with_zero_input() {
-    // Bounds at about 10x what the README reports (largest error over 20 s,
+    // Bounds at about 10x what docs/physics.md reports (largest error over 20 s,
     // relative to m_T g L): a wrong sign or factor anywhere in the dynamics
     // or the energy is orders of magnitude above them.
     for (n, dt, measured) in [
@@ -232,7 +232,7 @@ fn energy_is_conserved_with_zero_input() {
         println!("energy drift n={n} dt={dt:e} over 20 s: {d:.3e} m_T g L");
         assert!(
             d < 10.0 * measured,
-            "n={n} dt={dt}: relative energy drift {d:e} (README: {measured:e})"
+            "n={n} dt={dt}: relative energy drift {d:e} (docs/physics.md: {measured:e})"
         );
     }
     // n = 20 at dt = 1e-3 is too coarse for the whipping tip: the run must

@@ -15,6 +15,7 @@ pub mod plots;
 pub mod record;
 pub mod refresh;
 pub mod status;
+mod supervise;
 pub mod timeline;
 pub mod view_input;
 pub mod widgets;

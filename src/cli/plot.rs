@@ -255,61 +255,17 @@ fn lateral(links: &[[f64; 3]], x: &[f64; 3], anchor: &[f64; 3], i: usize) -> f64
     ((p[0] - a * d[0]).powi(2) + (p[1] - a * d[1]).powi(2) + (p[2] - a * d[2]).powi(2)).sqrt()
 }
 
+use super::plot_style::Dash;
+
 /// A curve: label, colour, line style, points.
-struct Curve {
-    label: Option<String>,
-    color: RGBColor,
-    dash: Dash,
-    points: Vec<(f64, f64)>,
+pub(crate) struct Curve {
+    pub(crate) label: Option<String>,
+    pub(crate) color: RGBColor,
+    pub(crate) dash: Dash,
+    pub(crate) points: Vec<(f64, f64)>,
 }
 
-/// How a curve is stroked: a signal solid, its reference dashed, a third
-/// component dotted (the links panel's x, y, z).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Dash {
-    Solid,
-    Dashed,
-    Dotted,
-}
-
-impl Dash {
-    /// The dash and gap lengths, pixels (`None`: solid).
-    fn pattern(self) -> Option<(u32, u32)> {
-        match self {
-            Dash::Solid => None,
-            Dash::Dashed => Some((6, 4)),
-            Dash::Dotted => Some((2, 3)),
-        }
-    }
-
-    /// The legend's swatch, 18 px long, as four segments relative to its
-    /// left end (repeated where the pattern has fewer): the curve's own
-    /// dash pattern, so T (solid) and T_d (dashed) are told apart there.
-    fn swatch(self) -> [[(i32, i32); 2]; 4] {
-        match self {
-            Dash::Solid => [
-                [(0, 0), (5, 0)],
-                [(5, 0), (10, 0)],
-                [(10, 0), (14, 0)],
-                [(14, 0), (18, 0)],
-            ],
-            Dash::Dashed => [
-                [(0, 0), (6, 0)],
-                [(11, 0), (18, 0)],
-                [(0, 0), (6, 0)],
-                [(11, 0), (18, 0)],
-            ],
-            Dash::Dotted => [
-                [(0, 0), (2, 0)],
-                [(5, 0), (7, 0)],
-                [(10, 0), (12, 0)],
-                [(15, 0), (17, 0)],
-            ],
-        }
-    }
-}
-
-fn curves(panel: PlotPanel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
+pub(crate) fn curves(panel: PlotPanel, runs: &[Series]) -> (Vec<Curve>, &'static str) {
     let multi = runs.len() > 1;
     let mut out = Vec::new();
     let pts = |s: &Series, f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
@@ -791,54 +747,5 @@ pub fn plot(a: &PlotArgs) -> Result<Vec<PanelLayout>> {
             crate::io::temp::unregister_temp(&tmp);
             Err(e)
         }
-    }
-}
-
-#[cfg(test)]
-mod style_tests {
-    use super::*;
-
-    /// The links panel strokes x, y, z three ways, the tension panel T and
-    /// T_d two ways, and a swatch shows its curve's pattern.
-    #[test]
-    fn each_curve_of_a_panel_has_its_own_style_and_swatch() {
-        let n = 5;
-        let s = Series {
-            label: "run".into(),
-            t: vec![0.0, 1.0],
-            x: vec![[0.0; 3]; 2],
-            x_d: vec![[0.0; 3]; 2],
-            e_q: vec![0.0; 2],
-            e_r: vec![0.0; 2],
-            tension: vec![1.0; 2],
-            tension_d: vec![1.0; 2],
-            links: vec![vec![[0.0; 3]; n]; 2],
-            anchor: vec![],
-            wind: vec![],
-            drag_power: vec![],
-            scenario: None,
-        };
-        let (links, _) = curves(PlotPanel::Links, std::slice::from_ref(&s));
-        assert!(!links.is_empty());
-        for three in links.chunks(3) {
-            let styles: Vec<Dash> = three.iter().map(|c| c.dash).collect();
-            assert_eq!(styles, [Dash::Solid, Dash::Dashed, Dash::Dotted]);
-            assert!(three.iter().all(|c| c.color == three[0].color));
-        }
-        let (t, _) = curves(PlotPanel::Tension, std::slice::from_ref(&s));
-        assert_eq!(t.len(), 2);
-        assert_ne!(t[0].dash, t[1].dash);
-        // Ink along the 18 px: solid covers it, dashed leaves gaps, dotted more.
-        let ink = |d: Dash| {
-            let mut covered = [false; 19];
-            for [(a, _), (b, _)] in d.swatch() {
-                for x in a..=b {
-                    covered[x as usize] = true;
-                }
-            }
-            covered.iter().filter(|c| **c).count()
-        };
-        assert_eq!(ink(Dash::Solid), 19);
-        assert!(ink(Dash::Dashed) < 19 && ink(Dash::Dashed) > ink(Dash::Dotted));
     }
 }

@@ -10,46 +10,62 @@ use super::so3::{E3, V3};
 use nalgebra::DMatrix;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// `(𝐌, 𝐆, 𝐁)` of (eqn LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3.
-pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+/// One horizontal axis of (eqn LEOM): `M ẍ + G x = l v`, with `M` the
+/// chain's `m_ij`, `G` diagonal and `l` the link lengths (n × n, n × n, n × 1).
+fn axis_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let n = model.n();
     let mt = model.total_mass();
-    let mut mm = DMatrix::zeros(2 * n, 2 * n);
-    let mut gg = DMatrix::zeros(2 * n, 2 * n);
-    let mut bb = DMatrix::zeros(2 * n, 3);
-    for i in 0..n {
-        for j in 0..n {
-            let v = model.m_ij(i, j);
-            mm[(2 * i, 2 * j)] = v;
-            mm[(2 * i + 1, 2 * j + 1)] = v;
+    let m = DMatrix::from_fn(n, n, |i, j| model.m_ij(i, j));
+    let g = DMatrix::from_fn(n, n, |i, j| {
+        if i == j {
+            (mt - model.m_g[i]) * model.g * model.link_len[i]
+        } else {
+            0.0
         }
-        let gi = (mt - model.m_g[i]) * model.g * model.link_len[i];
-        gg[(2 * i, 2 * i)] = gi;
-        gg[(2 * i + 1, 2 * i + 1)] = gi;
-        // −l_i Cᵀ ê3 = −l_i [[0, −1, 0], [1, 0, 0]].
-        bb[(2 * i, 1)] = model.link_len[i];
-        bb[(2 * i + 1, 0)] = -model.link_len[i];
-    }
-    (mm, gg, bb)
+    });
+    let l = DMatrix::from_fn(n, 1, |i, _| model.link_len[i]);
+    (m, g, l)
 }
 
-/// First-order state space of (eqn LEOM), `z = [𝐱; 𝐱̇]`:
-/// `ż = [[0, I], [−𝐌⁻¹𝐆, 0]] z + [0; 𝐌⁻¹𝐁] δu`.
-///
-/// `𝐌 = M ⊗ I₂` is SPD (a kinetic-energy matrix); with extreme but finite
-/// masses and lengths rounding can still break that, which is an error.
+/// `(𝐌, 𝐆, 𝐁)` of (eqn LEOM), sizes 2n × 2n, 2n × 2n, 2n × 3:
+/// `𝐌 = M ⊗ I₂`, `𝐆 = G ⊗ I₂`, and `𝐁` drives the e1 components by `u_2`
+/// and the e2 components by `−u_1` (`−l_i Cᵀ ê3 = −l_i [[0, −1, 0], [1, 0, 0]]`).
+pub fn paper_leom(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = model.n();
+    let (m, g, l) = axis_leom(model);
+    let eye = DMatrix::<f64>::identity(2, 2);
+    let mut bb = DMatrix::zeros(2 * n, 3);
+    for i in 0..n {
+        bb[(2 * i, 1)] = l[i];
+        bb[(2 * i + 1, 0)] = -l[i];
+    }
+    (m.kronecker(&eye), g.kronecker(&eye), bb)
+}
+
+/// `M ẍ + G x = B u` as `ż = A z + B' u`, `z = [x; ẋ]`:
+/// `A = [[0, I], [−M⁻¹G, 0]]`, `B' = [0; M⁻¹B]`. `M` is SPD (a
+/// kinetic-energy matrix); with extreme but finite masses and lengths
+/// rounding can still break that, which is an error.
+fn first_order(
+    m: DMatrix<f64>,
+    g: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
+    let k = m.nrows();
+    let chol = m.cholesky().ok_or(LqrError::NotPositiveDefinite)?;
+    let mut a = DMatrix::zeros(2 * k, 2 * k);
+    a.view_mut((0, k), (k, k)).fill_with_identity();
+    a.view_mut((k, 0), (k, k)).copy_from(&(-chol.solve(g)));
+    let mut bb = DMatrix::zeros(2 * k, b.ncols());
+    bb.view_mut((k, 0), (k, b.ncols()))
+        .copy_from(&chol.solve(b));
+    Ok((a, bb))
+}
+
+/// First-order state space of (eqn LEOM), `z = [𝐱; 𝐱̇]`.
 pub fn state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
-    let n2 = 2 * model.n();
     let (mm, gg, bb) = paper_leom(model);
-    let chol = mm.cholesky().ok_or(LqrError::NotPositiveDefinite)?;
-    let mg = chol.solve(&gg);
-    let mb = chol.solve(&bb);
-    let mut a = DMatrix::zeros(2 * n2, 2 * n2);
-    a.view_mut((0, n2), (n2, n2)).fill_with_identity();
-    a.view_mut((n2, 0), (n2, n2)).copy_from(&(-mg));
-    let mut b = DMatrix::zeros(2 * n2, 3);
-    b.view_mut((n2, 0), (n2, 3)).copy_from(&mb);
-    Ok((a, b))
+    first_order(mm, &gg, &bb)
 }
 
 /// One horizontal axis of (eqn LEOM) as a first-order system.
@@ -64,26 +80,8 @@ pub fn state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrErr
 ///
 /// Returns `A = [[0, I], [−M⁻¹G, 0]]` and `b = [0; M⁻¹ b]`.
 pub fn axis_state_space(model: &Model) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
-    let n = model.n();
-    let mt = model.total_mass();
-    let m = DMatrix::from_fn(n, n, |i, j| model.m_ij(i, j));
-    let g = DMatrix::from_fn(n, n, |i, j| {
-        if i == j {
-            (mt - model.m_g[i]) * model.g * model.link_len[i]
-        } else {
-            0.0
-        }
-    });
-    let l = DMatrix::from_fn(n, 1, |i, _| model.link_len[i]);
-    let chol = m.cholesky().ok_or(LqrError::NotPositiveDefinite)?;
-    let mg = chol.solve(&g);
-    let ml = chol.solve(&l);
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n)).copy_from(&(-mg));
-    let mut b = DMatrix::zeros(2 * n, 1);
-    b.view_mut((n, 0), (n, 1)).copy_from(&ml);
-    Ok((a, b))
+    let (m, g, l) = axis_leom(model);
+    first_order(m, &g, &l)
 }
 
 /// LQR gain for (eqn uLC), `δu = −K z` with `Q = q I`, `R = r I` on the

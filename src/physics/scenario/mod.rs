@@ -24,6 +24,7 @@ use super::trajectory::DirectionTrajectory;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod describe;
 mod environment;
 use environment::environment;
 pub use environment::{
@@ -121,64 +122,6 @@ pub struct ControllerSection {
     pub attitude: Option<AttitudeSection>,
 }
 
-impl ControllerSection {
-    /// The section that describes `config`, the controller a run uses: the
-    /// mode, the model and the active mode's gains from `config`; the other
-    /// modes' tables kept from `previous` (so a later switch finds them).
-    /// The window shows and saves this, so that what it shows is what runs.
-    pub fn describing(config: &ControllerConfig, previous: &ControllerSection) -> Self {
-        let a = &config.attitude;
-        let mut s = previous.clone();
-        s.mode = config.mode.name().into();
-        s.model = match config.model {
-            ModelKind::Full => "full",
-            ModelKind::Simplified => "simplified",
-        }
-        .into();
-        s.attitude = Some(AttitudeSection {
-            k_r: a.k_r,
-            k_omega: a.k_omega,
-            eps: a.eps,
-            b1d: [a.b1d.x, a.b1d.y, a.b1d.z],
-        });
-        match config.mode {
-            Mode::Taut(g) => {
-                let (trajectory, direction) = match g.trajectory {
-                    DirectionTrajectory::FigureEight => (Some("figure-eight".into()), None),
-                    DirectionTrajectory::Fixed(d) => (None, Some([d.x, d.y, d.z])),
-                };
-                s.taut = Some(TautSection {
-                    kq: g.kq,
-                    kw: g.kw,
-                    tension: g.tension,
-                    trajectory,
-                    direction,
-                });
-            }
-            Mode::Flexible(g) => {
-                s.flexible = Some(FlexibleSection {
-                    kx: g.kx,
-                    kv: g.kv,
-                    delta: g.delta,
-                    gamma: g.gamma,
-                    switch_time: g.switch_time,
-                    lqr_q: g.lqr_q,
-                    lqr_r: g.lqr_r,
-                });
-            }
-            Mode::OpenLoop(o) => {
-                s.open_loop = Some(OpenLoopSection {
-                    thrust: Some([o.thrust.x, o.thrust.y, o.thrust.z]),
-                    f: Some(o.f),
-                    moment: Some([o.moment.x, o.moment.y, o.moment.z]),
-                });
-            }
-            Mode::None => {}
-        }
-        s
-    }
-}
-
 fn default_model() -> String {
     "full".into()
 }
@@ -240,40 +183,22 @@ pub struct SimulationSection {
 // ([`TautGains::default`] and the others): one source for the scenario, the
 // bench and the tests. serde fills omitted keys from these impls.
 impl Default for TautSection {
+    /// The gains' defaults; no trajectory key (the figure-eight is the
+    /// default of `[controller.taut]`, not a key written for it).
     fn default() -> Self {
-        let g = TautGains::default();
-        Self {
-            kq: g.kq,
-            kw: g.kw,
-            tension: g.tension,
-            trajectory: None,
-            direction: None,
-        }
+        let mut s = TautSection::from(&TautGains::default());
+        s.trajectory = None;
+        s
     }
 }
 impl Default for AttitudeSection {
     fn default() -> Self {
-        let g = AttitudeGains::default();
-        Self {
-            k_r: g.k_r,
-            k_omega: g.k_omega,
-            eps: g.eps,
-            b1d: [g.b1d.x, g.b1d.y, g.b1d.z],
-        }
+        Self::from(&AttitudeGains::default())
     }
 }
 impl Default for FlexibleSection {
     fn default() -> Self {
-        let g = FlexibleGains::default();
-        Self {
-            kx: g.kx,
-            kv: g.kv,
-            delta: g.delta,
-            gamma: g.gamma,
-            switch_time: g.switch_time,
-            lqr_q: g.lqr_q,
-            lqr_r: g.lqr_r,
-        }
+        Self::from(&FlexibleGains::default())
     }
 }
 
