@@ -32,7 +32,7 @@ fn render(c: &mut Criterion) {
         &ViewOptions::default(),
         view.default_camera(),
     );
-    let overlay = view.overlay(&sample);
+    let overlay = view.overlay(&sample, &ViewOptions::default(), view.default_camera());
     let mut g = c.benchmark_group("offscreen");
     g.sample_size(10);
     for (w, h) in [(1280u32, 720u32), (640, 360)] {

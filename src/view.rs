@@ -3,11 +3,11 @@
 //! the default camera that frames the whole tether whatever n and L are.
 
 use crate::physics::controller::{ControllerConfig, Mode};
-use crate::physics::scenario::Scenario;
+use crate::physics::scenario::{Scenario, ViewConfig};
 use crate::physics::sim::{Sample, SimError, Simulation};
 use crate::physics::so3::V3;
 use crate::physics::trajectory::{DirectionTrajectory, PositionRef};
-use crate::render::overlay::{ColorBar, Overlay};
+use crate::render::overlay::{ColorBar, Mark, Overlay};
 use crate::render::scene::{Arrow, Ball, Camera, Color, Ground, Polyline, Scene, Segment, Vehicle};
 use glam::{Mat3, Vec3};
 
@@ -18,15 +18,16 @@ pub fn v(x: &V3) -> Vec3 {
     Vec3::new(x.x as f32, x.y as f32, x.z as f32)
 }
 
-/// The fixed tension colour scale: `T ≤ 0` (slack or compressed) blue,
-/// `T = T_ref` green, `T ≥ 2 T_ref` red, linear in between (blue → green →
-/// red). `T_ref` is `T_d` where the mode has one, else the quadrotor's weight
-/// `m g`.
+/// The fixed tension colour scale: `T ≤ 0` (slack or compressed) dark
+/// blue, `T = T_ref` green, `T ≥ 2 T_ref` amber, linear in between. Its
+/// luminance rises all the way, so a greyscale print still orders the
+/// tensions (`tests/render.rs` checks it). `T_ref` is `T_d` where the mode
+/// has one, else the quadrotor's weight `m g`.
 pub fn tension_color(t: f64, t_ref: f64) -> Color {
     let s = (t / t_ref.max(1e-9)) as f32;
-    let blue = [0.20, 0.45, 1.00];
-    let green = [0.15, 0.85, 0.30];
-    let red = [1.00, 0.20, 0.15];
+    let blue = [0.16, 0.30, 0.85];
+    let green = [0.15, 0.75, 0.35];
+    let amber = [1.00, 0.80, 0.32];
     let mix = |a: [f32; 3], b: [f32; 3], k: f32| {
         [
             a[0] + (b[0] - a[0]) * k,
@@ -39,7 +40,7 @@ pub fn tension_color(t: f64, t_ref: f64) -> Color {
     } else if s <= 1.0 {
         mix(blue, green, s)
     } else {
-        mix(green, red, (s - 1.0).min(1.0))
+        mix(green, amber, (s - 1.0).min(1.0))
     };
     [c[0], c[1], c[2], 1.0]
 }
@@ -140,30 +141,104 @@ impl Playback {
 }
 
 /// What the view shows besides the state.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ViewOptions {
+    /// The vehicle's body axes b1, b2, b3.
     pub show_axes: bool,
     pub show_path: bool,
     pub show_trail: bool,
     pub show_thrust: bool,
     /// Arrows of the drag force on each link (SPEC §6), [`DRAG_ARROW_SCALE`].
     pub show_drag: bool,
+    /// Shadows on the ground and the vehicle's drop line with its height
+    /// (SPEC §10 `shadows`).
+    pub shadows: bool,
+    /// The vehicle drawn this many times its true size (SPEC §10
+    /// `vehicle_scale`, [`VEHICLE_ARM`] at 1); the frame says so.
+    pub vehicle_scale: f32,
+    /// The e1, e2, up gizmo in the view's corner (SPEC §10 `axes`).
+    pub gizmo: bool,
+    /// A scale bar in metres on the ground (SPEC §10 `scale_bar`).
+    pub scale_bar: bool,
 }
 
 /// Length of a drag arrow per newton, in tether lengths: a link of 1 m in
 /// an 8 m/s crosswind (0.19 N) gets an arrow of a tenth of the tether.
 pub const DRAG_ARROW_SCALE: f32 = 0.5;
 
+/// The quadrotor's true arm length, m (centre to rotor axis; SPEC §9's
+/// `arm` of a 0.755 kg vehicle), what `vehicle_scale = 1` draws.
+pub const VEHICLE_ARM: f32 = 0.17;
+
 impl Default for ViewOptions {
     fn default() -> Self {
+        Self::from_config(&ViewConfig::default())
+    }
+}
+
+impl ViewOptions {
+    /// The options a scenario's `[view]` asks for, with the path, the trail
+    /// and the thrust shown.
+    pub fn from_config(c: &ViewConfig) -> Self {
         Self {
             show_axes: false,
             show_path: true,
             show_trail: true,
             show_thrust: true,
             show_drag: false,
+            shadows: c.shadows,
+            vehicle_scale: c.vehicle_scale as f32,
+            gizmo: c.axes,
+            scale_bar: c.scale_bar,
         }
     }
+
+    /// Nothing but the state: no path, trail, arrows, shadows, gizmo or
+    /// scale bar, the vehicle at true size (tests that count pixels).
+    pub fn bare() -> Self {
+        Self {
+            show_path: false,
+            show_trail: false,
+            show_thrust: false,
+            shadows: false,
+            gizmo: false,
+            scale_bar: false,
+            ..Self::default()
+        }
+    }
+
+    /// Writes the options that `[view]` holds back into `c` (a saved scenario).
+    pub fn store(&self, c: &mut ViewConfig) {
+        c.shadows = self.shadows;
+        c.vehicle_scale = f64::from(self.vehicle_scale);
+        c.axes = self.gizmo;
+        c.scale_bar = self.scale_bar;
+    }
+}
+
+/// The scale bar's length for a tether of `l` metres: the largest of 1, 2
+/// or 5 × 10^k m that is at most 0.3 `l`.
+pub fn scale_bar_length(l: f32) -> f32 {
+    let target = (0.3 * l).max(1e-6);
+    let decade = 10f32.powf(target.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|k| k * decade)
+        .find(|len| *len <= target * 1.0001)
+        .unwrap_or(decade)
+}
+
+/// The scale bar on the ground: from `a` along e1 to `b`, in front of the
+/// default camera's view of the anchor, and its label.
+pub fn scale_bar(l: f32) -> (Vec3, Vec3, String) {
+    let len = scale_bar_length(l);
+    let a = Vec3::new(0.25 * l, -0.8 * l, 0.0);
+    let label = if len >= 1.0 {
+        format!("{len} m")
+    } else {
+        format!("{} cm", (len * 100.0).round())
+    };
+    (a, a + Vec3::new(len, 0.0, 0.0), label)
 }
 
 /// The static parts of the view of a scenario: its desired path and scale.
@@ -287,6 +362,7 @@ impl ScenarioView {
             color: [0.55, 0.58, 0.62, 0.35],
             shift: origin,
         });
+        scene.shadows = opts.shadows;
         let radius = 0.007 * l;
         let mut prev = Vec3::ZERO;
         for (i, end) in s.link_ends.iter().enumerate() {
@@ -338,7 +414,7 @@ impl ScenarioView {
         scene.vehicle = Some(Vehicle {
             position: x,
             world_from_body: rot,
-            arm_length: 0.06 * l,
+            arm_length: VEHICLE_ARM * opts.vehicle_scale,
             rotor_angle,
             body_color: [0.92, 0.92, 0.95, 1.0],
             rotor_color: [0.75, 0.8, 0.9, 1.0],
@@ -349,6 +425,7 @@ impl ScenarioView {
                 points: self.path.clone(),
                 color: [1.0, 0.35, 0.35, 0.8],
                 fade: false,
+                width: Polyline::THIN,
             });
         }
         if let Some(t) = self.target {
@@ -363,7 +440,34 @@ impl ScenarioView {
                 points: trail.items().iter().map(|p| *p - origin).collect(),
                 color: [0.4, 0.8, 1.0, 0.9],
                 fade: true,
+                width: Polyline::THIN,
             });
+        }
+        if opts.shadows {
+            // The drop line: straight down to the vehicle's shadow.
+            scene.lines.push(Polyline {
+                points: vec![x, foot(x)],
+                color: [0.9, 0.92, 0.95, 0.55],
+                fade: false,
+                width: 1.2,
+            });
+        }
+        if opts.scale_bar {
+            let (a, b, _) = scale_bar(l);
+            let tick = Vec3::new(0.0, 0.02 * l, 0.0);
+            let white = [0.95, 0.95, 0.95, 0.95];
+            for points in [
+                vec![a, b],
+                vec![a - tick, a + tick],
+                vec![b - tick, b + tick],
+            ] {
+                scene.lines.push(Polyline {
+                    points,
+                    color: white,
+                    fade: false,
+                    width: 2.0,
+                });
+            }
         }
         if opts.show_drag {
             let mut prev = Vec3::ZERO;
@@ -396,8 +500,11 @@ impl ScenarioView {
         scene
     }
 
-    /// The overlay text of a frame.
-    pub fn overlay(&self, s: &Sample) -> Overlay {
+    /// The overlay of a frame: its text (time, mode, tension, errors, the
+    /// environment, the vehicle's scale when not 1) and, for `camera`, the
+    /// labels on the scene (the anchor, the vehicle's height above its
+    /// shadow, the scale bar's length) and the axes gizmo.
+    pub fn overlay(&self, s: &Sample, opts: &ViewOptions, camera: Camera) -> Overlay {
         let white = [0.95, 0.95, 0.95, 1.0];
         let mut lines = vec![(format!("t = {:7.3} s   mode: {}", s.t, self.mode), white)];
         let tension = match s.control.tension_d {
@@ -422,7 +529,41 @@ impl ScenarioView {
                 white,
             ));
         }
-        Overlay { lines, bar: None }
+        if opts.vehicle_scale != 1.0 {
+            lines.push((format!("vehicle ×{}", opts.vehicle_scale), white));
+        }
+        let l = self.length as f32;
+        let grey = [0.85, 0.87, 0.9, 1.0];
+        let mut marks = vec![Mark {
+            at: Vec3::ZERO,
+            text: "anchor".into(),
+            color: [0.95, 0.75, 0.2, 1.0],
+        }];
+        if opts.shadows {
+            let x = v(&s.x) - v(&s.anchor);
+            marks.push(Mark {
+                at: 0.5 * (x + foot(x)),
+                text: format!("{:.2} m", x.dot(UP)),
+                color: grey,
+            });
+        }
+        if opts.scale_bar {
+            let (a, b, text) = scale_bar(l);
+            marks.push(Mark {
+                at: 0.5 * (a + b) - Vec3::new(0.0, 0.05 * l, 0.0),
+                text,
+                color: white,
+            });
+        }
+        Overlay {
+            lines,
+            bar: None,
+            marks,
+            gizmo: opts
+                .gizmo
+                .then_some(crate::render::overlay::Gizmo::world(UP)),
+            camera: Some(camera),
+        }
     }
 
     /// Alpha of a ghost run's tether and vehicle.
@@ -474,6 +615,12 @@ impl ScenarioView {
             ],
         }
     }
+}
+
+/// The point of the ground (the plane through the anchor normal to [`UP`])
+/// straight below `x`: where its shadow falls.
+pub fn foot(x: Vec3) -> Vec3 {
+    x - UP * x.dot(UP)
 }
 
 /// The ground station as a deck: a square of half-width `half` around the
@@ -528,6 +675,7 @@ fn wind_streaks(scene: &mut Scene, s: &Sample, l: f32) {
                     points: vec![a, a + v(&(w * 0.1))],
                     color: [0.85, 0.9, 1.0, 0.55],
                     fade: false,
+                    width: Polyline::THIN,
                 });
             }
         }
@@ -593,7 +741,13 @@ mod tests {
         // 1 s at 8 m/s along e1.
         assert!((s.anchor - V3::new(8.0, 0.0, 0.0)).norm() < 1e-12);
         s.wind = V3::new(0.0, 6.0, 0.0);
-        let opts = ViewOptions::default();
+        // Without the drop line and the scale bar: the 2-point lines are
+        // the streaks.
+        let opts = ViewOptions {
+            shadows: false,
+            scale_bar: false,
+            ..ViewOptions::default()
+        };
         let scene = view.scene(&s, &Trail::new(4), 0.0, &opts, view.default_camera());
         // Drawn relative to the anchor: the first rod starts at the origin
         // and ends at x_1 − p0; the vehicle sits at x − p0.

@@ -464,6 +464,7 @@ fn ctrl_drag_pulls_the_tether_and_a_plain_drag_orbits() {
                     &mut s.1,
                     Some(&s.2),
                     &s.3,
+                    &tetherquad::view::ViewOptions::default(),
                     false,
                 );
                 if let Some(p) = r.pull {

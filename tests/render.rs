@@ -2,6 +2,8 @@
 
 mod common;
 
+use common::golden::{compare, compare_in, golden};
+
 use glam::Vec3;
 use tetherquad::physics::controller::{Controller, ControllerConfig, Mode, ModelKind, OpenLoop};
 use tetherquad::physics::model::Model;
@@ -73,13 +75,7 @@ fn frame_sized(
     w: u32,
     h: u32,
 ) -> (Frame, Scene) {
-    let opts = ViewOptions {
-        show_axes: false,
-        show_path: false,
-        show_trail: false,
-        show_thrust: false,
-        show_drag: false,
-    };
+    let opts = ViewOptions::bare();
     let scene = view.scene(sample, &Trail::new(2), 0.0, &opts, camera);
     let mut r = Offscreen::new(OffscreenOptions {
         width: w,
@@ -89,6 +85,22 @@ fn frame_sized(
     })
     .expect("a software adapter (mesa-vulkan-drivers or Mesa's EGL) must be installed");
     (r.render(&scene, None).unwrap(), scene)
+}
+
+/// `scene` with nothing in it but its sky and ground, rendered.
+fn background_of(scene: &Scene, w: u32, h: u32) -> Frame {
+    let mut empty = Scene::empty(scene.up);
+    empty.camera = scene.camera;
+    empty.ground = scene.ground;
+    empty.background = scene.background;
+    let mut r = Offscreen::new(OffscreenOptions {
+        width: w,
+        height: h,
+        prefer_software: true,
+        msaa: tetherquad::render::gpu::Msaa::On,
+    })
+    .unwrap();
+    r.render(&empty, None).unwrap()
 }
 
 fn dist(a: [u8; 4], b: [u8; 3]) -> f32 {
@@ -151,8 +163,13 @@ fn hand_computed_pixels_show_vehicle_tether_colour_and_background() {
     };
     let (frame, scene) = frame_sized(&sample, &view, camera, w, h);
     let f = (h as f32 / 2.0) / (fov / 2.0).tan();
-    let bg = scene.background.map(|c| (c * 255.0) as u8);
-    let bg = [bg[0], bg[1], bg[2]];
+    // The background (sky and ground) at a pixel: the same scene emptied.
+    let empty = background_of(&scene, w, h);
+    let bg_at = |x: u32, y: u32| {
+        let p = empty.pixel(x, y);
+        [p[0], p[1], p[2]]
+    };
+    let bg = bg_at(w / 2, (h as f32 / 2.0 + 2.5 * f / d) as u32);
     // The vehicle's centre: its light grey body.
     let pv = frame.pixel(w / 2, h / 2);
     assert!(
@@ -176,14 +193,20 @@ fn hand_computed_pixels_show_vehicle_tether_colour_and_background() {
     let (_, _, res_blue) = shade_fit(pt, tension_color(-1.0, view.tension_ref));
     assert!(res_blue > 0.1, "the slack colour fits too ({res_blue})");
     // Half a metre to the side of the tether: background.
-    let side = frame.pixel(w / 2 + (0.5 * f / d) as u32, y);
+    let xs = w / 2 + (0.5 * f / d) as u32;
+    let side = frame.pixel(xs, y);
     assert!(
-        dist(side, bg) < 6.0,
-        "{side:?} beside the tether vs background {bg:?}"
+        dist(side, bg_at(xs, y)) < 6.0,
+        "{side:?} beside the tether vs background {:?}",
+        bg_at(xs, y)
     );
     // Far from both: background.
     let far = frame.pixel(5, 5);
-    assert!(dist(far, bg) < 6.0, "corner {far:?} vs background {bg:?}");
+    assert!(
+        dist(far, bg_at(5, 5)) < 6.0,
+        "corner {far:?} vs background {:?}",
+        bg_at(5, 5)
+    );
 }
 
 #[test]
@@ -207,12 +230,44 @@ fn slack_and_taut_tethers_have_different_colors() {
         res < 0.03 && b[2] > b[0] && b[2] > b[1],
         "slack tether is blue: {b:?}"
     );
-    // The scale itself: blue at T ≤ 0, green at T_d, red at 2 T_d.
-    assert_eq!(tension_color(-1.0, 5.0)[2], 1.0);
+    // The scale itself: blue at T ≤ 0, green at T_d, amber at 2 T_d.
+    let b = tension_color(-1.0, 5.0);
+    assert!(b[2] > 2.0 * b[0] && b[2] > 2.0 * b[1], "{b:?}");
     let g = tension_color(5.0, 5.0);
     assert!(g[1] > g[0] && g[1] > g[2]);
     let r = tension_color(10.0, 5.0);
-    assert!(r[0] > r[1] && r[0] > r[2]);
+    assert!(r[0] > r[1] && r[1] > r[2] && r[0] > 1.5 * r[2], "{r:?}");
+}
+
+/// Relative luminance (Rec. 709, linear light) of an sRGB colour.
+fn luminance(c: [f32; 4]) -> f32 {
+    0.2126 * srgb_to_linear(c[0]) + 0.7152 * srgb_to_linear(c[1]) + 0.0722 * srgb_to_linear(c[2])
+}
+
+/// Printed in greyscale, the tension colours still order the tensions:
+/// the luminance rises along the whole scale, by at least 0.008 from one
+/// tenth of `T_ref` to the next, and the ends are far apart (0.54).
+#[test]
+fn the_tension_colours_stay_distinguishable_in_greyscale() {
+    let t_ref = 10.0;
+    let lum: Vec<f32> = (0..=20)
+        .map(|k| luminance(tension_color(k as f64, t_ref)))
+        .collect();
+    for (k, w) in lum.windows(2).enumerate() {
+        assert!(
+            w[1] > w[0] + 0.008,
+            "luminance {:.3} → {:.3} from T = {k} to {} N",
+            w[0],
+            w[1],
+            k + 1
+        );
+    }
+    assert!(lum[20] - lum[0] > 0.45, "{lum:?}");
+    // The colours before the change (blue, green, red) failed here: red
+    // was as dark as blue.
+    let old_red = [1.00, 0.20, 0.15, 1.0];
+    let old_blue = [0.20, 0.45, 1.00, 1.0];
+    assert!((luminance(old_red) - luminance(old_blue)).abs() < 0.05);
 }
 
 /// A shipped scenario by file name.
@@ -233,6 +288,11 @@ fn still_scene(view: &ScenarioView, s: &Sample) -> Scene {
     )
 }
 
+/// The overlay of [`still_scene`]'s frame.
+fn still_overlay(view: &ScenarioView, s: &Sample) -> tetherquad::render::overlay::Overlay {
+    view.overlay(s, &ViewOptions::default(), view.default_camera())
+}
+
 fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
     let sc = shipped_scenario(name);
     let mut sim = tetherquad::physics::sim::Simulation::from_scenario(&sc).unwrap();
@@ -245,7 +305,7 @@ fn scenario_frames(name: &str, times: &[f64]) -> Vec<Frame> {
         }
         let s = sim.sample();
         out.push(
-            r.render(&still_scene(&view, &s), Some(&view.overlay(&s)))
+            r.render(&still_scene(&view, &s), Some(&still_overlay(&view, &s)))
                 .unwrap(),
         );
     }
@@ -274,54 +334,6 @@ fn frames_differ_in_time_and_repeat_exactly() {
     );
 }
 
-/// Mean per-pixel error (max over channels) and the count of pixels off by
-/// more than 48 levels.
-fn compare(golden: &image::RgbaImage, frame: &Frame) -> (f64, usize) {
-    assert_eq!(
-        (golden.width(), golden.height()),
-        (frame.width, frame.height)
-    );
-    let mut sum = 0.0f64;
-    let mut bad = 0usize;
-    for (a, b) in golden.as_raw().chunks(4).zip(frame.rgba.chunks(4)) {
-        let d = (0..3)
-            .map(|k| (a[k] as f64 - b[k] as f64).abs())
-            .fold(0.0, f64::max);
-        sum += d;
-        if d > 48.0 {
-            bad += 1;
-        }
-    }
-    (sum / (frame.width * frame.height) as f64, bad)
-}
-
-/// The golden image `tests/golden/NAME`: a missing one fails, with the
-/// command that writes it (CI never writes goldens).
-fn golden(name: &str, frame: &Frame) -> image::RgbaImage {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/golden")
-        .join(name);
-    if std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1") {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        image::RgbaImage::from_raw(frame.width, frame.height, frame.rgba.clone())
-            .unwrap()
-            .save(&path)
-            .unwrap();
-        eprintln!(
-            "golden image written to {} (UPDATE_GOLDEN=1)",
-            path.display()
-        );
-    }
-    match image::open(&path) {
-        Ok(img) => img.to_rgba8(),
-        Err(e) => panic!(
-            "golden image {} is missing or unreadable ({e}); after checking the frame by eye, \
-             write it with: UPDATE_GOLDEN=1 cargo test --test render golden",
-            path.display()
-        ),
-    }
-}
-
 #[test]
 fn golden_frame_matches_within_tolerance() {
     let frames = scenario_frames("fig2-taut-n1.toml", &[1.0, 3.0]);
@@ -345,31 +357,6 @@ fn golden_frame_matches_within_tolerance() {
         mean2 >= 0.8 || (bad2 as f64) >= 0.003 * n,
         "t = 3 s passes as t = 1 s ({mean2:.2}, {bad2})"
     );
-}
-
-/// Mean error (max over channels) and pixels off by > 48 levels, over the
-/// pixels where `mask` holds.
-fn compare_in(
-    golden: &image::RgbaImage,
-    frame: &Frame,
-    mask: impl Fn(u32, u32) -> bool,
-) -> (f64, usize, usize) {
-    let (mut sum, mut bad, mut count) = (0.0f64, 0usize, 0usize);
-    for y in 0..frame.height {
-        for x in 0..frame.width {
-            if !mask(x, y) {
-                continue;
-            }
-            let (a, b) = (golden.get_pixel(x, y).0, frame.pixel(x, y));
-            let d = (0..3)
-                .map(|k| (a[k] as f64 - b[k] as f64).abs())
-                .fold(0.0, f64::max);
-            sum += d;
-            bad += usize::from(d > 48.0);
-            count += 1;
-        }
-    }
-    (sum / count.max(1) as f64, bad, count)
 }
 
 /// Distance from pixel `p` to the segment `a`–`b` (pixels).
@@ -412,7 +399,7 @@ fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
         msaa: tetherquad::render::gpu::Msaa::On,
     })
     .unwrap();
-    let frame = r.render(&scene, Some(&view.overlay(&s))).unwrap();
+    let frame = r.render(&scene, Some(&still_overlay(&view, &s))).unwrap();
     let golden = golden("fig5_t1.png", &frame);
     assert_eq!((golden.width(), golden.height()), (w, h));
     // The tether: within 4 px of a projected link (the renderer's matrix
@@ -449,7 +436,7 @@ fn golden_fig5_frame_matches_on_the_tether_and_the_overlay() {
     }
     let s2 = sim.sample();
     let later = r
-        .render(&still_scene(&view, &s2), Some(&view.overlay(&s2)))
+        .render(&still_scene(&view, &s2), Some(&still_overlay(&view, &s2)))
         .unwrap();
     let (mean2, bad2, count2) = compare_in(&golden, &later, on_tether);
     assert!(
@@ -470,13 +457,7 @@ fn joint_balls_never_hide_short_links() {
         let controller = Controller::new(config, &model, &s).unwrap();
         let sample = Simulation::new(model, controller, s, 1e-3).sample();
         let (_, view) = upright_sample(0.0);
-        let opts = ViewOptions {
-            show_axes: false,
-            show_path: false,
-            show_trail: false,
-            show_thrust: false,
-            show_drag: false,
-        };
+        let opts = ViewOptions::bare();
         let scene = view.scene(&sample, &Trail::new(2), 0.0, &opts, side_camera());
         let rod = scene.segments[0].radius;
         let joints: Vec<_> = scene
@@ -555,7 +536,12 @@ fn render_frame_k_is_the_scenario_at_k_over_fps() {
             &ViewOptions::default(),
             view.default_camera_for(w as f32 / h as f32),
         );
-        let expected = r.render(&scene, Some(&view.overlay(&s))).unwrap();
+        let expected = r
+            .render(
+                &scene,
+                Some(&view.overlay(&s, &ViewOptions::default(), scene.camera)),
+            )
+            .unwrap();
         let file = dir.path().join(format!("frame_{k:05}.png"));
         let got = image::open(&file).unwrap().to_rgba8();
         let (mean, bad) = compare(&got, &expected);
@@ -621,13 +607,7 @@ fn a_live_t_d_change_recolours_the_tether() {
         up: UP,
         fov_y: 0.8,
     };
-    let opts = ViewOptions {
-        show_axes: false,
-        show_path: false,
-        show_trail: false,
-        show_thrust: false,
-        show_drag: false,
-    };
+    let opts = ViewOptions::bare();
     let scene = view.scene(&s.sample, &Trail::new(2), 0.0, &opts, camera);
     let frame = offscreen().render(&scene, None).unwrap();
     let p = frame.pixel(W / 2, H / 2);
@@ -727,18 +707,18 @@ fn the_tension_colour_bar_shows_the_colour_map_with_its_scale() {
             .any(|(f, t)| *f == 1.0 && t.contains("20.0 N"))
     );
     let overlay = tetherquad::render::overlay::Overlay {
-        lines: Vec::new(),
         bar: Some(bar),
+        ..Default::default()
     };
     let frame = r.render(&Scene::empty(UP), Some(&overlay)).unwrap();
     let x = w - 16 - 7;
     let byte = |c: f32| (c * 255.0) as u8;
     // By hand: the bottom band (0.0625 N) is blue, the band at 9.94 N
-    // nearly green, the top band (19.94 N) nearly red.
+    // nearly green, the top band (19.94 N) nearly amber.
     let hand: [(u32, [f32; 3]); 3] = [
-        (189, [0.20, 0.45, 1.00]),
-        (110, [0.15, 0.85, 0.30]),
-        (30, [1.00, 0.20, 0.15]),
+        (189, [0.16, 0.30, 0.85]),
+        (110, [0.15, 0.75, 0.35]),
+        (30, [1.00, 0.80, 0.32]),
     ];
     for (y, c) in hand {
         let p = frame.pixel(x, y);

@@ -139,7 +139,7 @@ impl Gfx {
                 &self.device,
                 &self.queue,
                 sc,
-                vp.width().max(1.0) / vp.height().max(1.0),
+                [vp.width().max(1.0), vp.height().max(1.0)],
             );
         }
         let mut pass = crate::render::renderer::begin_scene_pass(

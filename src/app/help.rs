@@ -149,6 +149,19 @@ pub fn tip(label: &str) -> Option<&'static str> {
         }
         "trail" => "Draws the vehicle's recent path.",
         "thrust arrow" => "Draws the thrust vector u at the vehicle.",
+        "shadows" => {
+            "Shadows of the tether, its joints and the vehicle straight below them on the ground \
+             (the deck of a moving ground station), and the vehicle's drop line with its height \
+             ([view] shadows)."
+        }
+        "axes gizmo" => "The directions e1, e2 and up (−e3) in the view's corner ([view] axes).",
+        "scale bar" => "A bar of a round number of metres on the ground ([view] scale_bar).",
+        "vehicle size" => {
+            "Draws the vehicle 1, 3 or 10 times its true size (0.17 m arms), so that a view of \
+             the whole tether still shows its attitude; the frame says \"vehicle ×3\" when not 1 \
+             ([view] vehicle_scale, any value in [1, 50] from a file)."
+        }
+        "1×" | "3×" | "10×" => "The vehicle's drawn size against its true size.",
         "tension colour bar" => "Shows the colour scale of the link tensions in the view.",
         "plot window, s" => "How many seconds of simulated time the live plots show.",
         "reset view" => "The camera back to its default.",

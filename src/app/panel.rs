@@ -8,6 +8,7 @@ use super::physics_thread::{Command, Rate, Snapshot};
 pub use super::widgets::{
     NumberSlider, bounded, button, checkbox, choice, number_drag, number_slider, tipped,
 };
+use crate::physics::scenario::ViewConfig;
 use crate::physics::scenario::{
     AttitudeSection, ControllerSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile,
     TautSection,
@@ -212,7 +213,7 @@ impl Panel {
             rate_factor: 1.0,
             as_fast_as_possible: false,
             plot_window: 20.0,
-            view: ViewOptions::default(),
+            view: ViewOptions::from_config(&scenario.view),
             follow: false,
             gust_force: [3.0, 0.0, 0.0],
             gust_duration: 1.0,
@@ -328,6 +329,16 @@ impl Panel {
                 self.file = s.file.clone();
                 self.baseline = s.file.clone();
                 self.applied = s.file.controller.clone();
+                // The file's [view]; the toggles it has no key for stay.
+                let keep = self.view.clone();
+                self.view = ViewOptions {
+                    show_axes: keep.show_axes,
+                    show_path: keep.show_path,
+                    show_trail: keep.show_trail,
+                    show_thrust: keep.show_thrust,
+                    show_drag: keep.show_drag,
+                    ..ViewOptions::from_config(&s.view)
+                };
                 self.last_good = self.applied.clone();
                 self.message = Some((format!("loaded {origin}"), false));
                 self.controller_sent += 1;
@@ -378,6 +389,21 @@ impl Panel {
                     checkbox(ui, &mut self.view.show_path, "desired path");
                     checkbox(ui, &mut self.view.show_trail, "trail");
                     checkbox(ui, &mut self.view.show_thrust, "thrust arrow");
+                    checkbox(ui, &mut self.view.shadows, "shadows");
+                    checkbox(ui, &mut self.view.gizmo, "axes gizmo");
+                    checkbox(ui, &mut self.view.scale_bar, "scale bar");
+                    ui.horizontal(|ui| {
+                        tipped(ui.label("vehicle size"), "vehicle size");
+                        for (k, label) in [(1.0, "1×"), (3.0, "3×"), (10.0, "10×")] {
+                            if choice(ui, self.view.vehicle_scale == k, label).clicked() {
+                                self.view.vehicle_scale = k;
+                            }
+                        }
+                        let s = self.view.vehicle_scale;
+                        if ![1.0, 3.0, 10.0].contains(&s) {
+                            ui.label(format!("{s}× (from the file)"));
+                        }
+                    });
                     checkbox(ui, &mut self.show_legend, "tension colour bar");
                     ui.add(
                         number_slider(&mut self.plot_window, 10.0..=60.0).text("plot window, s"),
@@ -583,6 +609,10 @@ impl Panel {
         if self.validated().is_none() {
             return;
         }
+        // The view as shown goes into [view] (none when all default).
+        let mut view = ViewConfig::default();
+        self.view.store(&mut view);
+        self.file.view = view.section();
         let text = Scenario::to_toml(&self.file);
         let path = PathBuf::from(self.save_path.trim());
         let res = crate::io::AtomicFile::create(&path).and_then(|mut f| {

@@ -25,18 +25,23 @@ pub fn view_ui(
     grab: &mut Option<pick::Grab>,
     snap: Option<&Snapshot>,
     view: &ScenarioView,
+    opts: &crate::view::ViewOptions,
     show_legend: bool,
 ) -> ViewResponse {
     let rect = ui.max_rect();
     let mut pull = None;
-    if show_legend {
-        crate::render::overlay::paint_bar(ui.painter(), rect, &view.tension_bar());
-    }
-    // What `render` writes on its frames: time, mode, tension,
-    // errors, and the wind, drag power and ground station.
+    // What `render` writes on its frames: time, mode, tension, errors, the
+    // wind, drag power and ground station; the labels on the scene, the
+    // axes gizmo; the tension colour bar when asked for.
     if let Some(s) = snap {
-        let lines = view.overlay(&s.sample).lines;
-        crate::render::overlay::paint_lines(ui.ctx(), rect.min + egui::vec2(8.0, 8.0), &lines);
+        let mut ov = view.overlay(&s.sample, opts, camera.camera());
+        if show_legend {
+            ov.bar = Some(view.tension_bar());
+        }
+        let painter = ui.painter().with_clip_rect(rect);
+        crate::render::overlay::paint_in(ui.ctx(), &painter, rect, &ov);
+    } else if show_legend {
+        crate::render::overlay::paint_bar(ui.painter(), rect, &view.tension_bar());
     }
     let resp = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     let d = resp.drag_delta();

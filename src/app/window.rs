@@ -451,7 +451,15 @@ impl App {
             );
             laid_out = rects.map(Some);
             egui::CentralPanel::no_frame().show(ui, |ui| {
-                let r = super::view_input::view_ui(ui, camera, grab, snap, view, panel.show_legend);
+                let r = super::view_input::view_ui(
+                    ui,
+                    camera,
+                    grab,
+                    snap,
+                    view,
+                    &panel.view,
+                    panel.show_legend,
+                );
                 viewport = r.rect;
                 pull = r.pull;
             });
@@ -526,6 +534,7 @@ impl App {
                     ],
                     color: [1.0, 0.85, 0.2, 1.0],
                     fade: false,
+                    width: 2.0,
                 });
             }
             if let Some(g) = &s.ghost {

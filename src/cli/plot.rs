@@ -527,8 +527,9 @@ fn draw_snapshots(
         playback.advance(&mut sim, t)?;
         let s = sim.sample();
         playback.observe(&s);
-        let scene = playback.scene(&view, &s, &crate::view::ViewOptions::default(), camera);
-        let mut ov = view.overlay(&s);
+        let opts = crate::view::ViewOptions::from_config(&sc.view);
+        let scene = playback.scene(&view, &s, &opts, camera);
+        let mut ov = view.overlay(&s, &opts, camera);
         ov.lines.truncate(1);
         let frame = r.render(&scene, Some(&ov))?;
         let rgb: Vec<u8> = frame

@@ -107,7 +107,7 @@ pub fn render_frames(
     }
     let view = ScenarioView::new(scenario);
     let camera = view.default_camera_for(size.0 as f32 / size.1.max(1) as f32);
-    let opts = ViewOptions::default();
+    let opts = ViewOptions::from_config(&scenario.view);
     let total =
         ((scenario.duration * fps + 1e-9).floor() as u64 + 1).min(max_frames.unwrap_or(u64::MAX));
     let bar = indicatif::ProgressBar::new(total);
@@ -126,7 +126,7 @@ pub fn render_frames(
         sim.sample_into(&mut sample);
         playback.observe(&sample);
         let scene = playback.scene(&view, &sample, &opts, camera);
-        let frame = offscreen.render(&scene, Some(&view.overlay(&sample)))?;
+        let frame = offscreen.render(&scene, Some(&view.overlay(&sample, &opts, camera)))?;
         sink(k, &frame)?;
         bar.inc(1);
     }

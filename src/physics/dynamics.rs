@@ -293,10 +293,6 @@ impl Dynamics {
     /// quadrotor, solved in O(n). Also fills the joint forces and `ẍ`.
     /// Four-wide AVX2 lanes in a build for such a CPU, bit for bit the same.
     pub fn chain(&mut self, model: &Model, q: &[V3], omega: &[V3], u: &V3, out: &mut ChainAccel) {
-        let n = q.len();
-        if out.omega_dot.len() != n {
-            *out = ChainAccel::new(n);
-        }
         self.chain_loaded(model, q, omega, u, None, out);
     }
 
@@ -549,5 +545,32 @@ mod tests {
             affine_with::<Avx>(&mut f1, &model, &q, &w, None),
             affine_with::<L4>(&mut f2, &model, &q, &w, None)
         );
+    }
+
+    /// A vertical chain at rest under a thrust that holds the vehicle and
+    /// pulls with `T` (a static balance done by hand): nothing accelerates,
+    /// and the axial force at the middle of link i is `T` less the weight
+    /// of the links above it and half its own. `out` starts sized for
+    /// another n: the solver resizes it.
+    #[test]
+    fn a_vertical_chain_at_rest_carries_the_tension_of_a_static_balance() {
+        let n = 4;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let g = model.g;
+        let t = 20.0;
+        let q = vec![-crate::physics::so3::E3; n];
+        let w = vec![V3::zeros(); n];
+        let u = -crate::physics::so3::E3 * (model.m * g + t);
+        let mut out = ChainAccel::new(1);
+        Dynamics::new(n).chain_loaded(&model, &q, &w, &u, None, &mut out);
+        assert!(out.x_ddot.norm() < 1e-12, "ẍ = {}", out.x_ddot);
+        assert!(out.omega_dot.iter().all(|a| a.norm() < 1e-12));
+        assert!((out.tension(&q) - t).abs() < 1e-12);
+        for i in 0..n {
+            let above: f64 = model.link_mass[i + 1..].iter().sum();
+            let mid = t - g * (above + 0.5 * model.link_mass[i]);
+            let got = out.link_tension(&q, i);
+            assert!((got - mid).abs() < 1e-12, "link {i}: {got} against {mid}");
+        }
     }
 }

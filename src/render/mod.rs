@@ -1,6 +1,7 @@
 //! The renderer (wgpu only): a plain [`scene::Scene`] in, pixels out. It
 //! knows nothing of the physics or of the window around it.
 
+pub mod draw_data;
 pub mod egui_pass;
 pub mod gpu;
 pub mod mesh;

@@ -142,8 +142,8 @@ impl Offscreen {
 
     /// Renders `scene` with `overlay` and reads the frame back.
     pub fn render(&mut self, scene: &Scene, overlay: Option<&Overlay>) -> Result<Frame, GpuError> {
-        let aspect = self.width as f32 / self.height as f32;
-        self.scene.prepare(&self.device, &self.queue, scene, aspect);
+        let size = [self.width as f32, self.height as f32];
+        self.scene.prepare(&self.device, &self.queue, scene, size);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         {
             let clear = self.scene.clear_color(scene);
@@ -157,7 +157,7 @@ impl Offscreen {
             self.scene.draw(&mut pass);
         }
         let mut extra = Vec::new();
-        if let Some(ov) = overlay.filter(|o| !o.lines.is_empty() || o.bar.is_some()) {
+        if let Some(ov) = overlay.filter(|o| !o.is_empty()) {
             extra = self.paint_overlay(&mut encoder, ov);
         }
         self.readback.copy(&mut encoder, &self.target);

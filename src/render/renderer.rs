@@ -1,48 +1,46 @@
-//! The scene renderer: two pipelines (instanced lit meshes, coloured lines),
-//! GPU buffers created once and grown only when a scene outgrows them, one
-//! instanced draw per mesh kind (all tether links in one draw).
+//! The scene renderer: GPU buffers created once and grown only when a scene
+//! outgrows them, and six pipelines drawn in this order: the sky and the
+//! ground (one full-screen triangle, the grid anti-aliased per pixel), the
+//! shadows (meshes and rods flattened onto the ground), the lit meshes (one
+//! instanced draw per mesh kind), the tether's rods and the lines (quads in
+//! screen space with an anti-aliased edge, since a software adapter has no
+//! MSAA). The draw data itself is built in [`super::draw_data`].
 
+use super::draw_data::{DrawData, Instance, WideLine};
 use super::mesh::{self, MeshData, Vertex};
-use super::scene::{Color, Scene};
+use super::scene::Scene;
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
+
+pub use super::draw_data::{CONE, CUBE, CYLINDER, SPHERE, instances};
 
 /// Depth buffer format.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// The shader's uniforms (`shaders/scene.wgsl`, `Globals`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct Globals {
     view_proj: [[f32; 4]; 4],
+    inv_view_proj: [[f32; 4]; 4],
     light_dir: [f32; 4],
+    /// xyz: the eye; w: the focal length in pixels.
     camera_pos: [f32; 4],
+    /// x: encode to sRGB; y: ambient; zw: the viewport in pixels.
     params: [f32; 4],
-}
-
-/// One instance of a mesh: its model matrix (mesh → world) and colour.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct Instance {
-    pub model: [[f32; 4]; 4],
-    pub color: [f32; 4],
-}
-
-/// One end of a line segment.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct LineVertex {
-    pub position: [f32; 3],
-    pub color: [f32; 4],
-}
-
-/// What a scene becomes before it is uploaded: the instances of each mesh
-/// kind (indexed by [`CYLINDER`], [`SPHERE`], [`CUBE`], [`CONE`]) and the
-/// line vertices, two per segment. Plain data: a test checks it without a GPU.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DrawData {
-    pub instances: [Vec<Instance>; 4],
-    pub lines: Vec<LineVertex>,
+    /// xyz: up; w: the ground's half size (0: no ground).
+    up: [f32; 4],
+    /// xyz: the ground's first axis; w: the grid spacing.
+    ground_u: [f32; 4],
+    /// xyz: the second axis; w: the shadow factor.
+    ground_w: [f32; 4],
+    /// xy: the grid's shift along u and w.
+    shift: [f32; 4],
+    sky_top: [f32; 4],
+    horizon: [f32; 4],
+    ground: [f32; 4],
+    grid: [f32; 4],
 }
 
 /// A mesh on the GPU with its instance buffer.
@@ -52,7 +50,6 @@ struct MeshKind {
     index_count: u32,
     instances: GrowBuffer,
 }
-
 /// A vertex buffer that is rewritten in place each frame and reallocated
 /// only when it must grow (to the next power of two).
 struct GrowBuffer {
@@ -94,201 +91,21 @@ impl GrowBuffer {
     }
 }
 
-/// Index of the cylinder instances in [`DrawData::instances`] (links, arms, shafts).
-pub const CYLINDER: usize = 0;
-/// Index of the sphere instances (joints, the pivot, targets).
-pub const SPHERE: usize = 1;
-/// Index of the box instances (the body, the blades).
-pub const CUBE: usize = 2;
-/// Index of the cone instances (arrow heads).
-pub const CONE: usize = 3;
-
-/// The draw data of `scene`: what [`SceneRenderer::prepare`] uploads.
-pub fn instances(scene: &Scene) -> DrawData {
-    let mut d = DrawData::default();
-    d.rebuild(scene);
-    d
-}
-
-impl DrawData {
-    /// Replaces the contents with the draw data of `scene` (keeping the
-    /// allocations).
-    pub fn rebuild(&mut self, scene: &Scene) {
-        for m in &mut self.instances {
-            m.clear();
-        }
-        self.lines.clear();
-        let up = scene.up.normalize_or(Vec3::Z);
-
-        if let Some(g) = scene.ground {
-            let (u, w) = up.any_orthonormal_pair();
-            let n = (g.half_size / g.spacing).floor() as i32;
-            let su = g.shift.dot(u).rem_euclid(g.spacing);
-            let sw = g.shift.dot(w).rem_euclid(g.spacing);
-            for k in -n..=n {
-                let o = k as f32 * g.spacing;
-                let mut c = g.color;
-                if k == 0 && g.shift == Vec3::ZERO {
-                    c[3] = (c[3] * 1.8).min(1.0);
-                }
-                let (a, b) = (o - su, o - sw);
-                self.line(u * a - w * g.half_size, u * a + w * g.half_size, c, c);
-                self.line(w * b - u * g.half_size, w * b + u * g.half_size, c, c);
-            }
-        }
-        for s in &scene.segments {
-            self.cylinder(s.a, s.b, s.radius, s.color);
-        }
-        for b in &scene.balls {
-            self.push(
-                SPHERE,
-                Mat4::from_scale_rotation_translation(
-                    Vec3::splat(b.radius),
-                    glam::Quat::IDENTITY,
-                    b.center,
-                ),
-                b.color,
-            );
-        }
-        for a in &scene.arrows {
-            let d = a.to - a.from;
-            let len = d.length();
-            if len < 1e-6 {
-                continue;
-            }
-            let dir = d / len;
-            let head = (a.radius * 5.0).min(len * 0.5);
-            let neck = a.to - dir * head;
-            self.cylinder(a.from, neck, a.radius, a.color);
-            let z = dir * head;
-            let x = dir.any_orthonormal_vector() * a.radius * 2.5;
-            let y = dir.cross(x.normalize()) * a.radius * 2.5;
-            self.push(
-                CONE,
-                Mat4::from_cols(
-                    x.extend(0.0),
-                    y.extend(0.0),
-                    z.extend(0.0),
-                    neck.extend(1.0),
-                ),
-                a.color,
-            );
-        }
-        if let Some(v) = scene.vehicle {
-            let r = v.world_from_body;
-            let s = v.arm_length / 0.25;
-            let (b1, b2, b3) = (r.x_axis, r.y_axis, r.z_axis);
-            self.cube(
-                v.position,
-                r,
-                Vec3::new(0.07, 0.07, 0.035) * s,
-                v.body_color,
-            );
-            // "+" configuration: rotors on ±b1, ±b2; the +b1 arm is marked.
-            for (k, arm) in [b1, b2, -b1, -b2].into_iter().enumerate() {
-                let tip = v.position + arm * v.arm_length;
-                let arm_color = if k == 0 {
-                    [0.95, 0.35, 0.2, 1.0]
-                } else {
-                    v.body_color
-                };
-                self.cylinder(v.position, tip, 0.012 * s, arm_color);
-                // Rotors sit on the thrust side, −b3.
-                let hub = tip - b3 * (0.03 * s);
-                self.cylinder(
-                    hub,
-                    hub - b3 * (0.004 * s),
-                    0.1 * s,
-                    [v.rotor_color[0], v.rotor_color[1], v.rotor_color[2], 0.55],
-                );
-                let dir = if k % 2 == 0 { 1.0 } else { -1.0 };
-                let ang = v.rotor_angle * dir + k as f32 * 0.7;
-                let blade = glam::Mat3::from_axis_angle(b3, ang) * b1;
-                let rot = Mat3::from_cols(blade, b3.cross(blade), b3);
-                self.cube(
-                    hub - b3 * (0.006 * s),
-                    rot,
-                    Vec3::new(0.095, 0.012, 0.003) * s,
-                    [0.15, 0.15, 0.17, 1.0],
-                );
-            }
-            if v.show_axes {
-                let l = v.arm_length * 1.6;
-                let rad = 0.008 * s;
-                self.cylinder(v.position, v.position + b1 * l, rad, [0.9, 0.2, 0.2, 1.0]);
-                self.cylinder(v.position, v.position + b2 * l, rad, [0.2, 0.8, 0.2, 1.0]);
-                self.cylinder(v.position, v.position + b3 * l, rad, [0.25, 0.4, 0.95, 1.0]);
-            }
-        }
-        for pl in &scene.lines {
-            let n = pl.points.len();
-            for k in 1..n {
-                let (mut ca, mut cb) = (pl.color, pl.color);
-                if pl.fade {
-                    ca[3] *= (k - 1) as f32 / (n - 1) as f32;
-                    cb[3] *= k as f32 / (n - 1) as f32;
-                }
-                self.line(pl.points[k - 1], pl.points[k], ca, cb);
-            }
-        }
-    }
-
-    fn push(&mut self, kind: usize, model: Mat4, color: Color) {
-        self.instances[kind].push(Instance {
-            model: model.to_cols_array_2d(),
-            color,
-        });
-    }
-
-    fn cylinder(&mut self, a: Vec3, b: Vec3, radius: f32, color: Color) {
-        let axis = b - a;
-        if axis.length_squared() < 1e-12 {
-            return;
-        }
-        let z = axis.normalize();
-        let x = z.any_orthonormal_vector();
-        let y = z.cross(x);
-        let m = Mat4::from_cols(
-            (x * radius).extend(0.0),
-            (y * radius).extend(0.0),
-            axis.extend(0.0),
-            a.extend(1.0),
-        );
-        self.push(CYLINDER, m, color);
-    }
-
-    /// A box of half extents `half` at `center` with orientation `rot`.
-    fn cube(&mut self, center: Vec3, rot: Mat3, half: Vec3, color: Color) {
-        let m = Mat4::from_cols(
-            (rot.x_axis * half.x).extend(0.0),
-            (rot.y_axis * half.y).extend(0.0),
-            (rot.z_axis * half.z).extend(0.0),
-            center.extend(1.0),
-        );
-        self.push(CUBE, m, color);
-    }
-
-    fn line(&mut self, a: Vec3, b: Vec3, ca: Color, cb: Color) {
-        self.lines.push(LineVertex {
-            position: a.into(),
-            color: ca,
-        });
-        self.lines.push(LineVertex {
-            position: b.into(),
-            color: cb,
-        });
-    }
-}
-
 /// Draws a [`Scene`] into a render pass with a colour target of `format`
 /// (sRGB or not: the shader encodes as needed) and a [`DEPTH_FORMAT`] depth
 /// attachment, at `sample_count` samples.
 pub struct SceneRenderer {
+    background_pipeline: wgpu::RenderPipeline,
+    shadow_mesh_pipeline: wgpu::RenderPipeline,
     mesh_pipeline: wgpu::RenderPipeline,
+    tube_pipeline: wgpu::RenderPipeline,
+    shadow_tube_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     meshes: Vec<MeshKind>,
+    tubes: GrowBuffer,
+    tube_shadows: GrowBuffer,
     lines: GrowBuffer,
     /// The last scene's draw data, kept so that its allocations are reused.
     data: DrawData,
@@ -343,17 +160,22 @@ impl SceneRenderer {
         });
         let mesh_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let inst_attrs = wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4];
-        let line_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
-        let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
+        let wide_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4, 3 => Float32x4];
         let targets = [Some(wgpu::ColorTargetState {
             format,
-            blend,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
             write_mask: wgpu::ColorWrites::ALL,
         })];
-        let depth = |write: bool| wgpu::DepthStencilState {
+        // Depth: tested and written (solids), tested only (lines), or
+        // neither (the background and the shadows, drawn before any solid).
+        let depth = |test: bool, write: bool| wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(write),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            depth_compare: Some(if test {
+                wgpu::CompareFunction::LessEqual
+            } else {
+                wgpu::CompareFunction::Always
+            }),
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
         };
@@ -374,59 +196,83 @@ impl SceneRenderer {
                 attributes: &inst_attrs,
             }),
         ];
-        let mesh_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("meshes"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_mesh"),
-                compilation_options: Default::default(),
-                buffers: &mesh_buffers,
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(depth(true)),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_mesh"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let line_buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<LineVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &line_attrs,
+        let wide_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<WideLine>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wide_attrs,
         })];
-        let line_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("lines"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_line"),
-                compilation_options: Default::default(),
-                buffers: &line_buffers,
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::LineList,
-                ..Default::default()
-            },
-            depth_stencil: Some(depth(false)),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_line"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = |label: &str,
+                        vs: &str,
+                        fs: &str,
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                        depth_state: wgpu::DepthStencilState| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth_state),
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let background_pipeline = pipeline(
+            "background",
+            "vs_background",
+            "fs_background",
+            &[],
+            depth(false, false),
+        );
+        let shadow_mesh_pipeline = pipeline(
+            "mesh shadows",
+            "vs_shadow_mesh",
+            "fs_shadow_mesh",
+            &mesh_buffers,
+            depth(false, false),
+        );
+        let mesh_pipeline = pipeline(
+            "meshes",
+            "vs_mesh",
+            "fs_mesh",
+            &mesh_buffers,
+            depth(true, true),
+        );
+        let tube_pipeline = pipeline(
+            "tubes",
+            "vs_wide",
+            "fs_wide",
+            &wide_buffers,
+            depth(true, true),
+        );
+        let shadow_tube_pipeline = pipeline(
+            "tube shadows",
+            "vs_wide",
+            "fs_wide",
+            &wide_buffers,
+            depth(false, false),
+        );
+        let line_pipeline = pipeline(
+            "lines",
+            "vs_wide",
+            "fs_wide",
+            &wide_buffers,
+            depth(true, false),
+        );
         let upload = |m: MeshData, label: &'static str| MeshKind {
             vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
@@ -447,25 +293,30 @@ impl SceneRenderer {
             upload(mesh::cube(), "cubes"),
             upload(mesh::cone(20), "cones"),
         ];
+        let wide =
+            |label| GrowBuffer::new(device, label, 1024 * std::mem::size_of::<WideLine>() as u64);
         Self {
+            background_pipeline,
+            shadow_mesh_pipeline,
             mesh_pipeline,
+            tube_pipeline,
+            shadow_tube_pipeline,
             line_pipeline,
             globals,
             bind_group,
             meshes,
-            lines: GrowBuffer::new(
-                device,
-                "lines",
-                4096 * std::mem::size_of::<LineVertex>() as u64,
-            ),
+            tubes: wide("tubes"),
+            tube_shadows: wide("tube shadows"),
+            lines: wide("lines"),
             data: DrawData::default(),
             encode_srgb: !format.is_srgb(),
         }
     }
 
-    /// Clear colour of the target for the scene's background.
+    /// Clear colour of the target: the sky's colour at the horizon (the
+    /// background pass then paints the sky and the ground over it).
     pub fn clear_color(&self, scene: &Scene) -> wgpu::Color {
-        let c = scene.background;
+        let c = scene.horizon();
         let conv = |x: f32| {
             if self.encode_srgb {
                 x as f64
@@ -483,43 +334,59 @@ impl SceneRenderer {
 
     /// Projection × view for a target of `aspect` = width / height.
     pub fn view_proj(scene: &Scene, aspect: f32) -> Mat4 {
-        let c = &scene.camera;
-        let dist = (c.eye - c.target).length().max(1e-3);
-        let proj = glam::camera::rh::proj::directx::perspective(
-            c.fov_y,
-            aspect.max(1e-3),
-            dist * 0.01,
-            dist * 20.0,
-        );
-        let view = glam::camera::rh::view::look_at_mat4(c.eye, c.target, c.up);
-        proj * view
+        scene.camera.view_proj(aspect)
     }
 
-    /// Builds the instance and line data of `scene` and uploads it, with the
-    /// globals for a target of `aspect`.
+    /// Builds the draw data of `scene` and uploads it, with the globals for
+    /// a viewport of `size` = (width, height) pixels.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
-        aspect: f32,
+        size: [f32; 2],
     ) {
         self.data.rebuild(scene);
         let up = scene.up.normalize_or(Vec3::Z);
         for (m, data) in self.meshes.iter_mut().zip(&self.data.instances) {
             m.instances.write(device, queue, data);
         }
+        self.tubes.write(device, queue, &self.data.tubes);
+        self.tube_shadows
+            .write(device, queue, &self.data.tube_shadows);
         self.lines.write(device, queue, &self.data.lines);
 
         let light = (up * 1.0
             + (scene.camera.eye - scene.camera.target).normalize_or_zero() * 0.6
             + up.any_orthonormal_vector() * 0.4)
             .normalize();
+        let (w, h) = (size[0].max(1.0), size[1].max(1.0));
+        let vp = Self::view_proj(scene, w / h);
+        let (u, v) = up.any_orthonormal_pair();
+        let (half, spacing, su, sv, grid) = match scene.ground {
+            Some(g) => (
+                g.half_size,
+                g.spacing,
+                g.shift.dot(u),
+                g.shift.dot(v),
+                g.color,
+            ),
+            None => (0.0, 1.0, 0.0, 0.0, [0.0; 4]),
+        };
         let g = Globals {
-            view_proj: Self::view_proj(scene, aspect).to_cols_array_2d(),
+            view_proj: vp.to_cols_array_2d(),
+            inv_view_proj: vp.inverse().to_cols_array_2d(),
             light_dir: light.extend(0.0).into(),
-            camera_pos: scene.camera.eye.extend(1.0).into(),
-            params: [if self.encode_srgb { 1.0 } else { 0.0 }, 0.32, 0.0, 0.0],
+            camera_pos: scene.camera.eye.extend(scene.camera.focal(h)).into(),
+            params: [if self.encode_srgb { 1.0 } else { 0.0 }, 0.32, w, h],
+            up: up.extend(half).into(),
+            ground_u: u.extend(spacing).into(),
+            ground_w: v.extend(Scene::SHADOW).into(),
+            shift: [su, sv, 0.0, 0.0],
+            sky_top: scene.background,
+            horizon: scene.horizon(),
+            ground: Scene::GROUND,
+            grid,
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
     }
@@ -527,25 +394,48 @@ impl SceneRenderer {
     /// Records the draws (after [`SceneRenderer::prepare`]).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.background_pipeline);
+        pass.draw(0..3, 0..1);
+        let casters = self.data.casters;
+        if casters.iter().any(|&c| c > 0) {
+            pass.set_pipeline(&self.shadow_mesh_pipeline);
+            for (m, &c) in self.meshes.iter().zip(&casters) {
+                if c > 0 {
+                    self.draw_mesh(pass, m, c as u32);
+                }
+            }
+        }
+        Self::draw_wide(pass, &self.shadow_tube_pipeline, &self.tube_shadows);
         pass.set_pipeline(&self.mesh_pipeline);
         for m in &self.meshes {
-            if m.instances.len == 0 {
-                continue;
-            }
-            pass.set_vertex_buffer(0, m.vertices.slice(..));
-            pass.set_vertex_buffer(1, m.instances.buffer.slice(..));
-            pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint16);
-            pass.draw_indexed(0..m.index_count, 0, 0..m.instances.len);
+            self.draw_mesh(pass, m, m.instances.len);
         }
-        if self.lines.len > 0 {
-            pass.set_pipeline(&self.line_pipeline);
-            pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
-            pass.draw(0..self.lines.len, 0..1);
-        }
+        Self::draw_wide(pass, &self.tube_pipeline, &self.tubes);
+        Self::draw_wide(pass, &self.line_pipeline, &self.lines);
     }
 
-    /// Number of tether-link instances drawn in the last frame's single
-    /// cylinder draw (tests and stats).
+    fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, m: &MeshKind, count: u32) {
+        if count == 0 {
+            return;
+        }
+        pass.set_vertex_buffer(0, m.vertices.slice(..));
+        pass.set_vertex_buffer(1, m.instances.buffer.slice(..));
+        pass.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint16);
+        pass.draw_indexed(0..m.index_count, 0, 0..count);
+    }
+
+    /// Six vertices (two triangles) per segment, spanned by the shader.
+    fn draw_wide(pass: &mut wgpu::RenderPass<'_>, pipeline: &wgpu::RenderPipeline, b: &GrowBuffer) {
+        if b.len == 0 {
+            return;
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_vertex_buffer(0, b.buffer.slice(..));
+        pass.draw(0..6, 0..b.len);
+    }
+
+    /// Instances of each mesh kind and the tether's rods in the last frame
+    /// (tests and stats).
     pub fn instance_counts(&self) -> [u32; 4] {
         [
             self.meshes[0].instances.len,
@@ -553,6 +443,11 @@ impl SceneRenderer {
             self.meshes[2].instances.len,
             self.meshes[3].instances.len,
         ]
+    }
+
+    /// Tether rods drawn in the last frame.
+    pub fn tube_count(&self) -> u32 {
+        self.tubes.len
     }
 }
 
@@ -626,101 +521,4 @@ pub fn scene_attachments(
         (samples > 1).then(|| tex(format, "msaa")),
         tex(DEPTH_FORMAT, "depth"),
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::render::scene::{Arrow, Ball, Ground, Polyline, Segment, Vehicle};
-
-    const RED: Color = [1.0, 0.0, 0.0, 1.0];
-
-    fn scene() -> Scene {
-        let mut s = Scene::empty(Vec3::Z);
-        s.segments = vec![
-            Segment {
-                a: Vec3::ZERO,
-                b: Vec3::new(0.0, 0.0, 1.0),
-                radius: 0.1,
-                color: RED,
-            },
-            Segment {
-                a: Vec3::new(0.0, 0.0, 1.0),
-                b: Vec3::new(1.0, 0.0, 1.0),
-                radius: 0.1,
-                color: RED,
-            },
-        ];
-        s.balls = vec![Ball {
-            center: Vec3::new(1.0, 2.0, 3.0),
-            radius: 0.5,
-            color: RED,
-        }];
-        s.arrows = vec![Arrow {
-            from: Vec3::ZERO,
-            to: Vec3::new(0.0, 1.0, 0.0),
-            radius: 0.01,
-            color: RED,
-        }];
-        s.lines = vec![Polyline {
-            points: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            color: [0.0, 0.0, 1.0, 0.8],
-            fade: true,
-        }];
-        s
-    }
-
-    #[test]
-    fn each_scene_item_becomes_its_instances() {
-        let d = instances(&scene());
-        let counts = d.instances.each_ref().map(Vec::len);
-        // 2 links + 1 arrow shaft; 1 ball; no body; 1 arrow head.
-        assert_eq!(counts, [3, 1, 0, 1]);
-        // A link: the cylinder's z column spans a → b, its origin is a.
-        let link = d.instances[CYLINDER][1].model;
-        assert_eq!(link[2][..3], [1.0, 0.0, 0.0]);
-        assert_eq!(link[3], [0.0, 0.0, 1.0, 1.0]);
-        // A ball: scaled by its radius, at its centre.
-        let ball = d.instances[SPHERE][0].model;
-        assert_eq!((ball[0][0], ball[1][1], ball[2][2]), (0.5, 0.5, 0.5));
-        assert_eq!(ball[3], [1.0, 2.0, 3.0, 1.0]);
-        // A faded polyline of 3 points: 2 segments, alpha 0 → 0.8.
-        assert_eq!(d.lines.len(), 4);
-        assert_eq!(d.lines[0].color[3], 0.0);
-        assert!((d.lines[3].color[3] - 0.8).abs() < 1e-6);
-        assert_eq!(d.lines[3].position, [0.0, 1.0, 0.0]);
-    }
-
-    #[test]
-    fn the_vehicle_and_the_ground_have_their_parts() {
-        let mut s = Scene::empty(Vec3::Z);
-        s.vehicle = Some(Vehicle {
-            position: Vec3::new(0.0, 0.0, 2.0),
-            world_from_body: Mat3::IDENTITY,
-            arm_length: 0.25,
-            rotor_angle: 0.3,
-            body_color: RED,
-            rotor_color: RED,
-            show_axes: false,
-        });
-        s.ground = Some(Ground {
-            half_size: 1.0,
-            spacing: 0.5,
-            color: RED,
-            shift: Vec3::ZERO,
-        });
-        let d = instances(&s);
-        // 4 arms and 4 rotor discs; a body and 4 blades.
-        assert_eq!(d.instances.each_ref().map(Vec::len), [8, 0, 5, 0]);
-        // Ground: lines at −1, −0.5, 0, 0.5, 1 in both directions.
-        assert_eq!(d.lines.len(), 5 * 2 * 2);
-        if let Some(v) = &mut s.vehicle {
-            v.show_axes = true;
-        }
-        assert_eq!(instances(&s).instances[CYLINDER].len(), 8 + 3);
-        // Rebuilding replaces, it does not append.
-        let mut again = d.clone();
-        again.rebuild(&scene());
-        assert_eq!(again, instances(&scene()));
-    }
 }

@@ -31,13 +31,21 @@ pub struct Vehicle {
     pub show_axes: bool,
 }
 
-/// A polyline; alpha fades linearly from `fade_from` (first point) to the
-/// colour's alpha (last point) when `fade` is set: a trail.
+/// A polyline `width` pixels wide, drawn as screen-space quads with an
+/// anti-aliased edge (a software adapter has no MSAA); alpha fades linearly
+/// from 0 (first point) to the colour's alpha (last point) when `fade` is
+/// set: a trail.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyline {
     pub points: Vec<Vec3>,
     pub color: Color,
     pub fade: bool,
+    pub width: f32,
+}
+
+impl Polyline {
+    /// Width of the thin lines (path, trail, streaks), pixels.
+    pub const THIN: f32 = 1.5;
 }
 
 /// An arrow from `from` to `to` (shaft and head).
@@ -67,11 +75,50 @@ pub struct Camera {
     pub fov_y: f32,
 }
 
-/// The ground grid: a square of `half_size` around the origin in the plane
-/// normal to `up` through the origin, lines every `spacing`, shifted by
-/// `-shift` (modulo `spacing`, in the plane): a view that follows a moving
-/// ground station sets `shift` to the station's position, so the grid stays
-/// where the ground is and scrolls by.
+impl Camera {
+    /// Projection × view for a target of `aspect` = width / height (depth
+    /// 0 at the near plane, 1 at the far one).
+    pub fn view_proj(&self, aspect: f32) -> glam::Mat4 {
+        let dist = (self.eye - self.target).length().max(1e-3);
+        let proj = glam::camera::rh::proj::directx::perspective(
+            self.fov_y,
+            aspect.max(1e-3),
+            dist * 0.01,
+            dist * 20.0,
+        );
+        proj * self.view()
+    }
+
+    /// The view matrix (world → camera, looking down −z).
+    pub fn view(&self) -> glam::Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
+    }
+
+    /// Where `p` lands in a `size` = (width, height) picture, from its
+    /// top-left corner, in the picture's units; `None` behind the camera.
+    pub fn project(&self, p: Vec3, size: glam::Vec2) -> Option<glam::Vec2> {
+        let c = self.view_proj(size.x / size.y.max(1e-6)) * p.extend(1.0);
+        (c.w > 1e-6).then(|| {
+            glam::Vec2::new(
+                (c.x / c.w + 1.0) * 0.5 * size.x,
+                (1.0 - c.y / c.w) * 0.5 * size.y,
+            )
+        })
+    }
+
+    /// Pixels per metre at unit distance in a picture `height` tall.
+    pub fn focal(&self, height: f32) -> f32 {
+        0.5 * height / (0.5 * self.fov_y).tan()
+    }
+}
+
+/// The ground: the plane normal to `up` through the origin, shaded and
+/// fading into the sky with distance, with a grid (colour `color`) on a
+/// square of `half_size` around the origin, lines every `spacing`, shifted
+/// by `-shift` (modulo `spacing`, in the plane): a view that follows a
+/// moving ground station sets `shift` to the station's position, so the
+/// grid stays where the ground is and scrolls by. Drawn per pixel with
+/// anti-aliased lines (no line geometry).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ground {
     pub half_size: f32,
@@ -92,7 +139,11 @@ pub struct Scene {
     pub camera: Camera,
     /// World "up" (lighting and the ground use it).
     pub up: Vec3,
+    /// The sky at the zenith; the horizon is [`Scene::horizon`].
     pub background: Color,
+    /// The tether, its joints and the vehicle projected straight down onto
+    /// the ground plane, darker than the ground (the ground must be set).
+    pub shadows: bool,
 }
 
 impl Scene {
@@ -113,6 +164,23 @@ impl Scene {
             },
             up,
             background: [0.09, 0.10, 0.13, 1.0],
+            shadows: false,
         }
     }
+
+    /// The sky's colour at the horizon (and where the ground fades to).
+    pub fn horizon(&self) -> Color {
+        let b = self.background;
+        [
+            b[0] * 0.55 + 0.45 * 0.36,
+            b[1] * 0.55 + 0.45 * 0.40,
+            b[2] * 0.55 + 0.45 * 0.47,
+            b[3],
+        ]
+    }
+
+    /// The ground's own colour, near the origin.
+    pub const GROUND: Color = [0.27, 0.29, 0.28, 1.0];
+    /// What a shadow does to the ground under it (linear light).
+    pub const SHADOW: f32 = 0.35;
 }

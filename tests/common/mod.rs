@@ -1,6 +1,7 @@
 //! Helpers shared by the test binaries (each uses some of them).
 #![allow(dead_code)]
 
+pub mod golden;
 pub mod panel;
 
 use std::time::{Duration, Instant};

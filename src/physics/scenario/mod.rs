@@ -27,10 +27,12 @@ use std::path::Path;
 mod describe;
 mod environment;
 use environment::environment;
+mod view;
 pub use environment::{
     AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GUST_INTENSITY, DEFAULT_GUST_LENGTH,
     DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection, HarmonicSection, WindSection,
 };
+pub use view::{ViewConfig, ViewSection};
 
 /// The most links a scenario may ask for.
 pub const MAX_LINKS: usize = 100_000;
@@ -51,6 +53,8 @@ pub struct ScenarioFile {
     pub environment: Option<EnvironmentSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor: Option<AnchorSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<ViewSection>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -262,6 +266,8 @@ pub struct Scenario {
     /// Facts worth a `--verbose` line, not a warning (the paper's own `J`
     /// violates the rigid-body triangle inequality: accepted, SPEC §1).
     pub notes: Vec<String>,
+    /// What the picture shows (SPEC §10).
+    pub view: ViewConfig,
 }
 
 /// Loading a scenario file failed.
@@ -316,6 +322,7 @@ impl Scenario {
             .collect();
         let (dt, duration) = simulation(&file.simulation)?;
         let environment = environment(&file, model.tether_length())?;
+        let view = view::view(file.view.as_ref())?;
         Ok(Self {
             name: file.name.clone(),
             model,
@@ -327,6 +334,7 @@ impl Scenario {
             file,
             warnings,
             notes,
+            view,
         })
     }
 
