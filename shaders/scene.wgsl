@@ -20,6 +20,7 @@ struct Globals {
     ground_w: vec4<f32>,
     // xy: the grid's shift along the two axes (a moving ground station).
     shift: vec4<f32>,
+    // Colours in linear light (converted once, on the CPU).
     sky_top: vec4<f32>,
     horizon: vec4<f32>,
     ground: vec4<f32>,
@@ -80,7 +81,8 @@ fn vs_mesh(v: MeshIn, i: Instance) -> MeshOut {
     var out: MeshOut;
     out.clip = globals.view_proj * world;
     out.normal = cof * v.normal;
-    out.color = i.color;
+    // Linear light from here on: once per vertex, not per pixel.
+    out.color = vec4<f32>(to_linear(i.color.rgb), i.color.a);
     out.world = world.xyz;
     return out;
 }
@@ -94,7 +96,7 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
         n = -n;
     }
     let l = normalize(globals.light_dir.xyz);
-    let base = to_linear(in.color.rgb);
+    let base = in.color.rgb;
     let diffuse = max(dot(n, l), 0.0);
     let h = normalize(l + to_eye);
     let spec = pow(max(dot(n, h), 0.0), 40.0) * 0.25;
@@ -103,107 +105,62 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     return vec4<f32>(encode(lit), in.color.a);
 }
 
-// ---- The ground ---------------------------------------------------------
+// ---- The ground, the sky and the shadows --------------------------------
 
 // The ground's colour (linear) at a point `p` of its plane: its own colour,
-// darker away from the origin, with grid lines one pixel wide whose edge is
-// anti-aliased with the screen-space derivative of the grid coordinate, and
-// which fade out where a cell gets smaller than a few pixels (no moire).
-// Derivatives: call in uniform control flow only.
-fn ground_at(p: vec3<f32>) -> vec3<f32> {
-    let half = globals.up.w;
-    let spacing = globals.ground_u.w;
-    let a = dot(p, globals.ground_u.xyz);
-    let b = dot(p, globals.ground_w.xyz);
-    let g = vec2<f32>(a + globals.shift.x, b + globals.shift.y) / spacing;
-    let fw = max(fwidth(g), vec2<f32>(1e-6));
-    let d = abs(fract(g + vec2<f32>(0.5)) - vec2<f32>(0.5)) / fw;
-    let line = clamp(vec2<f32>(1.0) - d, vec2<f32>(0.0), vec2<f32>(1.0));
-    let fade = vec2<f32>(1.0) - smoothstep(vec2<f32>(0.12), vec2<f32>(0.35), fw);
-    let inside = select(0.0, 1.0, max(abs(a), abs(b)) <= half);
-    var cover = max(line.x * fade.x, line.y * fade.y) * inside * globals.grid.a;
-    // The axes through the anchor are brighter when the ground stands still.
-    let still = globals.shift.x == 0.0 && globals.shift.y == 0.0;
-    let axis = min(abs(a) / fw.x / spacing, abs(b) / fw.y / spacing);
-    cover = select(cover, max(cover, clamp(1.5 - axis, 0.0, 1.0) * inside * min(1.0, globals.grid.a * 1.8)), still);
-    let r = length(vec2<f32>(a, b));
-    let base = to_linear(globals.ground.rgb) * (1.0 - 0.35 * smoothstep(0.0, 2.0 * half, r));
-    return mix(base, to_linear(globals.grid.rgb), cover);
-}
-
-// How much of the horizon's colour the ground at `p` has taken on.
-fn ground_fade(p: vec3<f32>) -> f32 {
+// darker away from the origin, fading into the horizon's. The same formula
+// as `draw_data::ground_color`, which colours the ground's mesh.
+fn ground_color(p: vec3<f32>) -> vec3<f32> {
     let half = globals.up.w;
     let r = length(p - globals.up.xyz * dot(p, globals.up.xyz));
-    return smoothstep(1.2 * half, 4.0 * half, r);
+    let base = globals.ground.rgb * (1.0 - 0.35 * smoothstep(0.0, 2.0 * half, r));
+    return mix(base, globals.horizon.rgb, smoothstep(1.2 * half, 4.0 * half, r));
 }
 
-// The ground at `p` in shadow: the same fade into the horizon.
-fn shadowed(p: vec3<f32>) -> vec3<f32> {
-    let g = ground_at(p) * globals.ground_w.w;
-    return mix(g, to_linear(globals.horizon.rgb), ground_fade(p));
+// The ground at `p` in shadow, encoded for the target.
+fn shadow_color(p: vec3<f32>) -> vec4<f32> {
+    return vec4<f32>(encode(ground_color(p) * globals.ground_w.w), 1.0);
 }
 
-// ---- The sky and the ground: one full-screen triangle ---------------------
-
-struct BgOut {
-    @builtin(position) clip: vec4<f32>,
-    // The pixel's ray as two homogeneous points (near and far plane):
-    // linear in the screen, divided per pixel.
-    @location(0) near: vec4<f32>,
-    @location(1) far: vec4<f32>,
+struct ColorIn {
+    @location(0) position: vec3<f32>,
+    // Linear light.
+    @location(1) color: vec4<f32>,
 };
 
+struct ColorOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+// The sky dome and the ground's mesh: colours per vertex, encoded here,
+// so that a pixel costs an interpolation (most of the frame is background,
+// and a software rasterizer pays per pixel).
 @vertex
-fn vs_background(@builtin(vertex_index) i: u32) -> BgOut {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    let ndc = uv * 2.0 - vec2<f32>(1.0);
-    var out: BgOut;
-    out.clip = vec4<f32>(ndc, 1.0, 1.0);
-    out.near = globals.inv_view_proj * vec4<f32>(ndc, 0.0, 1.0);
-    out.far = globals.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+fn vs_background(v: ColorIn) -> ColorOut {
+    var out: ColorOut;
+    out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
+    out.color = vec4<f32>(encode(v.color.rgb), v.color.a);
     return out;
 }
 
 @fragment
-fn fs_background(in: BgOut) -> @location(0) vec4<f32> {
-    let o = globals.camera_pos.xyz;
-    let dir = normalize(in.far.xyz / in.far.w - in.near.xyz / in.near.w);
-    let up = globals.up.xyz;
-    let elev = dot(dir, up);
-    let height = dot(o, up);
-    let horizon = to_linear(globals.horizon.rgb);
-    let sky = mix(horizon, to_linear(globals.sky_top.rgb), sqrt(clamp(elev, 0.0, 1.0)));
-    // Where the ray meets the ground (garbage above the horizon, unused).
-    let t = clamp(height / max(-elev, 1e-6), 0.0, 1e6);
-    let p = o + dir * t;
-    let g = mix(ground_at(p), horizon, ground_fade(p));
-    let on_ground = globals.up.w > 0.0 && elev < 0.0 && height > 0.0;
-    return vec4<f32>(encode(select(sky, g, on_ground)), 1.0);
+fn fs_color(in: ColorOut) -> @location(0) vec4<f32> {
+    return in.color;
 }
 
-// ---- Shadows of the meshes: flattened straight down onto the ground -------
-
-struct ShadowOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-};
-
+// Shadows of the meshes: flattened straight down onto the ground, the
+// ground's colour darkened (per vertex: shadows are small).
 @vertex
-fn vs_shadow_mesh(v: MeshIn, i: Instance) -> ShadowOut {
+fn vs_shadow_mesh(v: MeshIn, i: Instance) -> ColorOut {
     let m = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
     let world = (m * vec4<f32>(v.position, 1.0)).xyz;
     let up = globals.up.xyz;
     let flat = world - up * dot(world, up);
-    var out: ShadowOut;
+    var out: ColorOut;
     out.clip = globals.view_proj * vec4<f32>(flat, 1.0);
-    out.world = flat;
+    out.color = shadow_color(flat);
     return out;
-}
-
-@fragment
-fn fs_shadow_mesh(in: ShadowOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(encode(shadowed(in.world)), 1.0);
 }
 
 // ---- Rods and lines: quads in screen space, anti-aliased edges ------------
@@ -224,8 +181,7 @@ struct WideOut {
     // linear in the screen, not perspective-corrected.
     @location(1) @interpolate(linear) across: f32,
     @location(2) @interpolate(linear) half_width: f32,
-    @location(3) world: vec3<f32>,
-    @location(4) @interpolate(flat) kind: f32,
+    @location(3) @interpolate(flat) kind: f32,
 };
 
 // The narrowest a rod is drawn, px (WideLine::MIN_TUBE_PX).
@@ -234,7 +190,11 @@ const MIN_TUBE_PX: f32 = 1.6;
 @vertex
 fn vs_wide(@builtin(vertex_index) vi: u32, l: WideIn) -> WideOut {
     var out: WideOut;
-    let kind = l.b.w;
+    // b.w = kind + 4 (a cap past a) + 8 (a cap past b).
+    let kind = l.b.w % 4.0;
+    let caps = floor(l.b.w / 4.0);
+    let cap_a = caps % 2.0;
+    let cap_b = floor(caps / 2.0);
     let up = globals.up.xyz;
     var a = l.a.xyz;
     var b = l.b.xyz;
@@ -246,7 +206,6 @@ fn vs_wide(@builtin(vertex_index) vi: u32, l: WideIn) -> WideOut {
     var cb = globals.view_proj * vec4<f32>(b, 1.0);
     out.kind = kind;
     out.color = l.color_a;
-    out.world = a;
     out.across = 0.0;
     out.half_width = 0.0;
     // Behind the near plane (z < 0) at both ends: nothing; at one end: cut there.
@@ -266,47 +225,56 @@ fn vs_wide(@builtin(vertex_index) vi: u32, l: WideIn) -> WideOut {
     let len = length(d);
     let dir = select(vec2<f32>(1.0, 0.0), d / max(len, 1e-6), len > 1e-4);
     let nrm = vec2<f32>(-dir.y, dir.x);
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, -1.0), vec2<f32>(0.0, 1.0), vec2<f32>(1.0, -1.0),
-        vec2<f32>(1.0, -1.0), vec2<f32>(0.0, 1.0), vec2<f32>(1.0, 1.0),
-    );
-    let c = corners[vi];
+    // The quad's corners: 0 (a, −), 1 (a, +), 2 (b, −) | 3 (b, −), 4 (a, +),
+    // 5 (b, +), by arithmetic (a local array indexed at run time is slow on
+    // a software rasterizer's vertex path).
+    let on_b = vi == 2u || vi == 3u || vi == 5u;
+    let plus = vi == 1u || vi == 4u || vi == 5u;
+    let c = vec2<f32>(select(0.0, 1.0, on_b), select(-1.0, 1.0, plus));
     let at_b = c.x > 0.5;
     let clip = select(ca, cb, at_b);
     var hw = 0.5 * l.a.w;
     if (kind > 0.5) {
         hw = max(l.a.w * globals.camera_pos.w / max(clip.w, 1e-6), 0.5 * MIN_TUBE_PX);
     }
-    // One pixel beyond the edge for the coverage ramp; rods overlap at
-    // their joints by their half width, lines by half a pixel.
-    let ext = hw + 1.0;
-    let cap = select(0.5, hw, kind > 0.5);
+    // Half a pixel beyond the edge, where the coverage ramp ends (no
+    // wider: a software rasterizer pays for every fragment); rods overlap
+    // at their joints by their half width, lines by half a pixel.
+    let ext = hw + 0.5;
+    let cap = select(0.5, hw, kind > 0.5) * select(cap_a, cap_b, at_b);
     let s = select(sa, sb, at_b) + nrm * (c.y * ext) + dir * (select(-1.0, 1.0, at_b) * cap);
     out.clip = vec4<f32>(s / (0.5 * vp) * clip.w, clip.z, clip.w);
     out.across = c.y * ext;
     out.half_width = hw;
-    out.color = select(l.color_a, l.color_b, at_b);
-    out.world = select(a, b, at_b);
+    let c_end = select(l.color_a, l.color_b, at_b);
+    if (kind > 1.5) {
+        out.color = shadow_color(select(a, b, at_b));
+    } else if (kind > 0.5) {
+        out.color = vec4<f32>(to_linear(c_end.rgb), c_end.a);
+    } else {
+        // Flat: encoded once per vertex.
+        out.color = vec4<f32>(encode(to_linear(c_end.rgb)), c_end.a);
+    }
     return out;
 }
 
 @fragment
 fn fs_wide(in: WideOut) -> @location(0) vec4<f32> {
-    // In uniform control flow: the ground's colour needs derivatives.
-    let shade = shadowed(in.world);
     let cover = clamp(in.half_width + 0.5 - abs(in.across), 0.0, 1.0);
-    if (in.kind > 1.5) {
-        return vec4<f32>(encode(shade), cover);
+    if (in.kind < 0.5 || in.kind > 1.5) {
+        // A flat line or a shadow: its colour is final.
+        let alpha = in.color.a * cover;
+        if (alpha < 0.004) {
+            discard;
+        }
+        return vec4<f32>(in.color.rgb, alpha);
     }
-    var rgb = to_linear(in.color.rgb);
-    if (in.kind > 0.5) {
-        // A cylinder seen from the side: the surface faces the eye by
-        // √(1 − s²) at a fraction s of the half width from the centre.
-        let s = clamp(in.across / max(in.half_width, 1e-3), -1.0, 1.0);
-        let facing = sqrt(1.0 - s * s);
-        let ambient = globals.params.y;
-        rgb = rgb * (ambient + (1.0 - ambient) * (0.35 + 0.65 * facing));
-    }
+    // A rod seen from the side: the surface faces the eye by √(1 − s²) at
+    // a fraction s of the half width from the centre.
+    let s = clamp(in.across / max(in.half_width, 1e-3), -1.0, 1.0);
+    let facing = sqrt(1.0 - s * s);
+    let ambient = globals.params.y;
+    let rgb = in.color.rgb * (ambient + (1.0 - ambient) * (0.35 + 0.65 * facing));
     let alpha = in.color.a * cover;
     if (alpha < 0.004) {
         discard;

@@ -405,6 +405,52 @@ fn environment_edits_save_and_load_back_whole() {
     assert_eq!(back.environment, by_hand, "the keys a user would write");
 }
 
+/// The View section's picture toggles (SPEC §10) are what the frames use
+/// (`panel.view`), go into `[view]` on "save scenario" and come back on
+/// load; a file's `[view]` sets them.
+#[test]
+fn view_toggles_save_into_view_and_load_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("view.toml");
+    let sc = shipped(1);
+    let mut h = harness(&sc);
+    h.run();
+    assert!(h.state().0.view.shadows && h.state().0.view.vehicle_scale == 1.0);
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("shadows").click();
+    h.run();
+    h.get_by_label("3×").click();
+    h.run();
+    h.get_by_label("scale bar").click();
+    h.run();
+    let v = h.state().0.view.clone();
+    assert!(!v.shadows && !v.scale_bar && v.gizmo && v.vehicle_scale == 3.0);
+    h.state_mut().0.save_path = path.display().to_string();
+    h.get_by_label("save scenario").click();
+    h.run();
+    let (msg, err) = h.state().0.message.clone().unwrap();
+    assert!(!err, "{msg}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("[view]"), "{text}");
+    let back = Scenario::load(&path).unwrap();
+    assert_eq!(
+        back.view,
+        tetherquad::physics::scenario::ViewConfig {
+            shadows: false,
+            vehicle_scale: 3.0,
+            axes: true,
+            scale_bar: false,
+        }
+    );
+    // A file with another [view]: loading it sets the toggles.
+    let other = text.replace("vehicle_scale = 3.0", "vehicle_scale = 10.0");
+    let mut out = Vec::new();
+    h.state_mut().0.load(&other, "other.toml", &mut out);
+    assert_eq!(h.state().0.view.vehicle_scale, 10.0);
+    assert!(!h.state().0.view.shadows);
+}
+
 /// The saved TOML keeps the shipped files' layout: their tables in their
 /// order, every array on one line; and it loads back to the same file.
 #[test]

@@ -1,12 +1,13 @@
 //! The scene renderer: GPU buffers created once and grown only when a scene
-//! outgrows them, and six pipelines drawn in this order: the sky and the
-//! ground (one full-screen triangle, the grid anti-aliased per pixel), the
-//! shadows (meshes and rods flattened onto the ground), the lit meshes (one
-//! instanced draw per mesh kind), the tether's rods and the lines (quads in
-//! screen space with an anti-aliased edge, since a software adapter has no
-//! MSAA). The draw data itself is built in [`super::draw_data`].
+//! outgrows them, and six pipelines drawn in this order: the sky dome and
+//! the ground's mesh (colours per vertex: a pixel of background costs an
+//! interpolation, which a software rasterizer needs), the ground's grid,
+//! the shadows (meshes and rods flattened onto the ground), the lit meshes
+//! (one instanced draw per mesh kind), the tether's rods and the lines
+//! (quads in screen space with an anti-aliased edge, since a software
+//! adapter has no MSAA). The draw data itself is built in [`super::draw_data`].
 
-use super::draw_data::{DrawData, Instance, WideLine};
+use super::draw_data::{ColorVertex, DrawData, Instance, WideLine, linear};
 use super::mesh::{self, MeshData, Vertex};
 use super::scene::Scene;
 use bytemuck::{Pod, Zeroable};
@@ -107,6 +108,8 @@ pub struct SceneRenderer {
     tubes: GrowBuffer,
     tube_shadows: GrowBuffer,
     lines: GrowBuffer,
+    background: GrowBuffer,
+    grid: GrowBuffer,
     /// The last scene's draw data, kept so that its allocations are reused.
     data: DrawData,
     encode_srgb: bool,
@@ -161,6 +164,7 @@ impl SceneRenderer {
         let mesh_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let inst_attrs = wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4];
         let wide_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4, 3 => Float32x4];
+        let color_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let targets = [Some(wgpu::ColorTargetState {
             format,
             blend: Some(wgpu::BlendState::ALPHA_BLENDING),
@@ -201,6 +205,11 @@ impl SceneRenderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wide_attrs,
         })];
+        let color_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<ColorVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &color_attrs,
+        })];
         let pipeline = |label: &str,
                         vs: &str,
                         fs: &str,
@@ -231,17 +240,39 @@ impl SceneRenderer {
                 cache: None,
             })
         };
-        let background_pipeline = pipeline(
-            "background",
-            "vs_background",
-            "fs_background",
-            &[],
-            depth(false, false),
-        );
+        let background_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("background"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_background"),
+                compilation_options: Default::default(),
+                buffers: &color_buffers,
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(depth(false, false)),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_color"),
+                compilation_options: Default::default(),
+                // Opaque: no blending, a pixel is written, never read.
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
         let shadow_mesh_pipeline = pipeline(
             "mesh shadows",
             "vs_shadow_mesh",
-            "fs_shadow_mesh",
+            "fs_color",
             &mesh_buffers,
             depth(false, false),
         );
@@ -308,6 +339,12 @@ impl SceneRenderer {
             tubes: wide("tubes"),
             tube_shadows: wide("tube shadows"),
             lines: wide("lines"),
+            background: GrowBuffer::new(
+                device,
+                "background",
+                8192 * std::mem::size_of::<ColorVertex>() as u64,
+            ),
+            grid: wide("grid"),
             data: DrawData::default(),
             encode_srgb: !format.is_srgb(),
         }
@@ -346,7 +383,8 @@ impl SceneRenderer {
         scene: &Scene,
         size: [f32; 2],
     ) {
-        self.data.rebuild(scene);
+        let (w, h) = (size[0].max(1.0), size[1].max(1.0));
+        self.data.rebuild(scene, h);
         let up = scene.up.normalize_or(Vec3::Z);
         for (m, data) in self.meshes.iter_mut().zip(&self.data.instances) {
             m.instances.write(device, queue, data);
@@ -355,12 +393,13 @@ impl SceneRenderer {
         self.tube_shadows
             .write(device, queue, &self.data.tube_shadows);
         self.lines.write(device, queue, &self.data.lines);
+        self.background.write(device, queue, &self.data.background);
+        self.grid.write(device, queue, &self.data.grid);
 
         let light = (up * 1.0
             + (scene.camera.eye - scene.camera.target).normalize_or_zero() * 0.6
             + up.any_orthonormal_vector() * 0.4)
             .normalize();
-        let (w, h) = (size[0].max(1.0), size[1].max(1.0));
         let vp = Self::view_proj(scene, w / h);
         let (u, v) = up.any_orthonormal_pair();
         let (half, spacing, su, sv, grid) = match scene.ground {
@@ -383,10 +422,10 @@ impl SceneRenderer {
             ground_u: u.extend(spacing).into(),
             ground_w: v.extend(Scene::SHADOW).into(),
             shift: [su, sv, 0.0, 0.0],
-            sky_top: scene.background,
-            horizon: scene.horizon(),
-            ground: Scene::GROUND,
-            grid,
+            sky_top: linear(scene.background),
+            horizon: linear(scene.horizon()),
+            ground: linear(Scene::GROUND),
+            grid: linear(grid),
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
     }
@@ -394,8 +433,13 @@ impl SceneRenderer {
     /// Records the draws (after [`SceneRenderer::prepare`]).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.set_pipeline(&self.background_pipeline);
-        pass.draw(0..3, 0..1);
+        if self.background.len > 0 {
+            pass.set_pipeline(&self.background_pipeline);
+            pass.set_vertex_buffer(0, self.background.buffer.slice(..));
+            pass.draw(0..self.background.len, 0..1);
+        }
+        // The grid under the shadows, neither tested against depth.
+        Self::draw_wide(pass, &self.shadow_tube_pipeline, &self.grid);
         let casters = self.data.casters;
         if casters.iter().any(|&c| c > 0) {
             pass.set_pipeline(&self.shadow_mesh_pipeline);
