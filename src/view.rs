@@ -543,7 +543,9 @@ impl ScenarioView {
             let x = v(&s.x) - v(&s.anchor);
             marks.push(Mark {
                 at: 0.5 * (x + foot(x)),
-                text: format!("{:.2} m", x.dot(UP)),
+                // Rounded first, so that a vehicle on the ground reads 0.00,
+                // not −0.00.
+                text: format!("{:.2} m", (x.dot(UP) * 100.0).round() / 100.0 + 0.0),
                 color: grey,
             });
         }

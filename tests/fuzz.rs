@@ -8,8 +8,9 @@ use tetherquad::physics::sim::Simulation;
 
 /// Every shipped scenario, so that every section's keys get mutated: the
 /// environment's (`[environment]`, `[environment.wind]`, the drag keys,
-/// `[anchor]`, `[[anchor.harmonic]]`) through the last four.
-const BASES: [&str; 9] = [
+/// `[anchor]`, `[[anchor.harmonic]]`) through the four after Fig. 5 and the
+/// n = 100 bench, `[view]` (SPEC §10) through the last.
+const BASES: [&str; 10] = [
     include_str!("../assets/scenarios/fig2-taut-n1.toml"),
     include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
     include_str!("../assets/scenarios/fig4-taut-n5-T20.toml"),
@@ -19,6 +20,10 @@ const BASES: [&str; 9] = [
     include_str!("../assets/scenarios/wind-flexible-n5.toml"),
     include_str!("../assets/scenarios/truck-taut-n10.toml"),
     include_str!("../assets/scenarios/ship-flexible-n5.toml"),
+    concat!(
+        include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
+        "\n[view]\nshadows = false\nvehicle_scale = 3.0\naxes = true\nscale_bar = false\n"
+    ),
 ];
 
 /// The `key = value` lines of a file (comments and section headers are not
@@ -133,6 +138,12 @@ fn assert_fully_valid(s: &Scenario) -> Result<(), TestCaseError> {
         prop_assert!(finite_positive(h.period) && h.phase.is_finite());
         prop_assert!(h.amplitude.iter().all(|v| v.is_finite()));
     }
+    // The picture (SPEC §10): the vehicle's scale in [1, 50].
+    prop_assert!(
+        tetherquad::physics::scenario::ViewConfig::SCALE_RANGE.contains(&s.view.vehicle_scale),
+        "{}",
+        s.view.vehicle_scale
+    );
     // A controller that cannot be built (e.g. an LQR that fails) is an
     // error the front ends report; a panic here is a bug.
     if let Ok(c) = Controller::new(s.controller, m, &s.initial) {
