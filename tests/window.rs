@@ -47,23 +47,37 @@ fn window_under_xvfb_shows_the_view_and_the_panel() {
         .filter(|p| p[0] > 150 && p[1] > 150 && p[2] > 150)
         .count();
     assert!(bright > 500, "no panel text ({bright} bright pixels)");
-    // The 3D view: the scene background and the tether, whose tension colors
-    // (blue, green, red) are saturated where the grid is grey.
+    // The 3D view: the sky (between the zenith's colour, sRGB (23, 26, 33),
+    // and the horizon's, (54, 60, 72): bluish greys), the ground (a neutral
+    // grey, darker than the horizon's), and the tether, whose tension
+    // colours (blue, green, amber) are saturated where the grid is grey.
     let view: Vec<_> = (320..900)
         .flat_map(|x| (0..800).map(move |y| (x, y)))
         .map(|(x, y)| *img.get_pixel(x, y))
         .collect();
-    let bg = view
+    let sky = view
         .iter()
         .filter(|p| {
-            (p[0] as i32 - 23).abs() < 6
-                && (p[1] as i32 - 26).abs() < 6
-                && (p[2] as i32 - 33).abs() < 6
+            let c = [p[0] as i32, p[1] as i32, p[2] as i32];
+            (17..=60).contains(&c[0])
+                && (20..=66).contains(&c[1])
+                && (27..=78).contains(&c[2])
+                && c[2] > c[0] + 4
+        })
+        .count();
+    let ground = view
+        .iter()
+        .filter(|p| {
+            let (hi, lo) = (
+                p[0].max(p[1]).max(p[2]) as i32,
+                p[0].min(p[1]).min(p[2]) as i32,
+            );
+            hi - lo < 10 && (25..=80).contains(&hi)
         })
         .count();
     assert!(
-        bg > view.len() / 3,
-        "the 3D view's background is missing ({bg} of {})",
+        sky > view.len() / 20 && ground > view.len() / 10 && sky + ground > view.len() / 3,
+        "the 3D view's background is missing (sky {sky}, ground {ground} of {})",
         view.len()
     );
     let saturated = view
