@@ -6,12 +6,15 @@
 //! rests over it changes nothing there), when its cache does not
 //! hold it (the first frame, a resize, a moved edge), for a screenshot, and
 //! otherwise at
-//! [`PANEL_HZ`]: its numbers and curves are then at most 1/15 s old.
+//! [`PANEL_HZ`]: its numbers and curves are then at most 1/10 s old.
 
 use std::time::{Duration, Instant};
 
-/// How often an unused panel is drawn on a software rasterizer.
-pub const PANEL_HZ: f64 = 15.0;
+/// How often an unused panel is drawn on a software rasterizer: 10 Hz, a
+/// scope's refresh. At 15 Hz the panels' redraws took a third of a Fig. 3
+/// frame's time on lavapipe and the window fell behind `render`'s PNG rate
+/// (issue 21: 58 fps at 15 Hz, 69–78 at 10, against 60 PNGs a second).
+pub const PANEL_HZ: f64 = 10.0;
 
 /// What a frame's input says about the panels.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -3,8 +3,9 @@
 //! On a software rasterizer egui's pixels are what a frame pays for: the
 //! five plots (backgrounds, grids, curves, labels) cost lavapipe more than
 //! the 3D view and the rest of the UI together. A panel that nobody points
-//! at changes only with the data it shows, and 15 times a second is as
-//! often as an eye reads a curve or a number; in the frames between, the
+//! at changes only with the data it shows, and 10 times a second (a
+//! scope's refresh, [`crate::app::refresh::PANEL_HZ`]) is as often as an
+//! eye reads a curve or a number; in the frames between, the
 //! panel's last pixels are copied back in place (a copy, not a rasterized
 //! draw). The window decides when a panel is due ([`crate::app::refresh`]);
 //! this module draws it into its cache, copies it back, and sorts egui's
