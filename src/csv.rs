@@ -37,6 +37,32 @@ pub const EXTRA_COLUMNS: [&str; 14] = [
     "anchor_power",
 ];
 
+/// SPEC §8's columns, after [`EXTRA_COLUMNS`]: the tether's length and the
+/// winch (its reel speed, the tension where the tether leaves it, its
+/// power), the powers of the ground contact and of the axial dampers, and
+/// the force of the tether on the anchor; then `stretch{i}` per link
+/// ([`stretch_column`]). For the paper's rigid tether of fixed length,
+/// without a winch or a ground, as every run is today: `length` = L,
+/// `reel_speed` = `winch_power` = `ground_power` = `damping_power` = 0 and
+/// no stretch, while `winch_tension` (`G_0 · q_1`) and `anchor_force_*`
+/// (`G_0`) are the loads a ground station must hold.
+pub const TETHER_COLUMNS: [&str; 9] = [
+    "length",
+    "reel_speed",
+    "winch_tension",
+    "winch_power",
+    "ground_power",
+    "damping_power",
+    "anchor_force_x",
+    "anchor_force_y",
+    "anchor_force_z",
+];
+
+/// The column of link `i`'s stretch (1-based, m; 0 for a rigid link).
+pub fn stretch_column(i: usize) -> String {
+    format!("stretch{i}")
+}
+
 /// The column of coordinate `axis` (0, 1, 2: x, y, z) of the end point of
 /// link `i` (1-based): `link{i}_x` ….
 pub fn link_column(i: usize, axis: usize) -> String {
@@ -52,9 +78,13 @@ pub fn header(n: usize) -> String {
             h.push_str(&link_column(i, axis));
         }
     }
-    for c in EXTRA_COLUMNS {
+    for c in EXTRA_COLUMNS.iter().chain(&TETHER_COLUMNS) {
         h.push(',');
         h.push_str(c);
+    }
+    for i in 1..=n {
+        h.push(',');
+        h.push_str(&stretch_column(i));
     }
     h.push('\n');
     h
@@ -93,6 +123,21 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
     let (p, w) = (&s.anchor, &s.wind);
     out.extend([p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power]);
     out.extend([s.thrust_power, s.anchor_power]);
+    let f = &s.anchor_force;
+    // No winch, ground or dampers yet: their speed and powers are 0.
+    out.extend([
+        s.length,
+        0.0,
+        s.anchor_tension,
+        0.0,
+        0.0,
+        0.0,
+        f.x,
+        f.y,
+        f.z,
+    ]);
+    // Rigid links do not stretch.
+    out.extend(std::iter::repeat_n(0.0, s.link_ends.len()));
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an

@@ -761,6 +761,7 @@ fn the_readme_lists_every_csv_column() {
                 listed.extend((1..=3).flat_map(|r| (1..=3).map(move |c| format!("r{r}{c}"))))
             }
             ["link1_x", "linkN_z"] => listed.push("LINKS".to_string()),
+            ["stretch1", "stretchN"] => listed.push("STRETCH".to_string()),
             _ => listed.extend(names.iter().map(|n| n.to_string())),
         }
     }
@@ -770,6 +771,12 @@ fn the_readme_lists_every_csv_column() {
         .collect();
     header.push("LINKS".into());
     header.extend(tetherquad::csv::EXTRA_COLUMNS.iter().map(|c| c.to_string()));
+    header.extend(
+        tetherquad::csv::TETHER_COLUMNS
+            .iter()
+            .map(|c| c.to_string()),
+    );
+    header.push("STRETCH".into());
     assert_eq!(listed, header);
 }
 

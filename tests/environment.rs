@@ -110,8 +110,8 @@ fn a_still_environment_changes_no_bit_of_the_csv() {
         assert!(a == b, "{name}: the CSVs differ");
         // The environment columns are there, all zero.
         let header = a.lines().next().unwrap();
-        assert!(header.ends_with(
-            "anchor_x,anchor_y,anchor_z,wind_x,wind_y,wind_z,drag_power,thrust_power,anchor_power"
+        assert!(header.contains(
+            "anchor_x,anchor_y,anchor_z,wind_x,wind_y,wind_z,drag_power,thrust_power,anchor_power,length,"
         ));
         // Wind with nothing to drag changes the dynamics in no bit, and is
         // reported at the vehicle.
@@ -566,7 +566,8 @@ fn tether_drag_at_rest_in_uniform_wind_is_the_midpoint_formula() {
     assert!((loads.vehicle - E3 * (0.755 * (model.g - a))).norm() < 1e-12);
 }
 
-/// SPEC §6: `E(t) − E(0) = ∫ (thrust_power + drag_power + anchor_power) dt`
+/// SPEC §6 and §8: `E(t) − E(0) = ∫ (thrust_power + drag_power +
+/// anchor_power + winch_power + ground_power + damping_power) dt`
 /// from the CSV's own columns alone (trapezoid over every row), on a truck
 /// (the ground station does work on link 1), a heaving deck and in gusty
 /// wind: the worst gap over the run, against the total work done.
@@ -583,7 +584,16 @@ fn the_energy_balance_closes_from_the_csv_alone() {
         let table = csv::Table::parse(&csv_every(&text, 1)).unwrap();
         let col = |c: &str| table.column(c).unwrap();
         let (t, e) = (col("t"), col("energy"));
-        let powers = [col("thrust_power"), col("drag_power"), col("anchor_power")];
+        // SPEC §8's winch, ground and damper powers are 0 here (a rigid
+        // tether of fixed length in the air) and in the sum all the same.
+        let powers = [
+            col("thrust_power"),
+            col("drag_power"),
+            col("anchor_power"),
+            col("winch_power"),
+            col("ground_power"),
+            col("damping_power"),
+        ];
         let p = |r: &Vec<f64>| powers.iter().map(|&k| r[k]).sum::<f64>();
         let (mut work, mut moved, mut worst) = (0.0, 0.0f64, 0.0f64);
         let mut anchor_work = 0.0f64;

@@ -154,6 +154,14 @@ pub struct Sample {
     pub thrust_power: f64,
     /// Power of the ground station on link 1, `−G_0·ṗ0` (SPEC §6), W.
     pub anchor_power: f64,
+    /// The tether's length `L = Σ l_i`, m (SPEC §8; fixed: no winch yet).
+    pub length: f64,
+    /// The force of the tether on the anchor, `G_0` (inertial), N: what the
+    /// ground station (a winch) must hold.
+    pub anchor_force: V3,
+    /// The tension where the tether leaves the anchor, `G_0 · q_1`, N
+    /// (> 0: pulling).
+    pub anchor_tension: f64,
     /// The drag force on each link (empty without tether drag).
     pub link_drag: Vec<V3>,
 }
@@ -502,6 +510,9 @@ impl Simulation {
             drag_power: 0.0,
             thrust_power: 0.0,
             anchor_power: 0.0,
+            length: 0.0,
+            anchor_force: V3::zeros(),
+            anchor_tension: 0.0,
             link_drag: Vec::new(),
         };
         self.sample_into(&mut out);
@@ -570,6 +581,11 @@ impl Simulation {
         } else {
             0.0
         };
+        // The loads on the ground station (SPEC §8): G_0 is the force link
+        // 1 puts on the pivot.
+        out.length = self.model.tether_length();
+        out.anchor_force = self.accel.joint_force[0];
+        out.anchor_tension = out.anchor_force.dot(&s.q[0]);
         if self.env.wind.blows() || self.env.drags() {
             if !self.env_loads() {
                 // Wind, but nothing it acts on: still reported at the vehicle.

@@ -1,0 +1,142 @@
+//! The loads on the ground station (SPEC §8's columns for the paper's rigid
+//! tether of fixed length): `anchor_force_*` is the force of the tether on
+//! the anchor and `winch_tension` its tension there, checked against the
+//! momentum balance of the whole system computed from the CSV's own
+//! columns (second differences of the link ends and the vehicle, the
+//! thrust `u`, the weights): `Σ m a = Σ m g e3 + u − F_anchor`.
+
+use tetherquad::csv;
+use tetherquad::physics::run::run;
+use tetherquad::physics::scenario::Scenario;
+
+fn shipped(name: &str) -> String {
+    std::fs::read_to_string(format!(
+        "{}/assets/scenarios/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+/// `text` with `duration = secs`.
+fn lasting(text: &str, secs: f64) -> String {
+    text.lines()
+        .map(|l| {
+            if l.starts_with("duration") {
+                format!("duration = {secs:?}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn table_of(text: &str) -> (Scenario, csv::Table) {
+    let s = Scenario::from_toml(text).unwrap();
+    let mut out = csv::header(s.model.n());
+    run::<anyhow::Error>(&s, 1, |x| {
+        csv::row(x, &mut out);
+        Ok(())
+    })
+    .unwrap();
+    (s.clone(), csv::Table::parse(&out).unwrap())
+}
+
+/// The worst gap between `anchor_force` and the momentum balance over the
+/// rows, and the largest force (N).
+fn balance(text: &str) -> (f64, f64) {
+    let (s, t) = table_of(text);
+    let n = s.model.n();
+    let col = |c: &str| t.column(c).unwrap();
+    let g = s.model.g;
+    let (m, links) = (s.model.m, &s.model.link_mass);
+    let end = |r: &Vec<f64>, i: usize, k: usize| -> f64 {
+        if i == 0 {
+            r[col(["anchor_x", "anchor_y", "anchor_z"][k])]
+        } else {
+            r[col(&csv::link_column(i, k))]
+        }
+    };
+    let dt = t.rows[1][col("t")] - t.rows[0][col("t")];
+    let (mut worst, mut largest) = (0.0f64, 0.0f64);
+    for w in t.rows.windows(3) {
+        let (a, b, c) = (&w[0], &w[1], &w[2]);
+        for k in 0..3 {
+            let acc = |i: usize| (end(a, i, k) - 2.0 * end(b, i, k) + end(c, i, k)) / (dt * dt);
+            // Link i's centre is the middle of its ends; the vehicle is x_n.
+            let mut ma = m * acc(n);
+            for (i, mi) in links.iter().enumerate() {
+                ma += mi * 0.5 * (acc(i) + acc(i + 1));
+            }
+            let weight = if k == 2 {
+                (m + links.iter().sum::<f64>()) * g
+            } else {
+                0.0
+            };
+            let u = b[col(["ux", "uy", "uz"][k])];
+            let expected = weight + u - ma;
+            let got = b[col(["anchor_force_x", "anchor_force_y", "anchor_force_z"][k])];
+            worst = worst.max((got - expected).abs());
+            largest = largest.max(got.abs());
+        }
+        // The tension where the tether leaves the anchor: F · q_1.
+        let q1: Vec<f64> = (0..3).map(|k| end(b, 1, k) - end(b, 0, k)).collect();
+        let l1 = q1.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let f: Vec<f64> = ["anchor_force_x", "anchor_force_y", "anchor_force_z"]
+            .iter()
+            .map(|c| b[col(c)])
+            .collect();
+        let tension = (0..3).map(|k| f[k] * q1[k] / l1).sum::<f64>();
+        assert!((b[col("winch_tension")] - tension).abs() < 1e-9 * (1.0 + tension.abs()));
+        assert_eq!(b[col("length")], s.model.tether_length());
+    }
+    (worst, largest)
+}
+
+#[test]
+fn the_force_on_the_anchor_is_the_momentum_balance_of_the_system() {
+    // A fixed anchor (Fig. 3, taut; Fig. 5, a sagging chain) and an anchor
+    // that heaves 0.5 m every 2 s (its acceleration is in the link ends'
+    // second differences). Bounds about 10× the gaps measured (2.5e-3,
+    // 1.1e-3, 2.1e-3 N: the second differences' error, O(dt²) of the
+    // fourth derivative).
+    let heave = shipped("fig3-taut-n5-T10.toml")
+        + "\n[anchor]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 2.0\n";
+    for (name, text, bound) in [
+        ("fig3", shipped("fig3-taut-n5-T10.toml"), 2.5e-2),
+        ("fig5", shipped("fig5-flexible-n5.toml"), 1.2e-2),
+        ("fig3 on a heaving anchor", heave, 2e-2),
+    ] {
+        let (worst, largest) = balance(&lasting(&text, 2.0));
+        println!("{name}: worst gap {worst:.2e} N of forces up to {largest:.2} N");
+        assert!(largest > 1.0, "{name}: no load on the anchor ({largest} N)");
+        assert!(
+            worst < bound,
+            "{name}: the anchor's force is off by {worst} N"
+        );
+    }
+}
+
+/// The stretch of a rigid link is 0, the winch's speed and power, the
+/// ground's and the dampers' too: no winch, ground or elastic tether yet.
+#[test]
+fn a_rigid_tether_of_fixed_length_has_no_stretch_winch_or_ground_terms() {
+    let (s, t) = table_of(&lasting(&shipped("fig5-flexible-n5.toml"), 0.5));
+    let n = s.model.n();
+    let mut zero: Vec<String> = ["reel_speed", "winch_power", "ground_power", "damping_power"]
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    zero.extend((1..=n).map(csv::stretch_column));
+    for c in &zero {
+        let k = t.column(c).unwrap();
+        assert!(t.rows.iter().all(|r| r[k] == 0.0), "{c}");
+    }
+    // The header ends with them, in SPEC §8's order.
+    let header = csv::header(n);
+    let tail: Vec<&str> = header.trim_end().split(',').rev().take(9 + n).collect();
+    assert_eq!(
+        tail[n..].iter().rev().copied().collect::<Vec<_>>(),
+        csv::TETHER_COLUMNS
+    );
+}
