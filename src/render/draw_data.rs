@@ -623,4 +623,45 @@ mod tests {
         again.rebuild(&scene(), 540.0);
         assert_eq!(again, instances(&scene()));
     }
+
+    /// The background's colours against values worked out by hand: sRGB
+    /// 0.5 is 0.2140 in linear light (0.04 is 0.04/12.92, below the knee);
+    /// the sky is the horizon's colour at elevation 0 and the zenith's at
+    /// 1, halfway in between at e = 1/4 (√e); the ground is its own colour
+    /// at the origin, 0.35 darker at 2 `half`, the horizon's from 4 `half`.
+    #[test]
+    fn the_background_colours_are_the_formulas_by_hand() {
+        let l = linear([0.5, 0.04, 1.0, 0.3]);
+        assert!((l[0] - 0.21404).abs() < 1e-4, "{l:?}");
+        assert!((l[1] - 0.04 / 12.92).abs() < 1e-7 && l[2] == 1.0 && l[3] == 0.3);
+        let s = Scene::empty(Vec3::Z);
+        let (h, top) = (linear(s.horizon()), linear(s.background));
+        let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-6);
+        assert!(close(sky_color(&s, 0.0), [h[0], h[1], h[2]]));
+        assert!(close(sky_color(&s, -0.3), [h[0], h[1], h[2]]));
+        assert!(close(sky_color(&s, 1.0), [top[0], top[1], top[2]]));
+        let mid = [0, 1, 2].map(|k| 0.5 * (h[k] + top[k]));
+        assert!(close(sky_color(&s, 0.25), mid));
+        let g = linear(Scene::GROUND);
+        assert!(close(ground_color(&s, 2.0, 0.0), [g[0], g[1], g[2]]));
+        // At 2 half = 4: fully darkened (0.65), the fade into the horizon
+        // (from 1.2 half = 2.4 to 4 half = 8) at t = 1.6/5.6 = 0.2857 of
+        // its way, 3t² − 2t³ = 0.1983.
+        let t = 1.6f32 / 5.6;
+        let f = t * t * (3.0 - 2.0 * t);
+        assert!((f - 0.1983).abs() < 1e-4);
+        let at4 = [0, 1, 2].map(|k| g[k] * 0.65 * (1.0 - f) + h[k] * f);
+        assert!(
+            close(ground_color(&s, 2.0, 4.0), at4),
+            "{:?} {at4:?}",
+            ground_color(&s, 2.0, 4.0)
+        );
+        assert!(close(ground_color(&s, 2.0, 8.0), [h[0], h[1], h[2]]));
+        assert!(close(ground_color(&s, 2.0, 30.0), [h[0], h[1], h[2]]));
+        assert_eq!(
+            (smoothstep(1.0, 3.0, 0.0), smoothstep(1.0, 3.0, 2.0)),
+            (0.0, 0.5)
+        );
+        assert_eq!(smoothstep(1.0, 3.0, 5.0), 1.0);
+    }
 }
