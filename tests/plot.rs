@@ -106,6 +106,10 @@ fn a_constant_signal_is_drawn_where_expected() {
         ]);
         // anchor, wind, drag, thrust and anchor power (SPEC §6).
         line.extend(std::iter::repeat_n("0".to_string(), 9));
+        // SPEC §8: length 1 m, then reel speed, winch tension, the three
+        // powers, the anchor force and link 1's stretch, all 0.
+        line.push("1".into());
+        line.extend(std::iter::repeat_n("0".to_string(), 9));
         csv.push_str(&line.join(","));
         csv.push('\n');
     }
