@@ -18,6 +18,7 @@ pub mod status;
 mod supervise;
 pub mod timeline;
 pub mod view_input;
+mod view_section;
 pub mod widgets;
 pub mod window;
 

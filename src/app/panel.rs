@@ -8,7 +8,6 @@ use super::physics_thread::{Command, Rate, Snapshot};
 pub use super::widgets::{
     NumberSlider, bounded, button, checkbox, choice, number_drag, number_slider, tipped,
 };
-use crate::physics::scenario::ViewConfig;
 use crate::physics::scenario::{
     AttitudeSection, ControllerSection, FlexibleSection, OpenLoopSection, Scenario, ScenarioFile,
     TautSection,
@@ -329,16 +328,7 @@ impl Panel {
                 self.file = s.file.clone();
                 self.baseline = s.file.clone();
                 self.applied = s.file.controller.clone();
-                // The file's [view]; the toggles it has no key for stay.
-                let keep = self.view.clone();
-                self.view = ViewOptions {
-                    show_axes: keep.show_axes,
-                    show_path: keep.show_path,
-                    show_trail: keep.show_trail,
-                    show_thrust: keep.show_thrust,
-                    show_drag: keep.show_drag,
-                    ..ViewOptions::from_config(&s.view)
-                };
+                self.view_loaded(&s.view);
                 self.last_good = self.applied.clone();
                 self.message = Some((format!("loaded {origin}"), false));
                 self.controller_sent += 1;
@@ -383,35 +373,7 @@ impl Panel {
                 .show(ui, |ui| self.environment_ui(ui, &mut out));
             egui::CollapsingHeader::new("View")
                 .default_open(false)
-                .show(ui, |ui| {
-                    checkbox(ui, &mut self.follow, "follow the quadrotor");
-                    checkbox(ui, &mut self.view.show_axes, "body axes");
-                    checkbox(ui, &mut self.view.show_path, "desired path");
-                    checkbox(ui, &mut self.view.show_trail, "trail");
-                    checkbox(ui, &mut self.view.show_thrust, "thrust arrow");
-                    checkbox(ui, &mut self.view.shadows, "shadows");
-                    checkbox(ui, &mut self.view.gizmo, "axes gizmo");
-                    checkbox(ui, &mut self.view.scale_bar, "scale bar");
-                    ui.horizontal(|ui| {
-                        tipped(ui.label("vehicle size"), "vehicle size");
-                        for (k, label) in [(1.0, "1×"), (3.0, "3×"), (10.0, "10×")] {
-                            if choice(ui, self.view.vehicle_scale == k, label).clicked() {
-                                self.view.vehicle_scale = k;
-                            }
-                        }
-                        let s = self.view.vehicle_scale;
-                        if ![1.0, 3.0, 10.0].contains(&s) {
-                            ui.label(format!("{s}× (from the file)"));
-                        }
-                    });
-                    checkbox(ui, &mut self.show_legend, "tension colour bar");
-                    ui.add(
-                        number_slider(&mut self.plot_window, 10.0..=60.0).text("plot window, s"),
-                    );
-                    if button(ui, "reset view").clicked() {
-                        out.push(Action::ResetView);
-                    }
-                });
+                .show(ui, |ui| self.view_ui(ui, &mut out));
         });
         self.help_ui(ui.ctx());
         out
@@ -609,10 +571,7 @@ impl Panel {
         if self.validated().is_none() {
             return;
         }
-        // The view as shown goes into [view] (none when all default).
-        let mut view = ViewConfig::default();
-        self.view.store(&mut view);
-        self.file.view = view.section();
+        self.file.view = self.view_section();
         let text = Scenario::to_toml(&self.file);
         let path = PathBuf::from(self.save_path.trim());
         let res = crate::io::AtomicFile::create(&path).and_then(|mut f| {
