@@ -475,10 +475,11 @@ pub fn dense_omega_dot_loaded(
         };
         rhs.fixed_rows_mut::<3>(3 * i).copy_from(&r);
     }
-    let qdd = mm
-        .lu()
-        .solve(&rhs)
-        .unwrap_or_else(|| DVector::from_element(3 * n, f64::NAN));
+    // The mass matrix is positive definite: a failed solve is NaN, never a
+    // panic.
+    let Some(qdd) = mm.lu().solve(&rhs) else {
+        return vec![V3::repeat(f64::NAN); n];
+    };
     (0..n)
         .map(|i| q[i].cross(&qdd.fixed_rows::<3>(3 * i).into_owned()))
         .collect()
