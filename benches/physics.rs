@@ -143,6 +143,7 @@ fn windy(n: usize) -> Simulation {
             }],
             ..Anchor::default()
         },
+        ground: None,
     });
     s
 }

@@ -42,9 +42,9 @@ pub const EXTRA_COLUMNS: [&str; 14] = [
 /// power), the powers of the ground contact and of the axial dampers, and
 /// the force of the tether on the anchor; then `stretch{i}` per link
 /// ([`stretch_column`]). For the paper's rigid tether of fixed length,
-/// without a winch or a ground, as every run is today: `length` = L,
-/// `reel_speed` = `winch_power` = `ground_power` = `damping_power` = 0 and
-/// no stretch, while `winch_tension` (`G_0 · q_1`) and `anchor_force_*`
+/// without a winch, as every run is today: `length` = L, `reel_speed` =
+/// `winch_power` = `damping_power` = 0 and no stretch; `ground_power` is
+/// the `[ground]`'s contact power (0 without one); and `winch_tension` (`G_0 · q_1`) and `anchor_force_*`
 /// (`G_0`) are the loads a ground station must hold.
 pub const TETHER_COLUMNS: [&str; 9] = [
     "length",
@@ -124,13 +124,13 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
     out.extend([p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power]);
     out.extend([s.thrust_power, s.anchor_power]);
     let f = &s.anchor_force;
-    // No winch, ground or dampers yet: their speed and powers are 0.
+    // No winch or dampers yet: their speed and powers are 0.
     out.extend([
         s.length,
         0.0,
         s.anchor_tension,
         0.0,
-        0.0,
+        s.ground_power,
         0.0,
         f.x,
         f.y,

@@ -64,6 +64,7 @@ fn uniform_wind(rho: f64, cd: f64, d: f64, cda: f64, wind: V3) -> Environment {
         tether_cd: cd,
         vehicle_drag_area: cda,
         anchor: Anchor::default(),
+        ground: None,
     }
 }
 

@@ -9,7 +9,8 @@ use tetherquad::physics::sim::Simulation;
 /// Every shipped scenario, so that every section's keys get mutated: the
 /// environment's (`[environment]`, `[environment.wind]`, the drag keys,
 /// `[anchor]`, `[[anchor.harmonic]]`) through the four after Fig. 5 and the
-/// n = 100 bench, `[view]` (SPEC §10) through the last.
+/// n = 100 bench, `[ground]` (SPEC §8) and `[view]` (SPEC §10) through the
+/// last.
 const BASES: [&str; 10] = [
     include_str!("../assets/scenarios/fig2-taut-n1.toml"),
     include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
@@ -22,6 +23,7 @@ const BASES: [&str; 10] = [
     include_str!("../assets/scenarios/ship-flexible-n5.toml"),
     concat!(
         include_str!("../assets/scenarios/fig3-taut-n5-T10.toml"),
+        "\n[ground]\nheight = 0.0\nstiffness = 2000.0\ndamping = 20.0\nfriction = 0.5\n",
         "\n[view]\nshadows = false\nvehicle_scale = 3.0\naxes = true\nscale_bar = false\n"
     ),
 ];
@@ -137,6 +139,13 @@ fn assert_fully_valid(s: &Scenario) -> Result<(), TestCaseError> {
     for h in &a.harmonics {
         prop_assert!(finite_positive(h.period) && h.phase.is_finite());
         prop_assert!(h.amplitude.iter().all(|v| v.is_finite()));
+    }
+    // The ground (SPEC §8): a finite height, a positive stiffness, damping
+    // and friction ≥ 0.
+    if let Some(g) = &env.ground {
+        prop_assert!(g.height.is_finite() && finite_positive(g.stiffness));
+        prop_assert!(g.damping.is_finite() && g.damping >= 0.0);
+        prop_assert!(g.friction.is_finite() && g.friction >= 0.0);
     }
     // The picture (SPEC §10): the vehicle's scale in [1, 50].
     prop_assert!(

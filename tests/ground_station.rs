@@ -140,3 +140,132 @@ fn a_rigid_tether_of_fixed_length_has_no_stretch_winch_or_ground_terms() {
         csv::TETHER_COLUMNS
     );
 }
+
+/// One rod of 5 m on a ground through the anchor, no control (f = 0):
+/// `extra` goes into `[ground]`, `omega` is the rod's initial rate.
+fn on_the_ground(extra: &str, omega: [f64; 3], secs: f64) -> String {
+    format!(
+        "[quadrotor]\nmass = 0.755\ninertia = [0.0043, 0.0043, 0.0103]\n\
+         [tether]\nlinks = 1\nmass = 0.3\nlength = 5.0\n\
+         [initial]\ndirections = [[1.0, 0.0, 0.0]]\nangular_velocities = [{omega:?}]\n\
+         [controller]\nmode = \"none\"\n\
+         [simulation]\ndt = 0.001\nduration = {secs:?}\n\
+         [ground]\n{extra}\n"
+    )
+}
+
+/// `E(t) − E(0) − ∫ Σ powers dt` at the last row against `∫ |Σ powers| dt`
+/// (trapezoid over every row), and the last row.
+fn energy_gap(t: &csv::Table) -> (f64, f64, Vec<f64>) {
+    let col = |c: &str| t.column(c).unwrap();
+    let powers: Vec<usize> = [
+        "thrust_power",
+        "drag_power",
+        "anchor_power",
+        "winch_power",
+        "ground_power",
+        "damping_power",
+    ]
+    .iter()
+    .map(|c| col(c))
+    .collect();
+    let p = |r: &Vec<f64>| powers.iter().map(|&k| r[k]).sum::<f64>();
+    let (mut work, mut moved) = (0.0, 0.0);
+    for w in t.rows.windows(2) {
+        let h = w[1][col("t")] - w[0][col("t")];
+        work += 0.5 * h * (p(&w[0]) + p(&w[1]));
+        moved += 0.5 * h * (p(&w[0]).abs() + p(&w[1]).abs());
+    }
+    let last = t.rows.last().unwrap().clone();
+    let change = last[col("energy")] - t.rows[0][col("energy")];
+    ((change - work).abs(), moved, last)
+}
+
+/// SPEC §8's ground, by a static balance done by hand: a horizontal rod
+/// lying on it comes to rest with the vehicle's end pushed `N / k` into the
+/// ground, where `N = (m + m_1/2) g` (moments about the pivot: the rod's
+/// weight acts at its middle), and the anchor holds the other `m_1 g / 2`;
+/// the energy the ground's damper takes is `ground_power`'s.
+#[test]
+fn a_rod_on_the_ground_rests_on_it_as_a_static_balance_says() {
+    let text = on_the_ground("", [0.0, 0.0, 0.0], 4.0);
+    let (s, t) = table_of(&text);
+    let g = s.model.g;
+    let k = tetherquad::physics::scenario::DEFAULT_GROUND.stiffness;
+    let col = |c: &str| t.column(c).unwrap();
+    let (gap, moved, last) = energy_gap(&t);
+    let normal = (0.755 + 0.15) * g;
+    let depth = last[col("z")];
+    assert!(
+        (depth - normal / k).abs() < 1e-6 * normal / k + 1e-12,
+        "the vehicle rests {depth} m into the ground, {} by hand",
+        normal / k
+    );
+    let fz = last[col("anchor_force_z")];
+    assert!(
+        (fz - 0.15 * g).abs() < 1e-6,
+        "the anchor holds {fz} N, {} by hand",
+        0.15 * g
+    );
+    assert!(last[col("vz")].abs() < 1e-9 && last[col("ground_power")].abs() < 1e-9);
+    // It fell 4.4 mm onto a damped spring: the damper took the energy.
+    assert!(moved > 1e-3, "∫|P| dt = {moved}");
+    // 1.7e-6 of the work measured (RK4 across the contact's onset, the
+    // trapezoid over 1 ms rows): a bound 10× that.
+    assert!(
+        gap < 2e-5 * moved,
+        "the energy balance is off by {gap} J of {moved}"
+    );
+}
+
+/// Coulomb friction stops a rod swept over the ground at 1 rad/s (μ N ≈
+/// 4.4 N at its far end against an inertia of 21 kg m² about the pivot:
+/// about a second); without friction it keeps turning. Either way the
+/// energy balance closes with `ground_power`.
+#[test]
+fn friction_stops_a_rod_swept_over_the_ground() {
+    let speed = |text: &str| {
+        let (_, t) = table_of(text);
+        let (gap, moved, last) = energy_gap(&t);
+        let col = |c: &str| t.column(c).unwrap();
+        let v = (last[col("vx")].powi(2) + last[col("vy")].powi(2)).sqrt();
+        (v, gap, moved)
+    };
+    let (stopped, gap, moved) = speed(&on_the_ground("friction = 0.5", [0.0, 0.0, 1.0], 3.0));
+    println!("friction: {stopped:.2e} m/s at 3 s, gap {gap:.2e} J of {moved:.3} J");
+    assert!(stopped < 1e-3, "the vehicle still slides at {stopped} m/s");
+    assert!(moved > 5.0, "friction took {moved} J");
+    assert!(
+        // 4.1e-6 of the work measured: a bound 10× that.
+        gap < 4e-5 * moved,
+        "the energy balance is off by {gap} J of {moved}"
+    );
+    let (sliding, gap, moved) = speed(&on_the_ground("friction = 0.0", [0.0, 0.0, 1.0], 3.0));
+    println!("no friction: {sliding:.4} m/s at 3 s, gap {gap:.2e} J of {moved:.3} J");
+    assert!(
+        (sliding - 5.0).abs() < 0.05,
+        "without friction it slides at {sliding} m/s, not 5"
+    );
+    assert!(
+        // 1.7e-6 of the work measured: a bound 10× that.
+        gap < 2e-5 * moved,
+        "the energy balance is off by {gap} J of {moved}"
+    );
+}
+
+/// `[ground]` is validated like the rest: one line naming the key.
+#[test]
+fn bad_ground_keys_are_one_line_errors_naming_the_key() {
+    for (line, key) in [
+        ("stiffness = 0.0", "[ground] stiffness"),
+        ("damping = -1.0", "[ground] damping"),
+        ("friction = nan", "[ground] friction"),
+        ("height = inf", "[ground] height"),
+        ("stifness = 3.0", "stifness"),
+    ] {
+        let e = Scenario::from_toml(&on_the_ground(line, [0.0; 3], 1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key) && !e.contains('\n'), "{line}: {e}");
+    }
+}

@@ -333,8 +333,51 @@ impl Wind {
     }
 }
 
-/// Everything of SPEC §6. The default is the paper's world: still air, no
-/// drag, a fixed anchor at the origin.
+/// `[ground]` (SPEC §8): a horizontal plane `height` above the anchor's
+/// mean position ([`Anchor::datum`]: a fixed datum, so a heaving deck's
+/// ground is the sea, not the deck), pushing back on the tether's joints
+/// and the vehicle that go below it with a spring-damper, and holding them
+/// with regularized Coulomb friction. Contact is at the nodes (the joints
+/// and the vehicle), not along the links: a link's mass is at its two
+/// ends for the contact as it is for the joint forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ground {
+    /// m, along −e3 from the anchor's mean position.
+    pub height: f64,
+    /// N/m per metre of tether at a joint (half of each adjacent link),
+    /// and N/m at the vehicle.
+    pub stiffness: f64,
+    /// N s/m, per metre of tether as `stiffness`.
+    pub damping: f64,
+    /// Coulomb coefficient μ.
+    pub friction: f64,
+}
+
+impl Ground {
+    /// The speed below which Coulomb friction is regularized (linear in
+    /// the slip), m/s: friction is continuous and the step stays explicit.
+    pub const SLIP: f64 = 0.01;
+
+    /// The contact force on a node at `x` moving at `v` (inertial) over the
+    /// ground at `z = z_ground` (e3 down), for a node standing for `share`
+    /// metres of tether (1 for the vehicle): the normal force
+    /// `max(0, share (k δ + c ż))` with δ the depth below the ground, and
+    /// friction `−μ N v_t / √(|v_t|² + SLIP²)`; zero above the ground.
+    pub fn contact(&self, z_ground: f64, x: &V3, v: &V3, share: f64) -> V3 {
+        let depth = x.z - z_ground;
+        if depth <= 0.0 {
+            return V3::zeros();
+        }
+        let normal = (share * (self.stiffness * depth + self.damping * v.z)).max(0.0);
+        let slip = V3::new(v.x, v.y, 0.0);
+        let friction = slip
+            * (-self.friction * normal / (slip.norm_squared() + Self::SLIP * Self::SLIP).sqrt());
+        friction - E3 * normal
+    }
+}
+
+/// Everything of SPEC §6, and the ground of §8. The default is the paper's
+/// world: still air, no drag, a fixed anchor at the origin, no ground.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Environment {
     pub air_density: f64,
@@ -345,6 +388,8 @@ pub struct Environment {
     /// `C_d A` of the vehicle, m².
     pub vehicle_drag_area: f64,
     pub anchor: Anchor,
+    /// SPEC §8's ground (`None`: the tether and the vehicle fly through).
+    pub ground: Option<Ground>,
 }
 
 /// What [`Environment::loads`] found at one instant.
@@ -355,6 +400,9 @@ pub struct EnvironmentSample {
     pub wind_at_vehicle: V3,
     /// Power of all drag forces, W.
     pub drag_power: f64,
+    /// Power of the ground's contact forces, W (≤ 0 but for the spring's
+    /// return of what it stored).
+    pub ground_power: f64,
 }
 
 /// The drag on one link: its resultant, the moment vector `P` of
@@ -427,7 +475,12 @@ impl Environment {
     /// bit-identical to one without an environment, since nothing here is
     /// evaluated. Wind without anything to drag changes nothing either.
     pub fn is_still(&self) -> bool {
-        !self.drags() && !self.anchor.moves()
+        !self.drags() && !self.anchor.moves() && self.ground.is_none()
+    }
+
+    /// Where the ground is at `t` (`z`, e3 down), if there is one.
+    pub fn ground_z(&self, t: f64) -> Option<f64> {
+        self.ground.map(|g| self.anchor.datum(t).z - g.height)
     }
 
     /// The wind at the inertial point `x` at `t`, its height measured from
@@ -458,9 +511,12 @@ impl Environment {
         *loads = LinkLoads::weights(model, &g);
         let (cl, cv) = (self.tether_drag(), self.vehicle_drag());
         let mut power = 0.0;
+        let (ground, z_ground) = (self.ground, self.ground_z(t).unwrap_or(0.0));
+        let mut ground_power = 0.0;
+        let n = s.n();
         // Inertial position and velocity of the lower joint of link i.
         let (mut x, mut v) = (anchor.p, anchor.v);
-        for i in 0..s.n() {
+        for i in 0..n {
             let (q, l) = (s.q[i], model.link_len[i]);
             let qdot = s.omega[i].cross(&q);
             if cl > 0.0 {
@@ -471,6 +527,19 @@ impl Environment {
             }
             x += q * l;
             v += qdot * l;
+            if let Some(g) = &ground {
+                // At link i's far end (s = 1 in its moment), or on the vehicle.
+                if i + 1 < n {
+                    let f = g.contact(z_ground, &x, &v, 0.5 * (l + model.link_len[i + 1]));
+                    loads.force[i] += f;
+                    loads.moment[i] += f;
+                    ground_power += f.dot(&v);
+                } else {
+                    let f = g.contact(z_ground, &x, &v, 1.0);
+                    loads.vehicle += f;
+                    ground_power += f.dot(&v);
+                }
+            }
         }
         let wind_at_vehicle = self.wind_at(&x, t);
         if cv > 0.0 {
@@ -483,6 +552,7 @@ impl Environment {
             anchor,
             wind_at_vehicle,
             drag_power: power,
+            ground_power,
         }
     }
 }

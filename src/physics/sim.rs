@@ -156,6 +156,9 @@ pub struct Sample {
     pub anchor_power: f64,
     /// The tether's length `L = Σ l_i`, m (SPEC §8; fixed: no winch yet).
     pub length: f64,
+    /// Power of the ground's contact forces on the tether and the vehicle
+    /// (SPEC §8), W.
+    pub ground_power: f64,
     /// The force of the tether on the anchor, `G_0` (inertial), N: what the
     /// ground station (a winch) must hold.
     pub anchor_force: V3,
@@ -286,7 +289,7 @@ impl Simulation {
     /// that accelerates (an anchor at constant velocity is a Galilean frame:
     /// the plain sweep, only the positions are offset).
     fn env_loads(&self) -> bool {
-        self.env.drags() || self.env.anchor.accelerates()
+        self.env.drags() || self.env.anchor.accelerates() || self.env.ground.is_some()
     }
 
     /// Steps at `dt` from now on (the window's step control); time goes on
@@ -350,7 +353,10 @@ impl Simulation {
                 self.loads.vehicle += f;
             }
         }
-        (true, self.pull.is_none() && !self.env.drags())
+        // The controllers know the apparent weights, not drag, a pull or the
+        // ground's contact.
+        let known = self.pull.is_none() && !self.env.drags() && self.env.ground.is_none();
+        (true, known)
     }
 
     fn disturbance_at(&self, t: f64) -> V3 {
@@ -511,6 +517,7 @@ impl Simulation {
             thrust_power: 0.0,
             anchor_power: 0.0,
             length: 0.0,
+            ground_power: 0.0,
             anchor_force: V3::zeros(),
             anchor_tension: 0.0,
             link_drag: Vec::new(),
@@ -586,6 +593,11 @@ impl Simulation {
         out.length = self.model.tether_length();
         out.anchor_force = self.accel.joint_force[0];
         out.anchor_tension = out.anchor_force.dot(&s.q[0]);
+        out.ground_power = if self.env.ground.is_some() {
+            self.env_now.ground_power
+        } else {
+            0.0
+        };
         if self.env.wind.blows() || self.env.drags() {
             if !self.env_loads() {
                 // Wind, but nothing it acts on: still reported at the vehicle.

@@ -3,7 +3,7 @@
 //! defaults and their validation into an [`Environment`].
 
 use super::{ScenarioError, ScenarioFile, err, finite3, positive, unit3};
-use crate::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
+use crate::physics::environment::{Anchor, AnchorHarmonic, Environment, Ground, Gusts, Wind};
 use crate::physics::so3::V3;
 use serde::{Deserialize, Serialize};
 
@@ -42,6 +42,29 @@ pub struct WindSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<i64>,
 }
+
+/// `[ground]` (SPEC §8): every key optional.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+}
+
+/// SPEC §8's defaults: a ground 2e3 N/m per metre of tether, 20 N s/m,
+/// μ = 0.5, through the anchor's mean position.
+pub const DEFAULT_GROUND: Ground = Ground {
+    height: 0.0,
+    stiffness: 2.0e3,
+    damping: 20.0,
+    friction: 0.5,
+};
 
 /// `[anchor]` (SPEC §6; `acceleration` is an extension).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -114,6 +137,7 @@ pub(super) fn environment(file: &ScenarioFile, height: f64) -> Result<Environmen
         .unwrap_or(DEFAULT_AIR_DENSITY);
     let wind = wind(&section.wind.unwrap_or_default(), height)?;
     let anchor = anchor(&file.anchor.clone().unwrap_or_default())?;
+    let ground = file.ground.as_ref().map(ground).transpose()?;
     Ok(Environment {
         air_density,
         wind,
@@ -121,6 +145,38 @@ pub(super) fn environment(file: &ScenarioFile, height: f64) -> Result<Environmen
         tether_cd: cd,
         vehicle_drag_area: drag_area,
         anchor,
+        ground,
+    })
+}
+
+/// `[ground]`: a finite height, a positive stiffness, damping and friction
+/// ≥ 0.
+fn ground(g: &GroundSection) -> Result<Ground, ScenarioError> {
+    let d = DEFAULT_GROUND;
+    let height = match g.height {
+        Some(h) if !h.is_finite() => {
+            return err("[ground] height", format!("must be finite, got {h}"));
+        }
+        Some(h) => h,
+        None => d.height,
+    };
+    Ok(Ground {
+        height,
+        stiffness: g
+            .stiffness
+            .map(|v| positive("[ground] stiffness", v))
+            .transpose()?
+            .unwrap_or(d.stiffness),
+        damping: g
+            .damping
+            .map(|v| non_negative("[ground] damping", v))
+            .transpose()?
+            .unwrap_or(d.damping),
+        friction: g
+            .friction
+            .map(|v| non_negative("[ground] friction", v))
+            .transpose()?
+            .unwrap_or(d.friction),
     })
 }
 

@@ -29,8 +29,9 @@ mod environment;
 use environment::environment;
 mod view;
 pub use environment::{
-    AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GUST_INTENSITY, DEFAULT_GUST_LENGTH,
-    DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection, HarmonicSection, WindSection,
+    AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GROUND, DEFAULT_GUST_INTENSITY,
+    DEFAULT_GUST_LENGTH, DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection,
+    GroundSection, HarmonicSection, WindSection,
 };
 pub use view::{ViewConfig, ViewSection};
 
@@ -53,6 +54,8 @@ pub struct ScenarioFile {
     pub environment: Option<EnvironmentSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor: Option<AnchorSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<ViewSection>,
 }
