@@ -561,6 +561,27 @@ impl Environment {
 mod tests {
     use super::*;
 
+    /// The datum (the anchor's mean position, where heights and the ground
+    /// are measured from) is `v t + a t²/2` by hand, and `p0` is the datum
+    /// plus the harmonics.
+    #[test]
+    fn the_datum_is_the_mean_motion_and_p0_adds_the_harmonics() {
+        let a = Anchor {
+            velocity: V3::new(3.0, 0.0, -0.5),
+            acceleration: V3::new(0.2, -0.4, 0.1),
+            harmonics: vec![AnchorHarmonic {
+                amplitude: V3::new(0.0, 0.0, 0.5),
+                period: 8.0,
+                phase: 0.0,
+            }],
+        };
+        // (3·2 + 0.2·2, −0.4·2, −0.5·2 + 0.1·2) at t = 2 s.
+        assert!((a.datum(2.0) - V3::new(6.4, -0.8, -0.8)).norm() < 1e-12);
+        // 0.5 sin(2π·2/8) = 0.5 along e3.
+        let p = a.at(2.0).p;
+        assert!((p - V3::new(6.4, -0.8, -0.3)).norm() < 1e-12, "{p}");
+    }
+
     #[test]
     fn gauss_integrates_quintics_exactly() {
         let exact = |p: i32| 1.0 / (p + 1) as f64;
