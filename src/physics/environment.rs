@@ -561,6 +561,48 @@ impl Environment {
 mod tests {
     use super::*;
 
+    /// SplitMix64's published stream (Rosetta Code's task, seed 1234567),
+    /// so that a seed's gusts are the same in every version.
+    #[test]
+    fn splitmix64_gives_its_published_stream() {
+        let mut r = SplitMix64(1_234_567);
+        let got: Vec<u64> = (0..5).map(|_| r.next_u64()).collect();
+        assert_eq!(
+            got,
+            [
+                6457827717110365317,
+                3203168211198807973,
+                9817491932198370423,
+                4593380528125082431,
+                16408922859458223821
+            ]
+        );
+    }
+
+    /// Two gust fields are equal when their parameters and harmonics are,
+    /// whatever their caches hold; a difference in any one field tells
+    /// them apart.
+    #[test]
+    fn gust_fields_compare_by_their_parameters_not_their_caches() {
+        let mean = V3::new(8.0, 0.0, 0.0);
+        let a = Gusts::dryden(1.5, 50.0, &mean, 8.0, 7);
+        let mut b = a.clone();
+        assert_eq!(a, b);
+        let _ = b.at(0.3);
+        assert_eq!(a, b, "an evaluation changed the equality");
+        let differs = |f: &dyn Fn(&mut Gusts)| {
+            let mut c = a.clone();
+            f(&mut c);
+            a != c
+        };
+        assert!(differs(&|g| g.sigma *= 2.0));
+        assert!(differs(&|g| g.length_scale *= 2.0));
+        assert!(differs(&|g| g.speed *= 2.0));
+        assert!(differs(&|g| g.components[1][0].amplitude *= 2.0));
+        assert!(differs(&|g| g.axes[0] = -g.axes[0]));
+        assert_ne!(a, Gusts::dryden(1.5, 50.0, &mean, 8.0, 8), "another seed");
+    }
+
     /// The datum (the anchor's mean position, where heights and the ground
     /// are measured from) is `v t + a t²/2` by hand, and `p0` is the datum
     /// plus the harmonics.
