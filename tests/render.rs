@@ -18,9 +18,14 @@ const W: u32 = 200;
 const H: u32 = 150;
 
 fn offscreen() -> Offscreen {
+    sized(W, H)
+}
+
+/// A `w × h` software renderer with MSAA.
+fn sized(w: u32, h: u32) -> Offscreen {
     Offscreen::new(OffscreenOptions {
-        width: W,
-        height: H,
+        width: w,
+        height: h,
         prefer_software: true,
         msaa: tetherquad::render::gpu::Msaa::On,
     })
@@ -77,14 +82,7 @@ fn frame_sized(
 ) -> (Frame, Scene) {
     let opts = ViewOptions::bare();
     let scene = view.scene(sample, &Trail::new(2), 0.0, &opts, camera);
-    let mut r = Offscreen::new(OffscreenOptions {
-        width: w,
-        height: h,
-        prefer_software: true,
-        msaa: tetherquad::render::gpu::Msaa::On,
-    })
-    .expect("a software adapter (mesa-vulkan-drivers or Mesa's EGL) must be installed");
-    (r.render(&scene, None).unwrap(), scene)
+    (sized(w, h).render(&scene, None).unwrap(), scene)
 }
 
 /// `scene` with nothing in it but its sky and ground, rendered.
@@ -93,14 +91,7 @@ fn background_of(scene: &Scene, w: u32, h: u32) -> Frame {
     empty.camera = scene.camera;
     empty.ground = scene.ground;
     empty.background = scene.background;
-    let mut r = Offscreen::new(OffscreenOptions {
-        width: w,
-        height: h,
-        prefer_software: true,
-        msaa: tetherquad::render::gpu::Msaa::On,
-    })
-    .unwrap();
-    r.render(&empty, None).unwrap()
+    sized(w, h).render(&empty, None).unwrap()
 }
 
 fn dist(a: [u8; 4], b: [u8; 3]) -> f32 {

@@ -106,3 +106,32 @@ pub fn view_ui(
     }
     ViewResponse { rect, pull }
 }
+
+/// The scene the window shows for `s`: the run's, with the mouse's spring
+/// (from the grabbed point to the pointer) and the ghost run, if any.
+pub fn window_scene(
+    playback: &crate::view::Playback,
+    view: &ScenarioView,
+    s: &Snapshot,
+    opts: &crate::view::ViewOptions,
+    camera: crate::render::scene::Camera,
+) -> crate::render::scene::Scene {
+    let mut scene = playback.scene(view, &s.sample, opts, camera);
+    if let Some(p) = s.pull {
+        let origin = v(&s.sample.anchor);
+        let ends: Vec<glam::Vec3> = s.sample.link_ends.iter().map(|e| v(e) - origin).collect();
+        scene.lines.push(crate::render::scene::Polyline {
+            points: vec![
+                pick::point_of(&ends, p.link, p.arm as f32),
+                v(&p.target) - origin,
+            ],
+            color: [1.0, 0.85, 0.2, 1.0],
+            fade: false,
+            width: 2.0,
+        });
+    }
+    if let Some(g) = &s.ghost {
+        view.add_ghost(&g.sample, &mut scene);
+    }
+    scene
+}

@@ -7,7 +7,6 @@ use super::camera::OrbitCamera;
 use super::gfx::{Gfx, read_opaque, save_screenshot, view_pixels};
 use super::panel::{Action, Panel};
 use super::physics_thread::{Command, PhysicsThread, Rate, Snapshot};
-use super::pick;
 use super::plots::{History, plots_ui};
 use super::record::{Format, Recorder, next_free_name, record_fps};
 use super::refresh::{Activity, Schedule};
@@ -516,31 +515,13 @@ impl App {
         let target = surface_tex.texture.create_view(&Default::default());
         let vp = view_pixels(viewport, full.pixels_per_point, &gfx.config);
         let scene = self.snapshot.as_ref().map(|s| {
-            let mut scene = self.playback.scene(
+            super::view_input::window_scene(
+                &self.playback,
                 &self.view,
-                &s.sample,
+                s,
                 &self.panel.view,
                 self.camera.camera(),
-            );
-            // The mouse's spring, from the grabbed point to the pointer.
-            if let Some(p) = s.pull {
-                let origin = v(&s.sample.anchor);
-                let ends: Vec<glam::Vec3> =
-                    s.sample.link_ends.iter().map(|e| v(e) - origin).collect();
-                scene.lines.push(crate::render::scene::Polyline {
-                    points: vec![
-                        pick::point_of(&ends, p.link, p.arm as f32),
-                        v(&p.target) - origin,
-                    ],
-                    color: [1.0, 0.85, 0.2, 1.0],
-                    fade: false,
-                    width: 2.0,
-                });
-            }
-            if let Some(g) = &s.ghost {
-                self.view.add_ghost(&g.sample, &mut scene);
-            }
-            scene
+            )
         });
         let mut encoder = gfx.device.create_command_encoder(&Default::default());
         let clear = gfx.draw_scene(&mut encoder, &target, vp, scene.as_ref());
