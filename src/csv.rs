@@ -41,11 +41,13 @@ pub const EXTRA_COLUMNS: [&str; 14] = [
 /// winch (its reel speed, the tension where the tether leaves it, its
 /// power), the powers of the ground contact and of the axial dampers, and
 /// the force of the tether on the anchor; then `stretch{i}` per link
-/// ([`stretch_column`]). For the paper's rigid tether of fixed length,
-/// without a winch, as every run is today: `length` = L, `reel_speed` =
-/// `winch_power` = `damping_power` = 0 and no stretch; `ground_power` is
-/// the `[ground]`'s contact power (0 without one); and `winch_tension` (`G_0 · q_1`) and `anchor_force_*`
-/// (`G_0`) are the loads a ground station must hold.
+/// ([`stretch_column`]). For the paper's rigid tether of fixed length:
+/// `length` = L, `reel_speed` = `winch_power` = `damping_power` = 0 and
+/// no stretch; for the elastic tether ([`crate::physics::elastic`]) the
+/// drum's length and speed, its power (mass flux included), the dampers'
+/// power and each segment's stretch. `ground_power` is the `[ground]`'s
+/// contact power (0 without one); `winch_tension` (`G_0 · q_1`) and
+/// `anchor_force_*` (`G_0`) are the loads a ground station must hold.
 pub const TETHER_COLUMNS: [&str; 9] = [
     "length",
     "reel_speed",
@@ -124,20 +126,23 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
     out.extend([p.x, p.y, p.z, w.x, w.y, w.z, s.drag_power]);
     out.extend([s.thrust_power, s.anchor_power]);
     let f = &s.anchor_force;
-    // No winch or dampers yet: their speed and powers are 0.
     out.extend([
         s.length,
-        0.0,
+        s.reel_speed,
         s.anchor_tension,
-        0.0,
+        s.winch_power,
         s.ground_power,
-        0.0,
+        s.damping_power,
         f.x,
         f.y,
         f.z,
     ]);
     // Rigid links do not stretch.
-    out.extend(std::iter::repeat_n(0.0, s.link_ends.len()));
+    if s.stretch.len() == s.link_ends.len() {
+        out.extend_from_slice(&s.stretch);
+    } else {
+        out.extend(std::iter::repeat_n(0.0, s.link_ends.len()));
+    }
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an

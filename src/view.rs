@@ -4,7 +4,7 @@
 
 use crate::physics::controller::{ControllerConfig, Mode};
 use crate::physics::scenario::{Scenario, ViewConfig};
-use crate::physics::sim::{Sample, SimError, Simulation};
+use crate::physics::sim::Sample;
 use crate::physics::so3::V3;
 use crate::physics::trajectory::{DirectionTrajectory, PositionRef};
 use crate::render::overlay::{ColorBar, Mark, Overlay};
@@ -45,100 +45,22 @@ pub fn tension_color(t: f64, t_ref: f64) -> Color {
     [c[0], c[1], c[2], 1.0]
 }
 
-/// Recent quadrotor positions, bounded.
-pub type Trail = crate::ring::Ring<Vec3>;
+/// The colour of a slack segment of the elastic tether (SPEC §8): a pale
+/// grey outside the tension scale, so that "carries nothing" does not read
+/// as "carries little".
+pub const SLACK_COLOR: Color = [0.70, 0.68, 0.74, 1.0];
 
-/// The bookkeeping of a run being shown, the same for the window, the
-/// `render` command and the plot's snapshots: the trail (one point per
-/// [`Playback::TRAIL_INTERVAL`] of simulated time, the last
-/// [`Playback::TRAIL_POINTS`]) and the rotors' angle (visual only: they turn
-/// with the thrust, [`Playback::ROTOR_RATE`]).
-#[derive(Clone, Debug)]
-pub struct Playback {
-    trail: Trail,
-    rotor_angle: f32,
-    last_t: f64,
-    next_trail_t: f64,
-}
-
-impl Default for Playback {
-    fn default() -> Self {
-        Self::new()
+/// Segment i's colour: [`SLACK_COLOR`] when it is an elastic segment not
+/// stretched (it carries exactly 0), else its [`tension_color`].
+pub fn link_color(s: &Sample, i: usize, t_ref: f64) -> Color {
+    match s.stretch.get(i) {
+        Some(x) if *x <= 0.0 => SLACK_COLOR,
+        _ => tension_color(s.link_tension.get(i).copied().unwrap_or(0.0), t_ref),
     }
 }
 
-impl Playback {
-    /// Simulated time between two trail points, s.
-    pub const TRAIL_INTERVAL: f64 = 0.02;
-    /// Trail points kept: 12 s of flight.
-    pub const TRAIL_POINTS: usize = 600;
-    /// How fast the rotors turn per newton of thrust, rad/s/N.
-    pub const ROTOR_RATE: f64 = 3.0;
-
-    pub fn new() -> Self {
-        Self {
-            trail: Trail::new(Self::TRAIL_POINTS),
-            rotor_angle: 0.0,
-            last_t: 0.0,
-            next_trail_t: 0.0,
-        }
-    }
-
-    /// Forgets the run (a reset).
-    pub fn clear(&mut self) {
-        *self = Self::new();
-    }
-
-    pub fn trail(&self) -> &Trail {
-        &self.trail
-    }
-
-    pub fn rotor_angle(&self) -> f32 {
-        self.rotor_angle
-    }
-
-    /// A trail point at `x`, if `t` is past the next trail instant.
-    fn trail_point(&mut self, t: f64, x: Vec3) {
-        if t + 1e-9 >= self.next_trail_t {
-            self.trail.push(x);
-            self.next_trail_t =
-                ((t / Self::TRAIL_INTERVAL + 1e-6).floor() + 1.0) * Self::TRAIL_INTERVAL;
-        }
-    }
-
-    /// Steps `sim` up to simulated time `t`, laying the trail on the way
-    /// (for front ends that show instants far apart).
-    pub fn advance(&mut self, sim: &mut Simulation, t: f64) -> Result<(), SimError> {
-        while sim.t < t - 1e-9 {
-            sim.step()?;
-            let x = v(&sim.state.position(&sim.model.link_len));
-            self.trail_point(sim.t, x);
-        }
-        Ok(())
-    }
-
-    /// Takes in the instant shown next: trail, rotor angle. A sample earlier
-    /// than the last one starts a new run.
-    pub fn observe(&mut self, s: &Sample) {
-        if s.t < self.last_t {
-            self.clear();
-        }
-        self.trail_point(s.t, v(&s.x));
-        self.rotor_angle += (s.control.f.abs() * Self::ROTOR_RATE * (s.t - self.last_t)) as f32;
-        self.last_t = s.t;
-    }
-
-    /// The scene of `s` with this run's trail and rotor angle.
-    pub fn scene(
-        &self,
-        view: &ScenarioView,
-        s: &Sample,
-        opts: &ViewOptions,
-        camera: Camera,
-    ) -> Scene {
-        view.scene(s, &self.trail, self.rotor_angle, opts, camera)
-    }
-}
+mod playback;
+pub use playback::{Playback, Trail};
 
 /// What the view shows besides the state.
 #[derive(Clone, Debug, PartialEq)]
@@ -367,12 +289,11 @@ impl ScenarioView {
         let mut prev = Vec3::ZERO;
         for (i, end) in s.link_ends.iter().enumerate() {
             let b = v(end) - origin;
-            let t = s.link_tension.get(i).copied().unwrap_or(0.0);
             scene.segments.push(Segment {
                 a: prev,
                 b,
                 radius,
-                color: tension_color(t, self.tension_ref),
+                color: link_color(s, i, self.tension_ref),
             });
             // A joint ball wider than the rod, but never so wide that the
             // balls of short links hide the rods' tension colours: with many
@@ -580,8 +501,7 @@ impl ScenarioView {
         let mut prev = Vec3::ZERO;
         for (i, end) in s.link_ends.iter().enumerate() {
             let b = v(end) - origin;
-            let t = s.link_tension.get(i).copied().unwrap_or(0.0);
-            let mut color = tension_color(t, self.tension_ref);
+            let mut color = link_color(s, i, self.tension_ref);
             color[3] = Self::GHOST_ALPHA;
             scene.segments.push(Segment {
                 a: prev,
@@ -687,6 +607,7 @@ fn wind_streaks(scene: &mut Scene, s: &Sample, l: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::sim::Simulation;
 
     fn scenario() -> Scenario {
         Scenario::from_toml(include_str!("../assets/scenarios/fig2-taut-n1.toml")).unwrap()

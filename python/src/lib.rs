@@ -36,9 +36,9 @@ pyo3::create_exception!(
 );
 
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
-/// examples and the environment's four), built in so that the package runs
+/// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 8] = [
+const SHIPPED: [(&str, &str); 9] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -58,6 +58,10 @@ const SHIPPED: [(&str, &str); 8] = [
     (
         "ship-flexible-n5",
         include_str!("../../assets/scenarios/ship-flexible-n5.toml"),
+    ),
+    (
+        "slack-elastic-n20",
+        include_str!("../../assets/scenarios/slack-elastic-n20.toml"),
     ),
     (
         "truck-taut-n10",

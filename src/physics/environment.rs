@@ -418,7 +418,15 @@ impl Environment {
     /// The cross-flow drag on a link from `x` (inertial, moving at `v`)
     /// along `q` (`q̇`), length `l`, by [`GAUSS`]: the 3 point forces
     /// `l w_k ½ρC_d d ‖v⊥‖ v⊥` at `s_k`, summed.
-    fn link_drag(&mut self, x: &V3, v: &V3, q: &V3, qdot: &V3, l: f64, t: f64) -> LinkDrag {
+    pub(crate) fn link_drag(
+        &mut self,
+        x: &V3,
+        v: &V3,
+        q: &V3,
+        qdot: &V3,
+        l: f64,
+        t: f64,
+    ) -> LinkDrag {
         let cl = self.tether_drag();
         let mut d = LinkDrag {
             force: V3::zeros(),

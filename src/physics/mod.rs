@@ -3,6 +3,7 @@
 
 pub mod controller;
 pub mod dynamics;
+pub mod elastic;
 pub mod energy;
 pub mod environment;
 pub mod hanging;
@@ -14,5 +15,7 @@ pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod so3;
+pub mod stability;
 pub mod state;
 pub mod trajectory;
+pub mod winch;

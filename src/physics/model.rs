@@ -120,6 +120,23 @@ impl Model {
         )
     }
 
+    /// Sets every link's length from `lengths` and every link's mass to
+    /// `mass`, with `M_gi` to match, in place (the elastic tether's rigid
+    /// view at each evaluation: no allocation). Lengths and mass must be
+    /// finite and > 0, as [`Model::new`] checks; the caller guarantees it.
+    pub fn set_links(&mut self, lengths: impl Iterator<Item = f64>, mass: f64) {
+        for (l, new) in self.link_len.iter_mut().zip(lengths) {
+            *l = new;
+        }
+        let n = self.link_mass.len();
+        let mut above = 0.0;
+        for i in (0..n).rev() {
+            self.link_mass[i] = mass;
+            self.m_g[i] = self.m + 0.5 * mass + above;
+            above += mass;
+        }
+    }
+
     /// Number of links n.
     pub fn n(&self) -> usize {
         self.link_mass.len()

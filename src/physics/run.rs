@@ -3,6 +3,7 @@
 //! does the same way, so it lives here, beside the dynamics.
 
 use super::controller::{Controller, ControllerError, Mode, flexible};
+use super::elastic::Cable;
 use super::linearization::{lqr_cached, lqr_gain_with_progress};
 use super::lqr::Progress;
 use super::scenario::Scenario;
@@ -14,6 +15,12 @@ impl Simulation {
         let controller = Controller::new(s.controller, &s.model, &s.initial)?;
         let mut sim = Simulation::new(s.model.clone(), controller, s.initial.clone(), s.dt);
         sim.set_environment(s.environment.clone());
+        if let Some(c) = &s.cable {
+            // Each segment starts stretched by the rigid chain's tension.
+            let tension = sim.sample().link_tension;
+            let cable = Cable::new(c.elastic, c.winch.clone(), &s.model, &s.initial, &tension);
+            sim.set_cable(cable);
+        }
         Ok(sim)
     }
 }

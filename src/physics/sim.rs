@@ -9,89 +9,23 @@
 //! the manifold invariant, so the projection only removes the O(dt⁵) local
 //! error normal to it and keeps 4th order. All scratch is allocated once.
 
-use super::controller::{ControlOutput, Controller, ControllerConfig, Frame, Mode, ModelKind};
+use super::controller::{ControlOutput, Controller, Frame, ModelKind};
 use super::dynamics::{ChainAccel, Dynamics, LinkLoads, body_rate_dot};
+use super::elastic::{Cable, Context};
 use super::energy::total_energy_moving;
 use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
 use super::so3::{E3, M3, V3, hat};
+use super::stability::round_down_1;
+pub use super::stability::{
+    ATTITUDE_STEP_FRACTION, CHAIN_STEP_FRACTION, RK4_BOUND, expected_max_tension,
+    fastest_chain_mode, stable_dt,
+};
 use super::state::State;
 
 /// Bound on a link's or the vehicle's angular rate, rad/s, past which the
 /// run is declared diverged.
 pub const MAX_RATE: f64 = 1e4;
-
-/// RK4's stability bound on `|λ| dt` (SPEC §1; 2.83 on the imaginary axis,
-/// 2.78 on the real one).
-pub const RK4_BOUND: f64 = 2.78;
-
-/// The most `λ dt` that [`stable_dt`] allows for the chain's fastest mode
-/// `λ` as it estimates it: a tenth of [`RK4_BOUND`], measured, not derived.
-/// The linear estimate is not the whole story: the tension swings past it
-/// (to 44 N in Fig. 2 at n = 100, against 31 N expected) and the taut law's
-/// attitude feedforward couples the chain's fast modes into the moment.
-/// Fig. 2 at n = 100 diverges at 9.8 s with `λ dt` = 1.4 and runs 20 s at
-/// 0.32; at n = 200 it diverges at 0.7 and runs at 0.35.
-pub const CHAIN_STEP_FRACTION: f64 = 0.1;
-
-/// The fraction of [`RK4_BOUND`] allowed for the attitude poles (linear, so
-/// the bound holds as it is; half of it leaves room for the gains' margin).
-pub const ATTITUDE_STEP_FRACTION: f64 = 0.5;
-
-/// The largest tension the chain is expected to see, N: three times the
-/// largest of T_d, the whole system's weight, an open-loop thrust and the
-/// thrust limit (the tension of Fig. 3 swings to 2.1 T_d).
-pub fn expected_max_tension(model: &Model, config: &ControllerConfig) -> f64 {
-    let weight = model.total_mass() * model.g;
-    let commanded = match config.mode {
-        Mode::Taut(g) => g.tension,
-        Mode::OpenLoop(o) => o.f.abs().max(o.thrust.norm()),
-        Mode::Flexible(_) | Mode::None => 0.0,
-    };
-    let limit = config.limits.max_thrust.unwrap_or(0.0);
-    3.0 * weight.max(commanded).max(limit)
-}
-
-/// The fastest mode of the chain, s⁻¹: the zig-zag of a link of mass `m_i`
-/// and length `l_i` between its neighbours under tension `T`. The link turns
-/// about its middle (kinetic energy `(m_i/3) ẏ²/2` for a joint offset `y`)
-/// and the tension pulls it straight (stiffness `4 T/l_i`), so
-/// `ω_i = √(12 T/(m_i l_i))`, with `T` from [`expected_max_tension`]. It
-/// grows like n: about 3150 s⁻¹ for 200 links of Fig. 3's tether.
-pub fn fastest_chain_mode(model: &Model, config: &ControllerConfig) -> f64 {
-    let tension = expected_max_tension(model, config);
-    model
-        .link_mass
-        .iter()
-        .zip(&model.link_len)
-        .map(|(m, l)| (12.0 * tension / (m * l)).sqrt())
-        .fold(0.0, f64::max)
-}
-
-/// A step at which RK4 runs `model` under `config` stably: the chain's
-/// fastest mode ([`fastest_chain_mode`]) times `dt` within
-/// [`CHAIN_STEP_FRACTION`] of [`RK4_BOUND`], and the attitude poles (full
-/// model with an attitude loop) within [`ATTITUDE_STEP_FRACTION`] of it.
-/// The window steps at the smaller of this and the scenario's dt;
-/// `simulate` keeps the scenario's dt exactly.
-pub fn stable_dt(model: &Model, config: &ControllerConfig) -> f64 {
-    let chain = CHAIN_STEP_FRACTION * RK4_BOUND / fastest_chain_mode(model, config).max(1e-12);
-    let attitude = if config.model == ModelKind::Full
-        && matches!(config.mode, Mode::Taut(_) | Mode::Flexible(_))
-    {
-        let j = model.j.diagonal().min();
-        ATTITUDE_STEP_FRACTION * RK4_BOUND / config.attitude.fastest_pole(j).max(1e-12)
-    } else {
-        f64::INFINITY
-    };
-    chain.min(attitude)
-}
-
-/// `x` rounded down to one significant digit (a step to suggest).
-fn round_down_1(x: f64) -> f64 {
-    let p = 10f64.powf(x.log10().floor());
-    (x / p).floor() * p
-}
 
 /// Why a run stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -167,6 +101,15 @@ pub struct Sample {
     pub anchor_tension: f64,
     /// The drag force on each link (empty without tether drag).
     pub link_drag: Vec<V3>,
+    /// The winch's reel-out speed `L̇`, m/s (SPEC §8; 0 without a winch).
+    pub reel_speed: f64,
+    /// The winch's power on the tether, mass flux included
+    /// ([`crate::physics::elastic`]), W.
+    pub winch_power: f64,
+    /// The axial dampers' power (≤ 0; 0 for rigid links), W.
+    pub damping_power: f64,
+    /// Each segment's stretch `ℓ_i − l0`, m (empty for rigid links).
+    pub stretch: Vec<f64>,
 }
 
 /// A simulation in progress.
@@ -199,6 +142,9 @@ pub struct Simulation {
     env: Environment,
     /// The environment at the last evaluation.
     env_now: EnvironmentSample,
+    /// SPEC §8's elastic tether: then the nodes are the state, and `state`
+    /// and `model` are the controllers' rigid view of them.
+    cable: Option<Box<Cable>>,
 }
 
 /// A spring from a point of the chain to a point in space, as MuJoCo's
@@ -272,7 +218,37 @@ impl Simulation {
             loads: LinkLoads::default(),
             env: Environment::default(),
             env_now: EnvironmentSample::default(),
+            cable: None,
         }
+    }
+
+    /// Runs the tether as `cable` from now on (SPEC §8's elastic model).
+    pub fn set_cable(&mut self, cable: Cable) {
+        let mut cable = Box::new(cable);
+        cable.sync(self.t, &mut self.model, &mut self.state, &self.env);
+        self.cable = Some(cable);
+    }
+
+    /// The elastic tether, if the run has one.
+    pub fn cable(&self) -> Option<&Cable> {
+        self.cable.as_deref()
+    }
+
+    /// Whether the tether's nodes or the drum move by their own state (an
+    /// elastic tether or a winch), so that `state` alone is not the run.
+    fn cable_context(&mut self) -> Option<(&mut Cable, Context<'_>)> {
+        let cable = self.cable.as_deref_mut()?;
+        Some((
+            cable,
+            Context {
+                model: &mut self.model,
+                state: &mut self.state,
+                controller: &mut self.controller,
+                env: &mut self.env,
+                pull: self.pull,
+                disturbance: self.disturbance,
+            },
+        ))
     }
 
     /// Puts the run in `env` from now on (wind, drag, a moving anchor).
@@ -430,6 +406,29 @@ impl Simulation {
     /// no-op, which inlines away.
     pub fn step_with(&mut self, hook: &mut impl InputHook) -> Result<(), SimError> {
         let (t, h) = (self.t, self.dt);
+        if let Some((cable, mut cx)) = self.cable_context() {
+            cable.step(t, h, &mut cx, hook);
+            self.steps += 1;
+            self.t = self.t_base + (self.steps - self.steps_base) as f64 * self.dt;
+            let t = self.t;
+            if let Some(cable) = self.cable.as_deref_mut() {
+                cable.sync(t, &mut self.model, &mut self.state, &self.env);
+                // The segments' rates are the controllers' view, not a
+                // measure of divergence (a slack segment folds up).
+                let reason = cable.diverged().or_else(|| {
+                    (self.state.big_omega.norm() > MAX_RATE).then(|| {
+                        format!(
+                            "the body rate reached {:.3e} rad/s (> {MAX_RATE:.0e})",
+                            self.state.big_omega.norm()
+                        )
+                    })
+                });
+                if let Some(reason) = reason {
+                    return Err(SimError::Diverged { t, reason });
+                }
+            }
+            return Ok(());
+        }
         self.controller.begin_step(t);
         self.eval(t, 0, false, hook);
         self.set_stage(0, h / 2.0);
@@ -521,6 +520,10 @@ impl Simulation {
             anchor_force: V3::zeros(),
             anchor_tension: 0.0,
             link_drag: Vec::new(),
+            reel_speed: 0.0,
+            winch_power: 0.0,
+            damping_power: 0.0,
+            stretch: Vec::new(),
         };
         self.sample_into(&mut out);
         out
@@ -534,6 +537,13 @@ impl Simulation {
     /// [`Simulation::sample_into`] with the input changed by `hook`, as
     /// [`Simulation::step_with`] changes it.
     pub fn sample_into_with(&mut self, out: &mut Sample, hook: &mut impl InputHook) {
+        if self.cable.is_some() {
+            return self.sample_cable(out, hook);
+        }
+        out.reel_speed = 0.0;
+        out.winch_power = 0.0;
+        out.damping_power = 0.0;
+        out.stretch.clear();
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
         let (loaded, _) = self.update_loads(self.t, false);
@@ -619,12 +629,62 @@ impl Simulation {
             out.drag_power = 0.0;
         }
     }
+
+    /// [`Simulation::sample_into_with`] for an elastic tether: the nodes'
+    /// positions, the segments' tensions and the powers of SPEC §8.
+    fn sample_cable(&mut self, out: &mut Sample, hook: &mut impl InputHook) {
+        let t = self.t;
+        let Some((cable, mut cx)) = self.cable_context() else {
+            return;
+        };
+        cable.observe(t, &mut cx, hook);
+        let cable = self.cable.as_deref().expect("checked by the caller");
+        let last = &cable.last;
+        let (p0, v0) = last.anchor;
+        let n = cable.n();
+        let (x, v) = (cable.nodes.x[n - 1], cable.nodes.v[n - 1]);
+        let mut c = last.control.unwrap_or_else(ControlOutput::zero);
+        if self.env.anchor.moves() {
+            c.x_d = c.x_d.map(|x| x + p0);
+        }
+        out.t = t;
+        out.x = x;
+        out.v = v;
+        out.link_ends.clear();
+        out.link_ends.extend_from_slice(&cable.nodes.x);
+        out.thrust_power = c.u.dot(&v) + c.moment.dot(&cable.nodes.big_omega);
+        out.control = c;
+        let segs = &cable.segments;
+        out.tension = segs[n - 1].tension;
+        out.link_tension.clear();
+        out.link_tension.extend(segs.iter().map(|s| s.tension));
+        out.energy = cable.energy(&self.model);
+        out.r = cable.nodes.r;
+        out.q.clear();
+        out.q.extend(segs.iter().map(|s| s.dir));
+        out.anchor = p0;
+        out.wind = last.wind_at_vehicle;
+        out.drag_power = last.drag_power;
+        out.anchor_power = last.anchor_power;
+        out.length = cable.nodes.drum.length;
+        out.ground_power = last.ground_power;
+        out.anchor_force = segs[0].dir * segs[0].tension;
+        out.anchor_tension = segs[0].tension;
+        out.link_drag.clone_from(&last.segment_drag);
+        out.reel_speed = cable.nodes.drum.speed;
+        out.winch_power = last.winch_power;
+        out.damping_power = last.damping_power;
+        let l0 = out.length / n as f64;
+        out.stretch.clear();
+        out.stretch.extend(segs.iter().map(|s| s.len - l0));
+        let _ = v0;
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::controller::{AttitudeGains, TautGains};
+    use crate::physics::controller::{AttitudeGains, ControllerConfig, Mode, TautGains};
     use crate::physics::trajectory::DirectionTrajectory;
 
     fn taut(tension: f64, attitude: AttitudeGains) -> ControllerConfig {
@@ -643,47 +703,6 @@ mod tests {
 
     fn model(n: usize) -> Model {
         Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap()
-    }
-
-    #[test]
-    fn stable_dt_follows_the_shortest_link_and_the_attitude_poles() {
-        let c = taut(10.0, AttitudeGains::default());
-        // Fig. 3's tether: T = 3 m_T g = 31.0 N (the weight beats T_d = 10).
-        let m5 = model(5);
-        let t = expected_max_tension(&m5, &c);
-        assert!((t - 3.0 * 1.055 * 9.81).abs() < 1e-12, "{t}");
-        // Five links of 0.06 kg, 1 m: ω = √(12 T/(m l)).
-        let w = (12.0 * t / 0.06).sqrt();
-        assert!((fastest_chain_mode(&m5, &c) - w).abs() < 1e-9 * w);
-        // The attitude poles (-25, -114 1/s) allow 0.5 · 2.78/114 = 12 ms;
-        // the chain 0.278/78.7 = 3.5 ms: the chain decides.
-        let dt5 = stable_dt(&m5, &c);
-        assert!((dt5 - 0.278 / w).abs() < 1e-12, "{dt5}");
-        assert!(dt5 > 1e-3, "the shipped n = 5 keeps its 1 ms step");
-        // Twice the links, half as long and heavy: twice the frequency.
-        let r = stable_dt(&model(100), &c) / stable_dt(&model(200), &c);
-        assert!((r - 2.0).abs() < 1e-9, "{r}");
-        // At n = 200 (Fig. 2 diverges at 1 ms and at 0.22 ms): 88 µs.
-        let dt200 = stable_dt(&model(200), &c);
-        assert!((8.7e-5..8.9e-5).contains(&dt200), "{dt200}");
-        // T_d above the weight raises the tension that counts.
-        assert!(stable_dt(&m5, &taut(100.0, AttitudeGains::default())) < dt5 / 2.0);
-        // Fast attitude gains decide once their pole is the fastest:
-        // kR/ε² = 1e4, kΩ/ε = 20, J = 0.0043: pole at (20 + √228)/0.0086 = 4081 1/s.
-        let stiff = AttitudeGains {
-            k_r: 1.0,
-            k_omega: 0.2,
-            eps: 0.01,
-            ..AttitudeGains::default()
-        };
-        let pole = stiff.fastest_pole(0.0043);
-        assert!((4080.0..4082.0).contains(&pole), "{pole}");
-        let dt = stable_dt(&m5, &taut(10.0, stiff));
-        assert!((dt - 0.5 * 2.78 / pole).abs() < 1e-12, "{dt}");
-        // No attitude loop (simplified model): the chain alone.
-        let mut simple = c;
-        simple.model = ModelKind::Simplified;
-        assert_eq!(stable_dt(&m5, &simple), dt5);
     }
 
     #[test]

@@ -27,7 +27,9 @@ use std::path::Path;
 mod describe;
 mod environment;
 use environment::environment;
+mod cable;
 mod view;
+pub use cable::{CableConfig, SpeedSchedule, WinchSection};
 pub use environment::{
     AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GROUND, DEFAULT_GUST_INTENSITY,
     DEFAULT_GUST_LENGTH, DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection,
@@ -56,6 +58,8 @@ pub struct ScenarioFile {
     pub anchor: Option<AnchorSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub winch: Option<WinchSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<ViewSection>,
 }
@@ -94,6 +98,15 @@ pub struct TetherSection {
     pub diameter: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drag_coefficient: Option<f64>,
+    /// SPEC §8: "rigid" (the paper's links, default) or "elastic".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// EA, N (elastic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial_stiffness: Option<f64>,
+    /// c_A, N s (elastic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial_damping: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -271,6 +284,9 @@ pub struct Scenario {
     pub notes: Vec<String>,
     /// What the picture shows (SPEC §10).
     pub view: ViewConfig,
+    /// SPEC §8's elastic tether and winch (`None`: the paper's rigid links
+    /// of fixed length).
+    pub cable: Option<CableConfig>,
 }
 
 /// Loading a scenario file failed.
@@ -325,6 +341,7 @@ impl Scenario {
             .collect();
         let (dt, duration) = simulation(&file.simulation)?;
         let environment = environment(&file, model.tether_length())?;
+        let cable = cable::cable(&file, &model, dt, duration)?;
         let view = view::view(file.view.as_ref())?;
         Ok(Self {
             name: file.name.clone(),
@@ -338,6 +355,7 @@ impl Scenario {
             warnings,
             notes,
             view,
+            cable,
         })
     }
 

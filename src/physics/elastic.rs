@@ -1,0 +1,669 @@
+//! SPEC §8's elastic tether: n spring-damper segments between n lumped
+//! masses (the vehicle is the last node), paid out and reeled in by the
+//! [`Winch`], integrated by explicit RK4 in O(n) a step.
+//!
+//! **Model.** Segment i joins node i−1 (node 0 is the anchor) to node i.
+//! Its rest length is `l0 = L/n` (L paid out by the drum) and its tension
+//! `T_i = max(0, k (ℓ_i − l0) + c ε̇_i)` while stretched, exactly 0 while
+//! slack (`ℓ_i ≤ l0`: a cable does not push), with `k = EA/l0`,
+//! `c = c_A/l0` and `ε̇_i = ℓ̇_i − ℓ_i l̇0/l0` the stretch rate (l0 times
+//! the strain rate): a segment lengthened by the drum at constant strain is
+//! not damped. Each interior node carries one segment's mass `μ l0`, the
+//! vehicle `m + μ l0/2`; the anchor's half segment rests on the station.
+//!
+//! **Mass flux.** While the drum pays out, every node gains mass at
+//! `μ l̇0` (the vehicle at half that), and the mass that joins a node takes
+//! on that node's velocity: `m_i a_i = F_i`, no thrust from the flux. The
+//! energy it brings, `Σ ṁ_i (½ |v_i|² + g h_i)`, is part of
+//! `winch_power`, so that `E(t) − E(0) = ∫ (thrust_power + drag_power +
+//! anchor_power + winch_power + ground_power + damping_power) dt` holds to
+//! the integrator's accuracy, with `E` the kinetic, potential and strain
+//! energy ([`Cable::energy`]).
+//!
+//! **Controllers.** They see the segments as the paper's links: `q_i` the
+//! segment's direction, `ω_i = q_i × (v_i − v_{i−1})/ℓ_i`, and a model whose
+//! links have the segments' current lengths and the mass `μ l0`. The taut
+//! law's `x_d = L q_d` then uses the stretched length, where the vehicle is;
+//! its attitude feedforward, like the flexible law, assumes rigid links.
+
+// Segment i joins nodes i − 1 and i: indices say it more plainly than zips.
+#![allow(clippy::needless_range_loop)]
+
+use super::controller::{ControlOutput, Controller, Frame, ModelKind};
+use super::dynamics::body_rate_dot;
+use super::environment::Environment;
+use super::model::Model;
+use super::sim::{InputHook, Pull};
+use super::so3::{E3, M3, V3, hat, reorthonormalize};
+use super::state::State;
+use super::winch::{Winch, WinchRate, WinchState};
+
+/// A node speed, m/s, past which an elastic run is declared diverged.
+pub const MAX_NODE_SPEED: f64 = 1e3;
+
+/// The cable's material: `EA` and `c_A`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Elastic {
+    /// Axial stiffness EA, N.
+    pub axial_stiffness: f64,
+    /// Axial damping c_A, N s.
+    pub axial_damping: f64,
+}
+
+/// The default material (SPEC §8): the paper's tether as a 2 mm
+/// Dyneema-like line.
+pub const DEFAULT_ELASTIC: Elastic = Elastic {
+    axial_stiffness: 6.0e5,
+    axial_damping: 40.0,
+};
+
+/// The largest `λ h` along the ray of `λ` (Re λ ≤ 0) that RK4 keeps
+/// stable, `|1 + z + z²/2 + z³/6 + z⁴/24| ≤ 1` for `z = λ h`, by bisection.
+fn rk4_radius(re: f64, im: f64) -> f64 {
+    let norm = (re * re + im * im).sqrt();
+    let (ur, ui) = (re / norm, im / norm);
+    let stable = |r: f64| {
+        // Horner on complex z = r (ur + i ui).
+        let (zr, zi) = (r * ur, r * ui);
+        let (mut pr, mut pi) = (1.0 / 24.0, 0.0);
+        for c in [1.0 / 6.0, 0.5, 1.0, 1.0] {
+            let (a, b) = (pr * zr - pi * zi, pr * zi + pi * zr);
+            pr = a + c;
+            pi = b;
+        }
+        pr * pr + pi * pi <= 1.0
+    };
+    let (mut lo, mut hi) = (0.0, 3.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+impl Elastic {
+    /// The largest RK4 step at which segments of rest length `l0` and mass
+    /// `μ l0` are stable: their fastest mode, the zig-zag of a node between
+    /// two segments (`λ² + (4c/m) λ + 4k/m = 0`, the bound of Gershgorin's
+    /// discs on the chain's tridiagonal stiffness and damping), kept inside
+    /// RK4's stability region. Without damping this is `2.83/(2√(k/m))`
+    /// `= 1.41 l0 √(μ/EA)`: 4.5e-4 s for 1 m of the paper's tether at
+    /// EA = 6e5 N.
+    pub fn stable_dt(&self, l0: f64, mu: f64) -> f64 {
+        let m = mu * l0;
+        let (k, c) = (self.axial_stiffness / l0, self.axial_damping / l0);
+        let (stiff, damp) = (4.0 * k / m, 4.0 * c / m);
+        let disc = damp * damp - 4.0 * stiff;
+        let roots = if disc >= 0.0 {
+            let s = disc.sqrt();
+            vec![((-damp - s) / 2.0, 0.0), ((-damp + s) / 2.0, 0.0)]
+        } else {
+            vec![(-damp / 2.0, (-disc).sqrt() / 2.0)]
+        };
+        roots
+            .into_iter()
+            .filter(|(re, im)| re.abs() + im.abs() > 0.0)
+            .map(|(re, im)| rk4_radius(re, im) / (re * re + im * im).sqrt())
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// What the elastic tether integrates: the nodes (inertial), the vehicle's
+/// attitude and the drum.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nodes {
+    /// Node positions `x_1..x_n` (the last is the vehicle), m.
+    pub x: Vec<V3>,
+    pub v: Vec<V3>,
+    pub r: M3,
+    pub big_omega: V3,
+    pub drum: WinchState,
+}
+
+#[derive(Clone, Debug)]
+struct Rate {
+    x: Vec<V3>,
+    v: Vec<V3>,
+    r: M3,
+    big_omega: V3,
+    drum: WinchRate,
+}
+
+impl Rate {
+    fn new(n: usize) -> Self {
+        Self {
+            x: vec![V3::zeros(); n],
+            v: vec![V3::zeros(); n],
+            r: M3::zeros(),
+            big_omega: V3::zeros(),
+            drum: WinchRate::default(),
+        }
+    }
+}
+
+/// One segment at an instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Segment {
+    /// Unit vector from its lower node to its upper node.
+    pub dir: V3,
+    /// ℓ_i, m.
+    pub len: f64,
+    /// ℓ̇_i, m/s.
+    pub rate: f64,
+    /// `T_i`, N (0 when slack).
+    pub tension: f64,
+    /// The spring's part `k (ℓ_i − l0)` (0 when slack), N.
+    pub spring: f64,
+}
+
+/// What one evaluation found besides the rates: for the samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CableSample {
+    pub control: Option<ControlOutput>,
+    pub drag_power: f64,
+    pub ground_power: f64,
+    pub damping_power: f64,
+    pub winch_power: f64,
+    pub anchor_power: f64,
+    pub wind_at_vehicle: V3,
+    /// The anchor's position and velocity.
+    pub anchor: (V3, V3),
+    /// The drag on each segment (empty without tether drag).
+    pub segment_drag: Vec<V3>,
+}
+
+/// What a step needs from the simulation around the cable.
+pub struct Context<'a> {
+    /// The controllers' view of the tether (lengths and masses updated at
+    /// every evaluation).
+    pub model: &'a mut Model,
+    /// The controllers' view of the state (directions and rates).
+    pub state: &'a mut State,
+    pub controller: &'a mut Controller,
+    pub env: &'a mut Environment,
+    pub pull: Option<Pull>,
+    /// An inertial force on the vehicle and until when it acts.
+    pub disturbance: Option<(V3, f64)>,
+}
+
+/// The elastic tether in a run: its material, the drum, the nodes and the
+/// scratch of its RK4 (allocated once).
+#[derive(Clone, Debug)]
+pub struct Cable {
+    pub elastic: Elastic,
+    /// Mass per unit length μ, kg/m.
+    pub mu: f64,
+    /// The quadrotor's mass, kg (the last node's mass less the half segment).
+    pub vehicle_mass: f64,
+    pub winch: Option<Winch>,
+    pub nodes: Nodes,
+    stage: Nodes,
+    k: [Rate; 4],
+    pub segments: Vec<Segment>,
+    force: Vec<V3>,
+    /// The last evaluation's powers and inputs.
+    pub last: CableSample,
+}
+
+impl Cable {
+    /// A cable of `model`'s n segments (rest length `L/n`, `μ = m_t/L`)
+    /// starting in the rigid `state`, each segment stretched by the tension
+    /// the rigid chain carries at that instant (`link_tension`), so that a
+    /// run starts near its static balance instead of dropping.
+    pub fn new(
+        elastic: Elastic,
+        winch: Option<Winch>,
+        model: &Model,
+        state: &State,
+        link_tension: &[f64],
+    ) -> Self {
+        let n = model.n();
+        let length = model.tether_length();
+        let l0 = length / n as f64;
+        let k = elastic.axial_stiffness / l0;
+        let (mut x, mut v) = (V3::zeros(), V3::zeros());
+        let (mut xs, mut vs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let stretch = link_tension.get(i).copied().unwrap_or(0.0).max(0.0) / k;
+            x += state.q[i] * (l0 + stretch);
+            v += state.omega[i].cross(&state.q[i]) * l0;
+            xs.push(x);
+            vs.push(v);
+        }
+        let speed = winch.as_ref().map_or(0.0, |w| w.initial_speed(length));
+        let nodes = Nodes {
+            x: xs,
+            v: vs,
+            r: state.r,
+            big_omega: state.big_omega,
+            drum: WinchState {
+                length,
+                speed,
+                integral: 0.0,
+            },
+        };
+        Self {
+            elastic,
+            mu: model.tether_mass() / length,
+            vehicle_mass: model.m,
+            winch,
+            stage: nodes.clone(),
+            nodes,
+            k: [Rate::new(n), Rate::new(n), Rate::new(n), Rate::new(n)],
+            segments: vec![Segment::default(); n],
+            force: vec![V3::zeros(); n],
+            last: CableSample::default(),
+        }
+    }
+
+    pub fn n(&self) -> usize {
+        self.nodes.x.len()
+    }
+
+    /// The mass of node i (0-based; n − 1 is the vehicle) at rest length l0.
+    fn node_mass(&self, i: usize, l0: f64) -> f64 {
+        if i + 1 < self.n() {
+            self.mu * l0
+        } else {
+            self.vehicle_mass + 0.5 * self.mu * l0
+        }
+    }
+
+    /// The segments of `nodes` with the anchor at `p0` moving at `v0`.
+    fn segments_of(&self, nodes: &Nodes, p0: &V3, v0: &V3, out: &mut [Segment]) {
+        let n = nodes.x.len();
+        let l0 = nodes.drum.length / n as f64;
+        let l0dot = nodes.drum.speed / n as f64;
+        let k = self.elastic.axial_stiffness / l0;
+        let c = self.elastic.axial_damping / l0;
+        let (mut lower, mut vlower) = (*p0, *v0);
+        for i in 0..n {
+            let d = nodes.x[i] - lower;
+            let len = d.norm();
+            let dir = if len > 0.0 { d / len } else { -E3 };
+            let rate = dir.dot(&(nodes.v[i] - vlower));
+            let stretch = len - l0;
+            let (spring, tension) = if stretch > 0.0 {
+                let spring = k * stretch;
+                (spring, (spring + c * (rate - len * l0dot / l0)).max(0.0))
+            } else {
+                (0.0, 0.0)
+            };
+            out[i] = Segment {
+                dir,
+                len,
+                rate,
+                tension,
+                spring,
+            };
+            lower = nodes.x[i];
+            vlower = nodes.v[i];
+        }
+    }
+
+    /// Computes the segments of the current nodes (or the stage) at `t`
+    /// and writes the controllers' rigid view of them into `model` and
+    /// `state`; returns the anchor's motion.
+    fn view(
+        &mut self,
+        t: f64,
+        from_stage: bool,
+        model: &mut Model,
+        state: &mut State,
+        env: &Environment,
+    ) -> super::environment::AnchorMotion {
+        let n = self.n();
+        let anchor = env.anchor.at(t);
+        let (p0, v0) = if env.anchor.moves() {
+            (anchor.p, anchor.v)
+        } else {
+            (V3::zeros(), V3::zeros())
+        };
+        let mut segments = std::mem::take(&mut self.segments);
+        let nodes = if from_stage { &self.stage } else { &self.nodes };
+        self.segments_of(nodes, &p0, &v0, &mut segments);
+        let l0 = nodes.drum.length / n as f64;
+        // A slack segment may fold to nothing on the ground: the rigid view
+        // keeps a twentieth of its rest length (for its rate; its direction
+        // is then that of its nodes' last separation or straight up).
+        let shortest = 0.05 * l0;
+        model.set_links(segments.iter().map(|s| s.len.max(shortest)), self.mu * l0);
+        let mut vlower = v0;
+        for i in 0..n {
+            let s = &segments[i];
+            state.q[i] = s.dir;
+            state.omega[i] = s.dir.cross(&(nodes.v[i] - vlower)) / s.len.max(shortest);
+            vlower = nodes.v[i];
+        }
+        state.r = nodes.r;
+        state.big_omega = nodes.big_omega;
+        self.segments = segments;
+        super::environment::AnchorMotion {
+            p: p0,
+            v: v0,
+            ..anchor
+        }
+    }
+
+    /// Brings `model` and `state` up to the current nodes at `t` (after a
+    /// step, whose last evaluation saw a stage).
+    pub fn sync(&mut self, t: f64, model: &mut Model, state: &mut State, env: &Environment) {
+        self.view(t, false, model, state, env);
+    }
+
+    /// The rates of `nodes` at `t` into `k[which]`, and the powers into
+    /// `self.last` when `record`.
+    fn eval(
+        &mut self,
+        t: f64,
+        which: usize,
+        from_stage: bool,
+        record: bool,
+        cx: &mut Context<'_>,
+        hook: &mut impl InputHook,
+    ) {
+        let n = self.n();
+        let anchor = self.view(t, from_stage, cx.model, cx.state, cx.env);
+        let (p0, v0) = (anchor.p, anchor.v);
+        let segments = std::mem::take(&mut self.segments);
+        let nodes = if from_stage { &self.stage } else { &self.nodes };
+        let l0 = nodes.drum.length / n as f64;
+        let l0dot = nodes.drum.speed / n as f64;
+        cx.controller.set_frame(
+            cx.env
+                .anchor
+                .accelerates()
+                .then(|| Frame::of(&anchor, cx.model.g)),
+        );
+        let mut c = cx.controller.evaluate(cx.model, t, cx.state);
+        hook(t, cx.state, &mut c);
+        let g = E3 * cx.model.g;
+        // Weights and tensions.
+        let mut force = std::mem::take(&mut self.force);
+        for (i, f) in force.iter_mut().enumerate() {
+            *f = g * self.node_mass(i, l0);
+        }
+        for i in 0..n {
+            let pull = segments[i].dir * segments[i].tension;
+            force[i] -= pull;
+            if i > 0 {
+                force[i - 1] += pull;
+            }
+        }
+        let disturbance = match cx.disturbance {
+            Some((f, until)) if t < until => f,
+            _ => V3::zeros(),
+        };
+        force[n - 1] += c.u + disturbance;
+        // Drag on the segments (the anchor's share acts on the station) and
+        // on the vehicle.
+        let env = &mut *cx.env;
+        let mut drag_power = 0.0;
+        if record {
+            self.last.segment_drag.clear();
+        }
+        if env.tether_drag() > 0.0 {
+            let (mut lower, mut vlower) = (p0, v0);
+            for i in 0..n {
+                let s = &segments[i];
+                let qdot = (nodes.v[i] - vlower) / s.len.max(1e-12);
+                let d = env.link_drag(&lower, &vlower, &s.dir, &qdot, s.len, t);
+                force[i] += d.moment;
+                drag_power += d.moment.dot(&nodes.v[i]);
+                if i > 0 {
+                    force[i - 1] += d.force - d.moment;
+                    drag_power += (d.force - d.moment).dot(&vlower);
+                }
+                if record {
+                    self.last.segment_drag.push(d.force);
+                }
+                lower = nodes.x[i];
+                vlower = nodes.v[i];
+            }
+        }
+        let vehicle = (nodes.x[n - 1], nodes.v[n - 1]);
+        let wind = if env.wind.blows() || env.drags() {
+            env.wind_at(&vehicle.0, t)
+        } else {
+            V3::zeros()
+        };
+        let cv = env.vehicle_drag();
+        if cv > 0.0 {
+            let rel = wind - vehicle.1;
+            let f = rel * (cv * rel.norm());
+            force[n - 1] += f;
+            drag_power += f.dot(&vehicle.1);
+        }
+        // The ground, at every node.
+        let mut ground_power = 0.0;
+        if let (Some(ground), Some(z)) = (env.ground, env.ground_z(t)) {
+            for i in 0..n {
+                let share = if i + 1 < n { l0 } else { 1.0 };
+                let f = ground.contact(z, &nodes.x[i], &nodes.v[i], share);
+                force[i] += f;
+                ground_power += f.dot(&nodes.v[i]);
+            }
+        }
+        // The window's pull, split between a segment's two nodes.
+        if let Some(p) = cx.pull {
+            let (lo, vlo) = if p.link == 0 || p.link >= n {
+                (p0, v0)
+            } else {
+                (nodes.x[p.link - 1], nodes.v[p.link - 1])
+            };
+            let (x, v) = if p.link >= n {
+                vehicle
+            } else {
+                (
+                    lo + (nodes.x[p.link] - lo) * p.arm,
+                    vlo + (nodes.v[p.link] - vlo) * p.arm,
+                )
+            };
+            let f = (p.target - x) * p.stiffness - v * p.damping;
+            if p.link >= n {
+                force[n - 1] += f;
+            } else {
+                force[p.link] += f * p.arm;
+                if p.link > 0 {
+                    force[p.link - 1] += f * (1.0 - p.arm);
+                }
+            }
+        }
+        let (m_node, m_vehicle) = (self.mu * l0, self.vehicle_mass + 0.5 * self.mu * l0);
+        let k = &mut self.k[which];
+        for i in 0..n {
+            k.x[i] = nodes.v[i];
+            k.v[i] = force[i] / if i + 1 < n { m_node } else { m_vehicle };
+        }
+        match cx.controller.config().model {
+            ModelKind::Full => {
+                k.r = nodes.r * hat(&nodes.big_omega);
+                k.big_omega = body_rate_dot(cx.model, &nodes.big_omega, &c.moment);
+            }
+            ModelKind::Simplified => {
+                k.r = M3::zeros();
+                k.big_omega = V3::zeros();
+            }
+        }
+        k.drum = match &self.winch {
+            Some(w) => w.rate(t, &nodes.drum, segments[0].tension),
+            None => WinchRate::default(),
+        };
+        if record {
+            let ea = self.elastic.axial_stiffness;
+            let mut damping_power = 0.0;
+            let mut winch_power = 0.0;
+            for s in &segments {
+                if s.len > l0 {
+                    let damper = s.tension - s.spring;
+                    let scaling = s.len * l0dot / l0;
+                    damping_power -= damper * (s.rate - scaling);
+                    let stretch = s.len - l0;
+                    winch_power -= damper * scaling
+                        + s.spring * l0dot
+                        + 0.5 * ea * stretch * stretch * l0dot / (l0 * l0);
+                }
+            }
+            // The mass flux's energy (kinetic and potential, h = −x·e3).
+            for i in 0..n {
+                let share = if i + 1 < n { 1.0 } else { 0.5 };
+                let e = 0.5 * nodes.v[i].norm_squared() - cx.model.g * nodes.x[i].dot(&E3);
+                winch_power += share * self.mu * l0dot * e;
+            }
+            let anchor_force = segments[0].dir * segments[0].tension;
+            self.last = CableSample {
+                control: Some(c),
+                drag_power,
+                ground_power,
+                damping_power,
+                winch_power,
+                anchor_power: -anchor_force.dot(&v0),
+                wind_at_vehicle: wind,
+                anchor: (p0, v0),
+                segment_drag: std::mem::take(&mut self.last.segment_drag),
+            };
+        }
+        self.segments = segments;
+        self.force = force;
+    }
+
+    fn set_stage(&mut self, from: usize, h: f64) {
+        let (s, k) = (&self.nodes, &self.k[from]);
+        for i in 0..s.x.len() {
+            self.stage.x[i] = s.x[i] + k.x[i] * h;
+            self.stage.v[i] = s.v[i] + k.v[i] * h;
+        }
+        self.stage.r = s.r + k.r * h;
+        self.stage.big_omega = s.big_omega + k.big_omega * h;
+        self.stage.drum = s.drum.add(&k.drum, h);
+    }
+
+    /// One RK4 step of size `h` from `t`, the attitude re-projected onto
+    /// SO(3); `cx.state` and `cx.model` are left describing the new nodes.
+    pub fn step(&mut self, t: f64, h: f64, cx: &mut Context<'_>, hook: &mut impl InputHook) {
+        cx.controller.begin_step(t);
+        self.eval(t, 0, false, false, cx, hook);
+        self.set_stage(0, h / 2.0);
+        self.eval(t + h / 2.0, 1, true, false, cx, hook);
+        self.set_stage(1, h / 2.0);
+        self.eval(t + h / 2.0, 2, true, false, cx, hook);
+        self.set_stage(2, h);
+        self.eval(t + h, 3, true, false, cx, hook);
+        let (s, k) = (&mut self.nodes, &self.k);
+        let w = h / 6.0;
+        for i in 0..s.x.len() {
+            s.x[i] += (k[0].x[i] + k[1].x[i] * 2.0 + k[2].x[i] * 2.0 + k[3].x[i]) * w;
+            s.v[i] += (k[0].v[i] + k[1].v[i] * 2.0 + k[2].v[i] * 2.0 + k[3].v[i]) * w;
+        }
+        s.r += (k[0].r + k[1].r * 2.0 + k[2].r * 2.0 + k[3].r) * w;
+        s.r = reorthonormalize(&s.r);
+        s.big_omega +=
+            (k[0].big_omega + k[1].big_omega * 2.0 + k[2].big_omega * 2.0 + k[3].big_omega) * w;
+        let d = [k[0].drum, k[1].drum, k[2].drum, k[3].drum];
+        s.drum.length += (d[0].length + 2.0 * d[1].length + 2.0 * d[2].length + d[3].length) * w;
+        s.drum.speed += (d[0].speed + 2.0 * d[1].speed + 2.0 * d[2].speed + d[3].speed) * w;
+        s.drum.integral +=
+            (d[0].integral + 2.0 * d[1].integral + 2.0 * d[2].integral + d[3].integral) * w;
+    }
+
+    /// Evaluates the current instant once more for a sample: fills
+    /// `self.last`, `self.segments`, `cx.state` and `cx.model`.
+    pub fn observe(&mut self, t: f64, cx: &mut Context<'_>, hook: &mut impl InputHook) {
+        cx.controller.begin_step(t);
+        self.eval(t, 0, false, true, cx, hook);
+    }
+
+    /// The total energy: kinetic (nodes and the vehicle's rotation),
+    /// potential (`g h`, h = −x·e3) and the segments' strain
+    /// `½ k (ℓ − l0)²` while stretched, J.
+    pub fn energy(&self, model: &Model) -> f64 {
+        let n = self.n();
+        let l0 = self.nodes.drum.length / n as f64;
+        let k = self.elastic.axial_stiffness / l0;
+        let mut e = 0.5 * self.nodes.big_omega.dot(&(model.j * self.nodes.big_omega));
+        for i in 0..n {
+            let m = self.node_mass(i, l0);
+            e += m * (0.5 * self.nodes.v[i].norm_squared() - model.g * self.nodes.x[i].dot(&E3));
+            let stretch = self.segments[i].len - l0;
+            if stretch > 0.0 {
+                e += 0.5 * k * stretch * stretch;
+            }
+        }
+        e
+    }
+
+    /// Why the nodes are no longer a run: a number not finite, or a node
+    /// faster than [`MAX_NODE_SPEED`].
+    pub fn diverged(&self) -> Option<String> {
+        if !self.is_finite() {
+            return Some("the tether's nodes are no longer finite (NaN or ∞)".into());
+        }
+        let (i, v) = self
+            .nodes
+            .v
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i, v.norm()))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        (v > MAX_NODE_SPEED).then(|| {
+            format!(
+                "node {} of the elastic tether moves at {v:.3e} m/s (> {MAX_NODE_SPEED:.0e})",
+                i + 1
+            )
+        })
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        let s = &self.nodes;
+        s.x.iter()
+            .chain(&s.v)
+            .all(|v| v.iter().all(|x| x.is_finite()))
+            && s.r.iter().all(|x| x.is_finite())
+            && s.big_omega.iter().all(|x| x.is_finite())
+            && s.drum.length.is_finite()
+            && s.drum.speed.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rk4_radius_matches_its_known_axis_values() {
+        // 2.785 on the negative real axis, 2√2 on the imaginary one.
+        assert!((rk4_radius(-1.0, 0.0) - 2.785_293_563).abs() < 1e-8);
+        assert!((rk4_radius(0.0, 1.0) - 8f64.sqrt()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn the_undamped_stable_step_is_the_zigzag_bound() {
+        let e = Elastic {
+            axial_stiffness: 6e5,
+            axial_damping: 0.0,
+        };
+        // ω = 2 √(k/m) = 2 √(EA/(μ l0²)); h = 2√2/ω.
+        let (l0, mu) = (1.0f64, 0.06f64);
+        let w = 2.0 * (6e5 / (mu * l0 * l0)).sqrt();
+        let h = e.stable_dt(l0, mu);
+        assert!((h - 8f64.sqrt() / w).abs() < 1e-12 * h, "{h}");
+        assert!((4.4e-4..4.6e-4).contains(&h), "{h}");
+        // Heavy damping (4c/m = 26 667 1/s ≫ ω) puts the fastest root on
+        // the real axis: h = 2.785/|λ|, λ the larger root; halving l0
+        // halves the undamped step.
+        let heavy = Elastic {
+            axial_damping: 400.0,
+            ..e
+        };
+        let (b, k4) = (4.0 * 400.0 / mu, 4.0 * 6e5 / mu);
+        let root = (b + (b * b - 4.0 * k4).sqrt()) / 2.0;
+        let hd = heavy.stable_dt(l0, mu);
+        assert!((hd - 2.785_293_563 / root).abs() < 1e-9 * hd, "{hd}");
+        assert!((e.stable_dt(0.5, mu) - h / 2.0).abs() < 1e-12);
+    }
+}
