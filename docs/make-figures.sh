@@ -16,3 +16,4 @@ s=assets/scenarios
 # SPEC §6: Fig. 3's vehicle in a gusty crosswind, and Fig. 5 from a heaving ship.
 "${bin[@]}" plot $s/wind-taut-n5.toml --out docs/figures/wind-taut-n5.png --panels snapshots,lateral,tension,wind,eq --snapshots 0,3,8
 "${bin[@]}" plot $s/ship-flexible-n5.toml --out docs/figures/ship-flexible-n5.png --panels snapshots,position,links,wind --snapshots 0,2.5,10
+"${bin[@]}" plot $s/slack-elastic-n20.toml --out docs/figures/slack-elastic-n20.png --panels snapshots,winch,tension,position --snapshots 0,2,4,9,12

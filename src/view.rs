@@ -316,6 +316,9 @@ impl ScenarioView {
         if moving {
             platform(&mut scene, 0.08 * l, radius);
         }
+        if !s.stretch.is_empty() {
+            drum(&mut scene, 0.03 * l);
+        }
         if s.wind != V3::zeros() {
             wind_streaks(&mut scene, s, l);
         }
@@ -547,6 +550,28 @@ pub fn foot(x: Vec3) -> Vec3 {
 
 /// The ground station as a deck: a square of half-width `half` around the
 /// anchor, drawn as four rods.
+/// The elastic tether's winch drum at the anchor (SPEC §8): a dark
+/// cylinder of radius `r` across e2, its flanges lighter, just below the
+/// anchor's ball.
+fn drum(scene: &mut Scene, r: f32) {
+    let centre = UP * (-1.2 * r);
+    let axis = Vec3::new(0.0, 1.2 * r, 0.0);
+    scene.segments.push(Segment {
+        a: centre - axis,
+        b: centre + axis,
+        radius: r,
+        color: [0.22, 0.24, 0.28, 1.0],
+    });
+    for side in [-1.0, 1.0] {
+        scene.segments.push(Segment {
+            a: centre + axis * side,
+            b: centre + axis * (side * 1.15),
+            radius: 1.35 * r,
+            color: [0.55, 0.57, 0.62, 1.0],
+        });
+    }
+}
+
 fn platform(scene: &mut Scene, half: f32, radius: f32) {
     let c = [0.45, 0.5, 0.6, 1.0];
     let corners = [

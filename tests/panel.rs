@@ -214,6 +214,7 @@ fn every_control_of_the_panel_has_a_tooltip() {
                     "Scenario",
                     "Controller",
                     "Tether",
+                    "Winch",
                     "Disturbance",
                     "Environment",
                     "View",

@@ -306,3 +306,62 @@ fn the_wind_panel_draws_the_wind_at_the_vehicle() {
     );
     assert!(!near(3.0, [g.0, g.1, g.2]), "w_y drawn away from its value");
 }
+
+/// `plot --panels winch` from Fig. 3 on an elastic tether whose winch pays
+/// out at 0.5 m/s: the length curve lies at L = 5 + 0.5 t, in its colour.
+#[test]
+fn the_winch_panel_draws_the_length_paid_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 2.0")
+    .replace("dt = 0.001", "dt = 2.5e-4")
+    .replace("length = 5.0", "length = 5.0\nmodel = \"elastic\"")
+        + "\n[winch]\nmode = \"speed\"\nspeed = 0.5\n";
+    let sc = dir.path().join("winch.toml");
+    std::fs::write(&sc, text).unwrap();
+    let out = dir.path().join("winch.png");
+    let layouts = plot(&PlotArgs {
+        inputs: vec![sc],
+        out: out.clone(),
+        panels: vec![PlotPanel::Winch],
+        snapshots: vec![],
+        width: 1000,
+        panel_height: 400,
+    })
+    .unwrap();
+    let img = image::open(&out).unwrap().to_rgb8();
+    let l = layouts
+        .iter()
+        .find(|l| l.panel == PlotPanel::Winch)
+        .unwrap();
+    let (left, top, right, bottom) = l.area;
+    let ((t0, t1), (y0, y1)) = (l.x_range, l.y_range);
+    let row = |v: f64| top as f64 + (y1 - v) / (y1 - y0) * (bottom - top) as f64;
+    let x = (left + 2 * right) / 3;
+    let t = t0 + (x - left) as f64 / (right - left) as f64 * (t1 - t0);
+    let near = |v: f64, want: [u8; 3]| {
+        let r = row(v).round() as i32;
+        (r - 2..=r + 2).any(|y| {
+            let p = img.get_pixel(x as u32, y as u32).0;
+            (0..3)
+                .map(|k| (p[k] as i32 - want[k] as i32).abs())
+                .sum::<i32>()
+                < 90
+        })
+    };
+    let c = tetherquad::cli::plot::PALETTE[0];
+    let length = 5.0 + 0.5 * t;
+    assert!(
+        near(length, [c.0, c.1, c.2]),
+        "no L line at {length:.3} m (t = {t:.3} s, row {:.1})",
+        row(length)
+    );
+    assert!(
+        !near(length - 2.0, [c.0, c.1, c.2]),
+        "L drawn away from its value"
+    );
+}

@@ -141,6 +141,29 @@ pub fn tip(label: &str) -> Option<&'static str> {
             "A fixed anchor, a truck driving at constant speed, or a ship heaving on the waves."
         }
         "drag arrows on the links" => "Draws the drag force on each link.",
+        // Winch (SPEC §8).
+        "elastic tether (stretch and slack)" => {
+            "n spring-damper segments instead of the paper's rigid links: they stretch under load and go slack (no tension, drawn pale grey). Restarts the run, at a step its segments are stable at."
+        }
+        "ground (contact and friction)" => {
+            "A ground plane through the anchor: the tether's nodes and the vehicle below it get a spring-damper contact force and Coulomb friction."
+        }
+        "winch" => {
+            "The drum at the anchor: none (fixed length), a reel speed, or a tension it holds where the tether leaves it (a PI loop on the reel speed). Applies live."
+        }
+        "EA, N (restarts)" => "The elastic tether's axial stiffness EA: segment stiffness EA/l0.",
+        "c_A, N s (restarts)" => {
+            "The elastic tether's axial damping c_A: segment damping c_A/l0 on the stretch rate."
+        }
+        "tension at the drum, N" => {
+            "The winch's set point: the tension it holds where the tether leaves the drum."
+        }
+        "reel speed, m/s (+ pays out)" => {
+            "The drum's reel-out speed (negative reels in), within max_speed and its acceleration limit."
+        }
+        "reel in" => "Reels the tether in at 1 m/s (down to min_length).",
+        "stop" => "Stops the drum (within its acceleration limit).",
+        "pay out" => "Pays the tether out at 1 m/s (up to max_length).",
         // View.
         "follow the quadrotor" => "Keeps the camera's target on the vehicle.",
         "body axes" => "Draws the body axes b1, b2, b3 of the vehicle.",

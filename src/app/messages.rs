@@ -60,6 +60,9 @@ pub enum Command {
     /// Wind, drag and the ground station (SPEC §6), applied live to the
     /// run and its ghost; later ghosts and resets of gains start with it.
     SetEnvironment(Box<crate::physics::environment::Environment>),
+    /// SPEC §8's winch, applied live to the elastic tether's drum (and the
+    /// ghost's); `None` stops the drum.
+    SetWinch(Option<crate::physics::winch::Winch>),
     Quit,
     /// The thread panics with this message, as a bug in it would: how the
     /// tests check that a crash reaches the panel. Nothing in the app sends it.

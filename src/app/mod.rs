@@ -20,6 +20,7 @@ pub mod timeline;
 pub mod view_input;
 mod view_section;
 pub mod widgets;
+mod winch_ui;
 pub mod window;
 
 use crate::physics::scenario::Scenario;

@@ -369,6 +369,9 @@ impl Panel {
             egui::CollapsingHeader::new("Tether")
                 .default_open(false)
                 .show(ui, |ui| self.tether_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Winch")
+                .default_open(false)
+                .show(ui, |ui| self.winch_ui(ui, snap, &mut out));
             egui::CollapsingHeader::new("Disturbance")
                 .default_open(false)
                 .show(ui, |ui| self.disturbance_ui(ui, &mut out));

@@ -307,12 +307,22 @@ impl Worker {
                 | Command::SetDt(_)
                 | Command::Disturb { .. }
                 | Command::SetEnvironment(_)
+                | Command::SetWinch(_)
         ) {
             self.timeline.invalidate();
         }
         match c {
             Command::Quit => return false,
             Command::Crash(why) => panic!("{why}"),
+            Command::SetWinch(w) => {
+                if let Some(c) = &mut self.scenario.cable {
+                    c.winch = w.clone();
+                }
+                if let Some(g) = &mut self.ghost {
+                    g.sim.set_winch(w.clone());
+                }
+                self.sim.set_winch(w);
+            }
             Command::SetEnvironment(env) => {
                 self.scenario.environment = (*env).clone();
                 if let Some(g) = &mut self.ghost {

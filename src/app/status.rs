@@ -46,6 +46,20 @@ impl Panel {
                 },
             );
             ui.end_row();
+            if !s.sample.stretch.is_empty() {
+                // SPEC §8: the elastic tether's length and its drum.
+                ui.label("tether");
+                value(
+                    ui,
+                    format!(
+                        "L {} m, reel {} m/s, drum {} N",
+                        bounded(s.sample.length, 3),
+                        bounded(s.sample.reel_speed, 2),
+                        bounded(s.sample.anchor_tension, 3)
+                    ),
+                );
+                ui.end_row();
+            }
             ui.label("e_q, e_ω");
             value(ui, format!("{:.2e}, {:.2e}", c.e_q, c.e_w));
             ui.end_row();

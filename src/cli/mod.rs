@@ -2,6 +2,7 @@
 
 pub mod interrupt;
 pub mod plot;
+mod plot_series;
 mod plot_style;
 pub mod render;
 pub mod simulate;

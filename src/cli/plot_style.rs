@@ -71,6 +71,7 @@ mod tests {
             anchor: vec![],
             wind: vec![],
             drag_power: vec![],
+            winch: vec![],
             scenario: None,
         };
         let (links, _) = curves(PlotPanel::Links, std::slice::from_ref(&s));

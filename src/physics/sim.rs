@@ -229,6 +229,21 @@ impl Simulation {
         self.cable = Some(cable);
     }
 
+    /// Gives the elastic tether's drum a new command from now on (`None`:
+    /// it stops and holds the length). Returns whether there is a drum to
+    /// command (the rigid tether has none).
+    pub fn set_winch(&mut self, winch: Option<super::winch::Winch>) -> bool {
+        let Some(cable) = self.cable.as_deref_mut() else {
+            return false;
+        };
+        if winch.is_none() {
+            cable.nodes.drum.speed = 0.0;
+        }
+        cable.nodes.drum.integral = 0.0;
+        cable.winch = winch;
+        true
+    }
+
     /// The elastic tether, if the run has one.
     pub fn cable(&self) -> Option<&Cable> {
         self.cable.as_deref()

@@ -29,7 +29,10 @@ mod environment;
 use environment::environment;
 mod cable;
 mod view;
-pub use cable::{CableConfig, SpeedSchedule, WinchSection};
+pub use cable::{
+    CableConfig, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_LENGTH, DEFAULT_MAX_SPEED,
+    DEFAULT_MIN_LENGTH, SpeedSchedule, WinchSection,
+};
 pub use environment::{
     AnchorSection, DEFAULT_AIR_DENSITY, DEFAULT_GROUND, DEFAULT_GUST_INTENSITY,
     DEFAULT_GUST_LENGTH, DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection,
