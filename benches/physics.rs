@@ -7,11 +7,13 @@ use std::hint::black_box;
 use tetherquad::physics::controller::{
     Controller, ControllerConfig, FlexibleGains, Mode, ModelKind, OpenLoop, TautGains,
 };
+use tetherquad::physics::elastic::{Cable, Elastic};
 use tetherquad::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::Simulation;
 use tetherquad::physics::state::State;
+use tetherquad::physics::winch::{Winch, WinchMode};
 
 fn config(mode: Mode) -> ControllerConfig {
     ControllerConfig::new(mode, ModelKind::Full)
@@ -194,5 +196,69 @@ fn controllers(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps, environment, controllers);
+/// `sim(n, mode)` on SPEC §8's elastic tether (a soft line, EA = 6e4 N,
+/// c_A = 0.4 N s, so that its stable step stays usable at n = 100), with or
+/// without a winch paying out at 0.2 m/s, at 0.9 of its stable step.
+fn elastic(n: usize, mode: Mode, winch: bool) -> Simulation {
+    let mut s = sim(n, mode);
+    let e = Elastic {
+        axial_stiffness: 6e4,
+        axial_damping: 0.4,
+    };
+    let w = winch.then(|| Winch {
+        mode: WinchMode::Speed(vec![(0.0, 0.2)]),
+        max_speed: 3.0,
+        max_acceleration: 5.0,
+        min_length: 0.5,
+        max_length: 100.0,
+    });
+    let tension = s.sample().link_tension;
+    let (model, state) = (s.model.clone(), s.state.clone());
+    s.set_cable(Cable::new(e, w, &model, &state, &tension));
+    s.set_dt(0.9 * e.stable_dt(5.0 / n as f64, 0.06).min(1e-3));
+    s
+}
+
+/// Runs a copy of an elastic `sim` for 2000 steps (its step is short); a
+/// divergence fails the benchmark.
+fn checked_steps(name: &str, sim: &Simulation) {
+    let mut s = sim.clone();
+    for _ in 0..2000 {
+        if let Err(e) = s.step() {
+            panic!("{name}: the setup diverges: {e}");
+        }
+    }
+}
+
+/// The rigid links against the elastic segments (and with a winch), the
+/// same n, mode and machine, side by side: SPEC §8's cost of the cable.
+fn tether_models(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step_tether_model");
+    for n in [10usize, 100] {
+        for (name, mode) in [("none", Mode::None), ("taut", taut())] {
+            g.bench_with_input(BenchmarkId::new(format!("rigid_{name}"), n), &n, |b, &n| {
+                let s = sim(n, mode);
+                checked(&format!("rigid_{name}/{n}"), &s);
+                bench_steps(b, s)
+            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("elastic_{name}"), n),
+                &n,
+                |b, &n| {
+                    let s = elastic(n, mode, false);
+                    checked_steps(&format!("elastic_{name}/{n}"), &s);
+                    bench_steps(b, s)
+                },
+            );
+        }
+        g.bench_with_input(BenchmarkId::new("elastic_taut_winch", n), &n, |b, &n| {
+            let s = elastic(n, taut(), true);
+            checked_steps(&format!("elastic_taut_winch/{n}"), &s);
+            bench_steps(b, s)
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps, environment, controllers, tether_models);
 criterion_main!(benches);
