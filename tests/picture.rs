@@ -420,3 +420,74 @@ fn golden_fig3_and_ship_frames() {
         );
     }
 }
+
+/// SPEC §8: an elastic segment that is not stretched carries nothing and
+/// is drawn in the slack colour, not as the bottom of the tension scale;
+/// a stretched one keeps its tension colour. The slack-elastic scenario at
+/// 5 s has both; the middle of the longest of each, projected by hand, is
+/// nearer its own colour than the other's.
+#[test]
+fn slack_segments_show_the_slack_colour_and_stretched_ones_their_tension() {
+    use tetherquad::view::{SLACK_COLOR, tension_color};
+    let (w, h) = (480u32, 360u32);
+    let (s, view) = sample_at("slack-elastic-n20.toml", 5.0);
+    let camera = Camera {
+        eye: Vec3::new(5.0, -6.0, -3.0),
+        target: Vec3::new(0.0, 0.0, -1.5),
+        up: UP,
+        fov_y: 0.8,
+    };
+    let opts = ViewOptions::bare();
+    let scene = view.scene(&s, &Trail::new(2), 0.0, &opts, camera);
+    let mut r = offscreen(w, h, tetherquad::render::gpu::Msaa::Off);
+    let frame = r.render(&scene, None).unwrap();
+    let px = |p: Vec3| by_hand(&camera, p, w, h);
+    // The tether's segments are the first n of the scene, in order.
+    let n = s.link_ends.len();
+    let longest = |slack: bool| {
+        (0..n)
+            .filter(|&i| (s.stretch[i] <= 0.0) == slack)
+            .max_by(|&i, &j| {
+                let len = |k: usize| (px(scene.segments[k].a) - px(scene.segments[k].b)).length();
+                len(i).total_cmp(&len(j))
+            })
+            .unwrap_or_else(|| {
+                panic!(
+                    "no {} segment at 5 s",
+                    if slack { "slack" } else { "stretched" }
+                )
+            })
+    };
+    let dist = |p: [u8; 4], c: [f32; 4]| -> f32 {
+        (0..3).map(|k| (p[k] as f32 - 255.0 * c[k]).abs()).sum()
+    };
+    for slack in [true, false] {
+        let i = longest(slack);
+        let g = &scene.segments[i];
+        let (a, b) = (px(g.a), px(g.b));
+        assert!(
+            (a - b).length() > 8.0,
+            "segment {} is {} px long",
+            i + 1,
+            (a - b).length()
+        );
+        let mid = 0.5 * (a + b);
+        let p = frame.pixel(mid.x.round() as u32, mid.y.round() as u32);
+        let own = if slack {
+            SLACK_COLOR
+        } else {
+            tension_color(s.link_tension[i], view.tension_ref)
+        };
+        let other = if slack {
+            tension_color(0.0, view.tension_ref)
+        } else {
+            SLACK_COLOR
+        };
+        assert!(
+            dist(p, own) < dist(p, other),
+            "segment {} ({}): pixel {p:?} is nearer {other:?} than {own:?}",
+            i + 1,
+            if slack { "slack" } else { "stretched" }
+        );
+    }
+}

@@ -38,7 +38,7 @@ pyo3::create_exception!(
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
 /// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 9] = [
+const SHIPPED: [(&str, &str); 10] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -62,6 +62,10 @@ const SHIPPED: [(&str, &str); 9] = [
     (
         "slack-elastic-n20",
         include_str!("../../assets/scenarios/slack-elastic-n20.toml"),
+    ),
+    (
+        "winch-wind-n10",
+        include_str!("../../assets/scenarios/winch-wind-n10.toml"),
     ),
     (
         "truck-taut-n10",
@@ -266,6 +270,17 @@ impl Scenario {
         match self.inner.controller.model {
             ModelKind::Full => "full",
             ModelKind::Simplified => "simplified",
+        }
+    }
+
+    /// `"rigid"` (the paper's links) or `"elastic"` (SPEC §8's
+    /// spring-damper segments, whose state is their nodes).
+    #[getter]
+    fn tether_model(&self) -> &'static str {
+        if self.inner.cable.is_some() {
+            "elastic"
+        } else {
+            "rigid"
         }
     }
 

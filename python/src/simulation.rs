@@ -1,13 +1,14 @@
 //! `tetherquad.Simulation`: a run in progress, stepped from Python, driven
 //! by its scenario's controller or by a Python callable at every RK4 stage.
 
-use crate::state::{Input, Read, apply_input, parse_input, read_state, state_dict};
+use crate::state::{Input, Read, apply_input, array, parse_input, read_state, state_dict};
 use crate::{Scenario, columns, diverged, dotted_pairs, scenario_arg, value_error};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
+use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
 use tetherquad::physics::state::State;
 
@@ -78,15 +79,17 @@ impl Simulation {
         for _ in 0..k {
             // The step's start: where it is restored to, and each stage's `t_step`.
             let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
+            // An elastic tether's state is its nodes: kept whole to restore.
+            let whole = self.sim.cable().is_some().then(|| self.sim.clone());
+            let elastic = whole.is_some();
             let mut failure: Option<PyErr> = None;
             let kind = self.sim.controller.config().model;
             let limits = self.sim.controller.config().limits;
-            let link_len = self.sim.model.link_len.clone();
-            let mut hook = |t: f64, s: &State, c: &mut ControlOutput| {
+            let mut hook = |t: f64, m: &Model, s: &State, c: &mut ControlOutput| {
                 if failure.is_some() {
                     return;
                 }
-                match call_controller(py, ctrl, t, t0, s, &link_len, kind) {
+                match call_controller(py, ctrl, t, t0, s, m, elastic, kind) {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
                 }
@@ -96,9 +99,14 @@ impl Simulation {
             }))
             .map_err(|_| PyRuntimeError::new_err("internal error: the step panicked"))?;
             if let Some(e) = failure {
-                self.sim.state = state;
-                self.sim.t = t0;
-                self.sim.steps = steps;
+                match whole {
+                    Some(before) => self.sim = before,
+                    None => {
+                        self.sim.state = state;
+                        self.sim.t = t0;
+                        self.sim.steps = steps;
+                    }
+                }
                 return Err(e);
             }
             r.map_err(|e| diverged(py, &shown, &e, None))?;
@@ -139,6 +147,11 @@ impl Simulation {
     /// a `ValueError`), projected onto the manifold.
     fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
         let sim = &mut self.sim;
+        if sim.cable().is_some() {
+            return Err(value_error(
+                "set_state: an elastic tether's state is its nodes' positions and velocities, which set_state does not set (give the scenario's [initial] instead)",
+            ));
+        }
         read_state(state, &mut sim.state, Read::SetState, &sim.model.link_len).map(|_| ())
     }
 
@@ -151,11 +164,11 @@ impl Simulation {
                 let ctrl = ctrl.bind(py);
                 let kind = self.sim.controller.config().model;
                 let limits = self.sim.controller.config().limits;
-                let link_len = self.sim.model.link_len.clone();
+                let elastic = self.sim.cable().is_some();
                 let mut failure: Option<PyErr> = None;
                 let t0 = self.sim.t;
-                let mut hook = |t: f64, s: &State, c: &mut ControlOutput| match call_controller(
-                    py, ctrl, t, t0, s, &link_len, kind,
+                let mut hook = |t: f64, m: &Model, s: &State, c: &mut ControlOutput| match call_controller(
+                    py, ctrl, t, t0, s, m, elastic, kind,
                 ) {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
@@ -222,10 +235,17 @@ fn call_controller(
     t: f64,
     t_step: f64,
     s: &State,
-    link_len: &[f64],
+    model: &Model,
+    elastic: bool,
     kind: ModelKind,
 ) -> PyResult<Input> {
-    let d = state_dict(py, s, link_len)?;
+    let d = state_dict(py, s, &model.link_len)?;
+    if elastic {
+        // The segments' current lengths and masses, as the built-in
+        // controller sees them (SPEC §8).
+        d.set_item("link_lengths", array(py, &model.link_len, None)?)?;
+        d.set_item("link_masses", array(py, &model.link_mass, None)?)?;
+    }
     d.set_item("t_step", t_step)?;
     let out = ctrl.call1((t, d))?;
     parse_input(&out, kind)

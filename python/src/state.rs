@@ -176,6 +176,8 @@ pub(crate) fn read_state(
             .map_err(|_| value_error(format!("state keys must be strings, got {k}")))?;
         match key.as_str() {
             "q" | "omega" | "R" | "Omega" | "x" | "v" => {}
+            // An elastic tether's segments (SPEC §8): read by the controller.
+            "link_lengths" | "link_masses" if read == Read::Controller => {}
             "t_step" if read == Read::Controller => {
                 let t: f64 = v
                     .extract()
@@ -184,7 +186,7 @@ pub(crate) fn read_state(
             }
             _ => {
                 let known = if read == Read::Controller {
-                    "q, omega, R, Omega (x, v derived; t_step)"
+                    "q, omega, R, Omega (x, v derived; t_step; link_lengths, link_masses)"
                 } else {
                     "q, omega, R, Omega (x, v derived)"
                 };

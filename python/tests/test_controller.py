@@ -215,3 +215,24 @@ def test_unknown_keys_and_incomplete_states_are_refused_by_name():
         c(0.0, {**s, "bogus": 1.0})
     f, m = c(0.0, s)
     assert np.isfinite(f) and np.all(np.isfinite(m))
+
+
+def test_an_elastic_tether_tells_the_controller_its_segments():
+    # SPEC §8: the state a callback gets carries the segments' current
+    # lengths (stretched or slack, not the rest length L/n) and masses.
+    sc = tq.Scenario.shipped("slack-elastic-n20").with_values({"simulation.duration": 0.01})
+    assert sc.tether_model == "elastic"
+    seen = []
+    builtin = tq.Controller(sc)
+
+    def controller(t, state):
+        seen.append(np.array(state["link_lengths"]))
+        return builtin(t, state)
+
+    sim = tq.Simulation(sc, controller=controller)
+    sim.step(4)
+    assert len(seen) >= 16
+    rest = 5.0 / 20
+    assert any(abs(l - rest) > 1e-6 for l in seen[-1]), "the lengths are the rest lengths"
+    with pytest.raises(ValueError, match="nodes"):
+        sim.set_state({"q": sim.state()["q"]})

@@ -23,7 +23,8 @@ length anyway). Pass ``max_error`` (m) to end episodes beyond it as well.
 
 ``reset(seed=…)`` tilts every link direction of the scenario's initial
 state by Gaussian noise of ``init_noise`` (rad, roughly), drawn from the
-environment's seeded generator: the same seed gives the same episode.
+environment's seeded generator: the same seed gives the same episode
+(an elastic tether, SPEC §8, starts as its scenario says).
 """
 
 from __future__ import annotations
@@ -115,9 +116,12 @@ class TetherEnv(gym.Env):
         super().reset(seed=seed)
         self._action[:] = 0.0
         self._sim = _native.Simulation(self.scenario, controller=self._control)
-        q = self._sim.state()["q"]
-        q = q + self.init_noise * self.np_random.standard_normal(q.shape)
-        self._sim.set_state({"q": q})
+        # An elastic tether starts where its scenario says (its state is its
+        # nodes, which set_state does not set).
+        if self.init_noise > 0.0 and self.scenario.tether_model == "rigid":
+            q = self._sim.state()["q"]
+            q = q + self.init_noise * self.np_random.standard_normal(q.shape)
+            self._sim.set_state({"q": q})
         obs, _, _ = self._observe()
         return obs, {"t": self._sim.t}
 

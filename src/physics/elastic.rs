@@ -380,7 +380,7 @@ impl Cable {
                 .then(|| Frame::of(&anchor, cx.model.g)),
         );
         let mut c = cx.controller.evaluate(cx.model, t, cx.state);
-        hook(t, cx.state, &mut c);
+        hook(t, cx.model, cx.state, &mut c);
         let g = E3 * cx.model.g;
         // Weights and tensions.
         let mut force = std::mem::take(&mut self.force);

@@ -34,13 +34,14 @@ pub enum SimError {
     Diverged { t: f64, reason: String },
 }
 
-/// Changes the controller's output at time `t` in state `s` before the
-/// plant sees it: see [`Simulation::step_with`].
-pub trait InputHook: FnMut(f64, &State, &mut ControlOutput) {}
-impl<F: FnMut(f64, &State, &mut ControlOutput)> InputHook for F {}
+/// Changes the controller's output at time `t` in state `s` (of the links
+/// as `model` has them: an elastic tether's segments have their current
+/// lengths there) before the plant sees it: see [`Simulation::step_with`].
+pub trait InputHook: FnMut(f64, &Model, &State, &mut ControlOutput) {}
+impl<F: FnMut(f64, &Model, &State, &mut ControlOutput)> InputHook for F {}
 
 /// The hook of the native path: the controller's output as it is.
-fn no_hook(_: f64, _: &State, _: &mut ControlOutput) {}
+fn no_hook(_: f64, _: &Model, _: &State, _: &mut ControlOutput) {}
 
 /// Time derivative of a [`State`].
 #[derive(Clone, Debug)]
@@ -362,7 +363,7 @@ impl Simulation {
         let c = {
             let s = if from_stage { &self.stage } else { &self.state };
             let mut c = self.controller.evaluate(&self.model, t, s);
-            hook(t, s, &mut c);
+            hook(t, &self.model, s, &mut c);
             c
         };
         let force = c.u + self.disturbance_at(t);
@@ -563,7 +564,7 @@ impl Simulation {
         self.controller.begin_step(self.t);
         let (loaded, _) = self.update_loads(self.t, false);
         let mut c = self.controller.evaluate(&self.model, self.t, &self.state);
-        hook(self.t, &self.state, &mut c);
+        hook(self.t, &self.model, &self.state, &mut c);
         let force = c.u + self.disturbance_at(self.t);
         let s = &self.state;
         self.dynamics.chain_loaded(
@@ -731,7 +732,7 @@ mod tests {
             let controller = Controller::new(config, &m, &s).unwrap();
             let mut sim = Simulation::new(m.clone(), controller, s.clone(), 1e-3);
             let mut calls = 0;
-            let mut hook = |_: f64, _: &State, c: &mut ControlOutput| {
+            let mut hook = |_: f64, _: &Model, _: &State, c: &mut ControlOutput| {
                 calls += 1;
                 if zero {
                     c.f = 0.0;
