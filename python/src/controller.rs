@@ -24,44 +24,6 @@ pub struct PyController {
 
 #[pymethods]
 impl PyController {
-    /// An elastic tether's state gives its segments' current lengths and
-    /// masses (`link_lengths`, `link_masses`): the controller sees them as
-    /// its links, as in the native run (SPEC §8).
-    fn read_links(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let Ok(d) = state.cast::<PyDict>() else {
-            return Ok(());
-        };
-        let n = self.model.n();
-        let get = |key: &str| -> PyResult<Option<Vec<f64>>> {
-            let Some(v) = d.get_item(key)? else {
-                return Ok(None);
-            };
-            let v: Vec<f64> = v
-                .extract()
-                .map_err(|_| value_error(format!("state['{key}'] must be {n} numbers")))?;
-            if v.len() != n || v.iter().any(|x| !x.is_finite() || *x <= 0.0) {
-                return Err(value_error(format!(
-                    "state['{key}'] must be {n} finite numbers > 0, got {v:?}"
-                )));
-            }
-            Ok(Some(v))
-        };
-        let (lengths, masses) = (get("link_lengths")?, get("link_masses")?);
-        if let Some(l) = lengths {
-            let mass = match masses {
-                Some(m) if m.iter().all(|x| *x == m[0]) => m[0],
-                Some(m) => {
-                    return Err(value_error(format!(
-                        "state['link_masses'] must be equal (an elastic tether's segments), got {m:?}"
-                    )));
-                }
-                None => self.model.link_mass[0],
-            };
-            self.model.set_links(l.into_iter(), mass);
-        }
-        Ok(())
-    }
-
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = scenario_arg(scenario)?;

@@ -89,7 +89,7 @@ impl Simulation {
                 if failure.is_some() {
                     return;
                 }
-                match call_controller(py, ctrl, t, t0, s, m, elastic, kind) {
+                match call_controller(py, ctrl, (t, t0), s, m, elastic, kind) {
                     Ok(input) => apply_input(&input, c, s, &limits),
                     Err(e) => failure = Some(e),
                 }
@@ -167,12 +167,19 @@ impl Simulation {
                 let elastic = self.sim.cable().is_some();
                 let mut failure: Option<PyErr> = None;
                 let t0 = self.sim.t;
-                let mut hook = |t: f64, m: &Model, s: &State, c: &mut ControlOutput| match call_controller(
-                    py, ctrl, t, t0, s, m, elastic, kind,
-                ) {
-                    Ok(input) => apply_input(&input, c, s, &limits),
-                    Err(e) => failure = Some(e),
-                };
+                let mut hook =
+                    |t: f64, m: &Model, s: &State, c: &mut ControlOutput| match call_controller(
+                        py,
+                        ctrl,
+                        (t, t0),
+                        s,
+                        m,
+                        elastic,
+                        kind,
+                    ) {
+                        Ok(input) => apply_input(&input, c, s, &limits),
+                        Err(e) => failure = Some(e),
+                    };
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     self.sim.sample_into_with(&mut self.sample, &mut hook)
                 }))
@@ -232,8 +239,7 @@ impl Simulation {
 fn call_controller(
     py: Python<'_>,
     ctrl: &Bound<'_, PyAny>,
-    t: f64,
-    t_step: f64,
+    (t, t_step): (f64, f64),
     s: &State,
     model: &Model,
     elastic: bool,
