@@ -537,8 +537,10 @@ impl Panel {
         if !self.file.name.is_empty() {
             ui.label(&self.file.name);
         }
+        // Tall enough for every shipped scenario, none behind a scroll.
         let shipped = egui::ComboBox::from_label("shipped")
             .selected_text("load…")
+            .height(600.0)
             .show_ui(ui, |ui| {
                 for (name, text) in SHIPPED {
                     if ui.selectable_label(false, name).clicked() {
