@@ -1430,6 +1430,7 @@ fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
         "wind-flexible-n5",
         "truck-taut-n10",
         "ship-flexible-n5",
+        "takeoff-winch-n10",
         "winch-wind-n10",
         "slack-elastic-n20",
     ];

@@ -426,3 +426,55 @@ fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stab
     let ok = text.replace("dt = 1e-3", &format!("dt = {:e}", stable * 0.99));
     assert!(Scenario::from_toml(&ok).is_ok());
 }
+
+#[test]
+fn the_take_off_lifts_off_the_ground_and_climbs_up_the_line_as_the_winch_pays_out() {
+    // takeoff-winch-n10 (shipped): landed 2 m out, then the taut law along
+    // q_d at 60° with x_d = L q_d for the current L, the winch paying out.
+    let path = format!(
+        "{}/assets/scenarios/takeoff-winch-n10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = Scenario::load(std::path::Path::new(&path)).unwrap();
+    let mut out = csv::header(s.model.n());
+    let stopped = run::<anyhow::Error>(&s, 100, |x| {
+        csv::row(x, &mut out);
+        Ok(())
+    })
+    .unwrap();
+    assert!(stopped.is_none(), "{stopped:?}");
+    let t = csv::Table::parse(&out).unwrap();
+    let col = |c: &str| t.column(c).unwrap();
+    let (z, l, v, tw, tension) = (
+        col("z"),
+        col("length"),
+        col("reel_speed"),
+        col("winch_tension"),
+        col("tension"),
+    );
+    let first = &t.rows[0];
+    let last = t.rows.last().unwrap();
+    // Landed: on the ground plane (z = 0, e3 down), 2 m of tether out.
+    assert!(first[z].abs() < 1e-9 && (first[l] - 2.0).abs() < 1e-12);
+    // Up the line: 20 m paid out, the vehicle on q_d at the stretched
+    // length, 20 (1 + ε) sin 60°, ε ≈ T/EA · n-fold of a segment's 1e-4.
+    assert!((last[l] - 20.0).abs() < 1e-6, "length {}", last[l]);
+    let height = -last[z];
+    let expected = 20.0 * 60f64.to_radians().sin();
+    assert!(
+        (height - expected).abs() < 0.02 * expected,
+        "{height} m up, q_d at 20 m says {expected}"
+    );
+    // Within the winch's limits (the loop may reel in a little when a swing
+    // slackens the tether), and the tether's pull bounded by the law's
+    // tension T_d = 8 N and its swings.
+    for r in &t.rows {
+        assert!(r[v].abs() <= 1.5 + 1e-9, "reel speed {}", r[v]);
+        assert!(r[tw] >= 0.0 && r[tw] < 2.0 * 8.0, "winch tension {}", r[tw]);
+        assert!(
+            r[tension] < 2.0 * 8.0,
+            "tension at the vehicle {}",
+            r[tension]
+        );
+    }
+}

@@ -341,9 +341,9 @@ fn the_winch_panel_draws_the_length_paid_out() {
     let (left, top, right, bottom) = l.area;
     let ((t0, t1), (y0, y1)) = (l.x_range, l.y_range);
     let row = |v: f64| top as f64 + (y1 - v) / (y1 - y0) * (bottom - top) as f64;
-    let x = (left + 2 * right) / 3;
-    let t = t0 + (x - left) as f64 / (right - left) as f64 * (t1 - t0);
-    let near = |v: f64, want: [u8; 3]| {
+    // At five times: the L line where L = 5 + 0.5 t says (the tension
+    // curves drawn after it may cross it at one of them), never 2 m below.
+    let near = |x: i32, v: f64, want: [u8; 3]| {
         let r = row(v).round() as i32;
         (r - 2..=r + 2).any(|y| {
             let p = img.get_pixel(x as u32, y as u32).0;
@@ -354,14 +354,20 @@ fn the_winch_panel_draws_the_length_paid_out() {
         })
     };
     let c = tetherquad::cli::plot::PALETTE[0];
-    let length = 5.0 + 0.5 * t;
+    let blue = [c.0, c.1, c.2];
+    let mut found = 0;
+    for k in 1..=5 {
+        let x = left + (right - left) * k / 6;
+        let t = t0 + (x - left) as f64 / (right - left) as f64 * (t1 - t0);
+        let length = 5.0 + 0.5 * t;
+        found += usize::from(near(x, length, blue));
+        assert!(
+            !near(x, length - 2.0, blue),
+            "L drawn away from its value at t = {t:.3} s"
+        );
+    }
     assert!(
-        near(length, [c.0, c.1, c.2]),
-        "no L line at {length:.3} m (t = {t:.3} s, row {:.1})",
-        row(length)
-    );
-    assert!(
-        !near(length - 2.0, [c.0, c.1, c.2]),
-        "L drawn away from its value"
+        found >= 4,
+        "the L line is at 5 + 0.5 t at only {found} of 5 times"
     );
 }

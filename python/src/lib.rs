@@ -38,7 +38,7 @@ pyo3::create_exception!(
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
 /// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 10] = [
+const SHIPPED: [(&str, &str); 11] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -66,6 +66,10 @@ const SHIPPED: [(&str, &str); 10] = [
     (
         "winch-wind-n10",
         include_str!("../../assets/scenarios/winch-wind-n10.toml"),
+    ),
+    (
+        "takeoff-winch-n10",
+        include_str!("../../assets/scenarios/takeoff-winch-n10.toml"),
     ),
     (
         "truck-taut-n10",

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 
 /// The shipped scenarios, built into the binary: the paper's four, then
 /// the environment's (SPEC §6), in the "load…" menu in this order.
-pub const SHIPPED: [(&str, &str); 10] = [
+pub const SHIPPED: [(&str, &str); 11] = [
     (
         "Fig. 2 — taut, n = 1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -50,6 +50,10 @@ pub const SHIPPED: [(&str, &str); 10] = [
     (
         "ship heaving ±0.5 m — flexible, n = 5",
         include_str!("../../assets/scenarios/ship-flexible-n5.toml"),
+    ),
+    (
+        "take-off from the ground, the winch pays out — elastic, n = 10",
+        include_str!("../../assets/scenarios/takeoff-winch-n10.toml"),
     ),
     (
         "winch under tension in 10 m/s gusts — elastic, n = 10",

@@ -325,6 +325,12 @@ impl Controller {
         let mut out = ControlOutput::zero();
         match self.config.mode {
             Mode::Taut(g) => {
+                // The tether as the model has it at this call: an elastic
+                // one stretches and a winch pays it out (SPEC §8). The
+                // paper's fixed links keep the constants of the start.
+                if model.tether_length() != self.link.l || model.tether_mass() != self.link.ml {
+                    self.link = taut::LinkConstants::of(model);
+                }
                 let (q, w) = taut::link_state(&model.link_len, &s.q, &s.omega);
                 let r = g.trajectory.at(t);
                 let (e_q, e_w) = taut::errors(&q, &w, &r);

@@ -43,6 +43,8 @@ pub struct LinkConstants {
     pub m: f64,
     /// Link length `l` (total tether length).
     pub l: f64,
+    /// The tether's mass `Σ m_i`.
+    pub ml: f64,
     pub g: f64,
     /// `α / g`, for an apparent gravity other than `g e3`.
     pub alpha_per_g: f64,
@@ -56,6 +58,7 @@ impl LinkConstants {
             beta: 1.0 / ((m + ml / 3.0) * l),
             m,
             l,
+            ml,
             g: model.g,
             alpha_per_g: (m + ml / 2.0) / ((m + ml / 3.0) * l),
         }
