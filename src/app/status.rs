@@ -54,7 +54,16 @@ impl Panel {
                     format!(
                         "L {} m, reel {} m/s, drum {} N",
                         bounded(s.sample.length, 3),
-                        bounded(s.sample.reel_speed, 2),
+                        // A drum braking to rest creeps towards 0 without
+                        // reaching it: below a µm/s it is at rest.
+                        bounded(
+                            if s.sample.reel_speed.abs() < 1e-6 {
+                                0.0
+                            } else {
+                                s.sample.reel_speed
+                            },
+                            2
+                        ),
                         bounded(s.sample.anchor_tension, 3)
                     ),
                 );

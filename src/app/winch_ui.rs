@@ -206,7 +206,14 @@ impl Panel {
             let smp = &s.sample;
             ui.label(format!(
                 "length {:.2} m, reel {:+.2} m/s, at the drum {:.2} N",
-                smp.length, smp.reel_speed, smp.anchor_tension
+                smp.length,
+                // At rest below a µm/s (a braking drum creeps towards 0).
+                if smp.reel_speed.abs() < 1e-6 {
+                    0.0
+                } else {
+                    smp.reel_speed
+                },
+                smp.anchor_tension
             ));
         }
     }
