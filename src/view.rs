@@ -190,7 +190,10 @@ impl ScenarioView {
             _ => None,
         };
         let mut view = Self {
-            length: s.model.tether_length(),
+            // Framed for the longest tether the winch pays out (SPEC §8).
+            length: s.cable.as_ref().map_or(s.model.tether_length(), |c| {
+                c.longest.max(s.model.tether_length())
+            }),
             weight: s.model.m * s.model.g,
             path: Vec::new(),
             target: None,

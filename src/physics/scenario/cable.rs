@@ -52,6 +52,8 @@ pub struct CableConfig {
     /// The shortest rest length of a segment the run can reach, m (the
     /// stable step is checked there).
     pub shortest_segment: f64,
+    /// The longest tether the run can pay out, m (what the picture frames).
+    pub longest: f64,
 }
 
 fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -121,10 +123,11 @@ pub fn cable(
         );
     }
     let winch = file.winch.as_ref().map(|w| winch(w, length)).transpose()?;
-    let shortest = match &winch {
-        Some(w) => shortest_length(w, length, duration),
-        None => length,
-    } / n as f64;
+    let (shortest, longest) = match &winch {
+        Some(w) => reach(w, length, duration),
+        None => (length, length),
+    };
+    let shortest = shortest / n as f64;
     let mu = model.tether_mass() / length;
     let stable = elastic.stable_dt(shortest, mu);
     if dt > stable {
@@ -142,16 +145,18 @@ pub fn cable(
         elastic,
         winch,
         shortest_segment: shortest,
+        longest,
     }))
 }
 
-/// The shortest length the winch reaches over `duration`: the speed
-/// schedule's integral (piecewise quadratic: its minimum is at a point of
-/// the schedule or where the speed crosses 0), within the length limits;
-/// `min_length` for the tension loop.
-fn shortest_length(w: &Winch, length: f64, duration: f64) -> f64 {
+/// The shortest and the longest length the winch reaches over
+/// `duration`: the speed schedule's integral (piecewise quadratic: its
+/// extremes are at a point of the schedule or where the speed crosses 0),
+/// within the length limits; `min_length` and `max_length` for the
+/// tension loop.
+fn reach(w: &Winch, length: f64, duration: f64) -> (f64, f64) {
     let WinchMode::Speed(points) = &w.mode else {
-        return length.min(w.min_length);
+        return (length.min(w.min_length), length.max(w.max_length));
     };
     let mut times: Vec<f64> = points.iter().map(|p| p.0).collect();
     for p in points.windows(2) {
@@ -167,16 +172,20 @@ fn shortest_length(w: &Winch, length: f64, duration: f64) -> f64 {
     // The schedule's integral from 0 (trapezoids between its kinks are
     // exact for a piecewise-linear speed).
     let mut l = length;
-    let mut shortest = length;
+    let (mut shortest, mut longest) = (length, length);
     let mut prev = 0.0;
     for &t in &times {
         let (a, _) = Winch::schedule_at(points, prev);
         let (b, _) = Winch::schedule_at(points, t - 1e-12 * (1.0 + t.abs()));
         l += 0.5 * (a + b) * (t - prev);
         shortest = shortest.min(l);
+        longest = longest.max(l);
         prev = t;
     }
-    shortest.max(w.min_length.min(length))
+    (
+        shortest.max(w.min_length.min(length)),
+        longest.min(w.max_length.max(length)),
+    )
 }
 
 /// `[winch]` into a [`Winch`] for a tether of `length` at t = 0.
