@@ -656,7 +656,7 @@ impl Simulation {
         cable.observe(t, &mut cx, hook);
         let cable = self.cable.as_deref().expect("checked by the caller");
         let last = &cable.last;
-        let (p0, v0) = last.anchor;
+        let (p0, _) = last.anchor;
         let n = cable.n();
         let (x, v) = (cable.nodes.x[n - 1], cable.nodes.v[n - 1]);
         let mut c = last.control.unwrap_or_else(ControlOutput::zero);
@@ -693,7 +693,6 @@ impl Simulation {
         let l0 = out.length / n as f64;
         out.stretch.clear();
         out.stretch.extend(segs.iter().map(|s| s.len - l0));
-        let _ = v0;
     }
 }
 
@@ -751,6 +750,69 @@ mod tests {
         assert_eq!(hooked, none);
         let (taut_run, _) = run(taut(10.0, AttitudeGains::default()), false);
         assert_ne!(taut_run, none, "the taut controller does act");
+    }
+
+    #[test]
+    fn the_pull_set_is_the_pull_reported_until_it_is_let_go() {
+        let m = model(2);
+        let s = State::upright(2);
+        let c = ControllerConfig::new(Mode::None, ModelKind::Simplified);
+        let mut sim = Simulation::new(m.clone(), Controller::new(c, &m, &s).unwrap(), s, 1e-3);
+        assert_eq!(sim.pull(), None);
+        let p = Pull {
+            link: 1,
+            arm: 0.5,
+            target: V3::new(1.0, 0.0, -2.0),
+            stiffness: 50.0,
+            damping: 2.0,
+        };
+        sim.set_pull(Some(p));
+        assert_eq!(sim.pull(), Some(p));
+        sim.set_pull(None);
+        assert_eq!(sim.pull(), None);
+    }
+
+    #[test]
+    fn a_disturbance_is_the_same_force_added_to_the_thrust_until_it_ends() {
+        // The impulse button's force F for 10.5 ms against the same F added
+        // by a hook to u at every stage before 10.5 ms: the same bits. The
+        // step from 10 ms has stages at 10, 10.5, 10.5 and 11 ms: the two at
+        // 10.5 ms are past the end (t < until).
+        let m = model(3);
+        let mut s = State::upright(3);
+        s.q[0] = V3::new(0.6, 0.0, -0.8);
+        let f = V3::new(3.0, -1.0, 2.0);
+        let until = 0.0105;
+        let run = |disturbed: bool| {
+            let c = ControllerConfig::new(Mode::None, ModelKind::Full);
+            let controller = Controller::new(c, &m, &s).unwrap();
+            let mut sim = Simulation::new(m.clone(), controller, s.clone(), 1e-3);
+            if disturbed {
+                sim.disturb(f, until);
+            }
+            let mut hook = |t: f64, _: &Model, _: &State, c: &mut ControlOutput| {
+                if !disturbed && t < until {
+                    c.u += f;
+                }
+            };
+            for _ in 0..20 {
+                sim.step_with(&mut hook).unwrap();
+            }
+            sim.state
+        };
+        let (pushed, by_hand) = (run(true), run(false));
+        assert_eq!(pushed, by_hand);
+        let c = ControllerConfig::new(Mode::None, ModelKind::Full);
+        let mut free = Simulation::new(
+            m.clone(),
+            Controller::new(c, &m, &s).unwrap(),
+            s.clone(),
+            1e-3,
+        );
+        for _ in 0..20 {
+            free.step().unwrap();
+        }
+        assert_ne!(free.state, pushed, "the disturbance does act");
     }
 
     #[test]
