@@ -478,3 +478,20 @@ fn the_take_off_lifts_off_the_ground_and_climbs_up_the_line_as_the_winch_pays_ou
         );
     }
 }
+
+#[test]
+fn an_elastic_run_whose_body_rate_runs_away_is_stopped_and_says_so() {
+    // The segments' rates are not a measure of divergence on an elastic
+    // tether (a slack one folds up), but the vehicle's body rate is.
+    let text = elastic(
+        5,
+        "",
+        "[initial]\nhanging = [2.46, 0.0, -0.43]\nbody_rate = [2.0e4, 0.0, 0.0]\n\n[controller]\nmode = \"none\"",
+        "dt = 2e-4\nduration = 0.01",
+        "",
+    );
+    let s = Scenario::from_toml(&text).unwrap();
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    let e = sim.step().unwrap_err().to_string();
+    assert!(e.contains("body rate") && e.contains("2.000e4"), "{e}");
+}

@@ -424,8 +424,7 @@ impl Simulation {
         let (t, h) = (self.t, self.dt);
         if let Some((cable, mut cx)) = self.cable_context() {
             cable.step(t, h, &mut cx, hook);
-            self.steps += 1;
-            self.t = self.t_base + (self.steps - self.steps_base) as f64 * self.dt;
+            self.tick();
             let t = self.t;
             if let Some(cable) = self.cable.as_deref_mut() {
                 cable.sync(t, &mut self.model, &mut self.state, &self.env);
@@ -465,9 +464,14 @@ impl Simulation {
         s.big_omega +=
             (k[0].big_omega + k[1].big_omega * 2.0 + k[2].big_omega * 2.0 + k[3].big_omega) * w;
         s.project();
+        self.tick();
+        self.check()
+    }
+
+    /// Counts the step just taken: `t = t_base + (steps − steps_base) dt`.
+    fn tick(&mut self) {
         self.steps += 1;
         self.t = self.t_base + (self.steps - self.steps_base) as f64 * self.dt;
-        self.check()
     }
 
     fn check(&self) -> Result<(), SimError> {
