@@ -14,6 +14,7 @@ pub mod pick;
 pub mod plots;
 pub mod record;
 pub mod refresh;
+mod shipped;
 pub mod status;
 mod supervise;
 pub mod timeline;
