@@ -281,6 +281,45 @@ speed = [[0.0, 0.0], [0.5, 1.0], [1.5, 1.0], [2.5, -1.0], [3.5, -1.0], [4.0, 0.0
         rel < 2e-5,
         "E(t) − E(0) − ∫ P dt reaches {worst} J of {moved} J"
     );
+    // The ground station holds segment 1's pull, along it: |G_0| is the
+    // tension at the drum. On the heaving deck x_d is inertial: the anchor
+    // plus L q_d for the current, stretched L = Σ (l0 + stretch_i).
+    let (fx, fy, fz, tw) = (
+        col("anchor_force_x"),
+        col("anchor_force_y"),
+        col("anchor_force_z"),
+        col("winch_tension"),
+    );
+    let (ax, az, xdx, xdz) = (col("anchor_x"), col("anchor_z"), col("xd_x"), col("xd_z"));
+    let stretches: Vec<usize> = (1..=10).map(|i| col(&format!("stretch{i}"))).collect();
+    let mut pulled = 0;
+    for r in &table.rows {
+        let f = (r[fx] * r[fx] + r[fy] * r[fy] + r[fz] * r[fz]).sqrt();
+        assert!(
+            (f - r[tw]).abs() <= 1e-12 * (1.0 + f),
+            "|G_0| {f} vs {}",
+            r[tw]
+        );
+        pulled += usize::from(r[tw] > 0.1);
+        let l0 = r[col("length")] / 10.0;
+        if stretches.iter().all(|&k| r[k] > -0.9 * l0) {
+            let l: f64 = stretches.iter().map(|&k| l0 + r[k]).sum();
+            assert!(
+                (r[xdx] - r[ax] - 0.6 * l).abs() < 1e-9,
+                "x_d x at t = {}",
+                r[t]
+            );
+            assert!(
+                (r[xdz] - r[az] + 0.8 * l).abs() < 1e-9,
+                "x_d z at t = {}",
+                r[t]
+            );
+        }
+    }
+    assert!(
+        pulled > table.rows.len() / 2,
+        "the drum pulls in {pulled} rows"
+    );
     // The length is the schedule's integral: +0.25 + 1 + 0 − 1 − 0.25 = 0.
     let (l, v) = (col("length"), col("reel_speed"));
     let mut integral = 5.0;
