@@ -1428,6 +1428,7 @@ fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
         "fig5-flexible-n5",
         "wind-taut-n5",
         "wind-flexible-n5",
+        "wind-integral-n5",
         "truck-taut-n10",
         "ship-flexible-n5",
         "takeoff-winch-n10",

@@ -431,3 +431,189 @@ fn a_fast_heave_does_not_floor_the_attitude_error() {
         last.control.e_r
     );
 }
+
+// ---- Integral action (SPEC §9, beyond the paper) ----
+
+/// `|x − x_d|` over a run of `s` (every step), and the simulation at its end.
+fn position_errors(s: &Scenario) -> (Vec<f64>, Simulation) {
+    let mut sim = simulation(s);
+    let mut e = Vec::new();
+    let mut sample = sim.sample();
+    let steps = (s.duration / s.dt).round() as u64;
+    for _ in 0..steps {
+        sim.step().unwrap();
+        sim.sample_into(&mut sample);
+        e.push((sample.x - sample.control.x_d.unwrap()).norm());
+    }
+    (e, sim)
+}
+
+fn with_integral(name: &str, k_i: &str, edits: &[(&str, &str)]) -> Scenario {
+    let mut text =
+        shipped_text(name).replace("lqr_r = 1.0\n", &format!("lqr_r = 1.0\nintegral = {k_i}\n"));
+    for (key, value) in edits {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{key} =")))
+            .unwrap()
+            .to_owned();
+        text = text.replacen(&line, &format!("{key} = {value}"), 1);
+    }
+    assert!(text.contains("integral ="), "{name}");
+    Scenario::from_toml(&text).unwrap()
+}
+
+#[test]
+fn integral_action_removes_the_steady_wind_offset() {
+    // Fig. 5 in a steady 8 m/s crosswind (the gusts off): Section IV as
+    // published settles 2.2 m off x_d (downwind and sagging); with k_I = 0.5
+    // the horizontal offset goes and 0.03 m is left, the height a tether
+    // bowed by the wind cannot climb (measured: 2.16 m → 0.030 m at 20 s).
+    let steady = [("intensity", "0.0")];
+    let (paper, _) = position_errors(&with_integral("wind-flexible-n5.toml", "0.0", &steady));
+    let (integral, sim) = position_errors(&with_integral("wind-flexible-n5.toml", "0.5", &steady));
+    let (p, i) = (*paper.last().unwrap(), *integral.last().unwrap());
+    eprintln!("steady wind, final |x − x_d|: {p:.3} m without, {i:.4} m with integral action");
+    assert!(p > 2.0, "{p}");
+    assert!(i < 0.06, "{i}");
+    // It is horizontal where it matters: what is left is below x_d.
+    let x = sim.state.position(&sim.model.link_len);
+    let xd = tetherquad::physics::so3::E3 * -sim.model.tether_length();
+    assert!((x - xd).xy().norm() < 0.02, "{:?}", x - xd);
+}
+
+#[test]
+fn integral_action_holds_the_gusty_wind_scenario_near_x_d() {
+    // The shipped wind-integral-n5 against wind-flexible-n5 (same gusts):
+    // the mean error over the last 10 s, 2.90 m without and 0.44 m with (the gusts move it; the steady offset is gone).
+    let mean_tail = |e: &[f64]| e[e.len() / 2..].iter().sum::<f64>() / (e.len() / 2) as f64;
+    let (paper, _) = position_errors(&edited("wind-flexible-n5.toml", &[]));
+    let (integral, _) = position_errors(&edited("wind-integral-n5.toml", &[]));
+    let (p, i) = (mean_tail(&paper), mean_tail(&integral));
+    eprintln!("gusty wind, mean |x − x_d| over 10–20 s: {p:.3} m without, {i:.3} m with");
+    assert!(p > 2.5, "{p}");
+    assert!(i < 0.6, "{i}");
+}
+
+#[test]
+fn integral_action_leaves_fig5_in_still_air_where_it_was() {
+    // Fig. 5 without wind: e_x is a transient, so its integral nudges the
+    // end by well under a millimetre (measured 3.4e-6 m → 5.5e-4 m).
+    let (paper, _) = position_errors(&edited("fig5-flexible-n5.toml", &[]));
+    let (integral, _) = position_errors(&with_integral("fig5-flexible-n5.toml", "0.5", &[]));
+    let change = (paper.last().unwrap() - integral.last().unwrap()).abs();
+    eprintln!("Fig. 5, final error changed by {change:.2e} m");
+    assert!(change < 1e-3 && change > 1e-5, "{change}");
+    // integral = 0 written out is the paper's law, bit for bit.
+    let (zero, _) = position_errors(&with_integral("fig5-flexible-n5.toml", "0.0", &[]));
+    assert_eq!(zero, paper);
+}
+
+#[test]
+fn the_integral_state_is_the_integral_of_the_recorded_error() {
+    // ∫e_x dt by the trapezoid rule over every recorded step (error O(dt²))
+    // against the increments of the state's integral, which RK4 carries:
+    // the rate's sign and its reference (y_d while tracking, x_d after the
+    // switch at 3 s). The one step that ends at the switch is left out
+    // (its sample at 3 s reports x_d, its stages integrated x − y_d).
+    // Nothing is clipped here (|k_I ∫e_x| stays far below g/2).
+    let s = with_integral("wind-flexible-n5.toml", "0.5", &[("duration", "6.0")]);
+    let mut sim = simulation(&s);
+    let mut sample = sim.sample();
+    let e = |smp: &Sample| smp.x - smp.control.x_d.unwrap();
+    let (mut prev, mut prev_integral) = (e(&sample), sim.state.integral);
+    let (mut trapezoid, mut carried) = (V3::zeros(), V3::zeros());
+    let steps = (s.duration / s.dt).round() as u64;
+    for _ in 0..steps {
+        let switching = sim.t < 3.0 && sim.t + s.dt > 3.0 - 1e-9;
+        sim.step().unwrap();
+        sim.sample_into(&mut sample);
+        let now = e(&sample);
+        if !switching {
+            trapezoid += (prev + now) * (0.5 * s.dt);
+            carried += sim.state.integral - prev_integral;
+        }
+        prev = now;
+        prev_integral = sim.state.integral;
+    }
+    eprintln!("∫e_x: state {carried:?}, trapezoid {trapezoid:?}");
+    assert!(carried.norm() > 1.0, "{carried:?}");
+    let gap = (carried - trapezoid).norm();
+    assert!(gap < 1e-6 * carried.norm(), "{gap:e}");
+}
+
+#[test]
+fn the_integral_action_is_clipped_and_stops_winding_up() {
+    use tetherquad::physics::controller::flexible::{MAX_INTEGRAL_ACCEL_G, integral_action};
+    let g = 9.81;
+    // Inside the clip: −k_I ∫e and the rate e_x itself.
+    let (a, rate) = integral_action(0.5, g, &V3::new(1.0, -2.0, 0.5), &V3::new(0.3, 0.1, -0.2));
+    assert_eq!(a, V3::new(-0.5, 1.0, -0.25));
+    assert_eq!(rate, V3::new(0.3, 0.1, -0.2));
+    // Beyond it: |a| = g/2 along −∫e, and no growth along ∫e.
+    let big = V3::new(30.0, 40.0, 0.0);
+    let e = V3::new(1.0, 1.0, 0.5);
+    let (a, rate) = integral_action(0.5, g, &big, &e);
+    assert!((a.norm() - MAX_INTEGRAL_ACCEL_G * g).abs() < 1e-12);
+    assert!((a.normalize() + big.normalize()).norm() < 1e-12);
+    assert!(rate.dot(&big).abs() < 1e-12);
+    assert!((rate - (e - big * (e.dot(&big) / big.norm_squared()))).norm() < 1e-15);
+    // An error that unwinds it is integrated as it is.
+    let (_, rate) = integral_action(0.5, g, &big, &-e);
+    assert_eq!(rate, -e);
+}
+
+#[test]
+fn the_feedforward_carries_the_integral() {
+    // Fig. 5 with the integral state started at (1, 0.5, 0) m s: the term
+    // −k_I ∫e_x moves the vehicle off y_d, e_x grows, and Ω_c, Ω̇_c must
+    // include d/dt(−k_I ∫e_x) = −k_I e_x (the predictions at t ± h carry
+    // ∫e_x to second order).
+    let mut s = with_integral("fig5-flexible-n5.toml", "2.0", &[]);
+    let oc = |s: &Scenario, dt: f64, duration: f64| {
+        let mut s = s.clone();
+        s.dt = dt;
+        let mut sim = simulation(&s);
+        sim.state.integral = V3::new(1.0, 0.5, 0.0);
+        let mut sample = sim.sample();
+        let mut out = vec![(
+            sample.control.r_c.unwrap(),
+            sample.control.omega_c.unwrap(),
+            sample.control.omega_c_dot.unwrap(),
+        )];
+        for _ in 0..(duration / dt).round() as u64 {
+            sim.step().unwrap();
+            sim.sample_into(&mut sample);
+            out.push((
+                sample.control.r_c.unwrap(),
+                sample.control.omega_c.unwrap(),
+                sample.control.omega_c_dot.unwrap(),
+            ));
+        }
+        out
+    };
+    s.duration = 0.5;
+    let dt = 1e-4;
+    let rec = oc(&s, dt, 0.5);
+    let scale = rec.iter().map(|r| r.1.norm()).fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for k in 2..rec.len() - 2 {
+        let rc_dot =
+            (rec[k - 2].0 - rec[k - 1].0 * 8.0 + rec[k + 1].0 * 8.0 - rec[k + 2].0) / (12.0 * dt);
+        let fd = vee(&(rec[k].0.transpose() * rc_dot));
+        worst = worst.max((fd - rec[k].1).norm() / rec[k].1.norm().max(0.01 * scale));
+    }
+    eprintln!("Ω_c with integral action: {worst:.1e} relative (max |Ω_c| {scale:.3})");
+    assert!(scale > 0.03 && worst < 6e-5, "{worst:e}");
+    let dt = 1e-5;
+    let rec = oc(&s, dt, 0.05);
+    let scale = rec.iter().map(|r| r.2.norm()).fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for k in 2..rec.len() - 2 {
+        let fd =
+            (rec[k - 2].1 - rec[k - 1].1 * 8.0 + rec[k + 1].1 * 8.0 - rec[k + 2].1) / (12.0 * dt);
+        worst = worst.max((fd - rec[k].2).norm() / rec[k].2.norm().max(0.01 * scale));
+    }
+    eprintln!("Ω̇_c with integral action: {worst:.1e} relative");
+    assert!(scale > 0.1 && worst < 1e-4, "{worst:e}");
+}

@@ -38,7 +38,7 @@ pyo3::create_exception!(
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
 /// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 11] = [
+const SHIPPED: [(&str, &str); 12] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -78,6 +78,10 @@ const SHIPPED: [(&str, &str); 11] = [
     (
         "wind-flexible-n5",
         include_str!("../../assets/scenarios/wind-flexible-n5.toml"),
+    ),
+    (
+        "wind-integral-n5",
+        include_str!("../../assets/scenarios/wind-integral-n5.toml"),
     ),
     (
         "wind-taut-n5",

@@ -119,6 +119,8 @@ pub(crate) fn state_dict<'py>(
     let v = s.velocity(link_len);
     d.set_item("x", array(py, x.as_slice(), None)?)?;
     d.set_item("v", array(py, v.as_slice(), None)?)?;
+    // The flexible law's ∫e_x (beyond the paper; zero without it).
+    d.set_item("integral", array(py, s.integral.as_slice(), None)?)?;
     Ok(d)
 }
 
@@ -175,7 +177,7 @@ pub(crate) fn read_state(
             .extract()
             .map_err(|_| value_error(format!("state keys must be strings, got {k}")))?;
         match key.as_str() {
-            "q" | "omega" | "R" | "Omega" | "x" | "v" => {}
+            "q" | "omega" | "R" | "Omega" | "x" | "v" | "integral" => {}
             // An elastic tether's segments (SPEC §8): read by the controller.
             "link_lengths" | "link_masses" if read == Read::Controller => {}
             "t_step" if read == Read::Controller => {
@@ -186,9 +188,9 @@ pub(crate) fn read_state(
             }
             _ => {
                 let known = if read == Read::Controller {
-                    "q, omega, R, Omega (x, v derived; t_step; link_lengths, link_masses)"
+                    "q, omega, R, Omega, integral (x, v derived; t_step; link_lengths, link_masses)"
                 } else {
-                    "q, omega, R, Omega (x, v derived)"
+                    "q, omega, R, Omega, integral (x, v derived)"
                 };
                 return Err(value_error(format!(
                     "state has no key '{key}': its keys are {known}"
@@ -232,6 +234,9 @@ pub(crate) fn read_state(
     }
     if let Some(w) = d.get_item("Omega")? {
         next.big_omega = vec3(&w, "state['Omega']")?;
+    }
+    if let Some(i) = d.get_item("integral")? {
+        next.integral = vec3(&i, "state['integral']")?;
     }
     if !next.is_finite() {
         return Err(value_error("the state must be finite"));

@@ -9,7 +9,8 @@ import numpy.typing as npt
 Array = npt.NDArray[np.float64]
 StateDict = dict[str, Array]
 """``q``, ``omega``: (n, 3); ``R``: (3, 3); ``Omega``, ``x``, ``v``: (3,); relative
-to the ground station (inertial for a fixed anchor)."""
+to the ground station (inertial for a fixed anchor); ``integral`` (3,): the
+flexible law's integral of ``e_x`` (beyond the paper; zero without it)."""
 ControllerFn = Callable[[float, StateDict], Union[Tuple[float, Sequence[float]], Sequence[float]]]
 """``(t, state) -> (f, M)`` for the full model, ``-> u`` for the simplified one."""
 ScenarioLike = Union["Scenario", str, "PathLike[str]"]

@@ -95,6 +95,9 @@ pub fn tip(label: &str) -> Option<&'static str> {
         }
         "lqr_q" => "LQR state weight: Q = lqr_q I on the 4n linear states of (eqn LEOM).",
         "lqr_r" => "LQR input weight: R = lqr_r I on the thrust perturbation δu (eqn uLC).",
+        "integral k_I, 1/s³ (beyond the paper)" => {
+            "Integral action on e_x in both phases, which the paper's Section IV does not have: −k_I ∫e_x dt joins the commanded acceleration, so a steady wind no longer holds the vehicle off x_d. 0 is the paper's law; it must stay below kx·kv."
+        }
         "kR" => "Attitude gain k_R of (eqn Mi), N m: stiffness of the attitude error e_R.",
         "kOmega" => "Rate gain k_Ω of (eqn Mi), N m s: damping of the body-rate error e_Ω.",
         "eps" => {

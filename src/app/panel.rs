@@ -617,6 +617,13 @@ impl Panel {
                     .changed();
                 live |= slider(ui, &mut f.lqr_q, 0.01..=100.0, "lqr_q");
                 live |= slider(ui, &mut f.lqr_r, 0.01..=100.0, "lqr_r");
+                // Beyond the paper (SPEC §9): 0 is Section IV as published.
+                live |= ui
+                    .add(
+                        number_slider(&mut f.integral, 0.0..=4.0)
+                            .text("integral k_I, 1/s³ (beyond the paper)"),
+                    )
+                    .changed();
             }
             "open-loop" => {
                 let o = c.open_loop.get_or_insert_with(OpenLoopSection::default);

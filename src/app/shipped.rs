@@ -3,7 +3,7 @@
 /// The shipped scenarios, built into the binary: the paper's four, then
 /// the environment's (SPEC §6) and the elastic tether's (SPEC §8), in
 /// the "load…" menu in this order.
-pub const SHIPPED: [(&str, &str); 11] = [
+pub const SHIPPED: [(&str, &str); 12] = [
     (
         "Fig. 2 — taut, n = 1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -27,6 +27,10 @@ pub const SHIPPED: [(&str, &str); 11] = [
     (
         "Fig. 5 in an 8 m/s crosswind with gusts",
         include_str!("../../assets/scenarios/wind-flexible-n5.toml"),
+    ),
+    (
+        "… with integral action (beyond the paper)",
+        include_str!("../../assets/scenarios/wind-integral-n5.toml"),
     ),
     (
         "truck at 8 m/s — taut, n = 10",

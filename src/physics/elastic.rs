@@ -122,6 +122,8 @@ pub struct Nodes {
     pub r: M3,
     pub big_omega: V3,
     pub drum: WinchState,
+    /// The flexible law's `∫ e_x dt` ([`State::integral`]).
+    pub integral: V3,
 }
 
 #[derive(Clone, Debug)]
@@ -131,6 +133,7 @@ struct Rate {
     r: M3,
     big_omega: V3,
     drum: WinchRate,
+    integral: V3,
 }
 
 impl Rate {
@@ -141,6 +144,7 @@ impl Rate {
             r: M3::zeros(),
             big_omega: V3::zeros(),
             drum: WinchRate::default(),
+            integral: V3::zeros(),
         }
     }
 }
@@ -245,6 +249,7 @@ impl Cable {
                 speed,
                 integral: 0.0,
             },
+            integral: state.integral,
         };
         Self {
             elastic,
@@ -341,6 +346,7 @@ impl Cable {
         }
         state.r = nodes.r;
         state.big_omega = nodes.big_omega;
+        state.integral = nodes.integral;
         self.segments = segments;
         super::environment::AnchorMotion {
             p: p0,
@@ -479,6 +485,7 @@ impl Cable {
             k.x[i] = nodes.v[i];
             k.v[i] = force[i] / if i + 1 < n { m_node } else { m_vehicle };
         }
+        k.integral = c.integral_rate;
         match cx.controller.config().model {
             ModelKind::Full => {
                 k.r = nodes.r * hat(&nodes.big_omega);
@@ -539,6 +546,7 @@ impl Cable {
         }
         self.stage.r = s.r + k.r * h;
         self.stage.big_omega = s.big_omega + k.big_omega * h;
+        self.stage.integral = s.integral + k.integral * h;
         self.stage.drum = s.drum.add(&k.drum, h);
     }
 
@@ -563,6 +571,10 @@ impl Cable {
         s.r = reorthonormalize(&s.r);
         s.big_omega +=
             (k[0].big_omega + k[1].big_omega * 2.0 + k[2].big_omega * 2.0 + k[3].big_omega) * w;
+        if cx.controller.integrates() {
+            s.integral +=
+                (k[0].integral + k[1].integral * 2.0 + k[2].integral * 2.0 + k[3].integral) * w;
+        }
         let d = [k[0].drum, k[1].drum, k[2].drum, k[3].drum];
         s.drum.length += (d[0].length + 2.0 * d[1].length + 2.0 * d[2].length + d[3].length) * w;
         s.drum.speed += (d[0].speed + 2.0 * d[1].speed + 2.0 * d[2].speed + d[3].speed) * w;
@@ -625,6 +637,7 @@ impl Cable {
             .all(|v| v.iter().all(|x| x.is_finite()))
             && s.r.iter().all(|x| x.is_finite())
             && s.big_omega.iter().all(|x| x.is_finite())
+            && s.integral.iter().all(|x| x.is_finite())
             && s.drum.length.is_finite()
             && s.drum.speed.is_finite()
     }

@@ -50,6 +50,8 @@ struct Deriv {
     omega: Vec<V3>,
     r: M3,
     big_omega: V3,
+    /// `e_x` of the flexible law's integral action (zero without it).
+    integral: V3,
 }
 
 impl Deriv {
@@ -59,6 +61,7 @@ impl Deriv {
             omega: vec![V3::zeros(); n],
             r: M3::zeros(),
             big_omega: V3::zeros(),
+            integral: V3::zeros(),
         }
     }
 }
@@ -388,6 +391,7 @@ impl Simulation {
         for i in 0..s.n() {
             k.q[i] = s.omega[i].cross(&s.q[i]);
         }
+        k.integral = c.integral_rate;
         match self.controller.config().model {
             ModelKind::Full => {
                 k.r = s.r * hat(&s.big_omega);
@@ -408,6 +412,7 @@ impl Simulation {
         }
         self.stage.r = s.r + k.r * h;
         self.stage.big_omega = s.big_omega + k.big_omega * h;
+        self.stage.integral = s.integral + k.integral * h;
     }
 
     /// One RK4 step of size `dt`, then the projection. A diverged state is
@@ -463,6 +468,10 @@ impl Simulation {
         s.r += (k[0].r + k[1].r * 2.0 + k[2].r * 2.0 + k[3].r) * w;
         s.big_omega +=
             (k[0].big_omega + k[1].big_omega * 2.0 + k[2].big_omega * 2.0 + k[3].big_omega) * w;
+        if self.controller.integrates() {
+            s.integral +=
+                (k[0].integral + k[1].integral * 2.0 + k[2].integral * 2.0 + k[3].integral) * w;
+        }
         s.project();
         self.tick();
         self.check()

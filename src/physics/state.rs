@@ -13,6 +13,11 @@ pub struct State {
     pub r: M3,
     /// Body rate `Ω` (body frame).
     pub big_omega: V3,
+    /// `∫ e_x dt` of the flexible law's integral action (beyond the paper,
+    /// `[controller.flexible] integral`): a controller state, integrated by
+    /// the same RK4 steps as the plant so that it is exact at any `dt` and
+    /// restored with the state. Zero, and never changed, without it.
+    pub integral: V3,
 }
 
 impl State {
@@ -23,6 +28,7 @@ impl State {
             omega: vec![V3::zeros(); n],
             r: M3::identity(),
             big_omega: V3::zeros(),
+            integral: V3::zeros(),
         }
     }
 
@@ -47,6 +53,7 @@ impl State {
         self.omega.copy_from_slice(&other.omega);
         self.r = other.r;
         self.big_omega = other.big_omega;
+        self.integral = other.integral;
     }
 
     /// Whether every number is finite.
@@ -57,6 +64,7 @@ impl State {
             .all(|v| v.iter().all(|x| x.is_finite()))
             && self.r.iter().all(|x| x.is_finite())
             && self.big_omega.iter().all(|x| x.is_finite())
+            && self.integral.iter().all(|x| x.is_finite())
     }
 
     /// Link end points `x_i = Σ_{j≤i} l_j q_j` (eqn xi) into `out`.

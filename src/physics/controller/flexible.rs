@@ -25,6 +25,10 @@ pub struct FlexibleGains {
     /// LQR weights: `Q = lqr_q I` on the 4n linear states, `R = lqr_r I`.
     pub lqr_q: f64,
     pub lqr_r: f64,
+    /// `k_I`, 1/s³: integral action on `e_x` in both phases, **beyond the
+    /// paper** (its Section IV has none, and a steady wind moves the vehicle
+    /// off `x_d` for good). 0 (the default) is the paper's law, bit for bit.
+    pub integral: f64,
 }
 
 impl Default for FlexibleGains {
@@ -38,6 +42,7 @@ impl Default for FlexibleGains {
             switch_time: 3.0,
             lqr_q: 1.0,
             lqr_r: 1.0,
+            integral: 0.0,
         }
     }
 }
@@ -52,6 +57,33 @@ pub const B_DAMPING: f64 = 1e-6;
 /// lqr_scaling` prints the times: n = 200 takes about 5 s on a 2-core VM);
 /// beyond this a user would wait minutes, so it is refused up front.
 pub const MAX_LINKS: usize = 200;
+
+/// The largest acceleration the integral action may command, as a
+/// fraction of `g`: beyond it the integral stops growing (conditional
+/// integration, so a vehicle held back by a limit or a wall does not wind it
+/// up) and its term is clipped there.
+pub const MAX_INTEGRAL_ACCEL_G: f64 = 0.5;
+
+/// The integral action's acceleration `−k_I ∫e_x` (clipped to
+/// [`MAX_INTEGRAL_ACCEL_G`] g) and the rate at which `∫e_x` grows:
+/// `e_x`, less its part along `∫e_x` while the clip holds and `e_x`
+/// would push further into it.
+pub fn integral_action(k_i: f64, g: f64, integral: &V3, e_x: &V3) -> (V3, V3) {
+    let a = integral * k_i;
+    let max = MAX_INTEGRAL_ACCEL_G * g;
+    let na = a.norm();
+    if na < max {
+        return (-a, *e_x);
+    }
+    let i2 = integral.norm_squared();
+    let out = e_x.dot(integral);
+    let rate = if out > 0.0 {
+        e_x - integral * (out / i2)
+    } else {
+        *e_x
+    };
+    (-a * (max / na), rate)
+}
 
 /// Refuses a chain too long for the LQR ([`MAX_LINKS`]).
 pub fn check_links(n: usize) -> Result<(), super::ControllerError> {
@@ -93,6 +125,9 @@ pub struct FlexibleOutput {
     pub stabilizing: bool,
     /// Smallest over largest singular value of `𝓑` (1 when stabilizing).
     pub b_condition: f64,
+    /// `e_x = x − x_ref` and its rate: what the integral action integrates.
+    pub e_x: V3,
+    pub e_v: V3,
 }
 
 impl FlexibleLaw {
@@ -154,6 +189,10 @@ impl FlexibleLaw {
     /// (see [`FlexibleLaw::stabilizing_at`]). `gravity`: the apparent
     /// gravity `g e3 − p̈0` of a moving anchor, which the ground station
     /// reports (`None`: `g e3`); it enters `𝓕` and the hover thrust.
+    /// `integral`: `∫e_x dt` at `t`, used only with `gains.integral > 0`,
+    /// whose acceleration `−k_I ∫e_x` joins (eqn uFT)'s commanded one, and
+    /// (times the total mass) (eqn uLC)'s force.
+    #[allow(clippy::too_many_arguments)]
     pub fn thrust(
         &mut self,
         model: &Model,
@@ -162,7 +201,14 @@ impl FlexibleLaw {
         w: &[V3],
         stabilizing: bool,
         gravity: Option<&V3>,
+        integral: &V3,
     ) -> FlexibleOutput {
+        let (mut x, mut v) = (V3::zeros(), V3::zeros());
+        for ((qi, wi), li) in q.iter().zip(w).zip(&model.link_len) {
+            x += qi * *li;
+            v += wi.cross(qi) * *li;
+        }
+        let k_i = self.gains.integral;
         if stabilizing {
             // (eqn uLC): u = −K_x 𝐱 − K_ẋ 𝐱̇ − m_T g e3.
             let mut u = match gravity {
@@ -174,17 +220,18 @@ impl FlexibleLaw {
                 u -= self.k_x[i] * nalgebra::Vector2::new(xi.x, xi.y);
                 u -= self.k_v[i] * nalgebra::Vector2::new(w[i].x, w[i].y);
             }
+            let e_x = x - self.reference.x_d;
+            if k_i > 0.0 {
+                u += integral_action(k_i, model.g, integral, &e_x).0 * model.total_mass();
+            }
             return FlexibleOutput {
                 u,
                 x_ref: self.reference.x_d,
                 stabilizing: true,
                 b_condition: 1.0,
+                e_x,
+                e_v: v,
             };
-        }
-        let (mut x, mut v) = (V3::zeros(), V3::zeros());
-        for ((qi, wi), li) in q.iter().zip(w).zip(&model.link_len) {
-            x += qi * *li;
-            v += wi.cross(qi) * *li;
         }
         let (yd, yd_dot, yd_ddot) = self.reference.at(t - self.t0);
         let (e_x, e_v) = (x - yd, v - yd_dot);
@@ -194,13 +241,18 @@ impl FlexibleLaw {
             &self.weights
         });
         let (x0dd, b_x) = self.affine.x_ddot_affine_loaded(model, q, w, weights);
-        let accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
+        let mut accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
+        if k_i > 0.0 {
+            accel += integral_action(k_i, model.g, integral, &e_x).0;
+        }
         let (u, cond) = damped_solve(&b_x, &(accel - x0dd));
         FlexibleOutput {
             u,
             x_ref: yd,
             stabilizing: false,
             b_condition: cond,
+            e_x,
+            e_v,
         }
     }
 }

@@ -167,6 +167,9 @@ pub struct ControlOutput {
     pub stabilizing: bool,
     /// An actuator limit clipped the input.
     pub saturated: bool,
+    /// `d/dt ∫e_x`: the rate of [`State::integral`] the integrator applies
+    /// (the flexible law's integral action; zero without it).
+    pub integral_rate: V3,
 }
 
 /// Why a controller cannot be built.
@@ -235,6 +238,9 @@ pub struct Controller {
     stabilizing: bool,
     /// The moving anchor's frame at the next evaluation (`None`: fixed).
     frame: Option<Frame>,
+    /// The integral action's `e_x` and `ė_x` at the last evaluation: its
+    /// `∫e_x` at `t ± h`, to second order, for the feedforward.
+    integral_error: (V3, V3),
 }
 
 impl Controller {
@@ -251,6 +257,7 @@ impl Controller {
             feedforward: feedforward::Feedforward::new(model.n()),
             stabilizing: false,
             frame: None,
+            integral_error: (V3::zeros(), V3::zeros()),
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -307,6 +314,12 @@ impl Controller {
             .is_some_and(|law| law.stabilizing_at(t));
     }
 
+    /// Whether the state's [`State::integral`] is integrated: the flexible
+    /// law with integral action (beyond the paper).
+    pub fn integrates(&self) -> bool {
+        matches!(self.config.mode, Mode::Flexible(g) if g.integral > 0.0)
+    }
+
     /// The frame of a moving anchor for the evaluations that follow
     /// (`None`: the paper's fixed pivot and `g e3`).
     pub fn set_frame(&mut self, frame: Option<Frame>) {
@@ -342,10 +355,24 @@ impl Controller {
                 out.x_d = Some(r.q * self.link.l);
                 out.tension_d = Some(g.tension);
             }
-            Mode::Flexible(_) => {
+            Mode::Flexible(g) => {
                 let law = self.flexible.as_mut()?;
                 let gravity = self.frame.map(|f| f.gravity);
-                let fo = law.thrust(model, t, &s.q, &s.omega, self.stabilizing, gravity.as_ref());
+                let fo = law.thrust(
+                    model,
+                    t,
+                    &s.q,
+                    &s.omega,
+                    self.stabilizing,
+                    gravity.as_ref(),
+                    &s.integral,
+                );
+                if g.integral > 0.0 {
+                    let (_, rate) =
+                        flexible::integral_action(g.integral, model.g, &s.integral, &fo.e_x);
+                    out.integral_rate = rate;
+                    self.integral_error = (fo.e_x, fo.e_v);
+                }
                 out.u_cmd = fo.u;
                 out.x_d = Some(fo.x_ref);
                 out.stabilizing = fo.stabilizing;
@@ -380,6 +407,7 @@ impl Controller {
             feedforward,
             stabilizing,
             frame,
+            integral_error,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
@@ -402,8 +430,20 @@ impl Controller {
             Mode::Flexible(_) => match flexible.as_mut() {
                 Some(law) => feedforward.predict(model, s, u0, thrust, h, true, frame, |tau, p| {
                     let g = gravity(tau);
-                    law.thrust(model, t + tau, p.q, p.omega, *stabilizing, g.as_ref())
-                        .u
+                    // ∫e_x at t + τ: I + τ e_x + τ² ė_x / 2 (zero-cost
+                    // without integral action, which ignores it).
+                    let (e_x, e_v) = *integral_error;
+                    let integral = s.integral + e_x * tau + e_v * (0.5 * tau * tau);
+                    law.thrust(
+                        model,
+                        t + tau,
+                        p.q,
+                        p.omega,
+                        *stabilizing,
+                        g.as_ref(),
+                        &integral,
+                    )
+                    .u
                 }),
                 None => [*u0; 2],
             },
@@ -497,6 +537,7 @@ impl ControlOutput {
             omega_c_dot: None,
             stabilizing: false,
             saturated: false,
+            integral_rate: V3::zeros(),
         }
     }
 }

@@ -45,6 +45,7 @@ impl From<&FlexibleGains> for FlexibleSection {
             switch_time: g.switch_time,
             lqr_q: g.lqr_q,
             lqr_r: g.lqr_r,
+            integral: g.integral,
         }
     }
 }

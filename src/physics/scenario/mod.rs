@@ -182,6 +182,14 @@ pub struct FlexibleSection {
     pub switch_time: f64,
     pub lqr_q: f64,
     pub lqr_r: f64,
+    /// `k_I` (1/s³), beyond the paper: integral action on `e_x` (SPEC §9);
+    /// written only when on, so a saved paper scenario stays as it was.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub integral: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
@@ -649,14 +657,30 @@ fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
             format!("must be ≥ 0, got {}", s.switch_time),
         );
     }
+    let (kx, kv) = (
+        positive("[controller.flexible] kx", s.kx)?,
+        positive("[controller.flexible] kv", s.kv)?,
+    );
+    // ë + k_v ė + k_x e + k_I ∫e = 0 is stable iff k_I < k_x k_v (Routh–Hurwitz).
+    let k_i = s.integral;
+    if !(k_i.is_finite() && k_i >= 0.0 && k_i < kx * kv) {
+        return err(
+            "[controller.flexible] integral",
+            format!(
+                "must be ≥ 0 and below kx·kv = {} (beyond it the tracking error's s³ + kv s² + kx s + k_I is unstable), got {k_i}",
+                kx * kv
+            ),
+        );
+    }
     Ok(Mode::Flexible(FlexibleGains {
-        kx: positive("[controller.flexible] kx", s.kx)?,
-        kv: positive("[controller.flexible] kv", s.kv)?,
+        kx,
+        kv,
         delta,
         gamma: positive("[controller.flexible] gamma", s.gamma)?,
         switch_time: s.switch_time,
         lqr_q: positive("[controller.flexible] lqr_q", s.lqr_q)?,
         lqr_r: positive("[controller.flexible] lqr_r", s.lqr_r)?,
+        integral: k_i,
     }))
 }
 
