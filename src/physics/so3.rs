@@ -177,6 +177,7 @@ mod tests {
             let (r, s) = (exp_so3(&w), exp_series(&w));
             assert!((r - s).norm() < 1e-13, "{w:?}: {}", (r - s).norm());
         }
+        assert_eq!(exp_so3(&V3::zeros()), M3::identity());
         // Below 1e-8 rad the second-order term is still there: R_xy =
         // −w_z + w_x w_y / 2 to the last digits (Rodrigues' 1 − cos θ would
         // round to 0 there and lose it).
@@ -219,6 +220,9 @@ mod tests {
         let pi = std::f64::consts::PI;
         let cases = [
             (0.7, V3::new(1.0, 2.0, -0.5)),
+            // Near the identity only the trace branch keeps the digits.
+            (1e-5, V3::new(1.0, 2.0, -0.5)),
+            (-3e-6, V3::new(-0.2, 0.1, 1.0)),
             (pi - 0.1, V3::new(1.0, 1e-7, 2e-7)),
             (pi - 0.1, V3::new(2e-7, 1.0, -1e-7)),
             (pi - 0.1, V3::new(-1e-7, 2e-7, 1.0)),
@@ -239,10 +243,19 @@ mod tests {
             let n: f64 = got.iter().map(|c| c * c).sum();
             assert!((n - 1.0).abs() < 1e-15);
         }
-        // A matrix off SO(3) by a common factor still gives a unit quaternion.
-        let q = quat(0.9, V3::new(0.2, 0.3, 1.0));
-        let r = rotation_from_quaternion(q[0], q[1], q[2], q[3]) * 1.001;
-        assert!(same_up_to_sign(quaternion_from_rotation(&r), q, 1e-3));
+        // A matrix off SO(3) by a common factor still gives a unit
+        // quaternion, about the same axis, in every branch.
+        for (angle, axis) in [
+            (0.9, V3::new(0.2, 0.3, 1.0)),
+            (pi - 0.1, V3::new(1.0, 0.1, 0.0)),
+        ] {
+            let q = quat(angle, axis);
+            let r = rotation_from_quaternion(q[0], q[1], q[2], q[3]) * 1.1;
+            let got = quaternion_from_rotation(&r);
+            let n: f64 = got.iter().map(|c| c * c).sum();
+            assert!((n - 1.0).abs() < 1e-15, "{n}");
+            assert!(same_up_to_sign(got, q, 0.05), "{got:?} vs {q:?}");
+        }
     }
 
     #[test]
