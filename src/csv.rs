@@ -71,8 +71,20 @@ pub fn link_column(i: usize, axis: usize) -> String {
     format!("link{i}_{}", ["x", "y", "z"][axis])
 }
 
-/// The header line for n links (with the trailing newline).
+/// The column of rotor `k`'s speed (1-based, rad/s; SPEC §9, only with
+/// `[quadrotor.rotors]`).
+pub fn rotor_column(k: usize) -> String {
+    format!("rotor{k}_speed")
+}
+
+/// The header line for n links and no rotors (with the trailing newline).
 pub fn header(n: usize) -> String {
+    header_with(n, 0)
+}
+
+/// The header line for n links and `rotors` rotor-speed columns (0 or 4:
+/// SPEC §9's `rotor{k}_speed`, last).
+pub fn header_with(n: usize, rotors: usize) -> String {
     let mut h = COLUMNS.join(",");
     for i in 1..=n {
         for axis in 0..3 {
@@ -87,6 +99,10 @@ pub fn header(n: usize) -> String {
     for i in 1..=n {
         h.push(',');
         h.push_str(&stretch_column(i));
+    }
+    for k in 1..=rotors {
+        h.push(',');
+        h.push_str(&rotor_column(k));
     }
     h.push('\n');
     h
@@ -143,6 +159,7 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
     } else {
         out.extend(std::iter::repeat_n(0.0, s.link_ends.len()));
     }
+    out.extend_from_slice(&s.rotor_speed);
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an

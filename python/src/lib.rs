@@ -313,7 +313,7 @@ impl Scenario {
     /// The CSV columns of a run of this scenario, in order.
     #[getter]
     fn columns(&self) -> Vec<String> {
-        columns(self.inner.model.n())
+        columns(self.inner.model.n(), rotor_count(&self.inner))
     }
 
     /// Warnings the CLI prints for this scenario (e.g. dt past RK4's bound).
@@ -383,9 +383,9 @@ fn scenario_arg(ob: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     )))
 }
 
-/// The CSV columns for n links (`csv::header`'s names).
-fn columns(n: usize) -> Vec<String> {
-    csv::header(n)
+/// The CSV columns for n links and `rotors` rotor speeds (`csv::header_with`'s names).
+fn columns(n: usize, rotors: usize) -> Vec<String> {
+    csv::header_with(n, rotors)
         .trim_end()
         .split(',')
         .map(str::to_owned)
@@ -398,10 +398,19 @@ struct Rows {
     values: Vec<f64>,
 }
 
+/// How many `rotor{k}_speed` columns a run of `s` has.
+fn rotor_count(s: &RsScenario) -> usize {
+    if s.rotors.is_some() {
+        tetherquad::physics::rotors::COUNT
+    } else {
+        0
+    }
+}
+
 impl Rows {
-    fn new(n: usize) -> Self {
+    fn new(s: &RsScenario) -> Self {
         Self {
-            columns: columns(n),
+            columns: columns(s.model.n(), rotor_count(s)),
             values: Vec::new(),
         }
     }
@@ -439,7 +448,7 @@ enum RunEnd {
 /// ([`tetherquad::physics::run::run`]), recording the values of the CSV.
 fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut rows = Rows::new(s.model.n());
+        let mut rows = Rows::new(s);
         let mut scratch = Vec::with_capacity(rows.columns.len());
         let r = tetherquad::physics::run::run::<ControllerError>(s, record_every, |smp| {
             rows.push(smp, &mut scratch);

@@ -15,6 +15,7 @@ use super::elastic::{Cable, Context};
 use super::energy::total_energy_moving;
 use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
+use super::rotors::{COUNT as ROTOR_COUNT, Rotors};
 use super::so3::{E3, M3, V3, hat};
 use super::stability::round_down_1;
 pub use super::stability::{
@@ -43,6 +44,37 @@ impl<F: FnMut(f64, &Model, &State, &mut ControlOutput)> InputHook for F {}
 /// The hook of the native path: the controller's output as it is.
 fn no_hook(_: f64, _: &Model, _: &State, _: &mut ControlOutput) {}
 
+/// The rotors between the controller's `(f, M)` in `c` and the vehicle
+/// ([`crate::physics::rotors`]): `c.f`, `c.moment` and `c.u` become what the
+/// rotors make, `c.saturated` counts their limits too; `rates` gets the
+/// lagging rotors' `ω̇_k` (left empty without lag). Returns the rotor speeds.
+fn apply_rotors(
+    r: &Rotors,
+    c: &mut ControlOutput,
+    s: &State,
+    rates: &mut [f64],
+) -> [f64; ROTOR_COUNT] {
+    let (cmd, clipped) = r.allocate_limited(c.f, &c.moment);
+    let want = r.speeds_for(&cmd);
+    let (thrusts, speeds) = if r.lags() && s.rotors.len() == ROTOR_COUNT {
+        if rates.len() == ROTOR_COUNT {
+            for k in 0..ROTOR_COUNT {
+                rates[k] = (want[k] - s.rotors[k]) / r.time_constant;
+            }
+        }
+        let w: [f64; ROTOR_COUNT] = std::array::from_fn(|k| s.rotors[k]);
+        (r.thrusts_of(&w), w)
+    } else {
+        (cmd, want)
+    };
+    let (f, moment) = r.wrench(&thrusts);
+    c.f = f;
+    c.moment = moment;
+    c.u = -(s.r * E3) * f;
+    c.saturated |= clipped;
+    speeds
+}
+
 /// Time derivative of a [`State`].
 #[derive(Clone, Debug)]
 struct Deriv {
@@ -52,6 +84,8 @@ struct Deriv {
     big_omega: V3,
     /// `e_x` of the flexible law's integral action (zero without it).
     integral: V3,
+    /// `ω̇_k` of lagging rotors (empty without).
+    rotors: Vec<f64>,
 }
 
 impl Deriv {
@@ -62,6 +96,7 @@ impl Deriv {
             r: M3::zeros(),
             big_omega: V3::zeros(),
             integral: V3::zeros(),
+            rotors: Vec::new(),
         }
     }
 }
@@ -114,6 +149,8 @@ pub struct Sample {
     pub damping_power: f64,
     /// Each segment's stretch `ℓ_i − l0`, m (empty for rigid links).
     pub stretch: Vec<f64>,
+    /// The rotor speeds, rad/s (SPEC §9; empty without `[quadrotor.rotors]`).
+    pub rotor_speed: Vec<f64>,
 }
 
 /// A simulation in progress.
@@ -149,6 +186,9 @@ pub struct Simulation {
     /// SPEC §8's elastic tether: then the nodes are the state, and `state`
     /// and `model` are the controllers' rigid view of them.
     cable: Option<Box<Cable>>,
+    /// SPEC §9's rotors between the controller and the vehicle (`None`:
+    /// `f` and `M` act directly, as in the paper).
+    rotors: Option<Rotors>,
 }
 
 /// A spring from a point of the chain to a point in space, as MuJoCo's
@@ -223,7 +263,33 @@ impl Simulation {
             env: Environment::default(),
             env_now: EnvironmentSample::default(),
             cable: None,
+            rotors: None,
         }
+    }
+
+    /// Puts `rotors` between the controller and the vehicle from now on. Lagging
+    /// rotors start at the speeds of the controller's command now, so a run
+    /// does not begin with its rotors at rest.
+    pub fn set_rotors(&mut self, rotors: Option<Rotors>) {
+        self.rotors = rotors;
+        let lagging = rotors.filter(|r| r.lags());
+        let count = if lagging.is_some() { ROTOR_COUNT } else { 0 };
+        for k in &mut self.k {
+            k.rotors.resize(count, 0.0);
+        }
+        self.stage.rotors.resize(count, 0.0);
+        self.state.rotors.clear();
+        if let Some(r) = lagging {
+            self.controller.begin_step(self.t);
+            let c = self.controller.evaluate(&self.model, self.t, &self.state);
+            let (t, _) = r.allocate_limited(c.f, &c.moment);
+            self.state.rotors.extend_from_slice(&r.speeds_for(&t));
+        }
+    }
+
+    /// The rotors between the controller and the vehicle.
+    pub fn rotors(&self) -> Option<&Rotors> {
+        self.rotors.as_ref()
     }
 
     /// Runs the tether as `cable` from now on (SPEC §8's elastic model).
@@ -367,6 +433,9 @@ impl Simulation {
             let s = if from_stage { &self.stage } else { &self.state };
             let mut c = self.controller.evaluate(&self.model, t, s);
             hook(t, &self.model, s, &mut c);
+            if let Some(r) = &self.rotors {
+                apply_rotors(r, &mut c, s, &mut self.k[which].rotors);
+            }
             c
         };
         let force = c.u + self.disturbance_at(t);
@@ -413,6 +482,14 @@ impl Simulation {
         self.stage.r = s.r + k.r * h;
         self.stage.big_omega = s.big_omega + k.big_omega * h;
         self.stage.integral = s.integral + k.integral * h;
+        for (w, (w0, dw)) in self
+            .stage
+            .rotors
+            .iter_mut()
+            .zip(s.rotors.iter().zip(&k.rotors))
+        {
+            *w = w0 + dw * h;
+        }
     }
 
     /// One RK4 step of size `dt`, then the projection. A diverged state is
@@ -471,6 +548,10 @@ impl Simulation {
         if self.controller.integrates() {
             s.integral +=
                 (k[0].integral + k[1].integral * 2.0 + k[2].integral * 2.0 + k[3].integral) * w;
+        }
+        for (j, rotor) in s.rotors.iter_mut().enumerate() {
+            *rotor +=
+                (k[0].rotors[j] + k[1].rotors[j] * 2.0 + k[2].rotors[j] * 2.0 + k[3].rotors[j]) * w;
         }
         s.project();
         self.tick();
@@ -553,6 +634,7 @@ impl Simulation {
             winch_power: 0.0,
             damping_power: 0.0,
             stretch: Vec::new(),
+            rotor_speed: Vec::new(),
         };
         self.sample_into(&mut out);
         out
@@ -578,6 +660,11 @@ impl Simulation {
         let (loaded, _) = self.update_loads(self.t, false);
         let mut c = self.controller.evaluate(&self.model, self.t, &self.state);
         hook(self.t, &self.model, &self.state, &mut c);
+        out.rotor_speed.clear();
+        if let Some(r) = &self.rotors {
+            out.rotor_speed
+                .extend(apply_rotors(r, &mut c, &self.state, &mut []));
+        }
         let force = c.u + self.disturbance_at(self.t);
         let s = &self.state;
         self.dynamics.chain_loaded(
@@ -673,6 +760,7 @@ impl Simulation {
         let n = cable.n();
         let (x, v) = (cable.nodes.x[n - 1], cable.nodes.v[n - 1]);
         let mut c = last.control.unwrap_or_else(ControlOutput::zero);
+        out.rotor_speed.clear();
         if self.env.anchor.moves() {
             c.x_d = c.x_d.map(|x| x + p0);
         }

@@ -18,6 +18,10 @@ pub struct State {
     /// the same RK4 steps as the plant so that it is exact at any `dt` and
     /// restored with the state. Zero, and never changed, without it.
     pub integral: V3,
+    /// Rotor speeds `ω_k`, rad/s, while the rotors lag their commands
+    /// (`[quadrotor.rotors] time_constant > 0`, [`crate::physics::rotors`]);
+    /// empty otherwise.
+    pub rotors: Vec<f64>,
 }
 
 impl State {
@@ -29,6 +33,7 @@ impl State {
             r: M3::identity(),
             big_omega: V3::zeros(),
             integral: V3::zeros(),
+            rotors: Vec::new(),
         }
     }
 
@@ -54,6 +59,7 @@ impl State {
         self.r = other.r;
         self.big_omega = other.big_omega;
         self.integral = other.integral;
+        self.rotors.clone_from(&other.rotors);
     }
 
     /// Whether every number is finite.
@@ -65,6 +71,7 @@ impl State {
             && self.r.iter().all(|x| x.is_finite())
             && self.big_omega.iter().all(|x| x.is_finite())
             && self.integral.iter().all(|x| x.is_finite())
+            && self.rotors.iter().all(|x| x.is_finite())
     }
 
     /// Link end points `x_i = Σ_{j≤i} l_j q_j` (eqn xi) into `out`.

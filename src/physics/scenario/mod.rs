@@ -28,6 +28,7 @@ mod describe;
 mod environment;
 use environment::environment;
 mod cable;
+mod rotors;
 mod view;
 pub use cable::{
     CableConfig, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_LENGTH, DEFAULT_MAX_SPEED,
@@ -38,6 +39,7 @@ pub use environment::{
     DEFAULT_GUST_LENGTH, DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection,
     GroundSection, HarmonicSection, WindSection,
 };
+pub use rotors::RotorsSection;
 pub use view::{ViewConfig, ViewSection};
 
 /// The most links a scenario may ask for.
@@ -82,6 +84,9 @@ pub struct QuadrotorSection {
     /// `C_d A`, m² (SPEC §6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drag_area: Option<f64>,
+    /// SPEC §9's rotors (default: none, `f` and `M` applied directly).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotors: Option<rotors::RotorsSection>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -298,6 +303,8 @@ pub struct Scenario {
     /// SPEC §8's elastic tether and winch (`None`: the paper's rigid links
     /// of fixed length).
     pub cable: Option<CableConfig>,
+    /// SPEC §9's rotors (`None`: `f` and `M` act directly).
+    pub rotors: Option<crate::physics::rotors::Rotors>,
 }
 
 /// Loading a scenario file failed.
@@ -347,10 +354,12 @@ impl Scenario {
         let model = tether(&file.tether, m, inertia)?;
         let initial = initial_state(&file.initial, &model)?;
         let controller = controller(&file.controller, &model, limits)?;
-        let warnings = attitude_warning(&controller, &inertia, file.simulation.dt)
+        let mut warnings: Vec<String> = attitude_warning(&controller, &inertia, file.simulation.dt)
             .into_iter()
             .collect();
         let (dt, duration) = simulation(&file.simulation)?;
+        let weight = model.total_mass() * model.g;
+        let rotors = rotors::rotors(&file, controller.model, dt, weight, &mut warnings)?;
         let environment = environment(&file, model.tether_length())?;
         let cable = cable::cable(&file, &model, dt, duration)?;
         let view = view::view(file.view.as_ref())?;
@@ -367,6 +376,7 @@ impl Scenario {
             notes,
             view,
             cable,
+            rotors,
         })
     }
 
