@@ -77,14 +77,45 @@ pub fn rotor_column(k: usize) -> String {
     format!("rotor{k}_speed")
 }
 
-/// The header line for n links and no rotors (with the trailing newline).
-pub fn header(n: usize) -> String {
-    header_with(n, 0)
+/// SPEC §9's measurement errors, after the stretches, with `[sensors]` only:
+/// what the controller saw against the truth.
+pub const SENSOR_COLUMNS: [&str; 2] = ["meas_err_x", "meas_err_R"];
+
+/// The optional columns of a run: SPEC §9's, present only with their keys.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Optional {
+    /// `[sensors]`: [`SENSOR_COLUMNS`].
+    pub sensors: bool,
+    /// `[quadrotor.rotors]`: this many `rotor{k}_speed` columns, last.
+    pub rotors: usize,
 }
 
-/// The header line for n links and `rotors` rotor-speed columns (0 or 4:
-/// SPEC §9's `rotor{k}_speed`, last).
-pub fn header_with(n: usize, rotors: usize) -> String {
+impl Optional {
+    /// The optional columns a run of `s` writes.
+    pub fn of(s: &crate::physics::scenario::Scenario) -> Self {
+        Self {
+            sensors: s.sensors.is_some(),
+            rotors: s.rotors.map_or(0, |_| crate::physics::rotors::COUNT),
+        }
+    }
+
+    /// Those of a running simulation.
+    pub fn of_sim(s: &crate::physics::sim::Simulation) -> Self {
+        Self {
+            sensors: s.sensors().is_some(),
+            rotors: s.rotors().map_or(0, |_| crate::physics::rotors::COUNT),
+        }
+    }
+}
+
+/// The header line for n links and none of the optional columns (with the
+/// trailing newline).
+pub fn header(n: usize) -> String {
+    header_with(n, Optional::default())
+}
+
+/// The header line for n links and the `optional` columns.
+pub fn header_with(n: usize, optional: Optional) -> String {
     let mut h = COLUMNS.join(",");
     for i in 1..=n {
         for axis in 0..3 {
@@ -100,7 +131,13 @@ pub fn header_with(n: usize, rotors: usize) -> String {
         h.push(',');
         h.push_str(&stretch_column(i));
     }
-    for k in 1..=rotors {
+    if optional.sensors {
+        for c in SENSOR_COLUMNS {
+            h.push(',');
+            h.push_str(c);
+        }
+    }
+    for k in 1..=optional.rotors {
         h.push(',');
         h.push_str(&rotor_column(k));
     }
@@ -158,6 +195,9 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
         out.extend_from_slice(&s.stretch);
     } else {
         out.extend(std::iter::repeat_n(0.0, s.link_ends.len()));
+    }
+    if let Some(e) = s.measurement_error {
+        out.extend(e);
     }
     out.extend_from_slice(&s.rotor_speed);
 }

@@ -313,7 +313,7 @@ impl Scenario {
     /// The CSV columns of a run of this scenario, in order.
     #[getter]
     fn columns(&self) -> Vec<String> {
-        columns(self.inner.model.n(), rotor_count(&self.inner))
+        columns(self.inner.model.n(), csv::Optional::of(&self.inner))
     }
 
     /// Warnings the CLI prints for this scenario (e.g. dt past RK4's bound).
@@ -383,9 +383,9 @@ fn scenario_arg(ob: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     )))
 }
 
-/// The CSV columns for n links and `rotors` rotor speeds (`csv::header_with`'s names).
-fn columns(n: usize, rotors: usize) -> Vec<String> {
-    csv::header_with(n, rotors)
+/// The CSV columns for n links and the optional ones (`csv::header_with`'s names).
+fn columns(n: usize, optional: csv::Optional) -> Vec<String> {
+    csv::header_with(n, optional)
         .trim_end()
         .split(',')
         .map(str::to_owned)
@@ -398,19 +398,10 @@ struct Rows {
     values: Vec<f64>,
 }
 
-/// How many `rotor{k}_speed` columns a run of `s` has.
-fn rotor_count(s: &RsScenario) -> usize {
-    if s.rotors.is_some() {
-        tetherquad::physics::rotors::COUNT
-    } else {
-        0
-    }
-}
-
 impl Rows {
     fn new(s: &RsScenario) -> Self {
         Self {
-            columns: columns(s.model.n(), rotor_count(s)),
+            columns: columns(s.model.n(), csv::Optional::of(s)),
             values: Vec::new(),
         }
     }

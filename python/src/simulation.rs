@@ -192,8 +192,8 @@ impl Simulation {
         let mut vals = Vec::new();
         csv::values(&self.sample, &mut vals);
         let d = PyDict::new(py);
-        let rotors = self.sim.rotors().map_or(0, |_| tetherquad::physics::rotors::COUNT);
-        for (name, v) in columns(self.sim.model.n(), rotors).iter().zip(vals) {
+        let optional = csv::Optional::of_sim(&self.sim);
+        for (name, v) in columns(self.sim.model.n(), optional).iter().zip(vals) {
             d.set_item(name, v)?;
         }
         Ok(d)

@@ -521,11 +521,8 @@ impl Worker {
     fn save_csv(&self, path: &std::path::Path) -> (String, bool) {
         let write = || -> std::io::Result<usize> {
             let mut f = crate::io::AtomicFile::create(path)?;
-            let rotors = self
-                .sim
-                .rotors()
-                .map_or(0, |_| crate::physics::rotors::COUNT);
-            let mut line = crate::csv::header_with(self.sim.model.n(), rotors);
+            let optional = crate::csv::Optional::of_sim(&self.sim);
+            let mut line = crate::csv::header_with(self.sim.model.n(), optional);
             let mut rows = 0;
             let mut err = None;
             self.timeline.for_each_sample(|s| {

@@ -29,8 +29,8 @@ fn write_csv(
     record_every: u64,
     w: &mut impl Write,
 ) -> Result<Option<SimError>> {
-    let rotors = scenario.rotors.map_or(0, |_| crate::physics::rotors::COUNT);
-    w.write_all(csv::header_with(scenario.model.n(), rotors).as_bytes())?;
+    let optional = csv::Optional::of(scenario);
+    w.write_all(csv::header_with(scenario.model.n(), optional).as_bytes())?;
     let mut line = String::with_capacity(4096);
     run(scenario, record_every, |s| {
         line.clear();

@@ -14,6 +14,7 @@ pub mod model;
 pub mod rotors;
 pub mod run;
 pub mod scenario;
+pub mod sensors;
 pub mod sim;
 pub mod so3;
 pub mod stability;

@@ -16,6 +16,7 @@ impl Simulation {
         let mut sim = Simulation::new(s.model.clone(), controller, s.initial.clone(), s.dt);
         sim.set_environment(s.environment.clone());
         sim.set_rotors(s.rotors);
+        sim.set_sensors(s.sensors);
         if let Some(c) = &s.cable {
             // Each segment starts stretched by the rigid chain's tension.
             let tension = sim.sample().link_tension;

@@ -16,6 +16,7 @@ use super::energy::total_energy_moving;
 use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
 use super::rotors::{COUNT as ROTOR_COUNT, Rotors};
+use super::sensors::{SensorRun, Sensors, measurement_error};
 use super::so3::{E3, M3, V3, hat};
 use super::stability::round_down_1;
 pub use super::stability::{
@@ -151,6 +152,9 @@ pub struct Sample {
     pub stretch: Vec<f64>,
     /// The rotor speeds, rad/s (SPEC §9; empty without `[quadrotor.rotors]`).
     pub rotor_speed: Vec<f64>,
+    /// What the controller saw against the truth (SPEC §9's `meas_err_x`,
+    /// m, and `meas_err_R`, rad; `None` without `[sensors]`).
+    pub measurement_error: Option<[f64; 2]>,
 }
 
 /// A simulation in progress.
@@ -189,6 +193,9 @@ pub struct Simulation {
     /// SPEC §9's rotors between the controller and the vehicle (`None`:
     /// `f` and `M` act directly, as in the paper).
     rotors: Option<Rotors>,
+    /// SPEC §9's sensors between the state and the controller (`None`: the
+    /// controller reads the exact state, as in the paper).
+    sensors: Option<Box<SensorRun>>,
 }
 
 /// A spring from a point of the chain to a point in space, as MuJoCo's
@@ -264,6 +271,62 @@ impl Simulation {
             env_now: EnvironmentSample::default(),
             cable: None,
             rotors: None,
+            sensors: None,
+        }
+    }
+
+    /// Puts `sensors` between the state and the controller from now on.
+    pub fn set_sensors(&mut self, sensors: Option<Sensors>) {
+        self.sensors = sensors.map(|s| Box::new(SensorRun::new(s, self.dt, &self.state)));
+    }
+
+    /// The sensors, and what the controller saw last.
+    pub fn sensors(&self) -> Option<&SensorRun> {
+        self.sensors.as_deref()
+    }
+
+    /// Before a step (or a sample) at the current instant: records the
+    /// state for the sensors' delay and, when a controller at its own rate
+    /// is due, measures and runs it once, holding its command.
+    fn sense(&mut self, hook: &mut impl InputHook) {
+        let (step, t) = (self.steps, self.t);
+        let Some(sr) = self.sensors.as_deref_mut() else {
+            return;
+        };
+        sr.record(step, &self.state);
+        if sr.update_due(step) {
+            sr.measure_delayed(t);
+            let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
+            hook(t, &self.model, &sr.measured, &mut c);
+            sr.hold(step, c);
+        }
+    }
+
+    /// The controller's output at `t` for the stage (or the state): from
+    /// the exact state, from its measurement, or the command held since
+    /// the last update of a controller at its own rate (its thrust along
+    /// the actual `−R e3`). Rotors not applied yet.
+    fn control(&mut self, t: f64, from_stage: bool, hook: &mut impl InputHook) -> ControlOutput {
+        let s = if from_stage { &self.stage } else { &self.state };
+        match self.sensors.as_deref_mut() {
+            None => {
+                let mut c = self.controller.evaluate(&self.model, t, s);
+                hook(t, &self.model, s, &mut c);
+                c
+            }
+            Some(sr) if sr.sensors.discrete() => {
+                let mut c = sr.held.unwrap_or_else(ControlOutput::zero);
+                if self.controller.config().model == ModelKind::Full {
+                    c.u = -(s.r * E3) * c.f;
+                }
+                c
+            }
+            Some(sr) => {
+                sr.sensors.measure(t, s, &mut sr.measured);
+                let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
+                hook(t, &self.model, &sr.measured, &mut c);
+                c
+            }
         }
     }
 
@@ -360,6 +423,9 @@ impl Simulation {
             self.t_base = self.t;
             self.steps_base = self.steps;
             self.dt = dt;
+            if let Some(sr) = self.sensors.as_deref_mut() {
+                sr.set_dt(dt);
+            }
         }
     }
 
@@ -429,15 +495,13 @@ impl Simulation {
 
     fn eval(&mut self, t: f64, which: usize, from_stage: bool, hook: &mut impl InputHook) {
         let (loaded, known) = self.update_loads(t, from_stage);
-        let c = {
+        let mut c = self.control(t, from_stage, hook);
+        if let Some(r) = &self.rotors {
             let s = if from_stage { &self.stage } else { &self.state };
-            let mut c = self.controller.evaluate(&self.model, t, s);
-            hook(t, &self.model, s, &mut c);
-            if let Some(r) = &self.rotors {
-                apply_rotors(r, &mut c, s, &mut self.k[which].rotors);
-            }
-            c
-        };
+            apply_rotors(r, &mut c, s, &mut self.k[which].rotors);
+        }
+        // The feedforward's sweep was for the measured state, not this one.
+        let known = known && self.sensors.is_none();
         let force = c.u + self.disturbance_at(t);
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
@@ -527,6 +591,7 @@ impl Simulation {
             return Ok(());
         }
         self.controller.begin_step(t);
+        self.sense(hook);
         self.eval(t, 0, false, hook);
         self.set_stage(0, h / 2.0);
         self.eval(t + h / 2.0, 1, true, hook);
@@ -635,6 +700,7 @@ impl Simulation {
             damping_power: 0.0,
             stretch: Vec::new(),
             rotor_speed: Vec::new(),
+            measurement_error: None,
         };
         self.sample_into(&mut out);
         out
@@ -657,9 +723,13 @@ impl Simulation {
         out.stretch.clear();
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
+        self.sense(hook);
         let (loaded, _) = self.update_loads(self.t, false);
-        let mut c = self.controller.evaluate(&self.model, self.t, &self.state);
-        hook(self.t, &self.model, &self.state, &mut c);
+        let mut c = self.control(self.t, false, hook);
+        out.measurement_error = self
+            .sensors
+            .as_deref()
+            .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
         out.rotor_speed.clear();
         if let Some(r) = &self.rotors {
             out.rotor_speed
@@ -761,6 +831,7 @@ impl Simulation {
         let (x, v) = (cable.nodes.x[n - 1], cable.nodes.v[n - 1]);
         let mut c = last.control.unwrap_or_else(ControlOutput::zero);
         out.rotor_speed.clear();
+        out.measurement_error = None;
         if self.env.anchor.moves() {
             c.x_d = c.x_d.map(|x| x + p0);
         }

@@ -29,6 +29,7 @@ mod environment;
 use environment::environment;
 mod cable;
 mod rotors;
+mod sensors;
 mod view;
 pub use cable::{
     CableConfig, DEFAULT_MAX_ACCELERATION, DEFAULT_MAX_LENGTH, DEFAULT_MAX_SPEED,
@@ -40,6 +41,7 @@ pub use environment::{
     GroundSection, HarmonicSection, WindSection,
 };
 pub use rotors::RotorsSection;
+pub use sensors::SensorsSection;
 pub use view::{ViewConfig, ViewSection};
 
 /// The most links a scenario may ask for.
@@ -67,6 +69,9 @@ pub struct ScenarioFile {
     pub winch: Option<WinchSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<ViewSection>,
+    /// SPEC §9's sensors (default: none, the controller reads the state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<sensors::SensorsSection>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -305,6 +310,8 @@ pub struct Scenario {
     pub cable: Option<CableConfig>,
     /// SPEC §9's rotors (`None`: `f` and `M` act directly).
     pub rotors: Option<crate::physics::rotors::Rotors>,
+    /// SPEC §9's sensors (`None`: the controller reads the exact state).
+    pub sensors: Option<crate::physics::sensors::Sensors>,
 }
 
 /// Loading a scenario file failed.
@@ -360,6 +367,7 @@ impl Scenario {
         let (dt, duration) = simulation(&file.simulation)?;
         let weight = model.total_mass() * model.g;
         let rotors = rotors::rotors(&file, controller.model, dt, weight, &mut warnings)?;
+        let sensors = sensors::sensors(&file, dt)?;
         let environment = environment(&file, model.tether_length())?;
         let cable = cable::cable(&file, &model, dt, duration)?;
         let view = view::view(file.view.as_ref())?;
@@ -377,6 +385,7 @@ impl Scenario {
             view,
             cable,
             rotors,
+            sensors,
         })
     }
 
