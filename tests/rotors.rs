@@ -131,7 +131,7 @@ fn the_csv_s_thrust_and_moment_are_the_rotor_speeds_wrench() {
     );
     let s = Scenario::from_toml(&text).unwrap();
     let mut sim = Simulation::from_scenario(&s).unwrap();
-    let mut csv = tetherquad::csv::header_with(s.model.n(), 4);
+    let mut csv = tetherquad::csv::header_with(s.model.n(), tetherquad::csv::Optional::of(&s));
     let mut sample = sim.sample();
     tetherquad::csv::row(&sample, &mut csv);
     for _ in 0..2000 {

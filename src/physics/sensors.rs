@@ -161,7 +161,7 @@ impl SensorRun {
 
     /// Whether the controller updates at step `step` (and has not yet).
     pub fn update_due(&self, step: u64) -> bool {
-        self.sensors.discrete() && step % self.period == 0 && self.updated_at != Some(step)
+        self.sensors.discrete() && step.is_multiple_of(self.period) && self.updated_at != Some(step)
     }
 
     /// Measures, at `t`, the state of `delay` steps ago (the oldest kept:
