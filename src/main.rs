@@ -57,11 +57,20 @@ fn main() -> ExitCode {
             out,
             panels,
             snapshots,
+            metrics,
             width,
             panel_height,
-        }) => {
-            tetherquad::cli::plot::plot_command(inputs, out, panels, snapshots, width, panel_height)
-        }
+        }) => tetherquad::cli::plot::plot_command(
+            inputs,
+            out,
+            tetherquad::cli::plot::Choice {
+                panels,
+                snapshots,
+                metrics,
+            },
+            width,
+            panel_height,
+        ),
         Some(Command::Sweep {
             scenario,
             axes,

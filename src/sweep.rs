@@ -189,7 +189,7 @@ pub fn point(base: &ScenarioFile, shown: &str, axes: &[Axis], k: usize) -> Resul
 }
 
 /// The metric columns of a sweep row, after the axis values.
-pub const METRICS: [&str; 10] = [
+pub const METRICS: [&str; 11] = [
     "final_eq",
     "final_eR",
     "final_tension_error",
@@ -200,6 +200,7 @@ pub const METRICS: [&str; 10] = [
     "final_position_error",
     "status",
     "tension_range",
+    "max_moment",
 ];
 
 /// The sweep CSV's header line (without the newline).
@@ -242,10 +243,12 @@ pub fn row(labels: &[String], result: &Result<Summary, String>) -> String {
             );
             row.push("ok".into());
             row.push(number(s.tension_range));
+            row.push(number(s.max_moment));
         }
         Err(e) => {
             row.extend(std::iter::repeat_n(number(f64::NAN), 8));
             row.push(format!("\"{}\"", e.replace('"', "'")));
+            row.push(number(f64::NAN));
             row.push(number(f64::NAN));
         }
     }
@@ -271,6 +274,8 @@ pub struct Summary {
     pub max_lateral: f64,
     /// Largest minus smallest tension after 5 s (N; NaN for shorter runs).
     pub tension_range: f64,
+    /// Largest `‖M‖` of the body moment over the run (every tenth step), N m.
+    pub max_moment: f64,
     /// `‖x − x_d‖` at the end (flexible: `x_d = −L e3`; taut: `L q_d`).
     pub position_error: f64,
     pub wall_seconds: f64,
@@ -286,6 +291,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
     let start = Instant::now();
     let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
     let mut max_t = f64::NEG_INFINITY;
+    let mut max_m = 0.0f64;
     let mut max_lat: f64 = 0.0;
     let (mut t_lo, mut t_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut settle = 0.0;
@@ -299,6 +305,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
         if step % 10 == 0 {
             let smp = sim.sample();
             max_t = max_t.max(smp.tension);
+            max_m = max_m.max(smp.control.moment.norm());
             if smp.control.e_q > 0.02 {
                 settle = smp.t;
             }
@@ -357,6 +364,7 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
         settling_time: settle,
         max_lateral: if k > 0 { max_lat } else { f64::NAN },
         tension_range: if t_hi >= t_lo { t_hi - t_lo } else { f64::NAN },
+        max_moment: max_m,
         position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
         wall_seconds: wall,
         simulated_seconds: last.t,

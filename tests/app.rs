@@ -1429,6 +1429,7 @@ fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
         "wind-taut-n5",
         "wind-flexible-n5",
         "wind-integral-n5",
+        "noisy-flexible-n5",
         "truck-taut-n10",
         "ship-flexible-n5",
         "takeoff-winch-n10",

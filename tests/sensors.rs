@@ -73,7 +73,7 @@ fn a_controller_at_its_rate_holds_the_command_of_the_delayed_state() {
     run(&s, 1.0, |sim, smp| {
         truth.push(sim.state.clone());
         let k = truth.len() - 1;
-        if k % 5 == 0 {
+        if k.is_multiple_of(5) {
             let past = &truth[k.saturating_sub(5)];
             assert_eq!(sim.sensors().unwrap().measured, *past, "step {k}");
             fresh.begin_step(smp.t);
@@ -107,9 +107,9 @@ fn the_same_seed_gives_the_same_noise_at_the_same_instants_at_any_dt() {
         let s = Scenario::from_toml(&text).unwrap();
         let mut out = Vec::new();
         let every = (0.01 / s.dt).round() as usize;
-        let mut k = 0;
+        let mut k = 0usize;
         run(&s, 0.5, |sim, _| {
-            if k % every == 0 {
+            if k.is_multiple_of(every) {
                 let m = &sim.sensors().unwrap().measured;
                 let e = sim.state.r.transpose() * m.r;
                 // log of a small rotation: the skew part, to O(θ³).

@@ -38,7 +38,7 @@ pyo3::create_exception!(
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
 /// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 12] = [
+const SHIPPED: [(&str, &str); 13] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -82,6 +82,10 @@ const SHIPPED: [(&str, &str); 12] = [
     (
         "wind-integral-n5",
         include_str!("../../assets/scenarios/wind-integral-n5.toml"),
+    ),
+    (
+        "noisy-flexible-n5",
+        include_str!("../../assets/scenarios/noisy-flexible-n5.toml"),
     ),
     (
         "wind-taut-n5",
@@ -663,7 +667,7 @@ fn _sweep_rows(
 /// The metrics of one run as a sweep row has them (`final_eq`,
 /// `final_eR`, `final_tension_error`, `max_tension`, `rms_lateral_x1`,
 /// `rms_lateral_x3`, `max_lateral`, `final_position_error`,
-/// `tension_range`: floats, NaN where they do not apply; `status`: `"ok"`
+/// `tension_range`, `max_moment`: floats, NaN where they do not apply; `status`: `"ok"`
 /// or why the run stopped), from
 /// the same code as `tetherquad sweep`. The GIL is released while it runs.
 #[pyfunction]
@@ -695,6 +699,7 @@ fn summarize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bou
         "tension_range",
         r.as_ref().map_or(f64::NAN, |m| m.tension_range),
     )?;
+    d.set_item("max_moment", r.as_ref().map_or(f64::NAN, |m| m.max_moment))?;
     Ok(d)
 }
 

@@ -3,7 +3,7 @@
 The same grid and the same rows as ``tetherquad sweep`` (one row per grid
 point, in grid order: the values, then ``final_eq, final_eR,
 final_tension_error, max_tension, rms_lateral_x1, rms_lateral_x3,
-max_lateral, final_position_error, status, tension_range``), byte for byte: the grid, its
+max_lateral, final_position_error, status, tension_range, max_moment``), byte for byte: the grid, its
 validation and each row come from the Rust crate (``tetherquad::sweep``)
 through the extension; this module only distributes the grid points.
 

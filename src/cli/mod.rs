@@ -80,6 +80,10 @@ pub enum Command {
         /// Comma-separated times of the 3D snapshots, s (default: spread over the run).
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = plot::parse_time)]
         snapshots: Option<Vec<f64>>,
+        /// Sweep CSVs only: comma-separated metric columns, one panel each
+        /// (default: rms_lateral_x1, rms_lateral_x3, tension_range).
+        #[arg(long, value_delimiter = ',')]
+        metrics: Option<Vec<String>>,
         /// Figure width in pixels.
         #[arg(long, default_value_t = 1400)]
         width: u32,

@@ -504,15 +504,28 @@ pub fn default_snapshots(inputs: &[PathBuf]) -> Vec<f64> {
     [0.0, 0.1, 0.25, 0.6, 1.0].iter().map(|f| f * d).collect()
 }
 
+/// What `plot` was asked to draw: the panels and snapshots of runs, or
+/// the metrics of sweeps (each `None`: the default).
+#[derive(Clone, Debug, Default)]
+pub struct Choice {
+    pub panels: Option<Vec<PlotPanel>>,
+    pub snapshots: Option<Vec<f64>>,
+    pub metrics: Option<Vec<String>>,
+}
+
 /// The `plot` command: fills in the defaults, draws.
 pub fn plot_command(
     inputs: Vec<PathBuf>,
     out: PathBuf,
-    panels: Option<Vec<PlotPanel>>,
-    snapshots: Option<Vec<f64>>,
+    choice: Choice,
     width: u32,
     panel_height: u32,
 ) -> Result<()> {
+    let Choice {
+        panels,
+        snapshots,
+        metrics,
+    } = choice;
     let sweeps = inputs
         .iter()
         .filter(|p| super::sweep_plot::is_sweep_csv(p))
@@ -521,9 +534,23 @@ pub fn plot_command(
         if sweeps < inputs.len() {
             bail!("plot: give either sweep CSVs or runs (scenarios, simulate CSVs), not both");
         }
-        super::sweep_plot::plot_sweeps(&inputs, &out, width, panel_height)?;
+        if panels.is_some() || snapshots.is_some() {
+            bail!(
+                "plot: --panels and --snapshots are for runs; a sweep's panels are chosen with --metrics"
+            );
+        }
+        let metrics: Vec<String> = metrics.unwrap_or_else(|| {
+            super::sweep_plot::PANELS
+                .iter()
+                .map(|(m, _)| m.to_string())
+                .collect()
+        });
+        super::sweep_plot::plot_sweeps_of(&inputs, &out, width, panel_height, &metrics)?;
         eprintln!("tetherquad: wrote {}", out.display());
         return Ok(());
+    }
+    if metrics.is_some() {
+        bail!("plot: --metrics is for sweep CSVs; the panels of runs are chosen with --panels");
     }
     let panels = panels.unwrap_or_else(|| default_panels(&inputs, &out));
     let snapshots = snapshots.unwrap_or_else(|| default_snapshots(&inputs));

@@ -25,6 +25,29 @@ pub const PANELS: [(&str, &str); 3] = [
     ("tension_range", "Tension range max T - min T after 5 s (N)"),
 ];
 
+/// The captions of the other metrics a sweep writes, for `--metrics`
+/// (a column not listed here is captioned by its name).
+pub const CAPTIONS: [(&str, &str); 7] = [
+    ("final_eq", "Final tether direction error e_q"),
+    ("final_eR", "Final attitude error e_R"),
+    ("final_tension_error", "Final |T - T_d| (N)"),
+    ("max_tension", "Largest tension (N)"),
+    (
+        "max_lateral",
+        "Largest lateral deviation of a joint after 5 s (m)",
+    ),
+    ("final_position_error", "Final position error |x - x_d| (m)"),
+    ("max_moment", "Largest body moment |M| (N m)"),
+];
+
+fn caption_of(metric: &str) -> String {
+    PANELS
+        .iter()
+        .chain(&CAPTIONS)
+        .find(|(m, _)| *m == metric)
+        .map_or_else(|| metric.to_string(), |(_, c)| c.to_string())
+}
+
 /// Whether `path` is a CSV written by `sweep` (its header has `status`).
 pub fn is_sweep_csv(path: &Path) -> bool {
     path.extension()
@@ -60,9 +83,15 @@ fn fields(line: &str) -> Vec<String> {
     out
 }
 
-/// Reads a sweep CSV into curves (label prefix: the file's stem); also
-/// returns the name of the x key.
+/// Reads a sweep CSV into curves of [`PANELS`]' metrics (label prefix: the
+/// file's stem); also returns the name of the x key.
 pub fn read_sweep(path: &Path) -> Result<(String, Vec<SweepCurve>)> {
+    let metrics: Vec<String> = PANELS.iter().map(|(m, _)| m.to_string()).collect();
+    read_sweep_of(path, &metrics)
+}
+
+/// [`read_sweep`] for the columns `metrics`, one point list each.
+pub fn read_sweep_of(path: &Path, metrics: &[String]) -> Result<(String, Vec<SweepCurve>)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let mut lines = text.lines();
@@ -83,9 +112,18 @@ pub fn read_sweep(path: &Path) -> Result<(String, Vec<SweepCurve>)> {
             .position(|c| c == name)
             .with_context(|| format!("{}: no column {name:?}", path.display()))
     };
-    let metric_cols = PANELS
+    let metric_cols = metrics
         .iter()
-        .map(|(m, _)| col(m))
+        .map(|m| {
+            let c = col(m)?;
+            if c < keys {
+                bail!(
+                    "{}: {m:?} is a key of the sweep, not a metric",
+                    path.display()
+                );
+            }
+            Ok(c)
+        })
         .collect::<Result<Vec<_>>>()?;
     let status = col("status")?;
     let stem = path
@@ -128,7 +166,7 @@ pub fn read_sweep(path: &Path) -> Result<(String, Vec<SweepCurve>)> {
             None => {
                 curves.push(SweepCurve {
                     label,
-                    points: vec![Vec::new(); PANELS.len()],
+                    points: vec![Vec::new(); metrics.len()],
                 });
                 curves.len() - 1
             }
@@ -160,6 +198,8 @@ pub struct SweepLayout {
     pub area: (i32, i32, i32, i32),
     pub x_range: (f64, f64),
     pub y_range: (f64, f64),
+    /// The y axis is logarithmic (positive values over two decades).
+    pub log_y: bool,
 }
 
 /// Width of the legend column right of each panel's plot, pixels: the
@@ -168,14 +208,29 @@ pub fn legend_width(figure_width: u32) -> u32 {
     (figure_width / 4).clamp(120, 240)
 }
 
-/// Draws the sweep figure (PNG) of `inputs` into `out`, atomically; returns
-/// where each panel drew.
+/// Draws the sweep figure (PNG) of `inputs` into `out`, atomically, with
+/// [`PANELS`]' metrics; returns where each panel drew.
 pub fn plot_sweeps(
     inputs: &[std::path::PathBuf],
     out: &Path,
     width: u32,
     panel_height: u32,
 ) -> Result<Vec<SweepLayout>> {
+    let metrics: Vec<String> = PANELS.iter().map(|(m, _)| m.to_string()).collect();
+    plot_sweeps_of(inputs, out, width, panel_height, &metrics)
+}
+
+/// [`plot_sweeps`] with one panel per column of `metrics`.
+pub fn plot_sweeps_of(
+    inputs: &[std::path::PathBuf],
+    out: &Path,
+    width: u32,
+    panel_height: u32,
+    metrics: &[String],
+) -> Result<Vec<SweepLayout>> {
+    if metrics.is_empty() {
+        bail!("plot: --metrics names no column");
+    }
     if !out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))
@@ -186,11 +241,11 @@ pub fn plot_sweeps(
     let mut x_key = String::new();
     let mut curves = Vec::new();
     for p in inputs {
-        let (k, c) = read_sweep(p)?;
+        let (k, c) = read_sweep_of(p, metrics)?;
         x_key = k;
         curves.extend(c);
     }
-    let (w, h) = (width, panel_height * PANELS.len() as u32);
+    let (w, h) = (width, panel_height * metrics.len() as u32);
     if w < 200 || h < 100 || w > 10000 || h > 20000 {
         bail!("figure size {w}x{h} is out of range");
     }
@@ -201,56 +256,80 @@ pub fn plot_sweeps(
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE)
             .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-        for (m, area) in root.split_evenly((PANELS.len(), 1)).iter().enumerate() {
+        for (m, area) in root.split_evenly((metrics.len(), 1)).iter().enumerate() {
             let pts = curves.iter().flat_map(|c| c.points[m].iter());
             let (mut x0, mut x1, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+            let mut y_min = f64::INFINITY;
             for &(x, y) in pts {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
                 y1 = y1.max(y);
+                y_min = y_min.min(y);
             }
             if !x0.is_finite() {
                 (x0, x1) = (0.0, 1.0);
             } else if x1 <= x0 {
                 x1 = x0 + 1.0;
             }
-            let y1 = if y1 > 0.0 { y1 * 1.08 } else { 1.0 };
-            let mut chart = ChartBuilder::on(area)
-                .caption(PANELS[m].1, ("sans-serif", 18))
-                .margin(10)
-                .margin_right(lw + 10)
-                .x_label_area_size(38)
-                .y_label_area_size(62)
-                .build_cartesian_2d(x0..x1, 0.0..y1)
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            chart
-                .configure_mesh()
-                .x_desc(x_key.as_str())
-                .label_style(("sans-serif", 13))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-            for (i, c) in curves.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
-                let style = ShapeStyle::from(&color).stroke_width(2);
-                chart
-                    .draw_series(LineSeries::new(c.points[m].iter().copied(), style))
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
-                chart
-                    .draw_series(
-                        c.points[m]
-                            .iter()
-                            .map(|&p| Circle::new(p, 3, color.filled())),
-                    )
-                    .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+            // Positive values over more than two decades: a log axis, where
+            // a linear one would flatten all but the largest to its floor.
+            let log = y_min > 0.0 && y1 / y_min > 100.0;
+            let (y0, y1) = if log {
+                (y_min / 1.3, y1 * 1.3)
+            } else {
+                (0.0, if y1 > 0.0 { y1 * 1.08 } else { 1.0 })
+            };
+            let builder = || {
+                let mut b = ChartBuilder::on(area);
+                b.caption(caption_of(&metrics[m]), ("sans-serif", 18))
+                    .margin(10)
+                    .margin_right(lw + 10)
+                    .x_label_area_size(38)
+                    .y_label_area_size(62);
+                b
+            };
+            // The same drawing on either y axis.
+            macro_rules! draw {
+                ($y:expr) => {{
+                    let mut chart = builder()
+                        .build_cartesian_2d(x0..x1, $y)
+                        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                    chart
+                        .configure_mesh()
+                        .x_desc(x_key.as_str())
+                        .label_style(("sans-serif", 13))
+                        .light_line_style(RGBColor(235, 235, 235))
+                        .draw()
+                        .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                    for (i, c) in curves.iter().enumerate() {
+                        let color = PALETTE[i % PALETTE.len()];
+                        let style = ShapeStyle::from(&color).stroke_width(2);
+                        chart
+                            .draw_series(LineSeries::new(c.points[m].iter().copied(), style))
+                            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                        chart
+                            .draw_series(
+                                c.points[m]
+                                    .iter()
+                                    .map(|&p| Circle::new(p, 3, color.filled())),
+                            )
+                            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+                    }
+                    chart.plotting_area().get_pixel_range()
+                }};
             }
+            let (xr, yr) = if log {
+                draw!((y0..y1).log_scale())
+            } else {
+                draw!(y0..y1)
+            };
             // The legend in its own column at the right, beside the plot.
             let ay = area.get_base_pixel().1;
-            let (xr, yr) = chart.plotting_area().get_pixel_range();
             layouts.push(SweepLayout {
                 area: (xr.start, yr.start, xr.end, yr.end),
                 x_range: (x0, x1),
-                y_range: (0.0, y1),
+                y_range: (y0, y1),
+                log_y: log,
             });
             let left = area.dim_in_pixel().0 as i32 - lw as i32;
             for (i, c) in curves.iter().enumerate() {
