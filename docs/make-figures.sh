@@ -18,3 +18,9 @@ s=assets/scenarios
 "${bin[@]}" plot $s/ship-flexible-n5.toml --out docs/figures/ship-flexible-n5.png --panels snapshots,position,links,wind --snapshots 0,2.5,10
 "${bin[@]}" plot $s/slack-elastic-n20.toml --out docs/figures/slack-elastic-n20.png --panels snapshots,winch,tension,position --snapshots 0,2,4,9,12
 "${bin[@]}" plot $s/takeoff-winch-n10.toml --out docs/figures/takeoff-winch-n10.png --panels snapshots,winch,position,tension --snapshots 0,1,3,8,25
+# SPEC §9 (beyond the paper): Fig. 5 in the gusty crosswind without and with
+# integral action; Fig. 5 on measured states with rotors that lag, over the
+# controller's rate and the links' noise (one sweep, one plot).
+"${bin[@]}" plot $s/wind-flexible-n5.toml $s/wind-integral-n5.toml --out docs/figures/wind-integral.png --panels position,tension --panel-height 420
+"${bin[@]}" sweep $s/noisy-flexible-n5.toml --set sensors.rate=50,100,200,500,1000 --set sensors.link_noise=0.0,0.002,0.005,0.01 --out docs/figures/noisy-flexible-sweep.csv
+"${bin[@]}" plot docs/figures/noisy-flexible-sweep.csv --metrics final_position_error,max_moment --out docs/figures/noisy-flexible-sweep.png --panel-height 300

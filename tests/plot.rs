@@ -258,6 +258,73 @@ fn the_sweep_legend_hides_no_point() {
     }
 }
 
+/// `plot SWEEP.csv --metrics …`: one panel per asked column; values over
+/// four decades get a log axis, where each point lies at the pixel a log
+/// mapping computed here puts it (a linear axis would put all but the
+/// largest on its floor).
+#[test]
+fn the_sweep_metrics_are_chosen_and_a_wide_range_is_drawn_on_a_log_axis() {
+    use tetherquad::cli::sweep_plot::plot_sweeps_of;
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("grid.csv");
+    let mut text = String::from(
+        "sensors.rate,final_eq,final_eR,final_tension_error,max_tension,rms_lateral_x1,rms_lateral_x3,max_lateral,final_position_error,status,tension_range,max_moment\n",
+    );
+    let points: [(f64, f64, f64); 4] = [
+        (50.0, 8.0, 2.8),
+        (100.0, 0.9, 2.6),
+        (200.0, 0.005, 1.8),
+        (500.0, 0.0008, 1.7),
+    ];
+    for (rate, err, m) in points {
+        text += &format!("{rate},0,0,0,0,0,0,0,{err},ok,0,{m}\n");
+    }
+    std::fs::write(&csv, text).unwrap();
+    let png = dir.path().join("s.png");
+    let metrics = ["final_position_error".to_string(), "max_moment".to_string()];
+    let layouts = plot_sweeps_of(std::slice::from_ref(&csv), &png, 900, 300, &metrics).unwrap();
+    assert_eq!(layouts.len(), 2);
+    assert!(layouts[0].log_y && !layouts[1].log_y);
+    let img = image::open(&png).unwrap().to_rgb8();
+    let c = tetherquad::cli::sweep_plot::PALETTE[0];
+    for (k, l) in layouts.iter().enumerate() {
+        let (left, top, right, bottom) = l.area;
+        let (y0, y1) = l.y_range;
+        for (rate, err, m) in points {
+            let y: f64 = if k == 0 { err } else { m };
+            let frac = if l.log_y {
+                (y.ln() - y0.ln()) / (y1.ln() - y0.ln())
+            } else {
+                (y - y0) / (y1 - y0)
+            };
+            let px = left as f64
+                + (rate - l.x_range.0) / (l.x_range.1 - l.x_range.0) * (right - left) as f64;
+            let py = bottom as f64 - frac * (bottom - top) as f64;
+            let p = img.get_pixel(px.round() as u32, py.round() as u32).0;
+            let d: i32 = (0..3)
+                .map(|i| (p[i] as i32 - [c.0, c.1, c.2][i] as i32).abs())
+                .sum();
+            assert!(
+                d < 60,
+                "panel {k}, rate {rate}: pixel {p:?} at ({px:.0}, {py:.0}), not the curve's"
+            );
+        }
+    }
+    // A key is not a metric; a column that is not there is named.
+    let e = plot_sweeps_of(
+        std::slice::from_ref(&csv),
+        &png,
+        900,
+        300,
+        &["sensors.rate".into()],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("is a key of the sweep"), "{e}");
+    let e =
+        plot_sweeps_of(std::slice::from_ref(&csv), &png, 900, 300, &["peak".into()]).unwrap_err();
+    assert!(e.to_string().contains("no column \"peak\""), "{e}");
+}
+
 /// `plot --panels wind` from a run in a steady 6 m/s wind along e2: the
 /// w_y curve lies at 6 on the panel's axis, in w_y's colour, and w_x at 0.
 #[test]
