@@ -2,6 +2,8 @@
 Python reproduces the native run bit for bit, zeros reproduce `none`, the
 callback sees every RK4 stage, and its exceptions propagate."""
 
+import tomllib
+
 import numpy as np
 import pytest
 
@@ -38,8 +40,18 @@ def test_the_builtin_controller_through_python_reproduces_its_run(name, values):
 
     got = run(tq.Simulation(sc, controller=controller), sc.steps)
     assert_bitwise_equal(got, native, name)
-    # Four RK4 stages a step, plus one evaluation per sample.
-    assert len(calls) == 4 * sc.steps + sc.steps + 1
+    rate = tomllib.loads((SCENARIOS / name).read_text()).get("sensors", {}).get("rate")
+    if rate is None:
+        # Four RK4 stages a step, plus one evaluation per sample.
+        assert len(calls) == 4 * sc.steps + sc.steps + 1
+    else:
+        # A controller at its own rate runs once per update, at the sample
+        # of that instant (the step after holds its command).
+        period = round(1.0 / (rate * sc.dt))
+        assert len(calls) == sc.steps // period + 1
+        assert calls == [k * period * sc.dt for k in range(len(calls))] or np.allclose(
+            calls, [k * period * sc.dt for k in range(len(calls))], rtol=0, atol=1e-12
+        )
 
 
 def test_the_controller_decides_its_law_at_the_step_it_is_given():

@@ -15,8 +15,9 @@ impl Simulation {
         let controller = Controller::new(s.controller, &s.model, &s.initial)?;
         let mut sim = Simulation::new(s.model.clone(), controller, s.initial.clone(), s.dt);
         sim.set_environment(s.environment.clone());
-        sim.set_rotors(s.rotors);
+        sim.controller.set_reference(s.reference.clone());
         sim.set_sensors(s.sensors);
+        sim.set_rotors(s.rotors);
         if let Some(c) = &s.cable {
             // Each segment starts stretched by the rigid chain's tension.
             let tension = sim.sample().link_tension;

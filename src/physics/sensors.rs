@@ -161,7 +161,12 @@ impl SensorRun {
 
     /// Whether the controller updates at step `step` (and has not yet).
     pub fn update_due(&self, step: u64) -> bool {
-        self.sensors.discrete() && step.is_multiple_of(self.period) && self.updated_at != Some(step)
+        self.update_instant(step) && self.updated_at != Some(step)
+    }
+
+    /// Whether step `step` starts with an update of the controller.
+    pub fn update_instant(&self, step: u64) -> bool {
+        self.sensors.discrete() && step.is_multiple_of(self.period)
     }
 
     /// Measures, at `t`, the state of `delay` steps ago (the oldest kept:

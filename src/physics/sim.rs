@@ -287,14 +287,18 @@ impl Simulation {
 
     /// Before a step (or a sample) at the current instant: records the
     /// state for the sensors' delay and, when a controller at its own rate
-    /// is due, measures and runs it once, holding its command.
-    fn sense(&mut self, hook: &mut impl InputHook) {
+    /// is due, measures and runs it once, holding its command. A sample
+    /// (`again`) runs it again at an update instant, with its own hook: the
+    /// step that follows then holds what the sample saw (a simulation
+    /// sampled first without the hook, as the Python package's is when it
+    /// is built, must not keep that command).
+    fn sense(&mut self, hook: &mut impl InputHook, again: bool) {
         let (step, t) = (self.steps, self.t);
         let Some(sr) = self.sensors.as_deref_mut() else {
             return;
         };
         sr.record(step, &self.state);
-        if sr.update_due(step) {
+        if sr.update_due(step) || (again && sr.update_instant(step)) {
             sr.measure_delayed(t);
             let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
             hook(t, &self.model, &sr.measured, &mut c);
@@ -591,7 +595,7 @@ impl Simulation {
             return Ok(());
         }
         self.controller.begin_step(t);
-        self.sense(hook);
+        self.sense(hook, false);
         self.eval(t, 0, false, hook);
         self.set_stage(0, h / 2.0);
         self.eval(t + h / 2.0, 1, true, hook);
@@ -723,7 +727,7 @@ impl Simulation {
         out.stretch.clear();
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
-        self.sense(hook);
+        self.sense(hook, true);
         let (loaded, _) = self.update_loads(self.t, false);
         let mut c = self.control(self.t, false, hook);
         out.measurement_error = self

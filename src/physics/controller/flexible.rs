@@ -114,6 +114,11 @@ pub struct FlexibleLaw {
     total_mass_g: f64,
     /// The apparent weights under a moving anchor (scratch).
     weights: LinkLoads,
+    /// SPEC §9's own reference: tracked instead of `y_d` (absolute time).
+    pub custom: Option<std::sync::Arc<crate::physics::reference::Reference>>,
+    /// While the feedforward predicts: the time whose spline piece the own
+    /// reference is read on ([`crate::physics::reference::Spline::at_on_piece_of`]).
+    pub reference_piece: Option<f64>,
 }
 
 /// What the flexible law computed.
@@ -149,6 +154,8 @@ impl FlexibleLaw {
             affine: Dynamics::new(n),
             total_mass_g: model.total_mass() * model.g,
             weights: LinkLoads::default(),
+            custom: None,
+            reference_piece: None,
         };
         law.update_lqr(model)?;
         Ok(law)
@@ -233,7 +240,15 @@ impl FlexibleLaw {
                 e_v: v,
             };
         }
-        let (yd, yd_dot, yd_ddot) = self.reference.at(t - self.t0);
+        let anchor = self.reference_piece.unwrap_or(t);
+        let own = self
+            .custom
+            .as_ref()
+            .and_then(|r| r.position_on_piece_of(t, anchor));
+        let (yd, yd_dot, yd_ddot) = match own {
+            Some(r) => r,
+            None => self.reference.at(t - self.t0),
+        };
         let (e_x, e_v) = (x - yd, v - yd_dot);
         // (eqn xddotFT): ẍ = −𝓕 − 𝓑 u = x0dd + B_x u.
         let weights = gravity.map(|g| {

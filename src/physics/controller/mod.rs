@@ -12,10 +12,13 @@ pub mod flexible;
 pub mod taut;
 
 use crate::physics::model::Model;
+use crate::physics::reference::Reference;
 use crate::physics::so3::{E3, M3, V3};
 use crate::physics::state::State;
+use crate::physics::trajectory::DirectionRef;
 pub use attitude::AttitudeGains;
 pub use flexible::FlexibleGains;
+use std::sync::Arc;
 pub use taut::TautGains;
 
 /// Which equations of motion the input acts through.
@@ -241,6 +244,8 @@ pub struct Controller {
     /// The integral action's `e_x` and `ė_x` at the last evaluation: its
     /// `∫e_x` at `t ± h`, to second order, for the feedforward.
     integral_error: (V3, V3),
+    /// SPEC §9's own reference (`None`: the mode's built-in one).
+    reference: Option<Arc<Reference>>,
 }
 
 impl Controller {
@@ -258,6 +263,7 @@ impl Controller {
             stabilizing: false,
             frame: None,
             integral_error: (V3::zeros(), V3::zeros()),
+            reference: None,
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -293,7 +299,9 @@ impl Controller {
                 (Some(law), Mode::Flexible(_)) => law.set_gains(model, g)?,
                 _ => {
                     let x0 = state.position(&model.link_len);
-                    self.flexible = Some(flexible::FlexibleLaw::new(model, g, x0, t)?);
+                    let mut law = flexible::FlexibleLaw::new(model, g, x0, t)?;
+                    law.custom = self.reference.clone();
+                    self.flexible = Some(law);
                 }
             }
         } else {
@@ -312,6 +320,34 @@ impl Controller {
             .flexible
             .as_ref()
             .is_some_and(|law| law.stabilizing_at(t));
+    }
+
+    /// Follows `reference` from now on instead of the mode's built-in one
+    /// (SPEC §9): its path as the taut law's `q_d` or the flexible law's
+    /// tracked `x_d`, its schedule as `T_d`.
+    pub fn set_reference(&mut self, reference: Option<Arc<Reference>>) {
+        if let Some(law) = self.flexible.as_mut() {
+            law.custom = reference.clone();
+        }
+        self.reference = reference;
+    }
+
+    /// The reference set by [`Controller::set_reference`].
+    pub fn reference(&self) -> Option<&Arc<Reference>> {
+        self.reference.as_ref()
+    }
+
+    /// The taut law's `q_d` and gains at `t`: the own reference's path and
+    /// `T_d` where it has them.
+    /// `anchor`: the time whose spline piece the own reference is read on
+    /// (the predictions at `t ± h` keep the piece of `t`).
+    fn taut_at(&self, g: &TautGains, t: f64, anchor: f64) -> (DirectionRef, TautGains) {
+        let r = self.reference.as_deref();
+        let dir = r
+            .and_then(|r| r.direction_on_piece_of(t, anchor))
+            .unwrap_or_else(|| g.trajectory.at(t));
+        let tension = r.and_then(|r| r.tension_at(t)).unwrap_or(g.tension);
+        (dir, TautGains { tension, ..*g })
     }
 
     /// Whether the state's [`State::integral`] is integrated: the flexible
@@ -345,7 +381,7 @@ impl Controller {
                     self.link = taut::LinkConstants::of(model);
                 }
                 let (q, w) = taut::link_state(&model.link_len, &s.q, &s.omega);
-                let r = g.trajectory.at(t);
+                let (r, g) = self.taut_at(&g, t, t);
                 let (e_q, e_w) = taut::errors(&q, &w, &r);
                 let gravity = self.frame.map(|f| f.gravity);
                 out.u_cmd = taut::thrust_in(&g, &self.link, &q, &w, &r, gravity.as_ref());
@@ -400,6 +436,12 @@ impl Controller {
         thrust: feedforward::AppliedThrust,
         h: f64,
     ) -> [V3; 2] {
+        // The references at t ± h (the own reference's, where there is one).
+        let at = |dt: f64| match self.config.mode {
+            Mode::Taut(g) => Some(self.taut_at(&g, t + dt, t)),
+            _ => None,
+        };
+        let taut_refs = [at(-h), at(h)];
         let Self {
             config,
             link,
@@ -408,12 +450,16 @@ impl Controller {
             stabilizing,
             frame,
             integral_error,
+            reference: _,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
         match config.mode {
-            Mode::Taut(g) => {
-                let refs = [g.trajectory.at(t - h), g.trajectory.at(t + h)];
+            Mode::Taut(_) => {
+                let [Some(minus), Some(plus)] = taut_refs else {
+                    return [*u0; 2];
+                };
+                let refs = [minus, plus];
                 // For n = 1 the law reads the link itself (as at t), so the
                 // path carries the chain; for n > 1 only the vehicle.
                 let single = s.n() == 1;
@@ -423,28 +469,33 @@ impl Controller {
                     } else {
                         taut::virtual_link(&p.x, &p.v)
                     };
-                    let r = &refs[usize::from(tau > 0.0)];
-                    taut::thrust_in(&g, link, &q, &w, r, gravity(tau).as_ref())
+                    let (r, g) = &refs[usize::from(tau > 0.0)];
+                    taut::thrust_in(g, link, &q, &w, r, gravity(tau).as_ref())
                 })
             }
             Mode::Flexible(_) => match flexible.as_mut() {
-                Some(law) => feedforward.predict(model, s, u0, thrust, h, true, frame, |tau, p| {
-                    let g = gravity(tau);
-                    // ∫e_x at t + τ: I + τ e_x + τ² ė_x / 2 (zero-cost
-                    // without integral action, which ignores it).
-                    let (e_x, e_v) = *integral_error;
-                    let integral = s.integral + e_x * tau + e_v * (0.5 * tau * tau);
-                    law.thrust(
-                        model,
-                        t + tau,
-                        p.q,
-                        p.omega,
-                        *stabilizing,
-                        g.as_ref(),
-                        &integral,
-                    )
-                    .u
-                }),
+                Some(law) => {
+                    law.reference_piece = Some(t);
+                    let u = feedforward.predict(model, s, u0, thrust, h, true, frame, |tau, p| {
+                        let g = gravity(tau);
+                        // ∫e_x at t + τ: I + τ e_x + τ² ė_x / 2 (zero-cost
+                        // without integral action, which ignores it).
+                        let (e_x, e_v) = *integral_error;
+                        let integral = s.integral + e_x * tau + e_v * (0.5 * tau * tau);
+                        law.thrust(
+                            model,
+                            t + tau,
+                            p.q,
+                            p.omega,
+                            *stabilizing,
+                            g.as_ref(),
+                            &integral,
+                        )
+                        .u
+                    });
+                    law.reference_piece = None;
+                    u
+                }
                 None => [*u0; 2],
             },
             Mode::OpenLoop(_) | Mode::None => [*u0; 2],

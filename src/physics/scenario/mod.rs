@@ -28,6 +28,7 @@ mod describe;
 mod environment;
 use environment::environment;
 mod cable;
+mod reference;
 mod rotors;
 mod sensors;
 mod view;
@@ -40,6 +41,7 @@ pub use environment::{
     DEFAULT_GUST_LENGTH, DEFAULT_REFERENCE_HEIGHT, DEFAULT_TETHER_CD, EnvironmentSection,
     GroundSection, HarmonicSection, WindSection,
 };
+pub use reference::ReferenceSection;
 pub use rotors::RotorsSection;
 pub use sensors::SensorsSection;
 pub use view::{ViewConfig, ViewSection};
@@ -72,6 +74,9 @@ pub struct ScenarioFile {
     /// SPEC §9's sensors (default: none, the controller reads the state).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<sensors::SensorsSection>,
+    /// SPEC §9's own reference (default: the mode's built-in one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<reference::ReferenceSection>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -312,6 +317,8 @@ pub struct Scenario {
     pub rotors: Option<crate::physics::rotors::Rotors>,
     /// SPEC §9's sensors (`None`: the controller reads the exact state).
     pub sensors: Option<crate::physics::sensors::Sensors>,
+    /// SPEC §9's own reference (`None`: the mode's built-in one).
+    pub reference: Option<std::sync::Arc<crate::physics::reference::Reference>>,
 }
 
 /// Loading a scenario file failed.
@@ -337,7 +344,11 @@ impl Scenario {
             path: shown.clone(),
             message: "is not UTF-8 text".into(),
         })?;
-        Self::from_toml(&text).map_err(|e| match e {
+        let base = path.parent();
+        let parsed: Result<Self, FromTomlError> = toml::from_str::<ScenarioFile>(&text)
+            .map_err(|e| FromTomlError::Parse(one_line_toml_error(&text, &e)))
+            .and_then(|file| Self::from_file_in(file, base).map_err(FromTomlError::Invalid));
+        parsed.map_err(|e| match e {
             FromTomlError::Parse(message) => LoadError::Parse {
                 path: shown,
                 message,
@@ -354,8 +365,16 @@ impl Scenario {
     }
 
     /// Validates the parsed form, section by section (in the order of the
-    /// file, so the first error reported is the first in the file).
+    /// file, so the first error reported is the first in the file). A
+    /// relative path in it (`[reference] file`) is read from the working
+    /// directory.
     pub fn from_file(file: ScenarioFile) -> Result<Self, ScenarioError> {
+        Self::from_file_in(file, None)
+    }
+
+    /// [`Scenario::from_file`] with relative paths read from `base` (the
+    /// folder of the file it came from).
+    pub fn from_file_in(file: ScenarioFile, base: Option<&Path>) -> Result<Self, ScenarioError> {
         let mut notes = Vec::new();
         let (m, inertia, limits) = quadrotor(&file.quadrotor, &mut notes)?;
         let model = tether(&file.tether, m, inertia)?;
@@ -368,6 +387,8 @@ impl Scenario {
         let weight = model.total_mass() * model.g;
         let rotors = rotors::rotors(&file, controller.model, dt, weight, &mut warnings)?;
         let sensors = sensors::sensors(&file, dt)?;
+        let reference =
+            reference::reference(&file, &controller.mode, base)?.map(std::sync::Arc::new);
         let environment = environment(&file, model.tether_length())?;
         let cable = cable::cable(&file, &model, dt, duration)?;
         let view = view::view(file.view.as_ref())?;
@@ -386,6 +407,7 @@ impl Scenario {
             cable,
             rotors,
             sensors,
+            reference,
         })
     }
 
