@@ -175,6 +175,10 @@ pub struct ScenarioView {
     pub target: Option<Vec3>,
     pub tension_ref: f64,
     pub mode: &'static str,
+    /// SPEC §9's own reference, drawn instead of the mode's built-in path.
+    pub reference: Option<std::sync::Arc<crate::physics::reference::Reference>>,
+    /// Its waypoints where it has them (drawn as markers), m.
+    pub waypoints: Vec<Vec3>,
 }
 
 impl ScenarioView {
@@ -199,6 +203,8 @@ impl ScenarioView {
             target: None,
             tension_ref: s.model.m * s.model.g,
             mode: s.controller.mode.name(),
+            reference: s.reference.clone(),
+            waypoints: Vec::new(),
         };
         view.follow(&s.controller, flexible.as_ref());
         view
@@ -210,8 +216,30 @@ impl ScenarioView {
         let l = self.length;
         self.path.clear();
         self.target = None;
+        self.waypoints.clear();
         self.tension_ref = self.weight;
         self.mode = config.mode.name();
+        if let Some(r) = &self.reference
+            && let Some(spline) = &r.path
+            && matches!(config.mode, Mode::Taut(_) | Mode::Flexible(_))
+        {
+            // The own reference over its span: directions times L (taut)
+            // or positions (flexible); its last point is the target.
+            let taut = matches!(config.mode, Mode::Taut(_));
+            let to_world = |p: &crate::physics::so3::V3| {
+                if taut { v(&(p.normalize() * l)) } else { v(p) }
+            };
+            let (t0, t1) = spline.span();
+            self.path = (0..=400)
+                .map(|k| to_world(&spline.at(t0 + (t1 - t0) * k as f64 / 400.0).0))
+                .collect();
+            self.waypoints = spline.points().map(|(_, p)| to_world(&p)).collect();
+            self.target = self.path.last().copied();
+            if let Mode::Taut(g) = config.mode {
+                self.tension_ref = r.tension_at(0.0).unwrap_or(g.tension);
+            }
+            return;
+        }
         match config.mode {
             Mode::Taut(g) => {
                 self.tension_ref = g.tension;
@@ -354,6 +382,14 @@ impl ScenarioView {
                 fade: false,
                 width: Polyline::THIN,
             });
+            // The own reference's waypoints (SPEC §9), smaller than the target.
+            for w in &self.waypoints {
+                scene.balls.push(Ball {
+                    center: *w,
+                    radius: radius * 1.6,
+                    color: [1.0, 0.55, 0.35, 1.0],
+                });
+            }
         }
         if let Some(t) = self.target {
             scene.balls.push(Ball {

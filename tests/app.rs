@@ -1430,6 +1430,7 @@ fn the_load_menu_offers_every_shipped_scenario_and_loads_its_file() {
         "wind-flexible-n5",
         "wind-integral-n5",
         "noisy-flexible-n5",
+        "waypoints-taut-n5",
         "truck-taut-n10",
         "ship-flexible-n5",
         "takeoff-winch-n10",

@@ -38,7 +38,7 @@ pyo3::create_exception!(
 /// The shipped scenario files (`assets/scenarios/`: the paper's four
 /// examples, the environment's four and SPEC §8's elastic tether), built in so that the package runs
 /// them without the repository.
-const SHIPPED: [(&str, &str); 13] = [
+const SHIPPED: [(&str, &str); 14] = [
     (
         "fig2-taut-n1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -86,6 +86,10 @@ const SHIPPED: [(&str, &str); 13] = [
     (
         "noisy-flexible-n5",
         include_str!("../../assets/scenarios/noisy-flexible-n5.toml"),
+    ),
+    (
+        "waypoints-taut-n5",
+        include_str!("../../assets/scenarios/waypoints-taut-n5.toml"),
     ),
     (
         "wind-taut-n5",

@@ -3,7 +3,7 @@
 /// The shipped scenarios, built into the binary: the paper's four, then
 /// the environment's (SPEC §6) and the elastic tether's (SPEC §8), in
 /// the "load…" menu in this order.
-pub const SHIPPED: [(&str, &str); 13] = [
+pub const SHIPPED: [(&str, &str); 14] = [
     (
         "Fig. 2 — taut, n = 1",
         include_str!("../../assets/scenarios/fig2-taut-n1.toml"),
@@ -35,6 +35,10 @@ pub const SHIPPED: [(&str, &str); 13] = [
     (
         "Fig. 5 on measured states at 200 Hz, rotors that lag",
         include_str!("../../assets/scenarios/noisy-flexible-n5.toml"),
+    ),
+    (
+        "waypoints: a taut survey at changing T_d, n = 5",
+        include_str!("../../assets/scenarios/waypoints-taut-n5.toml"),
     ),
     (
         "truck at 8 m/s — taut, n = 10",
