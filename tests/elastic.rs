@@ -467,9 +467,11 @@ fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stab
 }
 
 #[test]
-fn the_take_off_lifts_off_the_ground_and_climbs_up_the_line_as_the_winch_pays_out() {
+fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
     // takeoff-winch-n10 (shipped): landed 2 m out, then the taut law along
-    // q_d at 60° with x_d = L q_d for the current L, the winch paying out.
+    // q_d at 60° with x_d = L q_d for the current L, the winch paying out;
+    // from 18 s its [reference] lowers T_d below the winch's set point and
+    // q_d to the ground, and the winch reels the vehicle back in.
     let path = format!(
         "{}/assets/scenarios/takeoff-winch-n10.toml",
         env!("CARGO_MANIFEST_DIR")
@@ -484,7 +486,9 @@ fn the_take_off_lifts_off_the_ground_and_climbs_up_the_line_as_the_winch_pays_ou
     assert!(stopped.is_none(), "{stopped:?}");
     let t = csv::Table::parse(&out).unwrap();
     let col = |c: &str| t.column(c).unwrap();
-    let (z, l, v, tw, tension) = (
+    let (time, x, z, l, v, tw, tension) = (
+        col("t"),
+        col("x"),
         col("z"),
         col("length"),
         col("reel_speed"),
@@ -492,28 +496,48 @@ fn the_take_off_lifts_off_the_ground_and_climbs_up_the_line_as_the_winch_pays_ou
         col("tension"),
     );
     let first = &t.rows[0];
-    let last = t.rows.last().unwrap();
+    let at = |s: f64| t.rows.iter().find(|r| r[time] >= s - 1e-9).unwrap();
     // Landed: on the ground plane (z = 0, e3 down), 2 m of tether out.
     assert!(first[z].abs() < 1e-9 && (first[l] - 2.0).abs() < 1e-12);
-    // Up the line: 20 m paid out, the vehicle on q_d at the stretched
-    // length, 20 (1 + ε) sin 60°, ε ≈ T/EA · n-fold of a segment's 1e-4.
-    assert!((last[l] - 20.0).abs() < 1e-6, "length {}", last[l]);
-    let height = -last[z];
+    // Up the line: 20 m paid out at 18 s, the vehicle on q_d at the
+    // stretched length, 20 (1 + ε) sin 60°, ε ≈ T/EA · n-fold of a
+    // segment's 1e-4.
+    let top = at(18.0);
+    assert!((top[l] - 20.0).abs() < 1e-6, "length {}", top[l]);
+    let height = -top[z];
     let expected = 20.0 * 60f64.to_radians().sin();
     assert!(
         (height - expected).abs() < 0.02 * expected,
         "{height} m up, q_d at 20 m says {expected}"
     );
-    // Within the winch's limits (the loop may reel in a little when a swing
-    // slackens the tether), and the tether's pull bounded by the law's
-    // tension T_d = 8 N and its swings.
+    // Back on the ground 1 m from the anchor, the tether in to min_length.
+    let last = t.rows.last().unwrap();
+    assert!((last[l] - 1.0).abs() < 1e-3, "length {}", last[l]);
+    assert!(
+        last[z].abs() < 2e-3 && (last[x] - 1.0).abs() < 2e-3,
+        "at x = {}, z = {}",
+        last[x],
+        last[z]
+    );
+    // Within the winch's limits throughout. The tether's pull: bounded by
+    // T_d = 8 N and its swings on the way up; on the way down the tether
+    // slackens when the vehicle lags the drum and snatches taut again
+    // (measured: 20.3 N at the vehicle, 16.9 N at the drum).
     for r in &t.rows {
         assert!(r[v].abs() <= 1.5 + 1e-9, "reel speed {}", r[v]);
-        assert!(r[tw] >= 0.0 && r[tw] < 2.0 * 8.0, "winch tension {}", r[tw]);
+        let climbing = r[time] <= 18.0;
+        let bound = if climbing { 2.0 * 8.0 } else { 25.0 };
         assert!(
-            r[tension] < 2.0 * 8.0,
-            "tension at the vehicle {}",
-            r[tension]
+            r[tw] >= 0.0 && r[tw] < bound,
+            "winch tension {} at {}",
+            r[tw],
+            r[time]
+        );
+        assert!(
+            r[tension] < bound,
+            "tension at the vehicle {} at {}",
+            r[tension],
+            r[time]
         );
     }
 }
