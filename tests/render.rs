@@ -54,6 +54,8 @@ fn upright_sample(thrust_up: f64) -> (Sample, ScenarioView) {
         target: None,
         tension_ref: 5.0,
         mode: "open-loop",
+        reference: None,
+        waypoints: Vec::new(),
     };
     (sample, view)
 }
