@@ -421,6 +421,10 @@ mod tests {
     #[test]
     fn a_failed_row_keeps_its_values_and_quotes_its_reason() {
         let r = row(&["5".into()], &Err("it \"blew\" up".into()));
-        assert_eq!(r, "5,NaN,NaN,NaN,NaN,NaN,NaN,NaN,NaN,\"it 'blew' up\",NaN");
+        assert_eq!(
+            r,
+            "5,NaN,NaN,NaN,NaN,NaN,NaN,NaN,NaN,\"it 'blew' up\",NaN,NaN"
+        );
+        assert_eq!(r.split(',').count(), 1 + METRICS.len());
     }
 }

@@ -504,7 +504,11 @@ fn sweep_takes_array_values_and_plot_draws_the_sweep() {
     let text = std::fs::read_to_string(&out).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 5, "{text}");
-    assert!(lines[0].ends_with(",status,tension_range"), "{}", lines[0]);
+    assert!(
+        lines[0].ends_with(",status,tension_range,max_moment"),
+        "{}",
+        lines[0]
+    );
     // The array value is one quoted CSV field.
     assert!(
         lines[1].starts_with("0,\"[0.0, 1.0, 0.0]\",6,"),

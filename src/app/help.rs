@@ -140,6 +140,22 @@ pub fn tip(label: &str) -> Option<&'static str> {
         "vehicle C_d A, m²" => {
             "The vehicle's drag coefficient times its area, m² (0: no drag on the vehicle)."
         }
+        "measured states (beyond the paper)" => {
+            "The controller sees measurements (SPEC §9): seeded noise on the links, the attitude and the gyro, a rate and a latency. The plant stays exact; the CSV adds meas_err_x and meas_err_R."
+        }
+        "link noise σ, rad" => "σ of each link direction's rotation error per axis (exp(n^) q_i).",
+        "link rate noise σ, rad/s" => "σ of each link rate's error per axis (kept normal to q_i).",
+        "attitude noise σ, rad" => "σ of the attitude's rotation error per axis (R exp(n^)).",
+        "gyro noise σ, rad/s" => "σ of the body-rate error per axis.",
+        "controller rate" => {
+            "How often the controller runs; between updates its command is held (zero-order hold). Rates whose period is not whole steps of dt are greyed out."
+        }
+        "latency, ms" => "The controller reads the state this long ago (in whole steps of dt).",
+        "rotors that lag (beyond the paper)" => {
+            "Four rotors in the plus configuration make (f, M) (SPEC §9): they cannot pull, they have a top speed, their motors lag. f is kept first, then roll and pitch, then yaw; the CSV adds rotor1_speed … rotor4_speed."
+        }
+        "motor time constant, ms" => "First-order lag of each rotor's speed (0: none).",
+        "rotor top speed, rad/s" => "Each rotor's top speed: T_max = k_f ω_max².",
         "ground station" => {
             "A fixed anchor, a truck driving at constant speed, or a ship heaving on the waves."
         }

@@ -63,6 +63,12 @@ pub enum Command {
     /// SPEC §8's winch, applied live to the elastic tether's drum (and the
     /// ghost's); `None` stops the drum.
     SetWinch(Option<crate::physics::winch::Winch>),
+    /// SPEC §9's sensors and rotors (`None`: off), applied live to the run
+    /// and its ghost.
+    SetSensing {
+        sensors: Option<crate::physics::sensors::Sensors>,
+        rotors: Option<crate::physics::rotors::Rotors>,
+    },
     Quit,
     /// The thread panics with this message, as a bug in it would: how the
     /// tests check that a crash reaches the panel. Nothing in the app sends it.

@@ -14,6 +14,7 @@ pub mod pick;
 pub mod plots;
 pub mod record;
 pub mod refresh;
+pub mod sensing_ui;
 mod shipped;
 pub mod status;
 mod supervise;

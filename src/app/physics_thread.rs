@@ -308,6 +308,7 @@ impl Worker {
                 | Command::Disturb { .. }
                 | Command::SetEnvironment(_)
                 | Command::SetWinch(_)
+                | Command::SetSensing { .. }
         ) {
             self.timeline.invalidate();
         }
@@ -322,6 +323,16 @@ impl Worker {
                     g.sim.set_winch(w.clone());
                 }
                 self.sim.set_winch(w);
+            }
+            Command::SetSensing { sensors, rotors } => {
+                self.scenario.sensors = sensors;
+                self.scenario.rotors = rotors;
+                for sim in
+                    std::iter::once(&mut self.sim).chain(self.ghost.as_mut().map(|g| &mut g.sim))
+                {
+                    sim.set_sensors(sensors);
+                    sim.set_rotors(rotors);
+                }
             }
             Command::SetEnvironment(env) => {
                 self.scenario.environment = (*env).clone();

@@ -212,7 +212,12 @@ mod tests {
             "{got:?}"
         );
         assert!((got.z - beta * m.z).abs() < 1e-12, "{got:?}");
-        assert!(t[0].abs() < 1e-12 && t[1].abs() < 1e-12, "{t:?}");
+        // Rotor 1 at 0 N after roll and pitch, rotor 2 after yaw.
+        let want = [0.625, 0.0, 5.625, 3.75];
+        assert!(
+            t.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{t:?}"
+        );
         // A small yaw demand with room left is met in full.
         let (t, sat) = r.allocate_limited(10.0, &V3::new(0.0, 0.0, 0.01));
         assert!(!sat);
