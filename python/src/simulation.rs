@@ -31,9 +31,21 @@ impl Simulation {
     /// as it is: the flexible law is fixed per step from it). Its input
     /// replaces the scenario controller's (which still gives the error
     /// columns of `sample()`); the scenario's actuator limits apply.
+    ///
+    /// `reference`: None (the scenario's), or a callable `t -> (p, ṗ, p̈)`
+    /// (three 3-sequences, SPEC §9) that replaces the law's path: the
+    /// flexible law tracks `x_d = p`, the taut law follows `q_d = p/‖p‖`.
+    /// It is sampled every 10 ms over the scenario's duration plus 1 s when
+    /// the Simulation is made, and joined by quintic Hermite pieces that
+    /// match `p`, `ṗ` and `p̈` at every sample (beyond, the path goes on
+    /// straight at its last rate); a `[reference] tension` schedule stays.
     #[new]
-    #[pyo3(signature = (scenario, controller = None))]
-    fn new(scenario: &Bound<'_, PyAny>, controller: Option<Bound<'_, PyAny>>) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, controller = None, reference = None))]
+    fn new(
+        scenario: &Bound<'_, PyAny>,
+        controller: Option<Bound<'_, PyAny>>,
+        reference: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let scenario = scenario_arg(scenario)?;
         if let Some(c) = &controller
             && !c.is_callable()
@@ -44,6 +56,10 @@ impl Simulation {
             )));
         }
         let mut sim = RsSimulation::from_scenario(&scenario.inner).map_err(value_error)?;
+        if let Some(f) = &reference {
+            let r = sampled_reference(f, &scenario.inner)?;
+            sim.controller.set_reference(Some(std::sync::Arc::new(r)));
+        }
         let sample = sim.sample();
         Ok(Self {
             sim,
@@ -235,6 +251,60 @@ impl Simulation {
 }
 
 /// Calls the Python controller at one RK4 stage and checks what it returns.
+/// Spacing of the samples of a Python reference, s.
+const REFERENCE_SPACING: f64 = 0.01;
+
+/// A Python `reference(t) -> (p, ṗ, p̈)` sampled into quintic Hermite
+/// pieces (see `Simulation.__new__`).
+fn sampled_reference(
+    f: &Bound<'_, PyAny>,
+    s: &tetherquad::physics::scenario::Scenario,
+) -> PyResult<tetherquad::physics::reference::Reference> {
+    use tetherquad::physics::controller::Mode;
+    use tetherquad::physics::reference::{Points, Reference, Spline};
+    if !f.is_callable() {
+        return Err(PyTypeError::new_err(format!(
+            "reference must be callable t -> (p, p_dot, p_ddot), got {}",
+            f.get_type().name()?
+        )));
+    }
+    if !matches!(s.controller.mode, Mode::Taut(_) | Mode::Flexible(_)) {
+        return Err(value_error(
+            "a reference needs [controller] mode = \"taut\" or \"flexible\"",
+        ));
+    }
+    let count = ((s.duration + 1.0) / REFERENCE_SPACING).ceil() as usize;
+    let mut samples = Vec::with_capacity(count + 1);
+    for k in 0..=count {
+        let t = k as f64 * REFERENCE_SPACING;
+        let r = f.call1((t,))?;
+        let parts: Vec<Bound<'_, PyAny>> = r.try_iter().and_then(|i| i.collect()).map_err(|_| {
+            PyTypeError::new_err(format!("reference({t}) must return (p, p_dot, p_ddot)"))
+        })?;
+        if parts.len() != 3 {
+            return Err(value_error(format!(
+                "reference({t}) must return 3 vectors (p, p_dot, p_ddot), got {}",
+                parts.len()
+            )));
+        }
+        let v = |i: usize, what: &str| crate::convert::vec3(&parts[i], &format!("reference({t}) {what}"));
+        let (p, pd, pdd) = (v(0, "p")?, v(1, "p_dot")?, v(2, "p_ddot")?);
+        if matches!(s.controller.mode, Mode::Taut(_)) && p.norm() < 1e-9 {
+            return Err(value_error(format!(
+                "reference({t}) p is zero: the taut law follows the direction p/|p|"
+            )));
+        }
+        samples.push((t, p, pd, pdd));
+    }
+    let path = Spline::hermite(&samples).map_err(value_error)?;
+    let tension = s.reference.as_ref().map(|r| r.tension.clone()).unwrap_or_default();
+    Ok(Reference {
+        path: Some(path),
+        points: Points::Either,
+        tension,
+    })
+}
+
 /// `t_step`: when the RK4 step began (a state key, so that
 /// `tetherquad.Controller` fixes its law once per step as the native run does).
 fn call_controller(

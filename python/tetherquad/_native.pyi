@@ -13,6 +13,8 @@ to the ground station (inertial for a fixed anchor); ``integral`` (3,): the
 flexible law's integral of ``e_x`` (beyond the paper; zero without it)."""
 ControllerFn = Callable[[float, StateDict], Union[Tuple[float, Sequence[float]], Sequence[float]]]
 """``(t, state) -> (f, M)`` for the full model, ``-> u`` for the simplified one."""
+ReferenceFn = Callable[[float], Tuple[Sequence[float], Sequence[float], Sequence[float]]]
+"""``t -> (p, p_dot, p_ddot)``: a path and its first two rates (SPEC §9)."""
 ScenarioLike = Union["Scenario", str, "PathLike[str]"]
 
 class Diverged(RuntimeError):
@@ -106,9 +108,18 @@ class Controller:
 class Simulation:
     """A simulation in progress."""
 
-    def __init__(self, scenario: ScenarioLike, controller: Optional[ControllerFn] = None) -> None:
+    def __init__(
+        self,
+        scenario: ScenarioLike,
+        controller: Optional[ControllerFn] = None,
+        reference: Optional[ReferenceFn] = None,
+    ) -> None:
         """``controller``: None (the scenario's), or a Python callable called at
-        every RK4 stage; its input replaces the scenario controller's."""
+        every RK4 stage; its input replaces the scenario controller's.
+        ``reference``: None (the scenario's), or ``t -> (p, p_dot, p_ddot)``:
+        the flexible law tracks ``x_d = p``, the taut law ``q_d = p/|p|``;
+        sampled every 10 ms over the duration (+1 s), joined by quintic
+        Hermite pieces that match all three at every sample."""
     def step(self, k: int = 1) -> None:
         """``k`` steps of dt; ``Diverged`` on divergence; a controller's
         exception propagates (the state stays at the last whole step)."""

@@ -26,6 +26,10 @@ use super::trajectory::DirectionRef;
 pub enum Interpolation {
     Linear,
     Cubic,
+    /// Quintic Hermite: `p`, `ṗ`, `p̈` given at every point and matched
+    /// there exactly (C²), for samples of a function with its derivatives
+    /// (the Python package's `reference=callable`).
+    Hermite,
 }
 
 /// What the end slopes of a cubic spline are.
@@ -42,8 +46,10 @@ pub enum Ends {
 pub struct Spline {
     t: Vec<f64>,
     p: Vec<V3>,
-    /// Second derivatives at the knots (cubic; zeros for linear).
+    /// Second derivatives at the knots (cubic, Hermite; zeros for linear).
     m: Vec<V3>,
+    /// First derivatives at the knots (Hermite only).
+    v: Vec<V3>,
     interpolation: Interpolation,
     /// The velocities at the two ends, for the straight lines beyond them.
     end_velocity: [V3; 2],
@@ -73,7 +79,7 @@ impl Spline {
         let t: Vec<f64> = points.iter().map(|(t, _)| *t).collect();
         let p: Vec<V3> = points.iter().map(|(_, p)| *p).collect();
         let m = match interpolation {
-            Interpolation::Linear => vec![V3::zeros(); t.len()],
+            Interpolation::Linear | Interpolation::Hermite => vec![V3::zeros(); t.len()],
             Interpolation::Cubic => {
                 let (s0, s1) = match ends {
                     Ends::AtRest => (V3::zeros(), V3::zeros()),
@@ -86,12 +92,32 @@ impl Spline {
             t,
             p,
             m,
+            v: Vec::new(),
             interpolation,
             end_velocity: [V3::zeros(); 2],
         };
         let n = s.t.len();
         let (first, last) = (s.eval(Some(0), s.t[0]).1, s.eval(Some(n - 2), s.t[n - 1]).1);
         s.end_velocity = [first, last];
+        Ok(s)
+    }
+
+    /// The quintic Hermite path through samples `(t, p, ṗ, p̈)`: each
+    /// piece matches both ends' value, rate and acceleration, so the path
+    /// is C² and exact at every sample.
+    pub fn hermite(samples: &[(f64, V3, V3, V3)]) -> Result<Self, String> {
+        let points: Vec<(f64, V3)> = samples.iter().map(|s| (s.0, s.1)).collect();
+        for (k, s) in samples.iter().enumerate() {
+            if !(s.2.iter().chain(s.3.iter()).all(|x| x.is_finite())) {
+                return Err(format!("the rates at sample {k} are not finite"));
+            }
+        }
+        let mut s = Self::new(&points, Interpolation::Linear, Ends::AtRest)?;
+        s.interpolation = Interpolation::Hermite;
+        s.v = samples.iter().map(|s| s.2).collect();
+        s.m = samples.iter().map(|s| s.3).collect();
+        let n = s.t.len();
+        s.end_velocity = [s.v[0], s.v[n - 1]];
         Ok(s)
     }
 
@@ -149,6 +175,52 @@ impl Spline {
         let (p0, p1) = (self.p[i], self.p[i + 1]);
         match self.interpolation {
             Interpolation::Linear => (p0 * (a / h) + p1 * (b / h), (p1 - p0) / h, V3::zeros()),
+            Interpolation::Hermite => {
+                let s = b / h;
+                let (v0, v1, a0, a1) = (self.v[i], self.v[i + 1], self.m[i], self.m[i + 1]);
+                let (s2, s3) = (s * s, s * s * s);
+                let (s4, s5) = (s3 * s, s3 * s2);
+                // The quintic Hermite basis and its first two derivatives in s.
+                let h0 = [
+                    1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5,
+                    -30.0 * s2 + 60.0 * s3 - 30.0 * s4,
+                    -60.0 * s + 180.0 * s2 - 120.0 * s3,
+                ];
+                let h1 = [
+                    s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5,
+                    1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+                    -36.0 * s + 96.0 * s2 - 60.0 * s3,
+                ];
+                let h2 = [
+                    0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5,
+                    s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4,
+                    1.0 - 9.0 * s + 18.0 * s2 - 10.0 * s3,
+                ];
+                let h3 = [
+                    0.5 * s3 - s4 + 0.5 * s5,
+                    1.5 * s2 - 4.0 * s3 + 2.5 * s4,
+                    3.0 * s - 12.0 * s2 + 10.0 * s3,
+                ];
+                let h4 = [
+                    -4.0 * s3 + 7.0 * s4 - 3.0 * s5,
+                    -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+                    -24.0 * s + 84.0 * s2 - 60.0 * s3,
+                ];
+                let h5 = [
+                    10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+                    30.0 * s2 - 60.0 * s3 + 30.0 * s4,
+                    60.0 * s - 180.0 * s2 + 120.0 * s3,
+                ];
+                let at = |k: usize| {
+                    p0 * h0[k]
+                        + v0 * (h * h1[k])
+                        + a0 * (h * h * h2[k])
+                        + a1 * (h * h * h3[k])
+                        + v1 * (h * h4[k])
+                        + p1 * h5[k]
+                };
+                (at(0), at(1) / h, at(2) / (h * h))
+            }
             Interpolation::Cubic => {
                 let (m0, m1) = (self.m[i], self.m[i + 1]);
                 let c0 = p0 / h - m0 * (h / 6.0);
@@ -376,6 +448,64 @@ mod tests {
         for t in [0.1, 0.77, 1.5, 1.99] {
             assert!((s.at(t).0 - g(t)).norm() < 1e-13, "t = {t}");
             assert!((s.at(t).1.x - (2.0 - t)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_quintic_hermite_path_matches_a_smooth_function_and_its_rates() {
+        // Samples of p(t) = (sin 2t, t³, e^(−t)) every 0.1 s with their
+        // exact rates: matched at every sample, C² between, and within the
+        // quintic's O(h⁶) of the function in between.
+        let f = |t: f64| {
+            (
+                V3::new((2.0 * t).sin(), t * t * t, (-t).exp()),
+                V3::new(2.0 * (2.0 * t).cos(), 3.0 * t * t, -(-t).exp()),
+                V3::new(-4.0 * (2.0 * t).sin(), 6.0 * t, (-t).exp()),
+            )
+        };
+        let samples: Vec<_> = (0..=20)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                let (p, v, a) = f(t);
+                (t, p, v, a)
+            })
+            .collect();
+        let s = Spline::hermite(&samples).unwrap();
+        for (t, p, v, a) in &samples {
+            let (q, w, b) = s.at(*t);
+            assert!(
+                (q - p).norm() < 1e-13 && (w - v).norm() < 1e-12 && (b - a).norm() < 1e-10,
+                "t = {t}"
+            );
+        }
+        for k in 0..200 {
+            let t = 0.005 + k as f64 * 0.01;
+            let (p, v, a) = f(t);
+            let (q, w, b) = s.at(t);
+            assert!((q - p).norm() < 1e-8, "t = {t}: {}", (q - p).norm());
+            assert!((w - v).norm() < 1e-6 && (b - a).norm() < 1e-4, "t = {t}");
+        }
+        // A cubic is its own quintic Hermite interpolant.
+        let g = |t: f64| {
+            (
+                V3::new(t * t * t - t, 0.0, 0.0),
+                V3::new(3.0 * t * t - 1.0, 0.0, 0.0),
+                V3::new(6.0 * t, 0.0, 0.0),
+            )
+        };
+        let samples: Vec<_> = [0.0, 0.7, 1.0]
+            .iter()
+            .map(|&t| {
+                let (p, v, a) = g(t);
+                (t, p, v, a)
+            })
+            .collect();
+        let s = Spline::hermite(&samples).unwrap();
+        for t in [0.2, 0.5, 0.85] {
+            assert!(
+                (s.at(t).0 - g(t).0).norm() < 1e-14 && (s.at(t).2 - g(t).2).norm() < 1e-12,
+                "t = {t}"
+            );
         }
     }
 
