@@ -64,3 +64,37 @@ fn sensors_and_rotors_switched_on_in_the_panel_run_live() {
     let [ex, er] = after.sample.measurement_error.expect("sensors report");
     assert!(ex > 0.0 && er > 0.0, "{ex} {er}");
 }
+
+#[test]
+fn a_waypoint_added_from_the_view_is_flown() {
+    // Fig. 3 (taut): a waypoint 40° from the vertical towards e2 added at
+    // the start. The path starts from the law's q_d now and reaches the
+    // waypoint 4 s later, where the running law's q_d is its direction.
+    let sc = shipped(1);
+    let (p, s0) = common::panel::paused_physics(&sc);
+    let mut h = harness(&sc);
+    h.run();
+    let a = 40f64.to_radians();
+    let w = tetherquad::physics::so3::V3::new(0.0, a.sin(), -a.cos()) * 5.0;
+    let start = s0.sample.control.q_d.unwrap();
+    let actions = h.state_mut().0.add_waypoint(w, start, s0.sample.t);
+    let Some(Action::Physics(Command::SetReference(Some(r)))) = actions.first() else {
+        panic!("{actions:?}")
+    };
+    let got = r.direction_at(s0.sample.t + 4.0).unwrap().q;
+    assert!((got - w.normalize()).norm() < 1e-12, "{got:?}");
+    assert!((r.direction_at(s0.sample.t).unwrap().q - start.normalize()).norm() < 1e-12);
+    // The file the panel would save has the two waypoints.
+    let file = &h.state().0.file;
+    assert_eq!(
+        file.reference
+            .as_ref()
+            .and_then(|r| r.points.as_ref())
+            .map(Vec::len),
+        Some(2)
+    );
+    send(&p, actions);
+    let (_, s) = common::panel::run_to(&p, s0.sample.t + 4.0 + 0.01);
+    let q_d = s.sample.control.q_d.unwrap();
+    assert!((q_d - w.normalize()).norm() < 1e-6, "q_d {q_d:?}");
+}

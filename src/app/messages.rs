@@ -63,6 +63,9 @@ pub enum Command {
     /// SPEC §8's winch, applied live to the elastic tether's drum (and the
     /// ghost's); `None` stops the drum.
     SetWinch(Option<crate::physics::winch::Winch>),
+    /// SPEC §9's own reference (`None`: the mode's), applied live to the
+    /// run's controller and its ghost's.
+    SetReference(Option<std::sync::Arc<crate::physics::reference::Reference>>),
     /// SPEC §9's sensors and rotors (`None`: off), applied live to the run
     /// and its ghost.
     SetSensing {

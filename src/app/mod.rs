@@ -13,6 +13,7 @@ pub mod physics_thread;
 pub mod pick;
 pub mod plots;
 pub mod record;
+pub mod reference_ui;
 pub mod refresh;
 pub mod sensing_ui;
 mod shipped;

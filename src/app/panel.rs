@@ -339,6 +339,9 @@ impl Panel {
             egui::CollapsingHeader::new("Environment")
                 .default_open(false)
                 .show(ui, |ui| self.environment_ui(ui, &mut out));
+            egui::CollapsingHeader::new("Reference")
+                .default_open(false)
+                .show(ui, |ui| self.reference_ui(ui, &mut out));
             egui::CollapsingHeader::new("Sensors & rotors")
                 .default_open(false)
                 .show(ui, |ui| self.sensing_ui(ui, &mut out));

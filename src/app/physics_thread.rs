@@ -309,6 +309,7 @@ impl Worker {
                 | Command::SetEnvironment(_)
                 | Command::SetWinch(_)
                 | Command::SetSensing { .. }
+                | Command::SetReference(_)
         ) {
             self.timeline.invalidate();
         }
@@ -323,6 +324,13 @@ impl Worker {
                     g.sim.set_winch(w.clone());
                 }
                 self.sim.set_winch(w);
+            }
+            Command::SetReference(r) => {
+                self.scenario.reference = r.clone();
+                if let Some(g) = &mut self.ghost {
+                    g.sim.controller.set_reference(r.clone());
+                }
+                self.sim.controller.set_reference(r);
             }
             Command::SetSensing { sensors, rotors } => {
                 self.scenario.sensors = sensors;

@@ -124,10 +124,63 @@ pub fn on_plane(ray: &Ray, point: Vec3, normal: Vec3) -> Vec3 {
     ray.origin + ray.dir * t.max(0.0)
 }
 
+/// Where `ray` first meets the sphere of `radius` about the origin on its
+/// half towards `up` (above the ground station), if it does: where a
+/// Shift+click puts a taut reference's waypoint, at the tether's reach.
+pub fn on_upper_sphere(ray: &Ray, radius: f32, up: Vec3) -> Option<Vec3> {
+    // |o + t d|² = r²: t² + 2 (o·d) t + |o|² − r² = 0 (|d| = 1).
+    let b = ray.origin.dot(ray.dir);
+    let c = ray.origin.length_squared() - radius * radius;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return None;
+    }
+    let root = disc.sqrt();
+    [-b - root, -b + root]
+        .into_iter()
+        .filter(|t| *t >= 0.0)
+        .map(|t| ray.origin + ray.dir * t)
+        .find(|p| p.dot(up) >= 0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::render::scene::Camera;
+
+    #[test]
+    fn a_ray_meets_the_upper_sphere_where_the_algebra_says() {
+        // From (10, 0, 3) towards −e1: the sphere of radius 5 at
+        // x = √(25 − 9) = 4, the near side.
+        let r = Ray {
+            origin: Vec3::new(10.0, 0.0, 3.0),
+            dir: Vec3::new(-1.0, 0.0, 0.0),
+        };
+        let p = on_upper_sphere(&r, 5.0, Vec3::Z).unwrap();
+        assert!((p - Vec3::new(4.0, 0.0, 3.0)).length() < 1e-5, "{p:?}");
+        // Below the ground station only: no waypoint there.
+        let low = Ray {
+            origin: Vec3::new(10.0, 0.0, -3.0),
+            dir: Vec3::new(-1.0, 0.0, 0.0),
+        };
+        assert_eq!(on_upper_sphere(&low, 5.0, Vec3::Z), None);
+        // A ray that misses.
+        let miss = Ray {
+            origin: Vec3::new(10.0, 0.0, 6.0),
+            dir: Vec3::new(-1.0, 0.0, 0.0),
+        };
+        assert_eq!(on_upper_sphere(&miss, 5.0, Vec3::Z), None);
+        // From inside (the camera within reach): the far side, ahead.
+        let inside = Ray {
+            origin: Vec3::new(0.0, 0.0, 1.0),
+            dir: Vec3::new(0.0, 1.0, 0.0),
+        };
+        let p = on_upper_sphere(&inside, 5.0, Vec3::Z).unwrap();
+        assert!(
+            (p - Vec3::new(0.0, 24f32.sqrt(), 1.0)).length() < 1e-5,
+            "{p:?}"
+        );
+    }
     use crate::view::UP;
 
     fn scene() -> Scene {

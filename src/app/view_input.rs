@@ -16,6 +16,11 @@ pub struct ViewResponse {
     /// `Some(Some(p))`: pull the chain so; `Some(None)`: let go; `None`:
     /// nothing new.
     pub pull: Option<Option<Pull>>,
+    /// A Shift+click's new waypoint for the own reference (SPEC §9),
+    /// relative to the ground station, physics frame (e3 down): on the
+    /// sphere of the tether's reach for the taut law (a direction), on the
+    /// horizontal plane through the vehicle for the flexible law.
+    pub waypoint: Option<crate::physics::so3::V3>,
 }
 
 /// The 3D view's input and overlays in `ui` (the window's central panel).
@@ -57,6 +62,23 @@ pub fn view_ui(
             glam::Vec2::new(p.x - rect.min.x, p.y - rect.min.y),
         )
     });
+    let shift = ui.input(|i| i.modifiers.shift);
+    let mut waypoint = None;
+    if shift
+        && resp.clicked()
+        && let (Some(r), Some(s)) = (ray, snap)
+    {
+        let taut = matches!(s.controller.mode, crate::physics::controller::Mode::Taut(_));
+        let hit = if taut {
+            pick::on_upper_sphere(&r, view.length as f32, crate::view::UP)
+        } else {
+            let x = v(&s.sample.x) - v(&s.sample.anchor);
+            let p = pick::on_plane(&r, x, crate::view::UP);
+            (p != x || r.dir.dot(crate::view::UP).abs() > 1e-6).then_some(p)
+        };
+        // The view's coordinates are the physics frame's (e3 down).
+        waypoint = hit.map(|p| crate::physics::so3::V3::new(p.x as f64, p.y as f64, p.z as f64));
+    }
     if ctrl
         && resp.drag_started_by(primary)
         && let (Some(r), Some(s)) = (ray, snap)
@@ -104,7 +126,11 @@ pub fn view_ui(
             camera.zoom(scroll);
         }
     }
-    ViewResponse { rect, pull }
+    ViewResponse {
+        rect,
+        pull,
+        waypoint,
+    }
 }
 
 /// The scene the window shows for `s`: the run's, with the mouse's spring

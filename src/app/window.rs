@@ -433,6 +433,7 @@ impl App {
         let ghost_history = (!self.ghost_history.is_empty()).then_some(&self.ghost_history);
         let view = &self.view;
         let mut pull: Option<Option<Pull>> = None;
+        let mut waypoint = None;
         let mut full = self.egui_ctx.run_ui(raw, |ui| {
             let plot_window = panel.plot_window;
             let rects = side_panels(
@@ -461,6 +462,7 @@ impl App {
                 );
                 viewport = r.rect;
                 pull = r.pull;
+                waypoint = r.waypoint;
             });
         });
         self.viewport = viewport;
@@ -492,6 +494,26 @@ impl App {
         self.camera.update(dt.min(0.1));
         if let Some(p) = pull {
             actions.push(Action::Physics(Command::Pull(p)));
+        }
+        if let (Some(w), Some(s)) = (waypoint, &self.snapshot) {
+            // The path starts where the law aims now.
+            let start = match s.sample.control.q_d {
+                Some(q) => q,
+                None => s
+                    .sample
+                    .control
+                    .x_d
+                    .map_or(s.sample.x, |x| x - s.sample.anchor),
+            };
+            let added = self.panel.add_waypoint(w, start, s.sample.t);
+            for a in &added {
+                if let Action::Physics(Command::SetReference(r)) = a {
+                    self.view.reference = r.clone();
+                    self.view
+                        .follow(&s.controller, s.flexible_reference.as_ref());
+                }
+            }
+            actions.extend(added);
         }
         self.apply(actions);
         Some(full)
