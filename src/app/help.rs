@@ -13,13 +13,17 @@ pub const SHORTCUTS: [(&str, &str); 5] = [
 ];
 
 /// The 3D view's mouse gestures.
-pub const GESTURES: [(&str, &str); 4] = [
+pub const GESTURES: [(&str, &str); 5] = [
     ("drag", "orbit the camera"),
     ("right or middle drag", "pan"),
     ("wheel", "zoom"),
     (
         "Ctrl + drag on the tether",
         "pull that point with a spring (let go: release)",
+    ),
+    (
+        "Shift + click",
+        "add a waypoint to the reference, 4 s after the last (SPEC §9)",
     ),
 ];
 
@@ -95,6 +99,9 @@ pub fn tip(label: &str) -> Option<&'static str> {
         }
         "lqr_q" => "LQR state weight: Q = lqr_q I on the 4n linear states of (eqn LEOM).",
         "lqr_r" => "LQR input weight: R = lqr_r I on the thrust perturbation δu (eqn uLC).",
+        "clear the reference" => {
+            "Drops the own reference (waypoints or a CSV): the mode's own path again."
+        }
         "integral k_I, 1/s³ (beyond the paper)" => {
             "Integral action on e_x in both phases, which the paper's Section IV does not have: −k_I ∫e_x dt joins the commanded acceleration, so a steady wind no longer holds the vehicle off x_d. 0 is the paper's law; it must stay below kx·kv."
         }
