@@ -598,11 +598,19 @@ impl Panel {
                 live |= slider(ui, &mut t.kw, 0.1..=100.0, "kw");
                 // Linear, in 0.1 N steps, on a wider rail: about 0.25 N a
                 // pixel (a log rail of 0.5–100 N went 5 → 55 N in 40 px).
-                // Typed values beyond the rail are kept.
+                // Typed values beyond the rail are kept. A `[reference]
+                // tension` schedule (SPEC §9) sets T_d instead: the slider
+                // would show a value that does not run, so it is disabled.
+                let scheduled = self
+                    .file
+                    .reference
+                    .as_ref()
+                    .is_some_and(|r| r.tension.is_some());
                 live |= ui
                     .scope(|ui| {
                         ui.spacing_mut().slider_width = TD_SLIDER_WIDTH;
-                        ui.add(
+                        ui.add_enabled(
+                            !scheduled,
                             number_slider(&mut t.tension, TD_RANGE)
                                 .step_by(0.1)
                                 .text("T_d, N")
@@ -611,6 +619,14 @@ impl Panel {
                         .changed()
                     })
                     .inner;
+                if scheduled {
+                    ui.label(
+                        egui::RichText::new(
+                            "T_d follows the reference's schedule (the status shows it)",
+                        )
+                        .small(),
+                    );
+                }
             }
             "flexible" => {
                 let f = c.flexible.get_or_insert_with(FlexibleSection::default);
