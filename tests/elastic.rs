@@ -543,6 +543,50 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
 }
 
 #[test]
+fn a_vertical_elastic_tether_under_constant_thrust_settles_to_its_static_stretch() {
+    // 10 segments of 0.5 m (node mass μ l0 = 0.03 kg, EA = 200 N) under the
+    // vehicle, whose node carries half a segment more, pulled up by a
+    // constant 14 N (open loop, simplified model). At rest, by hand: the top
+    // segment holds f − (m + μ l0/2) g, each one below the weight of one
+    // node less, and stretches by T_i l0 / EA; the nodes' heights are the
+    // running sums.
+    let text = elastic(
+        10,
+        "axial_stiffness = 200.0\naxial_damping = 30.0",
+        "[controller]\nmode = \"open-loop\"\nmodel = \"simplified\"\n\n[controller.open_loop]\nthrust = [0.0, 0.0, -14.0]",
+        "dt = 2.5e-4\nduration = 8.0",
+        "",
+    );
+    let s = Scenario::from_toml(&text).unwrap();
+    let t = table_of(&s);
+    let last = t.rows.last().unwrap();
+    let (g, node, l0, ea, f) = (9.81, 0.3 / 5.0 * 0.5, 0.5, 200.0, 14.0);
+    let mut tension = vec![0.0; 11];
+    tension[10] = f - (0.755 + 0.5 * node) * g;
+    for i in (1..10).rev() {
+        tension[i] = tension[i + 1] - node * g;
+    }
+    let mut height = 0.0;
+    let mut worst = 0.0f64;
+    for i in 1..=10 {
+        height += l0 + tension[i] * l0 / ea;
+        let got = -last[t.column(&format!("link{i}_z")).unwrap()];
+        worst = worst.max((got - height).abs());
+        let stretch = last[t.column(&format!("stretch{i}")).unwrap()];
+        assert!(
+            (stretch - tension[i] * l0 / ea).abs() < 1e-9,
+            "segment {i}: {stretch}"
+        );
+    }
+    eprintln!("static stretch: nodes within {worst:.1e} m of the hand balance");
+    assert!(worst < 1e-9, "{worst:e}");
+    // Least at the ground, most under the vehicle.
+    assert!(
+        tension[1] < tension[10] && (last[t.column("tension").unwrap()] - tension[10]).abs() < 1e-9
+    );
+}
+
+#[test]
 fn an_elastic_run_whose_body_rate_runs_away_is_stopped_and_says_so() {
     // The segments' rates are not a measure of divergence on an elastic
     // tether (a slack one folds up), but the vehicle's body rate is.
