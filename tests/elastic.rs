@@ -561,7 +561,7 @@ fn a_vertical_elastic_tether_under_constant_thrust_settles_to_its_static_stretch
     let t = table_of(&s);
     let last = t.rows.last().unwrap();
     let (g, node, l0, ea, f) = (9.81, 0.3 / 5.0 * 0.5, 0.5, 200.0, 14.0);
-    let mut tension = vec![0.0; 11];
+    let mut tension = [0.0; 11];
     tension[10] = f - (0.755 + 0.5 * node) * g;
     for i in (1..10).rev() {
         tension[i] = tension[i + 1] - node * g;

@@ -13,6 +13,33 @@ use crate::physics::so3::V3;
 /// Seconds from the last waypoint (or from now) to a clicked one.
 pub const WAYPOINT_STEP: f64 = 4.0;
 
+/// A Shift+click's waypoint `w` (see [`super::view_input::ViewResponse`])
+/// into the panel's reference, starting where the law aims now, and the
+/// view shown with it; returns the actions that apply it.
+pub fn add_clicked_waypoint(
+    panel: &mut Panel,
+    view: &mut crate::view::ScenarioView,
+    s: &super::physics_thread::Snapshot,
+    w: V3,
+) -> Vec<Action> {
+    let start = match s.sample.control.q_d {
+        Some(q) => q,
+        None => s
+            .sample
+            .control
+            .x_d
+            .map_or(s.sample.x, |x| x - s.sample.anchor),
+    };
+    let added = panel.add_waypoint(w, start, s.sample.t);
+    for a in &added {
+        if let Action::Physics(Command::SetReference(r)) = a {
+            view.reference = r.clone();
+            view.follow(&s.controller, s.flexible_reference.as_ref());
+        }
+    }
+    added
+}
+
 impl Panel {
     /// Adds the waypoint `p` (relative to the ground station; a direction
     /// for the taut law, a position for the flexible law) `WAYPOINT_STEP`

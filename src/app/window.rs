@@ -496,23 +496,8 @@ impl App {
             actions.push(Action::Physics(Command::Pull(p)));
         }
         if let (Some(w), Some(s)) = (waypoint, &self.snapshot) {
-            // The path starts where the law aims now.
-            let start = match s.sample.control.q_d {
-                Some(q) => q,
-                None => s
-                    .sample
-                    .control
-                    .x_d
-                    .map_or(s.sample.x, |x| x - s.sample.anchor),
-            };
-            let added = self.panel.add_waypoint(w, start, s.sample.t);
-            for a in &added {
-                if let Action::Physics(Command::SetReference(r)) = a {
-                    self.view.reference = r.clone();
-                    self.view
-                        .follow(&s.controller, s.flexible_reference.as_ref());
-                }
-            }
+            let added =
+                super::reference_ui::add_clicked_waypoint(&mut self.panel, &mut self.view, s, w);
             actions.extend(added);
         }
         self.apply(actions);

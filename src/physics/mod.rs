@@ -11,6 +11,7 @@ mod lanes;
 pub mod linearization;
 pub mod lqr;
 pub mod model;
+pub mod pull;
 pub mod reference;
 pub mod rotors;
 pub mod run;

@@ -26,7 +26,9 @@
 //! vehicle feels the thrusts of the speeds it has; `τ = 0` applies the
 //! commanded thrusts at once.
 
-use super::so3::V3;
+use super::controller::ControlOutput;
+use super::so3::{E3, V3};
+use super::state::State;
 
 /// Rotor count (plus configuration).
 pub const COUNT: usize = 4;
@@ -110,6 +112,34 @@ impl Rotors {
     /// Whether the rotor speeds are states (a motor lag).
     pub fn lags(&self) -> bool {
         self.time_constant > 0.0
+    }
+
+    /// The rotors between the controller's `(f, M)` in `c` and the vehicle
+    /// in state `s`: `c.f`, `c.moment` and `c.u` become what the rotors
+    /// make (lagging rotors: from the speeds they have, `s.rotors`),
+    /// `c.saturated` counts their limits too; `rates` gets the lagging
+    /// rotors' `ω̇_k` (left alone when it is not 4 long). Returns the
+    /// rotor speeds.
+    pub fn apply(&self, c: &mut ControlOutput, s: &State, rates: &mut [f64]) -> [f64; COUNT] {
+        let (cmd, clipped) = self.allocate_limited(c.f, &c.moment);
+        let want = self.speeds_for(&cmd);
+        let (thrusts, speeds) = if self.lags() && s.rotors.len() == COUNT {
+            if rates.len() == COUNT {
+                for k in 0..COUNT {
+                    rates[k] = (want[k] - s.rotors[k]) / self.time_constant;
+                }
+            }
+            let w: [f64; COUNT] = std::array::from_fn(|k| s.rotors[k]);
+            (self.thrusts_of(&w), w)
+        } else {
+            (cmd, want)
+        };
+        let (f, moment) = self.wrench(&thrusts);
+        c.f = f;
+        c.moment = moment;
+        c.u = -(s.r * E3) * f;
+        c.saturated |= clipped;
+        speeds
     }
 }
 

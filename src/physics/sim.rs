@@ -15,6 +15,7 @@ use super::elastic::{Cable, Context};
 use super::energy::total_energy_moving;
 use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
+pub use super::pull::Pull;
 use super::rotors::{COUNT as ROTOR_COUNT, Rotors};
 use super::sensors::{SensorRun, Sensors, measurement_error};
 use super::so3::{E3, M3, V3, hat};
@@ -44,37 +45,6 @@ impl<F: FnMut(f64, &Model, &State, &mut ControlOutput)> InputHook for F {}
 
 /// The hook of the native path: the controller's output as it is.
 fn no_hook(_: f64, _: &Model, _: &State, _: &mut ControlOutput) {}
-
-/// The rotors between the controller's `(f, M)` in `c` and the vehicle
-/// ([`crate::physics::rotors`]): `c.f`, `c.moment` and `c.u` become what the
-/// rotors make, `c.saturated` counts their limits too; `rates` gets the
-/// lagging rotors' `ω̇_k` (left empty without lag). Returns the rotor speeds.
-fn apply_rotors(
-    r: &Rotors,
-    c: &mut ControlOutput,
-    s: &State,
-    rates: &mut [f64],
-) -> [f64; ROTOR_COUNT] {
-    let (cmd, clipped) = r.allocate_limited(c.f, &c.moment);
-    let want = r.speeds_for(&cmd);
-    let (thrusts, speeds) = if r.lags() && s.rotors.len() == ROTOR_COUNT {
-        if rates.len() == ROTOR_COUNT {
-            for k in 0..ROTOR_COUNT {
-                rates[k] = (want[k] - s.rotors[k]) / r.time_constant;
-            }
-        }
-        let w: [f64; ROTOR_COUNT] = std::array::from_fn(|k| s.rotors[k]);
-        (r.thrusts_of(&w), w)
-    } else {
-        (cmd, want)
-    };
-    let (f, moment) = r.wrench(&thrusts);
-    c.f = f;
-    c.moment = moment;
-    c.u = -(s.r * E3) * f;
-    c.saturated |= clipped;
-    speeds
-}
 
 /// Time derivative of a [`State`].
 #[derive(Clone, Debug)]
@@ -196,55 +166,6 @@ pub struct Simulation {
     /// SPEC §9's sensors between the state and the controller (`None`: the
     /// controller reads the exact state, as in the paper).
     sensors: Option<Box<SensorRun>>,
-}
-
-/// A spring from a point of the chain to a point in space, as MuJoCo's
-/// viewer pulls bodies with the mouse: `F = k (target − p) − c ṗ`, evaluated
-/// at every RK4 stage from that stage's state, so the pull is part of the
-/// dynamics (with `c = 0` it conserves the energy plus `½ k ‖target − p‖²`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pull {
-    /// Link index 0..n, or n for the vehicle.
-    pub link: usize,
-    /// Where along the link, from its lower joint, as a fraction in [0, 1].
-    pub arm: f64,
-    /// Where the spring's other end is (inertial, m).
-    pub target: V3,
-    /// Stiffness, N/m.
-    pub stiffness: f64,
-    /// Damping on the point's velocity, N s/m.
-    pub damping: f64,
-}
-
-impl Pull {
-    /// The pulled point's position and velocity in state `s`.
-    pub fn point(&self, model: &Model, s: &State) -> (V3, V3) {
-        let (mut x, mut v) = (V3::zeros(), V3::zeros());
-        let n = s.n();
-        for i in 0..self.link.min(n) {
-            x += s.q[i] * model.link_len[i];
-            v += s.omega[i].cross(&s.q[i]) * model.link_len[i];
-        }
-        if self.link < n {
-            let l = model.link_len[self.link] * self.arm;
-            x += s.q[self.link] * l;
-            v += s.omega[self.link].cross(&s.q[self.link]) * l;
-        }
-        (x, v)
-    }
-
-    /// The spring's force on the point in state `s` (relative to an anchor
-    /// at `p0` moving at `v0`; the target is inertial).
-    pub fn force_moving(&self, model: &Model, s: &State, p0: &V3, v0: &V3) -> V3 {
-        let (x, v) = self.point(model, s);
-        (self.target - (x + p0)) * self.stiffness - (v + v0) * self.damping
-    }
-
-    /// The spring's force on the point in state `s`.
-    pub fn force(&self, model: &Model, s: &State) -> V3 {
-        let (x, v) = self.point(model, s);
-        (self.target - x) * self.stiffness - v * self.damping
-    }
 }
 
 impl Simulation {
@@ -502,7 +423,7 @@ impl Simulation {
         let mut c = self.control(t, from_stage, hook);
         if let Some(r) = &self.rotors {
             let s = if from_stage { &self.stage } else { &self.state };
-            apply_rotors(r, &mut c, s, &mut self.k[which].rotors);
+            r.apply(&mut c, s, &mut self.k[which].rotors);
         }
         // The feedforward's sweep was for the measured state, not this one.
         let known = known && self.sensors.is_none();
@@ -737,7 +658,7 @@ impl Simulation {
         out.rotor_speed.clear();
         if let Some(r) = &self.rotors {
             out.rotor_speed
-                .extend(apply_rotors(r, &mut c, &self.state, &mut []));
+                .extend(r.apply(&mut c, &self.state, &mut []));
         }
         let force = c.u + self.disturbance_at(self.t);
         let s = &self.state;
