@@ -192,3 +192,41 @@ fn bad_sensor_keys_are_named() {
         assert!(e.contains(want), "{keys}: {e}");
     }
 }
+
+#[test]
+fn a_state_set_from_outside_restarts_the_sensors_and_the_controller_updates_at_once() {
+    // 200 Hz and 5 ms: stop between updates, put the state of step 502
+    // back (as the window's "resume here" and Python's set_state do): the
+    // controller runs at once on that state (no latency history yet), not
+    // on the old run's held command, and keeps its rate afterwards.
+    let s = with_sensors("fig3-taut-n5-T10.toml", "rate = 200.0\ndelay = 0.005");
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    for _ in 0..502 {
+        sim.step().unwrap();
+    }
+    let at_502 = sim.state.clone();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    sim.state.clone_from(&at_502);
+    sim.t = 0.502;
+    sim.steps = 502;
+    sim.reset_sensors();
+    let smp = sim.sample();
+    let mut fresh = Controller::new(s.controller, &s.model, &s.initial).unwrap();
+    fresh.begin_step(0.502);
+    let c = fresh.evaluate(&s.model, 0.502, &at_502);
+    assert_eq!((smp.control.f, smp.control.moment), (c.f, c.moment));
+    assert_eq!(sim.sensors().unwrap().measured, at_502);
+    // Held until step 505, the next multiple of the period (not 507),
+    // then updated and held again.
+    let mut f = Vec::new();
+    for _ in 0..4 {
+        sim.step().unwrap();
+        f.push(sim.sample().control.f);
+    }
+    assert_eq!(f[0], c.f, "503: the command of 502 held");
+    assert_eq!(f[1], c.f, "504: still held");
+    assert_ne!(f[2], c.f, "505: updated");
+    assert_eq!(f[3], f[2], "506: held");
+}

@@ -168,7 +168,10 @@ impl Simulation {
                 "set_state: an elastic tether's state is its nodes' positions and velocities, which set_state does not set (give the scenario's [initial] instead)",
             ));
         }
-        read_state(state, &mut sim.state, Read::SetState, &sim.model.link_len).map(|_| ())
+        read_state(state, &mut sim.state, Read::SetState, &sim.model.link_len)?;
+        // The sensors' past states and held command were of the old state.
+        sim.reset_sensors();
+        Ok(())
     }
 
     /// One CSV row of the current instant, as `{column: float}` (what the

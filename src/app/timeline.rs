@@ -82,6 +82,8 @@ impl Record {
         sim.t = self.t;
         sim.steps = self.steps;
         sim.set_pull(self.pull);
+        // A latency's past states and a held command are not in the record.
+        sim.reset_sensors();
     }
 
     /// Whether two records share what is not state.

@@ -201,6 +201,15 @@ impl Simulation {
         self.sensors = sensors.map(|s| Box::new(SensorRun::new(s, self.dt, &self.state)));
     }
 
+    /// Starts the sensors afresh from the current state (a state set from
+    /// outside: a timeline's record, Python's `set_state`): the states kept
+    /// for the delay and the held command belonged to another history. The
+    /// controller then updates at once (as at power-on) and keeps its rate.
+    pub fn reset_sensors(&mut self) {
+        let sensors = self.sensors.as_deref().map(|s| s.sensors);
+        self.set_sensors(sensors);
+    }
+
     /// The sensors, and what the controller saw last.
     pub fn sensors(&self) -> Option<&SensorRun> {
         self.sensors.as_deref()
@@ -219,7 +228,8 @@ impl Simulation {
             return;
         };
         sr.record(step, &self.state);
-        if sr.update_due(step) || (again && sr.update_instant(step)) {
+        let nothing_held = sr.sensors.discrete() && sr.held.is_none();
+        if sr.update_due(step) || (again && sr.update_instant(step)) || nothing_held {
             sr.measure_delayed(t);
             let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
             hook(t, &self.model, &sr.measured, &mut c);
