@@ -102,7 +102,12 @@ impl<const K: usize> ChainSolver<K> {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);
             let (qx, qy, qz) = (q[i].x, q[i].y, q[i].z);
             let qv = T::new(qx, qy, qz);
-            let w2 = omega[i].norm_squared();
+            // A link of varying length (a winch, SPEC §8): with every
+            // material point at a fixed fraction of its link, the joint's
+            // relative acceleration l q̈ + l̈ q + 2 l̇ q̇ is the fixed link's
+            // form with ‖ω‖² − l̈/l and ω̇' = ω̇ + 2 (l̇/l) ω, which the
+            // caller corrects (`Simulation`). 0 otherwise: the same bits.
+            let w2 = omega[i].norm_squared() - model.stretch_accel;
             // Â q, its q-component s, and its part u normal to q.
             let v = mat_vec(&a, &qv);
             let s = qv.dot(&v);

@@ -12,6 +12,7 @@ pub mod linearization;
 pub mod lqr;
 pub mod model;
 pub mod pull;
+pub mod reel;
 pub mod reference;
 pub mod rotors;
 pub mod run;

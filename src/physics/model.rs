@@ -25,6 +25,11 @@ pub struct Model {
     pub g: f64,
     /// `M_gi = m + m_i/2 + Σ_{p>i} m_p` (eqn U).
     pub m_g: Vec<f64>,
+    /// `l̈_i / l_i`, the same for every link: 0 for links of fixed length;
+    /// a winch paying the rigid chain out or in (SPEC §8) sets it at every
+    /// evaluation. The O(n) sweep reads `‖ω_i‖² − l̈_i/l_i` where the fixed
+    /// chain has `‖ω_i‖²` (see [`crate::physics::dynamics`]).
+    pub stretch_accel: f64,
 }
 
 /// Why a set of parameters cannot describe a tethered quadrotor.
@@ -98,6 +103,7 @@ impl Model {
             link_len,
             g: GRAVITY,
             m_g,
+            stretch_accel: 0.0,
         })
     }
 

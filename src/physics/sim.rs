@@ -16,6 +16,7 @@ use super::energy::total_energy_moving;
 use super::environment::{Environment, EnvironmentSample};
 use super::model::Model;
 pub use super::pull::Pull;
+use super::reel::Reel;
 use super::rotors::{COUNT as ROTOR_COUNT, Rotors};
 use super::sensors::{SensorRun, Sensors, measurement_error};
 use super::so3::{E3, M3, V3, hat};
@@ -166,6 +167,9 @@ pub struct Simulation {
     /// SPEC §9's sensors between the state and the controller (`None`: the
     /// controller reads the exact state, as in the paper).
     sensors: Option<Box<SensorRun>>,
+    /// SPEC §8's winch on the rigid chain: then the links' lengths follow
+    /// its drum ([`crate::physics::reel`]).
+    reel: Option<Box<Reel>>,
 }
 
 impl Simulation {
@@ -193,7 +197,25 @@ impl Simulation {
             cable: None,
             rotors: None,
             sensors: None,
+            reel: None,
         }
+    }
+
+    /// Puts the rigid chain's length on `winch`'s drum from now on (`None`:
+    /// it keeps the length it has).
+    pub fn set_reel(&mut self, winch: Option<super::winch::Winch>) {
+        self.reel = winch.map(|w| Box::new(Reel::new(w, &self.model)));
+        if let Some(reel) = self.reel.as_deref() {
+            let d = reel.drum;
+            reel.prepare(self.t, &d, &mut self.model);
+        } else {
+            self.model.stretch_accel = 0.0;
+        }
+    }
+
+    /// The rigid chain's drum, if a winch pays it out.
+    pub fn reel(&self) -> Option<&Reel> {
+        self.reel.as_deref()
     }
 
     /// Puts `sensors` between the state and the controller from now on.
@@ -429,14 +451,25 @@ impl Simulation {
     }
 
     fn eval(&mut self, t: f64, which: usize, from_stage: bool, hook: &mut impl InputHook) {
+        // A rigid chain on a winch: the links of this stage's drum.
+        let stretch_rate = match self.reel.as_deref_mut() {
+            Some(reel) => {
+                let d = if from_stage { reel.stage } else { reel.drum };
+                let (rate, r) = reel.prepare(t, &d, &mut self.model);
+                reel.k[which] = rate;
+                Some(r)
+            }
+            None => None,
+        };
         let (loaded, known) = self.update_loads(t, from_stage);
         let mut c = self.control(t, from_stage, hook);
         if let Some(r) = &self.rotors {
             let s = if from_stage { &self.stage } else { &self.state };
             r.apply(&mut c, s, &mut self.k[which].rotors);
         }
-        // The feedforward's sweep was for the measured state, not this one.
-        let known = known && self.sensors.is_none();
+        // The feedforward's sweep was for the measured state, not this one,
+        // and does not know the links' stretch.
+        let known = known && self.sensors.is_none() && stretch_rate.is_none();
         let force = c.u + self.disturbance_at(t);
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
@@ -458,6 +491,12 @@ impl Simulation {
         }
         for i in 0..s.n() {
             k.q[i] = s.omega[i].cross(&s.q[i]);
+        }
+        if let Some(r) = stretch_rate {
+            // The sweep solved for ω̇' = ω̇ + 2 (l̇/l) ω.
+            for i in 0..s.n() {
+                k.omega[i] -= s.omega[i] * (2.0 * r);
+            }
         }
         k.integral = c.integral_rate;
         match self.controller.config().model {
@@ -481,6 +520,9 @@ impl Simulation {
         self.stage.r = s.r + k.r * h;
         self.stage.big_omega = s.big_omega + k.big_omega * h;
         self.stage.integral = s.integral + k.integral * h;
+        if let Some(reel) = self.reel.as_deref_mut() {
+            reel.stage = reel.drum.add(&reel.k[from], h);
+        }
         for (w, (w0, dw)) in self
             .stage
             .rotors
@@ -549,12 +591,23 @@ impl Simulation {
             s.integral +=
                 (k[0].integral + k[1].integral * 2.0 + k[2].integral * 2.0 + k[3].integral) * w;
         }
+        if let Some(reel) = self.reel.as_deref_mut() {
+            let d = [reel.k[0], reel.k[1], reel.k[2], reel.k[3]];
+            let drum = &mut reel.drum;
+            drum.length += (d[0].length + 2.0 * d[1].length + 2.0 * d[2].length + d[3].length) * w;
+            drum.speed += (d[0].speed + 2.0 * d[1].speed + 2.0 * d[2].speed + d[3].speed) * w;
+        }
         for (j, rotor) in s.rotors.iter_mut().enumerate() {
             *rotor +=
                 (k[0].rotors[j] + k[1].rotors[j] * 2.0 + k[2].rotors[j] * 2.0 + k[3].rotors[j]) * w;
         }
         s.project();
         self.tick();
+        if let Some(reel) = self.reel.as_deref() {
+            // The links as the drum has them now, for what reads the model.
+            let d = reel.drum;
+            reel.prepare(self.t, &d, &mut self.model);
+        }
         self.check()
     }
 
@@ -656,6 +709,12 @@ impl Simulation {
         out.winch_power = 0.0;
         out.damping_power = 0.0;
         out.stretch.clear();
+        // A rigid chain on a winch: its links now, `l̇/l` and `l̈/l`.
+        let stretch = self.reel.as_deref().map(|reel| {
+            let d = reel.drum;
+            let (rate, r) = reel.prepare(self.t, &d, &mut self.model);
+            (r, rate.speed / d.length)
+        });
         // What the step that starts now will apply.
         self.controller.begin_step(self.t);
         self.sense(hook, true);
@@ -688,7 +747,10 @@ impl Simulation {
         };
         out.t = self.t;
         out.x = s.position(&self.model.link_len);
-        out.v = s.velocity(&self.model.link_len);
+        out.v = match stretch {
+            Some((r, _)) => super::reel::vehicle_velocity(&self.model, s, r),
+            None => s.velocity(&self.model.link_len),
+        };
         s.link_ends(&self.model.link_len, &mut out.link_ends);
         // Positions in the inertial frame (the controllers' are relative);
         // nothing is added for a fixed anchor, not even 0 (−0 + 0 = +0).
@@ -705,7 +767,10 @@ impl Simulation {
         out.link_tension.clear();
         out.link_tension
             .extend((0..s.n()).map(|i| self.accel.link_tension(&s.q, i)));
-        out.energy = total_energy_moving(&self.model, s, &p0, &v0);
+        out.energy = match stretch {
+            Some((r, _)) => super::reel::energy(&self.model, s, r),
+            None => total_energy_moving(&self.model, s, &p0, &v0),
+        };
         out.r = s.r;
         out.q.clear();
         out.q.extend_from_slice(&s.q);
@@ -722,6 +787,21 @@ impl Simulation {
         // The loads on the ground station (SPEC §8): G_0 is the force link
         // 1 puts on the pivot.
         out.length = self.model.tether_length();
+        if let (Some((r, r2)), Some(reel)) = (stretch, self.reel.as_deref()) {
+            out.reel_speed = reel.drum.speed;
+            // The sweep's ω̇' back to ω̇.
+            let omega_dot: Vec<V3> = (0..s.n())
+                .map(|i| self.accel.omega_dot[i] - s.omega[i] * (2.0 * r))
+                .collect();
+            out.winch_power = super::reel::winch_power(
+                &self.model,
+                s,
+                &self.accel.joint_force,
+                &omega_dot,
+                r,
+                r2,
+            );
+        }
         out.anchor_force = self.accel.joint_force[0];
         out.anchor_tension = out.anchor_force.dot(&s.q[0]);
         out.ground_power = if self.env.ground.is_some() {

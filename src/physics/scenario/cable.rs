@@ -63,6 +63,42 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
     Ok(v)
 }
 
+/// `[winch]` on the paper's rigid chain (SPEC §8, [`crate::physics::reel`]):
+/// the speed mode, in still air over a fixed ground station (what is built
+/// of it), or `None` without a winch or with the elastic tether.
+pub fn reel(file: &ScenarioFile, model: &Model) -> Result<Option<Winch>, ScenarioError> {
+    let Some(w) = &file.winch else {
+        return Ok(None);
+    };
+    if file.tether.model.as_deref().unwrap_or("rigid") != "rigid" {
+        return Ok(None);
+    }
+    let not_yet = |what: &str| {
+        err(
+            "[winch]",
+            format!(
+                "on the rigid chain {what} is not built yet (the elastic tether has it: [tether] model = \"elastic\")"
+            ),
+        )
+    };
+    if w.mode == "tension" {
+        return not_yet(
+            "mode = \"tension\" (the tension at the drum depends on L̈, which the loop sets from that tension)",
+        );
+    }
+    if file.environment.is_some() || file.anchor.is_some() || file.ground.is_some() {
+        return not_yet("with [environment], [anchor] or [ground]");
+    }
+    let uniform = |v: &[f64]| v.iter().all(|x| (x - v[0]).abs() <= 1e-12 * v[0].abs());
+    if !uniform(&model.link_len) || !uniform(&model.link_mass) {
+        return err(
+            "[winch]",
+            "takes equal links (give [tether] mass and length, not link_masses or link_lengths)",
+        );
+    }
+    winch(w, model.tether_length()).map(Some)
+}
+
 /// `[tether] model` and `[winch]` into the cable, or `None` for the paper's
 /// rigid tether of fixed length. Checks `dt` against the elastic tether's
 /// stable step at its shortest segment.
@@ -86,12 +122,7 @@ pub fn cable(
                     );
                 }
             }
-            if file.winch.is_some() {
-                return err(
-                    "[winch]",
-                    "needs [tether] model = \"elastic\" in this version: the rigid chain of variable length is not built yet",
-                );
-            }
+            // A winch on the rigid chain: see [`reel`].
             return Ok(None);
         }
         "elastic" => Elastic {

@@ -321,6 +321,9 @@ pub struct Scenario {
     pub sensors: Option<crate::physics::sensors::Sensors>,
     /// SPEC §9's own reference (`None`: the mode's built-in one).
     pub reference: Option<std::sync::Arc<crate::physics::reference::Reference>>,
+    /// SPEC §8's winch on the paper's rigid chain (`None`: fixed length, or
+    /// the winch is the elastic tether's, in `cable`).
+    pub reel: Option<crate::physics::winch::Winch>,
 }
 
 /// Loading a scenario file failed.
@@ -393,6 +396,7 @@ impl Scenario {
             reference::reference(&file, &controller.mode, base)?.map(std::sync::Arc::new);
         let environment = environment(&file, model.tether_length())?;
         let cable = cable::cable(&file, &model, dt, duration)?;
+        let reel = cable::reel(&file, &model)?;
         let view = view::view(file.view.as_ref())?;
         Ok(Self {
             name: file.name.clone(),
@@ -410,6 +414,7 @@ impl Scenario {
             rotors,
             sensors,
             reference,
+            reel,
         })
     }
 

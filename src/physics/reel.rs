@@ -1,0 +1,133 @@
+//! The paper's rigid chain with a winch (SPEC §8): every link `l_i = L/n`
+//! and `m_i = μ l_i` for the length `L(t)` the drum has paid out.
+//!
+//! **Kinematics.** Each material point of a link stays at a fixed fraction
+//! `s` of it, so `ẋ(s) = ẋ_{i−1} + s (l̇ q + l q̇)` and the joint's relative
+//! acceleration is `l q̈ + l̈ q + 2 l̇ q̇ = l (ω̇' × q) − (l‖ω‖² − l̈) q` with
+//! `ω̇' = ω̇ + 2 (l̇/l) ω`: the fixed chain's form, which the O(n) sweep solves
+//! unchanged when fed `‖ω‖² − l̈/l` ([`crate::physics::model::Model::stretch_accel`]);
+//! then `ω̇ = ω̇' − 2 (l̇/l) ω`.
+//!
+//! **Mass flux.** The mass paid out joins each element of a link at that
+//! element's velocity (each element obeys `dm a = dF`, as the elastic
+//! tether's nodes do), so no impulse acts on the chain; the energy the new
+//! mass brings, `∫ (½‖v‖² + g h) dṁ`, is part of `winch_power`.
+//!
+//! **Winch power.** The axial force `N(s)` along a stretching link does
+//! the work `−l̇ ∫₀¹ N ds`, with (Newton on the part of link i above `s`)
+//! `∫₀¹ N ds = q·[G_i + (m/2)(g e3 − ẍ_{i−1}) − (m/3) Δẍ_i]`; with the flux,
+//! `E(t) − E(0) = ∫ (thrust_power + winch_power) dt` (tested from the CSV).
+//!
+//! Only the speed mode is built: in tension mode the tension at the drum
+//! depends on `L̈`, which the loop sets from that tension (an algebraic loop).
+
+use super::model::Model;
+use super::so3::{E3, V3};
+use super::state::State;
+use super::winch::{Winch, WinchRate, WinchState};
+
+/// The drum of a rigid chain and its RK4 scratch.
+#[derive(Clone, Debug)]
+pub struct Reel {
+    pub winch: Winch,
+    pub drum: WinchState,
+    pub stage: WinchState,
+    pub k: [WinchRate; 4],
+    /// Mass per unit length, kg/m.
+    pub mu: f64,
+}
+
+impl Reel {
+    /// The drum of `winch` on the chain of `model` as it is now.
+    pub fn new(winch: Winch, model: &Model) -> Self {
+        let length = model.tether_length();
+        let drum = WinchState {
+            length,
+            speed: winch.initial_speed(length),
+            integral: 0.0,
+        };
+        Self {
+            winch,
+            drum,
+            stage: drum,
+            k: [WinchRate::default(); 4],
+            mu: model.tether_mass() / length,
+        }
+    }
+
+    /// Sets `model`'s links for the drum state `d` at `t` and returns the
+    /// drum's rate and `l̇/l`.
+    pub fn prepare(&self, t: f64, d: &WinchState, model: &mut Model) -> (WinchRate, f64) {
+        let n = model.n() as f64;
+        let l = d.length / n;
+        model.set_links(std::iter::repeat_n(l, model.n()), self.mu * l);
+        let rate = self.winch.rate(t, d, 0.0);
+        model.stretch_accel = rate.speed / d.length;
+        (rate, d.speed / d.length)
+    }
+}
+
+/// `ẋ` of the vehicle with the links' stretch rate `r = l̇/l`: `Σ (l̇ q +
+/// l q̇)`.
+pub fn vehicle_velocity(model: &Model, s: &State, r: f64) -> V3 {
+    s.q.iter()
+        .zip(&s.omega)
+        .zip(&model.link_len)
+        .map(|((q, w), l)| (q * r + w.cross(q)) * *l)
+        .sum()
+}
+
+/// The total energy of the chain of varying length, `𝒯 + 𝒰 + ½ Ω·JΩ`,
+/// its links moving as `ẋ(s) = ẋ_{i−1} + s w_i`, `w_i = l̇ q + l q̇`
+/// (fixed anchor at 0).
+pub fn energy(model: &Model, s: &State, r: f64) -> f64 {
+    let (mut x, mut v) = (V3::zeros(), V3::zeros());
+    let mut e = 0.0;
+    for i in 0..s.n() {
+        let (mi, li) = (model.link_mass[i], model.link_len[i]);
+        let w = (s.q[i] * r + s.omega[i].cross(&s.q[i])) * li;
+        e += 0.5 * mi * (v.norm_squared() + v.dot(&w) + w.norm_squared() / 3.0);
+        e -= mi * model.g * E3.dot(&(x + s.q[i] * (0.5 * li)));
+        x += s.q[i] * li;
+        v += w;
+    }
+    e += 0.5 * model.m * v.norm_squared() - model.m * model.g * E3.dot(&x);
+    e + 0.5 * s.big_omega.dot(&(model.j * s.big_omega))
+}
+
+/// The winch's power on the chain: the axial forces' work on the
+/// stretching links plus the energy of the mass that joins them (see the
+/// module's doc). `joint_force` are the sweep's `G_0..G_n`, `omega_dot` the
+/// links' `ω̇` (corrected), `r = l̇/l`, `r2 = l̈/l`.
+pub fn winch_power(
+    model: &Model,
+    s: &State,
+    joint_force: &[V3],
+    omega_dot: &[V3],
+    r: f64,
+    r2: f64,
+) -> f64 {
+    let g = E3 * model.g;
+    let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
+    let mut p = 0.0;
+    for i in 0..s.n() {
+        let (mi, li, q, w) = (model.link_mass[i], model.link_len[i], s.q[i], s.omega[i]);
+        let l_dot = r * li;
+        let rel_v = (q * r + w.cross(&q)) * li;
+        // Δẍ_i = l ω̇ × q + 2 l̇ ω × q − l ‖ω‖² q + l̈ q.
+        let rel_a = omega_dot[i].cross(&q) * li + w.cross(&q) * (2.0 * l_dot)
+            - q * (li * w.norm_squared())
+            + q * (r2 * li);
+        let axial = q.dot(&(joint_force[i + 1] + (g - a) * (0.5 * mi) - rel_a * (mi / 3.0)));
+        p -= l_dot * axial;
+        // The mass μ l̇ that joins, spread along the link at its velocity.
+        let flux = model.link_mass[i] / li * l_dot;
+        let ke = 0.5 * (v.norm_squared() + v.dot(&rel_v) + rel_v.norm_squared() / 3.0);
+        let pe = -model.g * E3.dot(&(x + q * (0.5 * li)));
+        p += flux * (ke + pe);
+        x += q * li;
+        v += rel_v;
+        a += rel_a;
+    }
+    p
+}

@@ -1,0 +1,200 @@
+//! SPEC §8's winch on the paper's rigid chain: links of varying length.
+//! Checked against an independent ODE of the variable-length pendulum
+//! (same mass-flux assumption) and the energy balance closed from the CSV.
+
+use tetherquad::csv;
+use tetherquad::physics::run::run;
+use tetherquad::physics::scenario::Scenario;
+
+fn pendulum(theta0: f64, speed: &str, dt: f64, duration: f64, tether_mass: f64) -> Scenario {
+    let (s, c) = theta0.sin_cos();
+    Scenario::from_toml(&format!(
+        r#"
+[quadrotor]
+mass = 0.755
+inertia = [0.0043, 0.0043, 0.0103]
+
+[tether]
+links = 1
+mass = {tether_mass}
+length = 2.0
+
+[initial]
+directions = [[{s}, 0.0, {c}]]
+
+[controller]
+mode = "none"
+
+[simulation]
+dt = {dt}
+duration = {duration}
+
+[winch]
+mode = "speed"
+speed = {speed}
+max_speed = 3.0
+max_acceleration = 5.0
+min_length = 0.5
+max_length = 100.0
+"#
+    ))
+    .unwrap()
+}
+
+/// θ̈ of a rod of mass μ l(t) (each element at a fixed fraction of it, the
+/// mass joining at its element's velocity) with the vehicle at its end,
+/// swinging in the x–z plane under gravity (e3 down, θ from the downward
+/// vertical): moments about the pivot of the elements' accelerations
+/// `s (l̈ q + 2 l̇ θ̇ q⊥ + l θ̈ q⊥ − l θ̇² q)` give
+/// `(m_r/3 + m) l (l θ̈ + 2 l̇ θ̇) = −g l sin θ (m_r/2 + m)`.
+fn theta_ddot(theta: f64, omega: f64, l: f64, l_dot: f64, mu: f64) -> f64 {
+    let (m, g) = (0.755, 9.81);
+    let mr = mu * l;
+    -2.0 * l_dot / l * omega - g / l * theta.sin() * (mr / 2.0 + m) / (mr / 3.0 + m)
+}
+
+/// The sim's vehicle against the ODE's `l(t) q(θ(t))`, the test's own RK4
+/// at the same step; returns the largest gap, m.
+fn against_the_ode(
+    s: &Scenario,
+    dt: f64,
+    l: impl Fn(f64) -> f64,
+    l_dot: impl Fn(f64) -> f64,
+) -> f64 {
+    let mu = 0.3 / 2.0;
+    let (mut th, mut w) = (40f64.to_radians(), 0.0);
+    let mut worst = 0.0f64;
+    let mut k = 0u64;
+    let stopped = run::<anyhow::Error>(s, 1, |smp| {
+        let t = k as f64 * dt;
+        let want = tetherquad::physics::so3::V3::new(th.sin(), 0.0, th.cos()) * l(t);
+        worst = worst.max((smp.x - want).norm());
+        assert!(
+            (smp.length - l(t)).abs() < 1e-10,
+            "length {} at {t}",
+            smp.length
+        );
+        assert!(
+            (smp.reel_speed - l_dot(t)).abs() < 1e-10,
+            "reel speed {} at {t}",
+            smp.reel_speed
+        );
+        let f = |t: f64, th: f64, w: f64| (w, theta_ddot(th, w, l(t), l_dot(t), mu));
+        let k1 = f(t, th, w);
+        let k2 = f(t + dt / 2.0, th + k1.0 * dt / 2.0, w + k1.1 * dt / 2.0);
+        let k3 = f(t + dt / 2.0, th + k2.0 * dt / 2.0, w + k2.1 * dt / 2.0);
+        let k4 = f(t + dt, th + k3.0 * dt, w + k3.1 * dt);
+        th += (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) * dt / 6.0;
+        w += (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) * dt / 6.0;
+        k += 1;
+        Ok(())
+    })
+    .unwrap();
+    assert!(stopped.is_none(), "{stopped:?}");
+    worst
+}
+
+#[test]
+fn a_pendulum_on_a_winch_swings_as_its_own_ode_says() {
+    // Paying out from 2 m, the rod 0.3 kg on 2 m (μ = 0.15 kg/m), released
+    // 40° from hanging, for 2 s: at a constant 0.5 m/s (the 2 l̇ θ̇ term),
+    // and speeding up at 0.5 m/s² (l̈ in the tension, the mass joining
+    // faster).
+    let dt = 1e-4;
+    let s = pendulum(40f64.to_radians(), "0.5", dt, 2.0, 0.3);
+    let steady = against_the_ode(&s, dt, |t| 2.0 + 0.5 * t, |_| 0.5);
+    let s = pendulum(40f64.to_radians(), "[[0.0, 0.0], [4.0, 2.0]]", dt, 2.0, 0.3);
+    let ramp = against_the_ode(&s, dt, |t| 2.0 + 0.25 * t * t, |t| 0.5 * t);
+    eprintln!(
+        "variable-length pendulum: {steady:.1e} m (steady), {ramp:.1e} m (ramp) from its ODE over 2 s"
+    );
+    assert!(steady < 1e-9 && ramp < 1e-9, "{steady:e} {ramp:e}");
+}
+
+#[test]
+fn the_energy_balance_closes_through_the_winch() {
+    // Fig. 3's vehicle, 5 rigid links, the taut law (full model), the winch
+    // speeding up to 0.5 m/s, holding it, and stopping (L̈ ≠ 0 on the ramps):
+    // E(t) − E(0) = ∫ (thrust_power + winch_power) dt from the CSV alone, at
+    // dt = 0.25 ms.
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 8.0")
+    .replace("dt = 0.001", "dt = 0.00025")
+        + "\n[winch]\nmode = \"speed\"\nspeed = [[0.0, 0.0], [2.0, 0.5], [5.0, 0.5], [7.0, 0.0]]\nmax_speed = 1.0\nmax_acceleration = 2.0\nmax_length = 20.0\n";
+    let s = Scenario::from_toml(&text).unwrap();
+    let mut out = csv::header(s.model.n());
+    let stopped = run::<anyhow::Error>(&s, 1, |x| {
+        csv::row(x, &mut out);
+        Ok(())
+    })
+    .unwrap();
+    assert!(stopped.is_none(), "{stopped:?}");
+    let t = csv::Table::parse(&out).unwrap();
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, e, pt, pw, len) = (
+        col("t"),
+        col("energy"),
+        col("thrust_power"),
+        col("winch_power"),
+        col("length"),
+    );
+    let (mut work, mut winch, mut scale) = (0.0, 0.0, 0.0f64);
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        work += 0.5 * (r[0][pt] + r[1][pt] + r[0][pw] + r[1][pw]) * h;
+        winch += 0.5 * (r[0][pw] + r[1][pw]) * h;
+        scale = scale.max(work.abs());
+    }
+    let last = t.rows.last().unwrap();
+    let de = last[e] - t.rows[0][e];
+    eprintln!(
+        "ΔE = {de:.6} J, ∫P = {work:.6} J (winch {winch:.4} J), L = {:.4} m",
+        last[len]
+    );
+    // Paid out: ∫ speed = 0.5 (2/2 + 3 + 2/2) = 2.5 m.
+    assert!((last[len] - 7.5).abs() < 1e-3, "length {}", last[len]);
+    assert!(
+        winch < -0.1,
+        "paying out under tension takes work from the tether: {winch}"
+    );
+    // The gap is the trapezoid's, not the model's: 1.5e-3, 4.0e-4, 1.1e-4 J
+    // at dt = 1, 0.5, 0.25 ms (O(h²); the winch power jumps where the
+    // schedule's slope does, which leaves an O(h) part of 1e-5 J).
+    assert!(
+        (de - work).abs() < 1.5e-5 * scale,
+        "{} of {scale}",
+        (de - work).abs()
+    );
+}
+
+#[test]
+fn the_rigid_winch_refuses_what_is_not_built() {
+    let base = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    for (extra, want) in [
+        (
+            "[winch]\nmode = \"tension\"\ntension = 5.0",
+            "mode = \"tension\"",
+        ),
+        (
+            "[winch]\nmode = \"speed\"\nspeed = 0.2\n\n[environment.wind]\nspeed = 3.0",
+            "[environment]",
+        ),
+    ] {
+        let e = Scenario::from_toml(&format!("{base}\n{extra}\n"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("not built yet") && e.contains(want),
+            "{extra}: {e}"
+        );
+    }
+}
