@@ -716,3 +716,41 @@ fn sweep_metrics_are_those_of_the_recorded_run() {
         }
     }
 }
+
+/// A run that diverges says why, and names a step to try only when its
+/// step is past the chain's stable one: Fig. 3 at n = 50 and dt = 1 ms (far
+/// past it) gets the hint; a vehicle spun up to 2e4 rad/s at a stable step
+/// (body rate past `MAX_RATE` while everything stays finite) does not.
+#[test]
+fn a_divergence_names_a_step_to_try_only_when_the_step_is_too_large() {
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("links = 1", "links = 60")
+    .replace(
+        "directions = [[1.0, 0.0, 0.0]]",
+        "hanging = [2.0, 0.0, -1.0]",
+    )
+    .replace("angular_velocities = [[0.0, 0.0, 0.0]]\n", "");
+    let s = Scenario::from_toml(&text).unwrap();
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    let e = (0..20000)
+        .find_map(|_| sim.step().err())
+        .expect("60 links at 1 ms diverge")
+        .to_string();
+    assert!(e.contains("try [simulation] dt"), "{e}");
+    let spun = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("[initial]", "[initial]\nbody_rate = [0.0, 0.0, 2.0e4]")
+    .replace("mode = \"taut\"", "mode = \"none\"");
+    let s = Scenario::from_toml(&spun).unwrap();
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    let e = sim.step().unwrap_err().to_string();
+    assert!(e.contains("the body rate reached 2.000e4 rad/s"), "{e}");
+    assert!(!e.contains("try"), "{e}");
+}
