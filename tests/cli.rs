@@ -766,6 +766,7 @@ fn the_readme_lists_every_csv_column() {
             }
             ["link1_x", "linkN_z"] => listed.push("LINKS".to_string()),
             ["stretch1", "stretchN"] => listed.push("STRETCH".to_string()),
+            ["rotor1_speed", "rotor4_speed"] => listed.push("ROTORS".to_string()),
             _ => listed.extend(names.iter().map(|n| n.to_string())),
         }
     }
@@ -781,7 +782,27 @@ fn the_readme_lists_every_csv_column() {
             .map(|c| c.to_string()),
     );
     header.push("STRETCH".into());
+    // The optional columns of SPEC §9, in the order they come.
+    header.extend(
+        tetherquad::csv::SENSOR_COLUMNS
+            .iter()
+            .map(|c| c.to_string()),
+    );
+    header.push("ROTORS".into());
     assert_eq!(listed, header);
+    let all = tetherquad::csv::header_with(
+        2,
+        tetherquad::csv::Optional {
+            sensors: true,
+            rotors: 4,
+        },
+    );
+    assert!(
+        all.trim_end().ends_with(
+            "stretch2,meas_err_x,meas_err_R,rotor1_speed,rotor2_speed,rotor3_speed,rotor4_speed"
+        ),
+        "{all}"
+    );
 }
 
 /// A CSV as (header, rows of numbers).
