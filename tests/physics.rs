@@ -754,3 +754,75 @@ fn a_divergence_names_a_step_to_try_only_when_the_step_is_too_large() {
     assert!(e.contains("the body rate reached 2.000e4 rad/s"), "{e}");
     assert!(!e.contains("try"), "{e}");
 }
+
+/// A link spun past `MAX_RATE` at a stable step stops the run and names
+/// the link (its state still finite).
+#[test]
+fn a_link_spinning_past_the_bound_stops_the_run_and_is_named() {
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig2-taut-n1.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        "angular_velocities = [[0.0, 0.0, 0.0]]",
+        "angular_velocities = [[0.0, 2.0e4, 0.0]]",
+    )
+    .replace("mode = \"taut\"", "mode = \"none\"");
+    let s = Scenario::from_toml(&text).unwrap();
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    let e = sim.step().unwrap_err().to_string();
+    assert!(e.contains("link 1 spins at 2.000e4 rad/s"), "{e}");
+}
+
+/// What a sample reports is what the step applies: during the window's
+/// impulse (a force on the vehicle), the sample's tension is the sweep's
+/// for the thrust plus that force; on a moving ground station its x_d is
+/// inertial, the anchor plus the law's relative `L q_d`.
+#[test]
+fn a_sample_reports_the_disturbance_and_an_inertial_x_d() {
+    let mut sim = Simulation::from_scenario(&scenario("fig3-taut-n5-T10.toml")).unwrap();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    let push = V3::new(3.0, -2.0, 1.0);
+    sim.disturb(push, 0.5);
+    let smp = sim.sample();
+    let mut d = Dynamics::new(sim.model.n());
+    let mut acc = ChainAccel::new(sim.model.n());
+    d.chain(
+        &sim.model,
+        &sim.state.q,
+        &sim.state.omega,
+        &(smp.control.u + push),
+        &mut acc,
+    );
+    assert_eq!(smp.tension, acc.tension(&sim.state.q));
+    let mut quiet = Dynamics::new(sim.model.n());
+    quiet.chain(
+        &sim.model,
+        &sim.state.q,
+        &sim.state.omega,
+        &smp.control.u,
+        &mut acc,
+    );
+    assert!(
+        (smp.tension - acc.tension(&sim.state.q)).abs() > 0.1,
+        "the push changes the tension"
+    );
+    // The truck: x_d − p0 is L q_d.
+    let s = scenario("truck-taut-n10.toml");
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    for _ in 0..700 {
+        sim.step().unwrap();
+    }
+    let smp = sim.sample();
+    assert!(
+        smp.anchor.norm() > 1.0,
+        "the truck has moved: {:?}",
+        smp.anchor
+    );
+    let rel = smp.control.x_d.unwrap() - smp.anchor;
+    let want = smp.control.q_d.unwrap() * s.model.tether_length();
+    assert!((rel - want).norm() < 1e-12, "{rel:?} vs {want:?}");
+}
