@@ -18,6 +18,9 @@
 //! `∫₀¹ N ds = q·[G_i + (m/2)(g e3 − ẍ_{i−1}) − (m/3) Δẍ_i]`; with the flux,
 //! `E(t) − E(0) = ∫ (thrust_power + winch_power) dt` (tested from the CSV).
 //!
+//! The attitude feedforward sweeps the same model (the stretch included),
+//! so the integrator reuses its `ω̇'` as for the fixed chain.
+//!
 //! Only the speed mode is built: in tension mode the tension at the drum
 //! depends on `L̈`, which the loop sets from that tension (an algebraic loop).
 

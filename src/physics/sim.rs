@@ -467,9 +467,10 @@ impl Simulation {
             let s = if from_stage { &self.stage } else { &self.state };
             r.apply(&mut c, s, &mut self.k[which].rotors);
         }
-        // The feedforward's sweep was for the measured state, not this one,
-        // and does not know the links' stretch.
-        let known = known && self.sensors.is_none() && stretch_rate.is_none();
+        // The feedforward's sweep was for the measured state, not this one.
+        // (With a reel it swept this very model, stretch included: its ω̇'
+        // is corrected below like the integrator's own.)
+        let known = known && self.sensors.is_none();
         let force = c.u + self.disturbance_at(t);
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
