@@ -121,6 +121,17 @@ impl Panel {
         ui.separator();
         if !elastic {
             ui.label("the winch needs the elastic tether");
+            if self.file.winch.is_some() {
+                // A rigid chain on a speed-mode winch runs from its file
+                // (SPEC §8, physics::reel); the controls here are the
+                // elastic tether's.
+                ui.label(
+                    egui::RichText::new(
+                        "(this file's speed-mode winch pays the rigid chain out as scheduled; the buttons here act on the elastic tether)",
+                    )
+                    .small(),
+                );
+            }
             return;
         }
         let current = self
