@@ -826,3 +826,26 @@ fn a_sample_reports_the_disturbance_and_an_inertial_x_d() {
     let want = smp.control.q_d.unwrap() * s.model.tether_length();
     assert!((rel - want).norm() < 1e-12, "{rel:?} vs {want:?}");
 }
+
+/// The drag arrows' forces a sample carries are the environment's own for
+/// the state sampled (one per link), and none without tether drag.
+#[test]
+fn a_sample_carries_each_links_drag_when_the_tether_has_drag() {
+    let s = scenario("wind-taut-n5.toml");
+    let mut sim = Simulation::from_scenario(&s).unwrap();
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    let smp = sim.sample();
+    let mut want = Vec::new();
+    s.environment
+        .clone()
+        .link_drags(&sim.model, &sim.state, sim.t, &mut want);
+    assert_eq!(smp.link_drag.len(), sim.model.n());
+    assert_eq!(smp.link_drag, want);
+    assert!(want.iter().all(|f| f.norm() > 1e-4), "{want:?}");
+    let still = scenario("fig3-taut-n5-T10.toml");
+    let mut sim = Simulation::from_scenario(&still).unwrap();
+    sim.step().unwrap();
+    assert!(sim.sample().link_drag.is_empty());
+}
