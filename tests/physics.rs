@@ -848,4 +848,20 @@ fn a_sample_carries_each_links_drag_when_the_tether_has_drag() {
     let mut sim = Simulation::from_scenario(&still).unwrap();
     sim.step().unwrap();
     assert!(sim.sample().link_drag.is_empty());
+    // Wind on the vehicle, none on a tether of no diameter: no arrows.
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/wind-taut-n5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("diameter = 0.004", "diameter = 0.0");
+    let bare = Scenario::from_toml(&text).unwrap();
+    let mut sim = Simulation::from_scenario(&bare).unwrap();
+    sim.step().unwrap();
+    let smp = sim.sample();
+    assert!(
+        smp.wind.norm() > 1.0 && smp.link_drag.is_empty(),
+        "{:?}",
+        smp.link_drag
+    );
 }
