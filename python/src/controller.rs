@@ -27,9 +27,8 @@ impl PyController {
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = scenario_arg(scenario)?;
-        let mut controller =
-            Controller::new(s.inner.controller, &s.inner.model, &s.inner.initial)
-                .map_err(value_error)?;
+        let mut controller = Controller::new(s.inner.controller, &s.inner.model, &s.inner.initial)
+            .map_err(value_error)?;
         controller.set_reference(s.inner.reference.clone());
         Ok(Self {
             controller,

@@ -281,16 +281,19 @@ fn sampled_reference(
     for k in 0..=count {
         let t = k as f64 * REFERENCE_SPACING;
         let r = f.call1((t,))?;
-        let parts: Vec<Bound<'_, PyAny>> = r.try_iter().and_then(|i| i.collect()).map_err(|_| {
-            PyTypeError::new_err(format!("reference({t}) must return (p, p_dot, p_ddot)"))
-        })?;
+        let parts: Vec<Bound<'_, PyAny>> =
+            r.try_iter().and_then(|i| i.collect()).map_err(|_| {
+                PyTypeError::new_err(format!("reference({t}) must return (p, p_dot, p_ddot)"))
+            })?;
         if parts.len() != 3 {
             return Err(value_error(format!(
                 "reference({t}) must return 3 vectors (p, p_dot, p_ddot), got {}",
                 parts.len()
             )));
         }
-        let v = |i: usize, what: &str| crate::convert::vec3(&parts[i], &format!("reference({t}) {what}"));
+        let v = |i: usize, what: &str| {
+            crate::convert::vec3(&parts[i], &format!("reference({t}) {what}"))
+        };
         let (p, pd, pdd) = (v(0, "p")?, v(1, "p_dot")?, v(2, "p_ddot")?);
         if matches!(s.controller.mode, Mode::Taut(_)) && p.norm() < 1e-9 {
             return Err(value_error(format!(
@@ -300,7 +303,11 @@ fn sampled_reference(
         samples.push((t, p, pd, pdd));
     }
     let path = Spline::hermite(&samples).map_err(value_error)?;
-    let tension = s.reference.as_ref().map(|r| r.tension.clone()).unwrap_or_default();
+    let tension = s
+        .reference
+        .as_ref()
+        .map(|r| r.tension.clone())
+        .unwrap_or_default();
     Ok(Reference {
         path: Some(path),
         points: Points::Either,
