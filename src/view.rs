@@ -82,7 +82,13 @@ pub struct ViewOptions {
     pub gizmo: bool,
     /// A scale bar in metres on the ground (SPEC §10 `scale_bar`).
     pub scale_bar: bool,
+    /// With `[sensors]` (SPEC §9): the chain as the controller measured it,
+    /// beside the true one.
+    pub show_measured: bool,
 }
+
+/// The colour of the measured chain ([`ViewOptions::show_measured`]).
+pub const MEASURED_COLOR: [f32; 4] = [0.95, 0.3, 0.9, 0.9];
 
 /// Length of a drag arrow per newton, in tether lengths: a link of 1 m in
 /// an 8 m/s crosswind (0.19 N) gets an arrow of a tenth of the tether.
@@ -112,6 +118,7 @@ impl ViewOptions {
             vehicle_scale: c.vehicle_scale as f32,
             gizmo: c.axes,
             scale_bar: c.scale_bar,
+            show_measured: false,
         }
     }
 
@@ -375,6 +382,24 @@ impl ScenarioView {
             rotor_color: [0.75, 0.8, 0.9, 1.0],
             show_axes: opts.show_axes,
         });
+        if opts.show_measured && !s.measured_ends.is_empty() {
+            // What the controller saw (SPEC §9): a thin magenta chain from the
+            // anchor and a ball at its vehicle, beside the true one.
+            let mut points = vec![Vec3::ZERO];
+            points.extend(s.measured_ends.iter().map(|e| v(e) - origin));
+            let tip = *points.last().expect("non-empty");
+            scene.lines.push(Polyline {
+                points,
+                color: MEASURED_COLOR,
+                fade: false,
+                width: Polyline::THIN,
+            });
+            scene.balls.push(Ball {
+                center: tip,
+                radius: radius * 2.0,
+                color: MEASURED_COLOR,
+            });
+        }
         if opts.show_path && self.path.len() > 1 {
             scene.lines.push(Polyline {
                 points: self.path.clone(),

@@ -491,3 +491,57 @@ fn slack_segments_show_the_slack_colour_and_stretched_ones_their_tension() {
         );
     }
 }
+
+/// With `[sensors]` and "show what the controller sees", the measured
+/// chain is drawn beside the true one: magenta pixels at the hand-projected
+/// position of the measured vehicle (made 0.5 m off by hand here, so that
+/// it stands clear of the true one), none without the option.
+#[test]
+fn the_measured_chain_is_drawn_where_the_controller_saw_it() {
+    let (w, h) = (480u32, 360u32);
+    let (mut s, view) = sample_at("noisy-flexible-n5.toml", 0.5);
+    assert_eq!(
+        s.measured_ends.len(),
+        5,
+        "the sample carries what was measured"
+    );
+    let off = tetherquad::physics::so3::V3::new(0.0, 0.5, 0.0);
+    for p in &mut s.measured_ends {
+        *p += off;
+    }
+    let tip = tetherquad::view::v(s.measured_ends.last().unwrap());
+    let camera = Camera {
+        eye: tip + Vec3::new(6.0, 0.0, -1.0),
+        target: tip,
+        up: UP,
+        fov_y: 0.8,
+    };
+    let mut r = offscreen(w, h, tetherquad::render::gpu::Msaa::Off);
+    let magenta = |opts: &ViewOptions, r: &mut Offscreen| {
+        let scene = view.scene(&s, &Trail::new(2), 0.0, opts, camera);
+        let f = r.render(&scene, None).unwrap();
+        let c = by_hand(&camera, tip, w, h);
+        let mut hits = 0;
+        for dy in -3i32..=3 {
+            for dx in -3i32..=3 {
+                let p = f.pixel((c.x as i32 + dx) as u32, (c.y as i32 + dy) as u32);
+                // Magenta: red and blue well above green.
+                if p[0] as i32 > p[1] as i32 + 80 && p[2] as i32 > p[1] as i32 + 80 {
+                    hits += 1;
+                }
+            }
+        }
+        hits
+    };
+    let shown = ViewOptions {
+        show_measured: true,
+        ..ViewOptions::bare()
+    };
+    let seen = magenta(&shown, &mut r);
+    let hidden = magenta(&ViewOptions::bare(), &mut r);
+    assert!(
+        seen >= 10,
+        "{seen} magenta pixels where the measured vehicle projects"
+    );
+    assert_eq!(hidden, 0, "nothing drawn without the option");
+}

@@ -162,6 +162,9 @@ pub fn tip(label: &str) -> Option<&'static str> {
             "Four rotors in the plus configuration make (f, M) (SPEC §9): they cannot pull, they have a top speed, their motors lag. f is kept first, then roll and pitch, then yaw; the CSV adds rotor1_speed … rotor4_speed."
         }
         "motor time constant, ms" => "First-order lag of each rotor's speed (0: none).",
+        "show what the controller sees" => {
+            "Draws the chain as the controller measured it (magenta) beside the true one."
+        }
         "rotor top speed, rad/s" => "Each rotor's top speed: T_max = k_f ω_max².",
         "ground station" => {
             "A fixed anchor, a truck driving at constant speed, or a ship heaving on the waves."

@@ -71,6 +71,13 @@ impl Panel {
             changed = true;
         }
         let dt = self.file.simulation.dt;
+        if self.file.sensors.is_some() {
+            checkbox(
+                ui,
+                &mut self.view.show_measured,
+                "show what the controller sees",
+            );
+        }
         if let Some(s) = self.file.sensors.as_mut() {
             for (value, range, label) in [
                 (&mut s.link_noise, 0.02, "link noise σ, rad"),

@@ -46,6 +46,7 @@ impl Panel {
             show_trail: keep.show_trail,
             show_thrust: keep.show_thrust,
             show_drag: keep.show_drag,
+            show_measured: keep.show_measured,
             ..ViewOptions::from_config(config)
         };
     }

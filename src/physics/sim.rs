@@ -126,6 +126,9 @@ pub struct Sample {
     /// What the controller saw against the truth (SPEC §9's `meas_err_x`,
     /// m, and `meas_err_R`, rad; `None` without `[sensors]`).
     pub measurement_error: Option<[f64; 2]>,
+    /// The link end points of the state the controller saw, inertial (empty
+    /// without `[sensors]`): the window draws them beside the true ones.
+    pub measured_ends: Vec<V3>,
 }
 
 /// A simulation in progress.
@@ -690,6 +693,7 @@ impl Simulation {
             stretch: Vec::new(),
             rotor_speed: Vec::new(),
             measurement_error: None,
+            measured_ends: Vec::new(),
         };
         self.sample_into(&mut out);
         out
@@ -725,6 +729,19 @@ impl Simulation {
             .sensors
             .as_deref()
             .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
+        match self.sensors.as_deref() {
+            Some(sr) => {
+                sr.measured
+                    .link_ends(&self.model.link_len, &mut out.measured_ends);
+                if self.env.anchor.moves() {
+                    let p0 = self.env_now.anchor.p;
+                    for p in &mut out.measured_ends {
+                        *p += p0;
+                    }
+                }
+            }
+            None => out.measured_ends.clear(),
+        }
         out.rotor_speed.clear();
         if let Some(r) = &self.rotors {
             out.rotor_speed
@@ -848,6 +865,7 @@ impl Simulation {
         let mut c = last.control.unwrap_or_else(ControlOutput::zero);
         out.rotor_speed.clear();
         out.measurement_error = None;
+        out.measured_ends.clear();
         if self.env.anchor.moves() {
             c.x_d = c.x_d.map(|x| x + p0);
         }
