@@ -247,7 +247,24 @@ fn wind(w: &WindSection, height: f64) -> Result<Wind, ScenarioError> {
         // SPEC §6: the spectrum at the local mean speed at the vehicle.
         Some("dryden") => {
             let local = wind.mean_at(height).norm();
-            Some(Gusts::dryden(intensity, length_scale, &mean, local, seed))
+            let g = Gusts::dryden(intensity, length_scale, &mean, local, seed);
+            // The band's frequencies scale with V/L and its amplitudes with
+            // σ√(L/V): extreme values overflow f64 (a length scale of 1e-308
+            // m gave infinite frequencies and a NaN state at the first step).
+            let finite = g
+                .components
+                .iter()
+                .flatten()
+                .all(|h| h.amplitude.is_finite() && h.omega.is_finite() && h.phase.is_finite());
+            if !finite {
+                return err(
+                    &format!("{T} length_scale"),
+                    format!(
+                        "= {length_scale:e} m with intensity {intensity} m/s gives gust frequencies or amplitudes beyond f64: use a physical scale (tens to hundreds of metres)"
+                    ),
+                );
+            }
+            Some(g)
         }
         Some(other) => {
             return err(
