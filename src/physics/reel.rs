@@ -100,8 +100,8 @@ pub fn energy(model: &Model, s: &State, r: f64) -> f64 {
 
 /// The winch's power on the chain: the axial forces' work on the
 /// stretching links plus the energy of the mass that joins them (see the
-/// module's doc). `joint_force` are the sweep's `G_0..G_n`, `omega_dot` the
-/// links' `ω̇` (corrected), `r = l̇/l`, `r2 = l̈/l`.
+/// module's doc). `joint_force` are the sweep's `G_0..G_n`, `omega_dot` its
+/// `ω̇'` (the sweep's own output, `ω̇ + 2 (l̇/l) ω`), `r = l̇/l`, `r2 = l̈/l`.
 pub fn winch_power(
     model: &Model,
     s: &State,
@@ -117,10 +117,8 @@ pub fn winch_power(
         let (mi, li, q, w) = (model.link_mass[i], model.link_len[i], s.q[i], s.omega[i]);
         let l_dot = r * li;
         let rel_v = (q * r + w.cross(&q)) * li;
-        // Δẍ_i = l ω̇ × q + 2 l̇ ω × q − l ‖ω‖² q + l̈ q.
-        let rel_a = omega_dot[i].cross(&q) * li + w.cross(&q) * (2.0 * l_dot)
-            - q * (li * w.norm_squared())
-            + q * (r2 * li);
+        // Δẍ_i = l ω̇' × q − (l ‖ω‖² − l̈) q (= l ω̇ × q + 2 l̇ ω × q − …).
+        let rel_a = omega_dot[i].cross(&q) * li - q * (li * w.norm_squared() - r2 * li);
         let axial = q.dot(&(joint_force[i + 1] + (g - a) * (0.5 * mi) - rel_a * (mi / 3.0)));
         p -= l_dot * axial;
         // The mass μ l̇ that joins, spread along the link at its velocity.
