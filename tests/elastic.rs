@@ -3,8 +3,9 @@
 //! static balance on the ground done by hand, the schedule's integral, the
 //! energy balance closed from the CSV, the stable step's bound.
 
+mod common;
+
 use tetherquad::csv;
-use tetherquad::physics::run::run;
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::{Pull, Simulation};
 use tetherquad::physics::so3::V3;
@@ -36,16 +37,7 @@ model = "elastic"
 }
 
 fn table_of(s: &Scenario) -> csv::Table {
-    let mut out = csv::header(s.model.n());
-    let stopped = run::<anyhow::Error>(s, 1, |x| {
-        csv::row(x, &mut out);
-        Ok(())
-    })
-    .unwrap();
-    if let Some(e) = stopped {
-        panic!("{e}");
-    }
-    csv::Table::parse(&out).unwrap()
+    common::csv_of(s, 1)
 }
 
 /// Irvine's elastic catenary from the anchor (s = 0) to the point
@@ -477,14 +469,7 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
         env!("CARGO_MANIFEST_DIR")
     );
     let s = Scenario::load(std::path::Path::new(&path)).unwrap();
-    let mut out = csv::header(s.model.n());
-    let stopped = run::<anyhow::Error>(&s, 100, |x| {
-        csv::row(x, &mut out);
-        Ok(())
-    })
-    .unwrap();
-    assert!(stopped.is_none(), "{stopped:?}");
-    let t = csv::Table::parse(&out).unwrap();
+    let t = common::csv_of(&s, 100);
     let col = |c: &str| t.column(c).unwrap();
     let (time, x, z, l, v, tw, tension) = (
         col("t"),

@@ -2,7 +2,8 @@
 //! Checked against an independent ODE of the variable-length pendulum
 //! (same mass-flux assumption) and the energy balance closed from the CSV.
 
-use tetherquad::csv;
+mod common;
+
 use tetherquad::physics::run::run;
 use tetherquad::physics::scenario::Scenario;
 
@@ -126,14 +127,7 @@ fn the_energy_balance_closes_through_the_winch() {
     .replace("dt = 0.001", "dt = 0.00025")
         + "\n[winch]\nmode = \"speed\"\nspeed = [[0.0, 0.0], [2.0, 0.5], [5.0, 0.5], [7.0, 0.0]]\nmax_speed = 1.0\nmax_acceleration = 2.0\nmax_length = 20.0\n";
     let s = Scenario::from_toml(&text).unwrap();
-    let mut out = csv::header(s.model.n());
-    let stopped = run::<anyhow::Error>(&s, 1, |x| {
-        csv::row(x, &mut out);
-        Ok(())
-    })
-    .unwrap();
-    assert!(stopped.is_none(), "{stopped:?}");
-    let t = csv::Table::parse(&out).unwrap();
+    let t = common::csv_of(&s, 1);
     let col = |c: &str| t.column(c).unwrap();
     let (time, e, pt, pw, len) = (
         col("t"),

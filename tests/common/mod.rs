@@ -9,6 +9,20 @@ use tetherquad::app::panel::SHIPPED;
 use tetherquad::app::physics_thread::{PhysicsThread, Snapshot};
 use tetherquad::physics::scenario::Scenario;
 
+/// The CSV of a whole run of `s` (every `record_every`-th step), as
+/// `simulate` writes it, read back; panics if the run stops early.
+pub fn csv_of(s: &Scenario, record_every: u64) -> tetherquad::csv::Table {
+    use tetherquad::csv;
+    let mut out = csv::header_with(s.model.n(), csv::Optional::of(s));
+    let stopped = tetherquad::physics::run::run::<anyhow::Error>(s, record_every, |x| {
+        csv::row(x, &mut out);
+        Ok(())
+    })
+    .unwrap();
+    assert!(stopped.is_none(), "{stopped:?}");
+    csv::Table::parse(&out).unwrap()
+}
+
 /// The k-th built-in scenario (0 = Fig. 2 … 3 = Fig. 5).
 pub fn shipped(k: usize) -> Scenario {
     Scenario::from_toml(SHIPPED[k].1).unwrap()
