@@ -11,8 +11,12 @@ Tune spreads the trials over the cores of this machine, or of a cluster:
     python3 python/examples/tune_gains.py --samples 32            # here
     python3 python/examples/tune_gains.py --ray auto --samples 500  # a Ray cluster
 
-A diverged run (gains past what the tether takes) scores +inf; a tension
-below 2 N is refused (a slack tether is not what the taut law assumes).
+A diverged run (gains past what the tether takes: about a quarter of this
+search space, mostly a large kq with a small kw) scores +inf, which Tune
+leaves out of the ranking; a tension below 2 N is not searched (a slack
+tether is not what the taut law assumes). The first trial is always Fig. 3's
+own gains, so the search has a finite baseline to beat whatever the random
+draws; `--seed` makes the draws reproducible.
 """
 
 import argparse
@@ -20,6 +24,7 @@ import math
 
 import ray
 from ray import tune
+from ray.tune.search.basic_variant import BasicVariantGenerator
 
 import tetherquad as tq
 
@@ -46,6 +51,7 @@ def main():
     ap.add_argument("--duration", type=float, default=10.0, help="simulated seconds per trial (> 5)")
     ap.add_argument("--ray", metavar="ADDRESS", help="a Ray cluster (auto: the one this machine is in)")
     ap.add_argument("--cpus", type=int, help="CPUs of a local Ray (default: all)")
+    ap.add_argument("--seed", type=int, help="seed of the random draws (default: fresh each run)")
     a = ap.parse_args()
     if a.ray:
         ray.init(address=a.ray)
@@ -60,11 +66,21 @@ def main():
     tuner = tune.Tuner(
         objective,
         param_space=space,
-        tune_config=tune.TuneConfig(metric="rms_lateral", mode="min", num_samples=a.samples),
+        tune_config=tune.TuneConfig(
+            metric="rms_lateral",
+            mode="min",
+            num_samples=a.samples,
+            # Fig. 3's own gains first: a finite baseline in every search.
+            search_alg=BasicVariantGenerator(
+                points_to_evaluate=[{"kq": 4.0, "kw": 4.0, "tension": 10.0}], random_state=a.seed
+            ),
+        ),
     )
     results = tuner.fit()
+    diverged = sum(1 for r in results if r.metrics and r.metrics.get("status") != "ok")
     best = results.get_best_result()
     c = best.config
+    print(f"{diverged} of {len(results)} trials diverged")
     print(
         f"best of {a.samples}: kq = {c['kq']:.3f}, kw = {c['kw']:.3f}, T_d = {c['tension']:.2f} N: "
         f"RMS lateral {best.metrics['rms_lateral']:.4f} m, final e_q {best.metrics['final_eq']:.2e}"
