@@ -264,18 +264,47 @@ impl Simulation {
         self.cable = Some(cable);
     }
 
-    /// Gives the elastic tether's drum a new command from now on (`None`:
-    /// it stops and holds the length). Returns whether there is a drum to
-    /// command (the rigid tether has none).
+    /// Gives the drum a new command from now on: the elastic tether's
+    /// (`None`: it stops and holds the length), or the rigid chain's
+    /// ([`crate::physics::reel`]), which keeps its length and speed and
+    /// takes up the new command within its acceleration limit: a rigid
+    /// chain's reel speed cannot jump (`ẋ = Σ l̇ q + l q̇` would), so a
+    /// drum that starts turning starts at rest, and `None` on a turning
+    /// drum brakes it to a stop rather than dropping it. Returns whether
+    /// a drum took the command (the rigid chain takes speed commands only:
+    /// see [`crate::physics::scenario::reel`]).
     pub fn set_winch(&mut self, winch: Option<super::winch::Winch>) -> bool {
-        let Some(cable) = self.cable.as_deref_mut() else {
-            return false;
-        };
-        if winch.is_none() {
-            cable.nodes.drum.speed = 0.0;
+        if let Some(cable) = self.cable.as_deref_mut() {
+            if winch.is_none() {
+                cable.nodes.drum.speed = 0.0;
+            }
+            cable.nodes.drum.integral = 0.0;
+            cable.winch = winch;
+            return true;
         }
-        cable.nodes.drum.integral = 0.0;
-        cable.winch = winch;
+        if winch
+            .as_ref()
+            .is_some_and(|w| !matches!(w.mode, super::winch::WinchMode::Speed(_)))
+        {
+            return false;
+        }
+        match (self.reel.as_deref_mut(), winch) {
+            (Some(reel), Some(w)) => reel.winch = w,
+            (Some(reel), None) if reel.drum.speed != 0.0 => {
+                reel.winch.mode = super::winch::WinchMode::Speed(vec![(0.0, 0.0)]);
+            }
+            (Some(_), None) => self.set_reel(None),
+            (None, Some(w)) => {
+                self.set_reel(Some(w));
+                if let Some(reel) = self.reel.as_deref_mut() {
+                    reel.drum.speed = 0.0;
+                    reel.stage = reel.drum;
+                    let d = reel.drum;
+                    reel.prepare(self.t, &d, &mut self.model);
+                }
+            }
+            (None, None) => {}
+        }
         true
     }
 
