@@ -31,10 +31,11 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
     h.run();
     h.get_by_label("Winch").click();
     h.run();
-    assert!(
-        h.query_by_label("the winch needs the elastic tether")
-            .is_some()
-    );
+    assert!(h
+        .query_by_label(
+            "rigid links: the winch reels them at a speed, in still air over a fixed station (the tension mode needs the elastic tether)"
+        )
+        .is_some());
     h.get_by_label("elastic tether (stretch and slack)").click();
     h.run();
     let resets: Vec<Scenario> = take_actions(&mut h)
@@ -56,6 +57,100 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
     );
     // The file the panel would save says the same.
     assert_eq!(h.state().0.file.tether.model.as_deref(), Some("elastic"));
+}
+
+/// Fig. 3's rigid chain with a stopped speed-mode winch in its file.
+fn rigid_on_a_drum() -> Scenario {
+    let mut file = shipped(1).file.clone();
+    assert!(file.tether.model.is_none() && file.environment.is_none());
+    file.winch = Some(tetherquad::physics::scenario::WinchSection {
+        mode: "speed".into(),
+        speed: Some(tetherquad::physics::scenario::SpeedSchedule::Constant(0.0)),
+        ..Default::default()
+    });
+    Scenario::from_file(file).unwrap()
+}
+
+#[test]
+fn the_reel_buttons_reach_the_rigid_chains_drum() {
+    let sc = rigid_on_a_drum();
+    assert!(sc.cable.is_none() && sc.reel.is_some());
+    let p = PhysicsThread::spawn(sc.clone(), Rate::Factor(1.0)).unwrap();
+    p.send(Command::Pause(true));
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Winch").click();
+    h.run();
+    h.get_by_label("pay out").click();
+    h.run();
+    send(&p, take_actions(&mut h));
+    // dt = 1 ms: from rest at most 5 m/s² (0.5 m/s after 0.1 s); the last
+    // 0.25 m/s goes with the drum's lag τ = 50 ms (within 1e-3 after 0.9 s).
+    let l0 = sc.model.tether_length();
+    let s = reel_speed(&p, 100);
+    assert!(
+        s.sample.reel_speed > 0.3 && s.sample.reel_speed <= 0.5 + 1e-9,
+        "{}",
+        s.sample.reel_speed
+    );
+    let s = reel_speed(&p, 900);
+    assert!(
+        (s.sample.reel_speed - 1.0).abs() < 1e-3,
+        "{}",
+        s.sample.reel_speed
+    );
+    // Paid out: at least the 0.9 s at ≥ 0.5 m/s.
+    assert!(s.sample.length > l0 + 0.45, "{} from {l0}", s.sample.length);
+    // "stop" brakes the drum within its acceleration limit, never at once
+    // (a rigid chain's reel speed cannot jump).
+    h.get_by_label("stop").click();
+    h.run();
+    send(&p, take_actions(&mut h));
+    let s = reel_speed(&p, 100);
+    assert!(
+        s.sample.reel_speed >= 0.5 - 1e-6 && s.sample.reel_speed < 0.8,
+        "{}",
+        s.sample.reel_speed
+    );
+    let s = reel_speed(&p, 900);
+    assert!(s.sample.reel_speed.abs() < 1e-3, "{}", s.sample.reel_speed);
+    p.send(Command::Quit);
+    std::thread::sleep(Duration::from_millis(10));
+}
+
+#[test]
+fn a_winch_the_rigid_chain_refuses_is_not_applied_and_not_shown() {
+    // Wind: the rigid chain's winch is refused there (not built).
+    let sc = shipped(4); // wind-taut-n5
+    assert!(sc.name.contains("wind") || sc.file.environment.is_some());
+    assert!(sc.cable.is_none() && sc.file.winch.is_none());
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Winch").click();
+    h.run();
+    h.get_by_label("winch").click();
+    h.run();
+    h.get_by_label("speed").click();
+    h.run();
+    h.run();
+    let actions = take_actions(&mut h);
+    assert!(
+        !actions
+            .iter()
+            .any(|a| matches!(a, Action::Physics(Command::SetWinch(_)))),
+        "nothing sent"
+    );
+    let panel = &h.state().0;
+    assert!(panel.file.winch.is_none(), "the file keeps what runs");
+    let m = panel
+        .message
+        .as_ref()
+        .map(|m| m.0.clone())
+        .unwrap_or_default();
+    assert!(
+        m.starts_with("winch not applied: ") && m.contains("[environment]"),
+        "{m}"
+    );
 }
 
 fn reel_speed(p: &PhysicsThread, steps: u64) -> Box<Snapshot> {

@@ -317,8 +317,9 @@ impl Worker {
             Command::Quit => return false,
             Command::Crash(why) => panic!("{why}"),
             Command::SetWinch(w) => {
-                if let Some(c) = &mut self.scenario.cable {
-                    c.winch = w.clone();
+                match &mut self.scenario.cable {
+                    Some(c) => c.winch = w.clone(),
+                    None => self.scenario.reel = w.clone(),
                 }
                 if let Some(g) = &mut self.ghost {
                     g.sim.set_winch(w.clone());

@@ -18,15 +18,25 @@ pub const BUTTON_SPEED: f64 = 1.0;
 const MODES: [&str; 3] = ["none", "speed", "tension"];
 
 impl Panel {
-    /// Validates the edited file and sends its winch to the physics.
-    fn apply_winch(&mut self, out: &mut Vec<Action>) {
+    /// Validates the edited file and sends its winch to the physics: the
+    /// elastic tether's drum, or the rigid chain's ([`crate::physics::reel`]).
+    /// A winch the scenario refuses (the rigid chain's in wind, say) is
+    /// not applied, and the file goes back to `previous`: the panel shows
+    /// what runs.
+    fn apply_winch(&mut self, previous: Option<WinchSection>, out: &mut Vec<Action>) {
         match Scenario::from_file(self.file.clone()) {
             Ok(s) => {
                 self.message = None;
-                let winch = s.cable.and_then(|c| c.winch);
+                let winch = match s.cable {
+                    Some(c) => c.winch,
+                    None => s.reel,
+                };
                 out.push(Action::Physics(Command::SetWinch(winch)));
             }
-            Err(e) => self.message = Some((format!("winch not applied: {e}"), true)),
+            Err(e) => {
+                self.file.winch = previous;
+                self.message = Some((format!("winch not applied: {e}"), true));
+            }
         }
     }
 
@@ -120,20 +130,15 @@ impl Panel {
         }
         ui.separator();
         if !elastic {
-            ui.label("the winch needs the elastic tether");
-            if self.file.winch.is_some() {
-                // A rigid chain on a speed-mode winch runs from its file
-                // (SPEC §8, physics::reel); the controls here are the
-                // elastic tether's.
-                ui.label(
-                    egui::RichText::new(
-                        "(this file's speed-mode winch pays the rigid chain out as scheduled; the buttons here act on the elastic tether)",
-                    )
-                    .small(),
-                );
-            }
-            return;
+            // The rigid chain of varying length (SPEC §8, physics::reel).
+            ui.label(
+                egui::RichText::new(
+                    "rigid links: the winch reels them at a speed, in still air over a fixed station (the tension mode needs the elastic tether)",
+                )
+                .small(),
+            );
         }
+        let modes: &[&str] = if elastic { &MODES } else { &MODES[..2] };
         let current = self
             .file
             .winch
@@ -146,12 +151,13 @@ impl Panel {
         let combo = egui::ComboBox::from_label("winch")
             .selected_text(mode)
             .show_ui(ui, |ui| {
-                for m in MODES {
+                for &m in modes {
                     ui.selectable_value(&mut mode, m, m);
                 }
             });
         tipped(combo.response, "winch");
         if mode != current {
+            let previous = self.file.winch.clone();
             self.file.winch = match mode {
                 "speed" => Some(WinchSection {
                     mode: "speed".into(),
@@ -165,11 +171,12 @@ impl Panel {
                 }),
                 _ => None,
             };
-            self.apply_winch(out);
+            self.apply_winch(previous, out);
         }
         let Some(w) = self.file.winch.as_mut() else {
             return;
         };
+        let previous = Some(w.clone());
         let max = w
             .max_speed
             .unwrap_or(crate::physics::scenario::DEFAULT_MAX_SPEED);
@@ -211,7 +218,7 @@ impl Panel {
             }
         }
         if changed {
-            self.apply_winch(out);
+            self.apply_winch(previous, out);
         }
         if let Some(s) = snap {
             let smp = &s.sample;

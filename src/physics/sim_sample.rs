@@ -31,7 +31,7 @@ pub struct Sample {
     pub thrust_power: f64,
     /// Power of the ground station on link 1, `−G_0·ṗ0` (SPEC §6), W.
     pub anchor_power: f64,
-    /// The tether's length `L = Σ l_i`, m (SPEC §8; fixed: no winch yet).
+    /// The tether's length `L = Σ l_i`, m (SPEC §8: the drum's, paid out).
     pub length: f64,
     /// Power of the ground's contact forces on the tether and the vehicle
     /// (SPEC §8), W.
