@@ -86,8 +86,22 @@ pub const SENSOR_COLUMNS: [&str; 2] = ["meas_err_x", "meas_err_R"];
 pub struct Optional {
     /// `[sensors]`: [`SENSOR_COLUMNS`].
     pub sensors: bool,
-    /// `[quadrotor.rotors]`: this many `rotor{k}_speed` columns, last.
+    /// `[quadrotor.rotors]`: this many `rotor{k}_speed` columns.
     pub rotors: usize,
+    /// `[controller.landing]`: `disarmed` (0/1), after the rotors.
+    pub landing: bool,
+    /// `[controller.flexible] integral > 0`: [`INTEGRAL_COLUMNS`], last.
+    pub integral: bool,
+}
+
+/// Beyond the paper, with `[controller.flexible] integral > 0` only: the
+/// integral action's state `∫e_x dt` (m s), so that a file says it ran a
+/// law the paper does not have.
+pub const INTEGRAL_COLUMNS: [&str; 3] = ["integral_x", "integral_y", "integral_z"];
+
+/// Whether the flexible law of `mode` has integral action.
+fn integral_in(mode: &crate::physics::controller::Mode) -> bool {
+    matches!(mode, crate::physics::controller::Mode::Flexible(g) if g.integral > 0.0)
 }
 
 impl Optional {
@@ -96,6 +110,8 @@ impl Optional {
         Self {
             sensors: s.sensors.is_some(),
             rotors: s.rotors.map_or(0, |_| crate::physics::rotors::COUNT),
+            landing: s.landing.is_some(),
+            integral: integral_in(&s.controller.mode),
         }
     }
 
@@ -104,6 +120,8 @@ impl Optional {
         Self {
             sensors: s.sensors().is_some(),
             rotors: s.rotors().map_or(0, |_| crate::physics::rotors::COUNT),
+            landing: s.controller.landing().is_some(),
+            integral: integral_in(&s.controller.config().mode),
         }
     }
 }
@@ -140,6 +158,15 @@ pub fn header_with(n: usize, optional: Optional) -> String {
     for k in 1..=optional.rotors {
         h.push(',');
         h.push_str(&rotor_column(k));
+    }
+    if optional.landing {
+        h.push_str(",disarmed");
+    }
+    if optional.integral {
+        for c in INTEGRAL_COLUMNS {
+            h.push(',');
+            h.push_str(c);
+        }
     }
     h.push('\n');
     h
@@ -200,6 +227,12 @@ pub fn values(s: &Sample, out: &mut Vec<f64>) {
         out.extend(e);
     }
     out.extend_from_slice(&s.rotor_speed);
+    if s.landing {
+        out.push(f64::from(u8::from(s.control.disarmed)));
+    }
+    if let Some(i) = s.integral {
+        out.extend_from_slice(i.as_slice());
+    }
 }
 
 /// The index in [`values`] of the flag column `saturated`, written as an
@@ -214,11 +247,15 @@ pub fn row(s: &Sample, out: &mut String) {
     VALUES.with_borrow_mut(|vals| {
         values(s, vals);
         let flag = saturated_index(s.link_ends.len());
+        // `disarmed`, an integer like `saturated`.
+        let disarmed = s
+            .landing
+            .then(|| vals.len() - 1 - if s.integral.is_some() { 3 } else { 0 });
         for (k, v) in vals.iter().enumerate() {
             if k > 0 {
                 out.push(',');
             }
-            if k == flag {
+            if k == flag || Some(k) == disarmed {
                 let _ = write!(out, "{}", *v as u8);
             } else {
                 let _ = write!(out, "{v:?}");

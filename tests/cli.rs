@@ -789,17 +789,26 @@ fn the_readme_lists_every_csv_column() {
             .map(|c| c.to_string()),
     );
     header.push("ROTORS".into());
+    // Beyond the paper: the landing rule's flag, the integral action's state.
+    header.push("disarmed".into());
+    header.extend(
+        tetherquad::csv::INTEGRAL_COLUMNS
+            .iter()
+            .map(|c| c.to_string()),
+    );
     assert_eq!(listed, header);
     let all = tetherquad::csv::header_with(
         2,
         tetherquad::csv::Optional {
             sensors: true,
             rotors: 4,
+            landing: true,
+            integral: true,
         },
     );
     assert!(
         all.trim_end().ends_with(
-            "stretch2,meas_err_x,meas_err_R,rotor1_speed,rotor2_speed,rotor3_speed,rotor4_speed"
+            "stretch2,meas_err_x,meas_err_R,rotor1_speed,rotor2_speed,rotor3_speed,rotor4_speed,disarmed,integral_x,integral_y,integral_z"
         ),
         "{all}"
     );

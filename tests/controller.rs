@@ -617,3 +617,46 @@ fn the_feedforward_carries_the_integral() {
     eprintln!("Ω̇_c with integral action: {worst:.1e} relative");
     assert!(scale > 0.1 && worst < 1e-4, "{worst:e}");
 }
+
+/// Beyond the paper, labelled in the CSV: with integral action the file
+/// carries `integral_x..z`, the very `∫e_x dt` the run integrates, row by
+/// row; with `integral = 0` (the paper's law) the columns are not there.
+#[test]
+fn the_csv_carries_the_integral_state_only_with_integral_action() {
+    use tetherquad::csv;
+    let s = with_integral("wind-flexible-n5.toml", "0.5", &[("duration", "4.0")]);
+    let mut text = csv::header_with(s.model.n(), csv::Optional::of(&s));
+    tetherquad::physics::run::run::<anyhow::Error>(&s, 50, |x| {
+        csv::row(x, &mut text);
+        Ok(())
+    })
+    .unwrap();
+    let t = csv::Table::parse(&text).unwrap();
+    let cols: Vec<usize> = csv::INTEGRAL_COLUMNS
+        .iter()
+        .map(|c| t.column(c).unwrap())
+        .collect();
+    assert_eq!(*cols.last().unwrap(), t.columns.len() - 1, "last");
+    // The same run stepped here, its state read at the recorded steps.
+    let mut sim = simulation(&s);
+    let mut rows = t.rows.iter();
+    let steps = (s.duration / s.dt).round() as u64;
+    for k in 0..=steps {
+        if k % 50 == 0 || k == steps {
+            let r = rows.next().unwrap();
+            let i = sim.state.integral;
+            assert_eq!(
+                [r[cols[0]], r[cols[1]], r[cols[2]]],
+                [i.x, i.y, i.z],
+                "step {k}"
+            );
+        }
+        if k < steps {
+            sim.step().unwrap();
+        }
+    }
+    assert!(sim.state.integral.norm() > 0.1, "{:?}", sim.state.integral);
+    let paper = with_integral("wind-flexible-n5.toml", "0.0", &[]);
+    let header = csv::header_with(paper.model.n(), csv::Optional::of(&paper));
+    assert!(!header.contains("integral"), "{header}");
+}

@@ -30,6 +30,7 @@ impl PyController {
         let mut controller = Controller::new(s.inner.controller, &s.inner.model, &s.inner.initial)
             .map_err(value_error)?;
         controller.set_reference(s.inner.reference.clone());
+        controller.set_landing(s.inner.landing);
         Ok(Self {
             controller,
             model: s.inner.model.clone(),

@@ -146,6 +146,13 @@ impl Panel {
         if c.saturated {
             ui.colored_label(egui::Color32::YELLOW, "actuator limit active");
         }
+        if c.disarmed {
+            // Beyond the paper: [controller.landing].
+            ui.colored_label(
+                egui::Color32::LIGHT_BLUE,
+                "landed: rotors stopped ([controller.landing])",
+            );
+        }
         if let Some(e) = &s.error {
             ui.colored_label(
                 egui::Color32::from_rgb(255, 110, 90),

@@ -446,12 +446,18 @@ impl Cable {
         }
         // The ground, at every node.
         let mut ground_power = 0.0;
+        let mut ground_moment = None;
         if let (Some(ground), Some(z)) = (env.ground, env.ground_z(t)) {
             for i in 0..n {
                 let share = if i + 1 < n { l0 } else { 1.0 };
                 let f = ground.contact(z, &nodes.x[i], &nodes.v[i], share);
                 force[i] += f;
                 ground_power += f.dot(&nodes.v[i]);
+                if i + 1 == n && f.z < 0.0 {
+                    let m = ground.moment(-f.z, &nodes.big_omega);
+                    ground_power += m.dot(&nodes.big_omega);
+                    ground_moment = Some(m);
+                }
             }
         }
         // The window's pull, split between a segment's two nodes.
@@ -489,7 +495,10 @@ impl Cable {
         match cx.controller.config().model {
             ModelKind::Full => {
                 k.r = nodes.r * hat(&nodes.big_omega);
-                k.big_omega = body_rate_dot(cx.model, &nodes.big_omega, &c.moment);
+                k.big_omega = match ground_moment {
+                    Some(m) => body_rate_dot(cx.model, &nodes.big_omega, &(c.moment + m)),
+                    None => body_rate_dot(cx.model, &nodes.big_omega, &c.moment),
+                };
             }
             ModelKind::Simplified => {
                 k.r = M3::zeros();

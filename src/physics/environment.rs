@@ -374,6 +374,26 @@ impl Ground {
             * (-self.friction * normal / (slip.norm_squared() + Self::SLIP * Self::SLIP).sqrt());
         friction - E3 * normal
     }
+
+    /// The radius of the vehicle's footprint on the ground, m (its legs or
+    /// arms: where friction acts against its turning).
+    pub const FOOTPRINT: f64 = 0.15;
+
+    /// The friction moment on a vehicle pressed onto the ground with
+    /// `normal` N (the normal part of [`Ground::contact`]) while it turns at
+    /// `Ω` (body): regularized Coulomb friction at its footprint,
+    /// `−μ N r Ω / √(|Ω|² + (SLIP/r)²)`, so that a vehicle down with its
+    /// rotors off stops turning instead of spinning on forever (the contact
+    /// is at its centre, so the contact force alone has no moment). Its
+    /// power `M·Ω ≤ 0` is part of `ground_power`.
+    pub fn moment(&self, normal: f64, big_omega: &V3) -> V3 {
+        if normal <= 0.0 {
+            return V3::zeros();
+        }
+        let r = Self::FOOTPRINT;
+        let slip = Self::SLIP / r;
+        big_omega * (-self.friction * normal * r / (big_omega.norm_squared() + slip * slip).sqrt())
+    }
 }
 
 /// Everything of SPEC §6, and the ground of §8. The default is the paper's
@@ -401,8 +421,11 @@ pub struct EnvironmentSample {
     /// Power of all drag forces, W.
     pub drag_power: f64,
     /// Power of the ground's contact forces, W (≤ 0 but for the spring's
-    /// return of what it stored).
+    /// return of what it stored), its moment on the vehicle included.
     pub ground_power: f64,
+    /// The ground's friction moment on the vehicle (body), N m
+    /// ([`Ground::moment`]; zero off the ground).
+    pub ground_moment: V3,
 }
 
 /// The drag on one link: its resultant, the moment vector `P` of
@@ -521,6 +544,7 @@ impl Environment {
         let mut power = 0.0;
         let (ground, z_ground) = (self.ground, self.ground_z(t).unwrap_or(0.0));
         let mut ground_power = 0.0;
+        let mut ground_moment = V3::zeros();
         let n = s.n();
         // Inertial position and velocity of the lower joint of link i.
         let (mut x, mut v) = (anchor.p, anchor.v);
@@ -546,6 +570,10 @@ impl Environment {
                     let f = g.contact(z_ground, &x, &v, 1.0);
                     loads.vehicle += f;
                     ground_power += f.dot(&v);
+                    if f.z < 0.0 {
+                        ground_moment = g.moment(-f.z, &s.big_omega);
+                        ground_power += ground_moment.dot(&s.big_omega);
+                    }
                 }
             }
         }
@@ -561,6 +589,7 @@ impl Environment {
             wind_at_vehicle,
             drag_power: power,
             ground_power,
+            ground_moment,
         }
     }
 }

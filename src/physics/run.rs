@@ -16,6 +16,7 @@ impl Simulation {
         let mut sim = Simulation::new(s.model.clone(), controller, s.initial.clone(), s.dt);
         sim.set_environment(s.environment.clone());
         sim.controller.set_reference(s.reference.clone());
+        sim.controller.set_landing(s.landing);
         sim.set_reel(s.reel.clone());
         sim.set_sensors(s.sensors);
         sim.set_rotors(s.rotors);

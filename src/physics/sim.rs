@@ -477,7 +477,15 @@ impl Simulation {
         match self.controller.config().model {
             ModelKind::Full => {
                 k.r = s.r * hat(&s.big_omega);
-                k.big_omega = body_rate_dot(&self.model, &s.big_omega, &c.moment);
+                k.big_omega = if self.env_now.ground_moment != V3::zeros() {
+                    body_rate_dot(
+                        &self.model,
+                        &s.big_omega,
+                        &(c.moment + self.env_now.ground_moment),
+                    )
+                } else {
+                    body_rate_dot(&self.model, &s.big_omega, &c.moment)
+                };
             }
             ModelKind::Simplified => {
                 k.r = M3::zeros();

@@ -61,6 +61,12 @@ pub struct Sample {
     /// The link end points of the state the controller saw, inertial (empty
     /// without `[sensors]`): the window draws them beside the true ones.
     pub measured_ends: Vec<V3>,
+    /// Whether the run has `[controller.landing]` (beyond the paper): the
+    /// CSV's `disarmed` column, from `control.disarmed`.
+    pub landing: bool,
+    /// The flexible law's `∫e_x dt`, m s, with integral action (beyond the
+    /// paper: the CSV's `integral_x..z`; `None` without it).
+    pub integral: Option<V3>,
 }
 
 impl Simulation {
@@ -96,6 +102,8 @@ impl Simulation {
             rotor_speed: Vec::new(),
             measurement_error: None,
             measured_ends: Vec::new(),
+            landing: false,
+            integral: None,
         };
         self.sample_into(&mut out);
         out
@@ -109,6 +117,13 @@ impl Simulation {
     /// [`Simulation::sample_into`] with the input changed by `hook`, as
     /// [`Simulation::step_with`] changes it.
     pub fn sample_into_with(&mut self, out: &mut Sample, hook: &mut impl InputHook) {
+        out.landing = self.controller.landing().is_some();
+        out.integral = match self.controller.config().mode {
+            crate::physics::controller::Mode::Flexible(g) if g.integral > 0.0 => {
+                Some(self.state.integral)
+            }
+            _ => None,
+        };
         if self.cable.is_some() {
             return self.sample_cable(out, hook);
         }

@@ -173,6 +173,8 @@ pub struct ControlOutput {
     /// `d/dt ∫e_x`: the rate of [`State::integral`] the integrator applies
     /// (the flexible law's integral action; zero without it).
     pub integral_rate: V3,
+    /// Beyond the paper: the rotors are stopped ([`Landing`]).
+    pub disarmed: bool,
 }
 
 /// Why a controller cannot be built.
@@ -229,6 +231,31 @@ impl Frame {
     }
 }
 
+/// Beyond the paper: the rotors stop at touchdown (`[controller.landing]`).
+/// A vehicle the controller sees within `height` of the ground (or below
+/// it) at the start of a step at or after `after` is disarmed for that
+/// step: `f = 0`, `M = 0`, whatever the law asks (its `u_cmd` is still
+/// reported). The rule has no memory, so the timeline and a restored state
+/// need nothing more than the state; once down with its rotors off the
+/// vehicle stays down (its weight holds it, and the ground's friction its
+/// attitude: [`crate::physics::environment::Ground::moment`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Landing {
+    /// s: touchdowns before this (the take-off from the ground) do not count.
+    pub after: f64,
+    /// m above the ground.
+    pub height: f64,
+    /// The ground's `z` relative to the anchor, m (e3 down: `−[ground] height`).
+    pub ground_z: f64,
+}
+
+impl Landing {
+    /// Whether the vehicle at `x` (relative to the anchor) at `t` is down.
+    pub fn down(&self, t: f64, x: &V3) -> bool {
+        t >= self.after && self.ground_z - x.z <= self.height
+    }
+}
+
 /// A controller with its scratch space. Gains can be changed between
 /// evaluations ([`Controller::set_config`]) without a reset.
 #[derive(Clone, Debug)]
@@ -246,6 +273,11 @@ pub struct Controller {
     integral_error: (V3, V3),
     /// SPEC §9's own reference (`None`: the mode's built-in one).
     reference: Option<Arc<Reference>>,
+    /// Beyond the paper: the rotors stop at touchdown.
+    landing: Option<Landing>,
+    /// [`Landing`]'s verdict for the current step: `None` until the step's
+    /// first evaluation decides it from the state it is given.
+    disarmed: Option<bool>,
 }
 
 impl Controller {
@@ -264,6 +296,8 @@ impl Controller {
             frame: None,
             integral_error: (V3::zeros(), V3::zeros()),
             reference: None,
+            landing: None,
+            disarmed: None,
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -315,11 +349,25 @@ impl Controller {
     /// flexible mode's law ((eqn uFT) or (eqn uLC)). Every stage of the step and
     /// every feedforward prediction uses it, so that a switch makes `R_c`
     /// jump once, at a step boundary, where `e_R` absorbs it.
+    /// (And [`Landing`]'s verdict, which the step's first evaluation takes
+    /// from the state at the step's start.)
     pub fn begin_step(&mut self, t: f64) {
         self.stabilizing = self
             .flexible
             .as_ref()
             .is_some_and(|law| law.stabilizing_at(t));
+        self.disarmed = None;
+    }
+
+    /// Stops the rotors at touchdown from now on (`None`: never).
+    pub fn set_landing(&mut self, landing: Option<Landing>) {
+        self.landing = landing;
+        self.disarmed = None;
+    }
+
+    /// The landing rule set by [`Controller::set_landing`].
+    pub fn landing(&self) -> Option<&Landing> {
+        self.landing.as_ref()
     }
 
     /// Follows `reference` from now on instead of the mode's built-in one
@@ -367,6 +415,20 @@ impl Controller {
     /// model's thrust without a disturbance): the integrator reuses it.
     pub fn omega_dot_for(&self, force: &V3) -> Option<&[V3]> {
         self.feedforward.omega_dot_for(force)
+    }
+
+    /// A disarmed vehicle's output: no thrust, no moment; the law's
+    /// `u_cmd` and errors as it would have asked (the plots keep them).
+    fn disarmed_output(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {
+        let mut out = self.outer(model, t, s).unwrap_or_else(ControlOutput::zero);
+        out.u = V3::zeros();
+        out.f = 0.0;
+        out.moment = V3::zeros();
+        out.saturated = false;
+        // No integral wind-up on the ground.
+        out.integral_rate = V3::zeros();
+        out.disarmed = true;
+        out
     }
 
     /// The outer loop at `(t, s)`: its output, or None without one.
@@ -451,6 +513,8 @@ impl Controller {
             frame,
             integral_error,
             reference: _,
+            landing: _,
+            disarmed: _,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
@@ -505,6 +569,14 @@ impl Controller {
     /// Evaluates the controller at `(t, s)`.
     pub fn evaluate(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {
         self.feedforward.invalidate();
+        if let Some(landing) = self.landing {
+            let down = *self
+                .disarmed
+                .get_or_insert_with(|| landing.down(t, &s.position(&model.link_len)));
+            if down {
+                return self.disarmed_output(model, t, s);
+            }
+        }
         let limits = self.config.limits;
         let full = self.config.model == ModelKind::Full;
         let mut out = match self.outer(model, t, s) {
@@ -589,6 +661,7 @@ impl ControlOutput {
             stabilizing: false,
             saturated: false,
             integral_rate: V3::zeros(),
+            disarmed: false,
         }
     }
 }

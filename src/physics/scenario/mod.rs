@@ -160,7 +160,27 @@ pub struct ControllerSection {
     pub open_loop: Option<OpenLoopSection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attitude: Option<AttitudeSection>,
+    /// Beyond the paper: the rotors stop at touchdown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub landing: Option<LandingSection>,
 }
+
+/// `[controller.landing]` (beyond the paper; [`crate::physics::controller::Landing`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandingSection {
+    /// s: from this time on a touchdown stops the rotors.
+    pub after: f64,
+    /// m above `[ground]`: touchdown (default [`DEFAULT_TOUCHDOWN_HEIGHT`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<f64>,
+}
+
+/// `[controller.landing] height`'s default, m: a few times the static
+/// penetration of a vehicle resting on the default ground (0.755 kg on
+/// 2e3 N/m: 3.7 mm), so that the last centimetres are a drop with the
+/// rotors off, as a real landing's are.
+pub const DEFAULT_TOUCHDOWN_HEIGHT: f64 = 0.02;
 
 fn default_model() -> String {
     "full".into()
@@ -324,6 +344,8 @@ pub struct Scenario {
     /// SPEC §8's winch on the paper's rigid chain (`None`: fixed length, or
     /// the winch is the elastic tether's, in `cable`).
     pub reel: Option<crate::physics::winch::Winch>,
+    /// Beyond the paper: the rotors stop at touchdown (`None`: never).
+    pub landing: Option<crate::physics::controller::Landing>,
 }
 
 /// Loading a scenario file failed.
@@ -397,6 +419,7 @@ impl Scenario {
         let environment = environment(&file, model.tether_length())?;
         let cable = cable::cable(&file, &model, dt, duration)?;
         let reel = cable::reel(&file, &model)?;
+        let landing = landing(&file)?;
         let view = view::view(file.view.as_ref())?;
         Ok(Self {
             name: file.name.clone(),
@@ -415,6 +438,7 @@ impl Scenario {
             sensors,
             reference,
             reel,
+            landing,
         })
     }
 
@@ -662,4 +686,43 @@ fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
         (Some(t), _, _) => format!("line {line_no}: {t}: {msg}"),
         _ => format!("line {line_no}: {msg}"),
     }
+}
+
+/// `[controller.landing]`: needs `[ground]` over a fixed ground station.
+fn landing(
+    file: &ScenarioFile,
+) -> Result<Option<crate::physics::controller::Landing>, ScenarioError> {
+    let Some(l) = &file.controller.landing else {
+        return Ok(None);
+    };
+    let Some(ground) = &file.ground else {
+        return err(
+            "[controller.landing]",
+            "needs [ground] (a touchdown is on the ground)",
+        );
+    };
+    if file.anchor.is_some() {
+        return err(
+            "[controller.landing]",
+            "with a moving ground station ([anchor]) is not built yet",
+        );
+    }
+    if !l.after.is_finite() || l.after < 0.0 {
+        return err(
+            "[controller.landing] after",
+            format!("must be a time ≥ 0 s, got {}", l.after),
+        );
+    }
+    let height = l.height.unwrap_or(DEFAULT_TOUCHDOWN_HEIGHT);
+    if !height.is_finite() || height < 0.0 {
+        return err(
+            "[controller.landing] height",
+            format!("must be a finite height ≥ 0 m, got {height}"),
+        );
+    }
+    Ok(Some(crate::physics::controller::Landing {
+        after: l.after,
+        height,
+        ground_z: -ground.height.unwrap_or(0.0),
+    }))
 }
