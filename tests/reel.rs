@@ -172,23 +172,202 @@ fn the_rigid_winch_refuses_what_is_not_built() {
         env!("CARGO_MANIFEST_DIR")
     ))
     .unwrap();
-    for (extra, want) in [
-        (
-            "[winch]\nmode = \"tension\"\ntension = 5.0",
-            "mode = \"tension\"",
-        ),
-        (
-            "[winch]\nmode = \"speed\"\nspeed = 0.2\n\n[environment.wind]\nspeed = 3.0",
-            "[environment]",
-        ),
-    ] {
-        let e = Scenario::from_toml(&format!("{base}\n{extra}\n"))
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
-        assert!(
-            e.contains("not built yet") && e.contains(want),
-            "{extra}: {e}"
-        );
+    let extra = "[winch]\nmode = \"speed\"\nspeed = 0.2\n\n[anchor]\nvelocity = [1.0, 0.0, 0.0]";
+    let e = Scenario::from_toml(&format!("{base}\n{extra}\n"))
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(e.contains("not built yet") && e.contains("[anchor]"), "{e}");
+}
+
+#[test]
+fn the_energy_balance_closes_through_the_rigid_winch_in_wind_over_the_ground() {
+    // Fig. 3 from its start (the chain lying on the ground, z = 0), the
+    // winch paying out at up to 0.5 m/s in an 8 m/s gusty crosswind with
+    // tether and vehicle drag: the joints' velocities carry l̇ q, which the
+    // drag's and the ground's powers must see for the balance to close.
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 6.0")
+    .replace("dt = 0.001", "dt = 0.00025")
+    .replace("[quadrotor]\n", "[quadrotor]\ndrag_area = 0.05\n")
+    .replace(
+        "[tether]\n",
+        "[tether]\ndiameter = 0.004\ndrag_coefficient = 1.2\n",
+    ) + r#"
+[winch]
+mode = "speed"
+speed = [[0.0, 0.0], [1.0, 0.5], [4.0, 0.5], [5.0, -0.3]]
+max_speed = 1.0
+max_acceleration = 2.0
+max_length = 20.0
+
+[ground]
+height = 0.0
+
+[environment]
+air_density = 1.225
+
+[environment.wind]
+speed = 8.0
+direction = [0.0, 1.0, 0.0]
+turbulence = "dryden"
+intensity = 1.0
+length_scale = 20.0
+seed = 3
+"#;
+    let s = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.reel.is_some());
+    let t = common::csv_of(&s, 1);
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, e) = (col("t"), col("energy"));
+    let names = ["thrust_power", "drag_power", "winch_power", "ground_power"];
+    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
+    let (mut work, mut worst) = (0.0, 0.0f64);
+    let mut each = [0.0f64; 4];
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        for (k, &c) in powers.iter().enumerate() {
+            work += 0.5 * (r[0][c] + r[1][c]) * h;
+            each[k] += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
+        }
+        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
     }
+    let moved: f64 = each.iter().sum();
+    eprintln!(
+        "rigid winch in wind over the ground: gap {worst:.2e} J of {moved:.2} J moved; each {each:?}"
+    );
+    for (name, w) in names.iter().zip(each) {
+        assert!(w > 5e-3, "{name} does no work here ({w} J)");
+    }
+    // Measured: 1.4e-4 J (1.0e-6 of the work moved; the same at dt = 0.5
+    // and 0.125 ms to 10 %). Without the ground's contact in the winch's
+    // axial work, 3.0e-3 J; without l̇ q in the joints' velocities, 2.5 J.
+    assert!(worst < 3e-6 * moved, "{worst} of {moved}");
+}
+
+/// Fig. 3's vehicle (the taut law holding 10 N at the vehicle) on 5 rigid
+/// links, its drum holding `set` N where the tether leaves it; with
+/// `hover`, q_d fixed at 60° elevation instead of the figure-eight.
+fn fig3_on_a_tension_drum(set: f64, gains: &str, duration: f64, dt: &str) -> Scenario {
+    on_a_tension_drum(set, gains, duration, dt, false)
+}
+
+fn on_a_tension_drum(set: f64, gains: &str, duration: f64, dt: &str, hover: bool) -> Scenario {
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        "trajectory = \"figure-eight\"",
+        if hover {
+            "direction = [0.5, 0.0, -0.8660254037844386]"
+        } else {
+            "trajectory = \"figure-eight\""
+        },
+    )
+    .replace("duration = 10.0", &format!("duration = {duration}"))
+    .replace("dt = 0.001", &format!("dt = {dt}"))
+        + &format!(
+            "\n[winch]\nmode = \"tension\"\ntension = {set}\ngains = {gains}\nmax_speed = 1.0\nmax_acceleration = 2.0\nmin_length = 1.0\nmax_length = 20.0\n"
+        );
+    Scenario::from_toml(&text).unwrap()
+}
+
+#[test]
+fn the_rigid_drum_in_tension_mode_settles_on_its_set_point() {
+    // Hovering on q_d at 60°: the tether's weight (0.06 kg/m) makes the
+    // drum's tension less than the vehicle's 10 N, by about μ g L sin 60°
+    // (0.51 N/m): the drum reels in or pays out until it holds 8 N.
+    let s = on_a_tension_drum(8.0, "[0.5, 0.2]", 60.0, "0.001", true);
+    let t = common::csv_of(&s, 10);
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, tw, v, l) = (
+        col("t"),
+        col("winch_tension"),
+        col("reel_speed"),
+        col("length"),
+    );
+    let last = t.rows.last().unwrap();
+    eprintln!(
+        "drum {:.4} N (set 8), reel {:.2e} m/s, L = {:.3} m",
+        last[tw], last[v], last[l]
+    );
+    assert!((last[tw] - 8.0).abs() < 0.02 * 8.0, "{}", last[tw]);
+    assert!(last[v].abs() < 1e-3, "{}", last[v]);
+    assert!(
+        last[l] > 1.5 && last[l] < 19.0,
+        "not at a limit: {}",
+        last[l]
+    );
+    // By hand, the straight line's balance: 10 − μ g L sin 60° = 8 at
+    // L = 3.93 m (the chain sags a little off the line).
+    let hand = 2.0 / (0.06 * 9.81 * 60f64.to_radians().sin());
+    assert!(
+        (last[l] - hand).abs() < 0.05 * hand,
+        "L {} by hand {hand}",
+        last[l]
+    );
+    for r in &t.rows {
+        assert!(r[v].abs() <= 1.0 + 1e-9, "{} at {}", r[v], r[time]);
+    }
+}
+
+#[test]
+fn the_rigid_drums_acceleration_is_its_loop_of_the_tension_it_makes() {
+    // k_i = 0: the command is k_p (T − T_set) and the drum's
+    // L̈ = (command − L̇)/τ (τ = 50 ms) wherever no limit holds. The
+    // reported tension comes from the same sweep as the drum's L̈, so the
+    // loop closes on the rows: the central difference of reel_speed (the
+    // test's own) against the law applied to winch_tension. Solving with the
+    // tension at L̈ = 0 instead (no algebraic loop) misses by about
+    // k_p T₁ / τ ≈ 8 of L̈.
+    let (set, kp) = (9.0, 0.5);
+    let s = fig3_on_a_tension_drum(set, "[0.5, 0.0]", 4.0, "0.0005");
+    let t = common::csv_of(&s, 1);
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, tw, v) = (col("t"), col("winch_tension"), col("reel_speed"));
+    let tau = tetherquad::physics::winch::DRUM_TIME_CONSTANT;
+    let (mut worst, mut scale, mut checked) = (0.0f64, 0.0f64, 0);
+    for w in t.rows.windows(3) {
+        let h = w[2][time] - w[1][time];
+        let measured = (w[2][v] - w[0][v]) / (2.0 * h);
+        let law = (kp * (w[1][tw] - set) - w[1][v]) / tau;
+        if law.abs() < 1.9 && (kp * (w[1][tw] - set)).abs() < 0.9 {
+            worst = worst.max((measured - law).abs());
+            scale = scale.max(law.abs());
+            checked += 1;
+        }
+    }
+    eprintln!("L̈: the loop on the rows within {worst:.2e} m/s² of {scale:.2} ({checked} rows)");
+    assert!(checked > 1000 && scale > 0.5, "{checked} {scale}");
+    assert!(worst < 1e-3 * scale, "{worst} of {scale}");
+}
+
+#[test]
+fn the_energy_balance_closes_through_the_rigid_drum_in_tension_mode() {
+    let s = fig3_on_a_tension_drum(8.0, "[0.5, 0.2]", 8.0, "0.00025");
+    let t = common::csv_of(&s, 1);
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, e, pt, pw) = (
+        col("t"),
+        col("energy"),
+        col("thrust_power"),
+        col("winch_power"),
+    );
+    let (mut work, mut winch, mut worst, mut scale) = (0.0, 0.0, 0.0f64, 0.0f64);
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        work += 0.5 * (r[0][pt] + r[1][pt] + r[0][pw] + r[1][pw]) * h;
+        winch += 0.5 * (r[0][pw].abs() + r[1][pw].abs()) * h;
+        scale = scale.max(work.abs());
+        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
+    }
+    eprintln!("tension mode: gap {worst:.2e} J, |winch work| {winch:.3} J, scale {scale:.2} J");
+    assert!(winch > 0.5, "the drum works: {winch}");
+    assert!(worst < 1e-5 * scale, "{worst} of {scale}");
 }

@@ -31,11 +31,10 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
     h.run();
     h.get_by_label("Winch").click();
     h.run();
-    assert!(h
-        .query_by_label(
-            "rigid links: the winch reels them at a speed, in still air over a fixed station (the tension mode needs the elastic tether)"
-        )
-        .is_some());
+    assert!(
+        h.query_by_label("rigid links: the winch reels them from a fixed station")
+            .is_some()
+    );
     h.get_by_label("elastic tether (stretch and slack)").click();
     h.run();
     let resets: Vec<Scenario> = take_actions(&mut h)
@@ -120,9 +119,10 @@ fn the_reel_buttons_reach_the_rigid_chains_drum() {
 
 #[test]
 fn a_winch_the_rigid_chain_refuses_is_not_applied_and_not_shown() {
-    // Wind: the rigid chain's winch is refused there (not built).
-    let sc = shipped(4); // wind-taut-n5
-    assert!(sc.name.contains("wind") || sc.file.environment.is_some());
+    // A moving ground station: the rigid chain's winch is refused there
+    // (not built).
+    let sc = shipped(9); // truck-taut-n10
+    assert!(sc.file.anchor.is_some());
     assert!(sc.cable.is_none() && sc.file.winch.is_none());
     let mut h = harness(&sc);
     h.run();
@@ -148,7 +148,7 @@ fn a_winch_the_rigid_chain_refuses_is_not_applied_and_not_shown() {
         .map(|m| m.0.clone())
         .unwrap_or_default();
     assert!(
-        m.starts_with("winch not applied: ") && m.contains("[environment]"),
+        m.starts_with("winch not applied: ") && m.contains("[anchor]"),
         "{m}"
     );
 }

@@ -132,13 +132,10 @@ impl Panel {
         if !elastic {
             // The rigid chain of varying length (SPEC §8, physics::reel).
             ui.label(
-                egui::RichText::new(
-                    "rigid links: the winch reels them at a speed, in still air over a fixed station (the tension mode needs the elastic tether)",
-                )
-                .small(),
+                egui::RichText::new("rigid links: the winch reels them from a fixed station")
+                    .small(),
             );
         }
-        let modes: &[&str] = if elastic { &MODES } else { &MODES[..2] };
         let current = self
             .file
             .winch
@@ -151,7 +148,7 @@ impl Panel {
         let combo = egui::ComboBox::from_label("winch")
             .selected_text(mode)
             .show_ui(ui, |ui| {
-                for &m in modes {
+                for m in MODES {
                     ui.selectable_value(&mut mode, m, m);
                 }
             });

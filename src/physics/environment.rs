@@ -428,6 +428,17 @@ pub struct EnvironmentSample {
     pub ground_moment: V3,
 }
 
+/// `d/dt` of a link's span per unit length: `q̇`, plus `(l̇/l) q` on a
+/// winch ([`crate::physics::reel`]). The cross-flow drag along the link
+/// does not see the `l̇ q` part (it is along `q`), its far joint does.
+fn joint_rate(model: &Model, q: &V3, qdot: &V3) -> V3 {
+    if model.stretch_rate == 0.0 {
+        *qdot
+    } else {
+        qdot + q * model.stretch_rate
+    }
+}
+
 /// The drag on one link: its resultant, the moment vector `P` of
 /// [`LinkLoads`] (moment about the lower joint `l q × P`) and its power.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -483,7 +494,7 @@ impl Environment {
                 V3::zeros()
             });
             x += q * l;
-            v += qdot * l;
+            v += joint_rate(model, &q, &qdot) * l;
         }
     }
 
@@ -558,7 +569,7 @@ impl Environment {
                 power += d.power;
             }
             x += q * l;
-            v += qdot * l;
+            v += joint_rate(model, &q, &qdot) * l;
             if let Some(g) = &ground {
                 // At link i's far end (s = 1 in its moment), or on the vehicle.
                 if i + 1 < n {

@@ -30,6 +30,9 @@ pub struct Model {
     /// evaluation. The O(n) sweep reads `‖ω_i‖² − l̈_i/l_i` where the fixed
     /// chain has `‖ω_i‖²` (see [`crate::physics::dynamics`]).
     pub stretch_accel: f64,
+    /// `l̇_i / l_i`, likewise (0 for links of fixed length): the joints'
+    /// velocities carry `l̇ q` (the drag's and the ground's points).
+    pub stretch_rate: f64,
 }
 
 /// Why a set of parameters cannot describe a tethered quadrotor.
@@ -104,6 +107,7 @@ impl Model {
             g: GRAVITY,
             m_g,
             stretch_accel: 0.0,
+            stretch_rate: 0.0,
         })
     }
 

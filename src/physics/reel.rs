@@ -21,8 +21,15 @@
 //! The attitude feedforward sweeps the same model (the stretch included),
 //! so the integrator reuses its `ω̇'` as for the fixed chain.
 //!
-//! Only the speed mode is built: in tension mode the tension at the drum
-//! depends on `L̈`, which the loop sets from that tension (an algebraic loop).
+//! **Tension mode.** The tension at the drum `T = G_0·q_1` depends on `L̈`,
+//! which the loop sets from that tension: an algebraic loop, solved
+//! exactly at every evaluation. For a given thrust `T` is affine in `L̈`
+//! (the sweep is linear in its accelerations), so two sweeps give
+//! `T(L̈) = T₀ + T₁ L̈`, and the drum's `L̈ = A(T(L̈))` (its PI command,
+//! speed limits, lag and acceleration limit, continuous in `T`) has a root
+//! in `[−a, a]`, found by bisection ([`Reel::solve_tension`]); a third
+//! sweep runs the chain with it. The controller, which does not know what
+//! the drum does in the instant, sees the links with `L̈ = 0`.
 
 use super::model::Model;
 use super::so3::{E3, V3};
@@ -59,14 +66,53 @@ impl Reel {
     }
 
     /// Sets `model`'s links for the drum state `d` at `t` and returns the
-    /// drum's rate and `l̇/l`.
+    /// drum's rate and `l̇/l`. In tension mode the rate waits for the
+    /// tension ([`Reel::solve_tension`]): the links get `L̈ = 0` for now.
     pub fn prepare(&self, t: f64, d: &WinchState, model: &mut Model) -> (WinchRate, f64) {
         let n = model.n() as f64;
         let l = d.length / n;
         model.set_links(std::iter::repeat_n(l, model.n()), self.mu * l);
-        let rate = self.winch.rate(t, d, 0.0);
+        let rate = if self.holds_tension() {
+            WinchRate {
+                length: d.speed,
+                ..WinchRate::default()
+            }
+        } else {
+            self.winch.rate(t, d, 0.0)
+        };
         model.stretch_accel = rate.speed / d.length;
-        (rate, d.speed / d.length)
+        model.stretch_rate = d.speed / d.length;
+        (rate, model.stretch_rate)
+    }
+
+    /// Whether the drum holds a tension (its `L̈` depends on the chain's).
+    pub fn holds_tension(&self) -> bool {
+        matches!(self.winch.mode, super::winch::WinchMode::Tension { .. })
+    }
+
+    /// The drum's rate at `t` in state `d` when the tension at the drum is
+    /// `t0 + t1 L̈`: the root of `L̈ = A(t0 + t1 L̈)` in `[−a, a]` by
+    /// bisection (`A(T) + a ≥ 0` at `−a` and `A(T) − a ≤ 0` at `a`, and `A`
+    /// is continuous), and the tension it makes.
+    pub fn solve_tension(&self, t: f64, d: &WinchState, t0: f64, t1: f64) -> (WinchRate, f64) {
+        let a = self.winch.max_acceleration;
+        let residual = |x: f64| self.winch.rate(t, d, t0 + t1 * x).speed - x;
+        let (mut lo, mut hi) = (-a, a);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if residual(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let x = 0.5 * (lo + hi);
+        let tension = t0 + t1 * x;
+        let mut rate = self.winch.rate(t, d, tension);
+        // The root itself, not A of it (they differ by the bisection's last
+        // bit): the sweep and the drum then agree on L̈.
+        rate.speed = x;
+        (rate, tension)
     }
 }
 
@@ -101,14 +147,19 @@ pub fn energy(model: &Model, s: &State, r: f64) -> f64 {
 /// The winch's power on the chain: the axial forces' work on the
 /// stretching links plus the energy of the mass that joins them (see the
 /// module's doc). `joint_force` are the sweep's `G_0..G_n`, `omega_dot` its
-/// `ω̇'` (the sweep's own output, `ω̇ + 2 (l̇/l) ω`), `r = l̇/l`, `r2 = l̈/l`.
+/// `ω̇'` (the sweep's own output, `ω̇ + 2 (l̇/l) ω`), `r = l̇/l`, `r2 = l̈/l`;
+/// `loads` the sweep's loads, if it had any besides the weights (drag, the
+/// ground): their first moment `P_i = Σ f_k s_k` on link i takes the place
+/// of the weight's `(m/2) g e3` in `∫₀¹ N ds` (what acts above `s` on the
+/// link, integrated over `s`; the drag, across the link, adds nothing to it,
+/// a joint's ground contact does).
 pub fn winch_power(
     model: &Model,
     s: &State,
     joint_force: &[V3],
     omega_dot: &[V3],
-    r: f64,
-    r2: f64,
+    (r, r2): (f64, f64),
+    loads: Option<&super::dynamics::LinkLoads>,
 ) -> f64 {
     let g = E3 * model.g;
     let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
@@ -119,7 +170,11 @@ pub fn winch_power(
         let rel_v = (q * r + w.cross(&q)) * li;
         // Δẍ_i = l ω̇' × q − (l ‖ω‖² − l̈) q (= l ω̇ × q + 2 l̇ ω × q − …).
         let rel_a = omega_dot[i].cross(&q) * li - q * (li * w.norm_squared() - r2 * li);
-        let axial = q.dot(&(joint_force[i + 1] + (g - a) * (0.5 * mi) - rel_a * (mi / 3.0)));
+        let above = match loads {
+            Some(l) => l.moment[i] - a * (0.5 * mi),
+            None => (g - a) * (0.5 * mi),
+        };
+        let axial = q.dot(&(joint_force[i + 1] + above - rel_a * (mi / 3.0)));
         p -= l_dot * axial;
         // The mass μ l̇ that joins, spread along the link at its velocity.
         let flux = model.link_mass[i] / li * l_dot;

@@ -155,6 +155,7 @@ impl Simulation {
             reel.prepare(self.t, &d, &mut self.model);
         } else {
             self.model.stretch_accel = 0.0;
+            self.model.stretch_rate = 0.0;
         }
     }
 
@@ -271,8 +272,7 @@ impl Simulation {
     /// chain's reel speed cannot jump (`ẋ = Σ l̇ q + l q̇` would), so a
     /// drum that starts turning starts at rest, and `None` on a turning
     /// drum brakes it to a stop rather than dropping it. Returns whether
-    /// a drum took the command (the rigid chain takes speed commands only:
-    /// see [`crate::physics::scenario::reel`]).
+    /// a drum took the command.
     pub fn set_winch(&mut self, winch: Option<super::winch::Winch>) -> bool {
         if let Some(cable) = self.cable.as_deref_mut() {
             if winch.is_none() {
@@ -282,14 +282,11 @@ impl Simulation {
             cable.winch = winch;
             return true;
         }
-        if winch
-            .as_ref()
-            .is_some_and(|w| !matches!(w.mode, super::winch::WinchMode::Speed(_)))
-        {
-            return false;
-        }
         match (self.reel.as_deref_mut(), winch) {
-            (Some(reel), Some(w)) => reel.winch = w,
+            (Some(reel), Some(w)) => {
+                reel.winch = w;
+                reel.drum.integral = 0.0;
+            }
             (Some(reel), None) if reel.drum.speed != 0.0 => {
                 reel.winch.mode = super::winch::WinchMode::Speed(vec![(0.0, 0.0)]);
             }
@@ -417,7 +414,48 @@ impl Simulation {
         (true, known)
     }
 
-    fn disturbance_at(&self, t: f64) -> V3 {
+    /// The rigid chain's drum in tension mode ([`crate::physics::reel`]):
+    /// with the thrust `force`, the tension at the drum `T(L̈) = T₀ + T₁ L̈`
+    /// from two sweeps, the drum's rate from the root of its loop, and the
+    /// model's stretch set to that `L̈`; into `omega_dot`, if given, the
+    /// sweep's `ω̇'` at that `L̈` (affine in it too: no third sweep). `None`
+    /// for any other drum.
+    pub(super) fn solve_reel_tension(
+        &mut self,
+        t: f64,
+        from_stage: bool,
+        force: &V3,
+        loaded: bool,
+        omega_dot: Option<&mut Vec<V3>>,
+    ) -> Option<super::winch::WinchRate> {
+        let reel = self.reel.as_deref().filter(|r| r.holds_tension())?;
+        let d = if from_stage { reel.stage } else { reel.drum };
+        let s = if from_stage { &self.stage } else { &self.state };
+        let loads = loaded.then_some(&self.loads);
+        let dynamics = &mut self.dynamics;
+        let mut tension_at = |stretch: f64, model: &mut Model, accel: &mut ChainAccel| {
+            model.stretch_accel = stretch;
+            dynamics.chain_loaded(model, &s.q, &s.omega, force, loads, accel);
+            accel.joint_force[0].dot(&s.q[0])
+        };
+        let t0 = tension_at(0.0, &mut self.model, &mut self.accel);
+        let mut omega_dot = omega_dot;
+        if let Some(w) = omega_dot.as_deref_mut() {
+            w.clone_from(&self.accel.omega_dot);
+        }
+        let unit = 1.0 / d.length;
+        let t1 = tension_at(unit, &mut self.model, &mut self.accel) - t0;
+        let (rate, _) = reel.solve_tension(t, &d, t0, t1);
+        self.model.stretch_accel = rate.speed * unit;
+        if let Some(w) = omega_dot {
+            for (w0, w1) in w.iter_mut().zip(&self.accel.omega_dot) {
+                *w0 += (w1 - *w0) * rate.speed;
+            }
+        }
+        Some(rate)
+    }
+
+    pub(super) fn disturbance_at(&self, t: f64) -> V3 {
         match self.disturbance {
             Some((f, until)) if t < until => f,
             _ => V3::zeros(),
@@ -444,13 +482,27 @@ impl Simulation {
         // The feedforward's sweep was for the measured state, not this one.
         // (With a reel it swept this very model, stretch included: its ω̇'
         // is corrected below like the integrator's own.)
-        let known = known && self.sensors.is_none();
+        let mut known = known && self.sensors.is_none();
         let force = c.u + self.disturbance_at(t);
+        // A drum holding a tension: its L̈ from the tension it makes, and
+        // the chain's ω̇' with it (the feedforward swept the links at L̈ = 0).
+        let mut swept = false;
+        if self.reel.as_deref().is_some_and(|r| r.holds_tension()) {
+            let mut omega_dot = std::mem::take(&mut self.k[which].omega);
+            let rate = self.solve_reel_tension(t, from_stage, &force, loaded, Some(&mut omega_dot));
+            self.k[which].omega = omega_dot;
+            if let (Some(rate), Some(reel)) = (rate, self.reel.as_deref_mut()) {
+                reel.k[which] = rate;
+            }
+            known = false;
+            swept = true;
+        }
         let s = if from_stage { &self.stage } else { &self.state };
         let k = &mut self.k[which];
         // The attitude feedforward swept the chain with this very force and
         // these loads (not the pull or the drag, which it does not know).
         match self.controller.omega_dot_for(&force).filter(|_| known) {
+            _ if swept => {}
             Some(omega_dot) => k.omega.copy_from_slice(omega_dot),
             None => {
                 let loads = loaded.then_some(&self.loads);

@@ -132,7 +132,7 @@ impl Simulation {
         out.damping_power = 0.0;
         out.stretch.clear();
         // A rigid chain on a winch: its links now, `l̇/l` and `l̈/l`.
-        let stretch = self.reel.as_deref().map(|reel| {
+        let mut stretch = self.reel.as_deref().map(|reel| {
             let d = reel.drum;
             let (rate, r) = reel.prepare(self.t, &d, &mut self.model);
             (r, rate.speed / d.length)
@@ -165,6 +165,11 @@ impl Simulation {
                 .extend(r.apply(&mut c, &self.state, &mut []));
         }
         let force = c.u + self.disturbance_at(self.t);
+        if let Some(rate) = self.solve_reel_tension(self.t, false, &force, loaded, None)
+            && let (Some(st), Some(reel)) = (stretch.as_mut(), self.reel.as_deref())
+        {
+            st.1 = rate.speed / reel.drum.length;
+        }
         let s = &self.state;
         self.dynamics.chain_loaded(
             &self.model,
@@ -229,8 +234,8 @@ impl Simulation {
                 s,
                 &self.accel.joint_force,
                 &self.accel.omega_dot,
-                r,
-                r2,
+                (r, r2),
+                loaded.then_some(&self.loads),
             );
         }
         out.anchor_force = self.accel.joint_force[0];

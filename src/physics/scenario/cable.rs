@@ -64,8 +64,9 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
 }
 
 /// `[winch]` on the paper's rigid chain (SPEC §8, [`crate::physics::reel`]):
-/// the speed mode, in still air over a fixed ground station (what is built
-/// of it), or `None` without a winch or with the elastic tether.
+/// either mode, in wind and over the ground, from a fixed ground station
+/// (what is built of it), or `None` without a winch or with the elastic
+/// tether.
 pub fn reel(file: &ScenarioFile, model: &Model) -> Result<Option<Winch>, ScenarioError> {
     let Some(w) = &file.winch else {
         return Ok(None);
@@ -81,13 +82,8 @@ pub fn reel(file: &ScenarioFile, model: &Model) -> Result<Option<Winch>, Scenari
             ),
         )
     };
-    if w.mode == "tension" {
-        return not_yet(
-            "mode = \"tension\" (the tension at the drum depends on L̈, which the loop sets from that tension)",
-        );
-    }
-    if file.environment.is_some() || file.anchor.is_some() || file.ground.is_some() {
-        return not_yet("with [environment], [anchor] or [ground]");
+    if file.anchor.is_some() {
+        return not_yet("with a moving ground station ([anchor])");
     }
     let uniform = |v: &[f64]| v.iter().all(|x| (x - v[0]).abs() <= 1e-12 * v[0].abs());
     if !uniform(&model.link_len) || !uniform(&model.link_mass) {
