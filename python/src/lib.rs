@@ -300,6 +300,13 @@ impl Scenario {
         }
     }
 
+    /// Whether the scenario has a `[winch]` (SPEC §8): a drum that
+    /// `Simulation.set_reel_speed` can command.
+    #[getter]
+    fn has_winch(&self) -> bool {
+        self.inner.reel.is_some() || self.inner.cable.as_ref().is_some_and(|c| c.winch.is_some())
+    }
+
     /// Link lengths l_i, m.
     #[getter]
     fn link_lengths(&self) -> Vec<f64> {

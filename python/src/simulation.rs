@@ -95,9 +95,11 @@ impl Simulation {
         for _ in 0..k {
             // The step's start: where it is restored to, and each stage's `t_step`.
             let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
-            // An elastic tether's state is its nodes: kept whole to restore.
-            let whole = self.sim.cable().is_some().then(|| self.sim.clone());
-            let elastic = whole.is_some();
+            // An elastic tether's state is its nodes, a drum's its own: kept
+            // whole to restore.
+            let whole = (self.sim.cable().is_some() || self.sim.reel().is_some())
+                .then(|| self.sim.clone());
+            let elastic = self.sim.cable().is_some();
             let mut failure: Option<PyErr> = None;
             let kind = self.sim.controller.config().model;
             let limits = self.sim.controller.config().limits;
@@ -239,6 +241,28 @@ impl Simulation {
             )
             .map_err(value_error)?;
         self.scenario = next;
+        Ok(())
+    }
+
+    /// Commands the winch's reel speed from now on (m/s, > 0 pays out;
+    /// SPEC §8), within its limits: the drum takes it up at its
+    /// acceleration limit and lag, as the window's buttons do. Needs a
+    /// `[winch]` in the scenario (its mode becomes "speed").
+    fn set_reel_speed(&mut self, speed: f64) -> PyResult<()> {
+        if !speed.is_finite() {
+            return Err(value_error(format!("speed must be finite, got {speed}")));
+        }
+        let Some(w) = self.sim.winch() else {
+            return Err(value_error(format!(
+                "{} has no [winch]: there is no drum to command",
+                self.scenario.shown
+            )));
+        };
+        let w = tetherquad::physics::winch::Winch {
+            mode: tetherquad::physics::winch::WinchMode::Speed(vec![(0.0, speed)]),
+            ..w.clone()
+        };
+        self.sim.set_winch(Some(w));
         Ok(())
     }
 

@@ -133,3 +133,52 @@ def test_max_error_ends_an_episode_only_when_asked():
     env.reset(seed=0)
     _, _, term, _, _ = env.step(np.zeros(4, dtype=np.float32))
     assert term  # it starts 7.07 m from x_d
+
+
+def fig3_on_a_drum(tmp_path):
+    """Fig. 3's rigid chain with a stopped speed-mode winch (SPEC §8)."""
+    text = (__import__("conftest").SCENARIOS / "fig3-taut-n5-T10.toml").read_text()
+    path = tmp_path / "fig3-drum.toml"
+    path.write_text(text + '\n[winch]\nmode = "speed"\nspeed = 0.0\nmax_length = 20.0\n')
+    return tq.Scenario.load(str(path))
+
+
+@pytest.mark.parametrize("tether", ["rigid", "elastic"])
+def test_the_reel_action_drives_the_drum(tmp_path, tether):
+    # +1 for 1 s, then −1 for 1 s at reel = 0.5 m/s: the drum speeds up at
+    # its 5 m/s² limit (0.1 s to 0.5 m/s) with its 50 ms lag, so the length
+    # grows by a little less than 0.5 m, then comes back; the observation's
+    # last two entries are L and L̇ as the CSV columns have them.
+    sc = fig3_on_a_drum(tmp_path) if tether == "rigid" else tq.Scenario.shipped("slack-elastic-n20")
+    assert sc.tether_model == tether and sc.has_winch
+    env = TetherEnv(sc, reel=0.5, init_noise=0.0, episode_seconds=3.0)
+    assert env.action_space.shape == (5,)
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.shape == obs.shape == (3 + 3 + 9 + 3 + 6 * sc.links + 1 + 2,)
+    l0 = obs[-2]
+    push = np.zeros(5, dtype=np.float32)
+    push[-1] = 1.0
+    for _ in range(100):
+        obs, *_ = env.step(push)
+    out = obs[-2] - l0
+    assert 0.4 < out < 0.5, out
+    assert abs(obs[-1] - 0.5) < 1e-3, obs[-1]
+    row = env._sim.sample()
+    assert (obs[-2], obs[-1]) == (row["length"], row["reel_speed"])
+    push[-1] = -1.0
+    for _ in range(100):
+        obs, *_ = env.step(push)
+    assert abs(obs[-1] + 0.5) < 1e-3, obs[-1]
+    assert obs[-2] < l0 + out - 0.3, (obs[-2], l0 + out)
+
+
+def test_the_reel_action_needs_a_winch():
+    with pytest.raises(ValueError, match=r"\[winch\]"):
+        TetherEnv(tq.Scenario.shipped("fig3-taut-n5-T10"), reel=1.0)
+    sim = tq.Simulation(tq.Scenario.shipped("fig3-taut-n5-T10"))
+    with pytest.raises(ValueError, match=r"no \[winch\]"):
+        sim.set_reel_speed(1.0)
+
+
+def test_check_env_passes_with_the_reel_action(tmp_path):
+    check_env(TetherEnv(fig3_on_a_drum(tmp_path), reel=0.5, episode_seconds=0.5), skip_render_check=True)

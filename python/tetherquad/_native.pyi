@@ -71,6 +71,9 @@ class Scenario:
     def model(self) -> str:
         """``full`` or ``simplified``."""
     @property
+    def has_winch(self) -> bool:
+        """Whether there is a ``[winch]`` (SPEC §8) for ``Simulation.set_reel_speed``."""
+    @property
     def link_lengths(self) -> list[float]: ...
     @property
     def total_mass(self) -> float: ...
@@ -135,6 +138,8 @@ class Simulation:
     def set_state(self, state: Mapping[str, Any]) -> None: ...
     def sample(self) -> dict[str, float]:
         """One CSV row of now, ``{column: value}``."""
+    def set_reel_speed(self, speed: float) -> None:
+        """Commands the winch's reel speed (m/s, > 0 pays out) from now on, within its limits."""
     def set_gains(self, values: Mapping[str, Any]) -> None:
         """Changes ``controller.*`` keys live (``{"controller.taut.kq": 20.0}``)."""
 

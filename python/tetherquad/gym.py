@@ -10,7 +10,11 @@ Action (float32 in [−1, 1]): ``(f, M₁, M₂, M₃)`` for the full model,
 ``m_scale`` (N m); with ``action="residual"`` (default) it is added to the
 paper's controller of the scenario (``tetherquad.Controller``), with
 ``action="raw"`` it is the input itself (the full model's thrust then
-``m_T g (1 + a₀)`` about hover).
+``m_T g (1 + a₀)`` about hover). With ``reel=S`` (m/s; the scenario needs
+a ``[winch]``, SPEC §8) the action has one more component, the reel speed
+``a_last · S`` the drum is told for the step (within its limits, taken up
+at its acceleration limit), and the observation two more, the tether's
+length ``L`` and reel speed ``L̇``.
 
 Reward per step: ``−(‖x − x_d‖² + tension_weight (T − T_d)² +
 action_weight ‖a‖²)``. An episode ends (terminated, reward −100) only when
@@ -55,6 +59,7 @@ class TetherEnv(gym.Env):
         tension_weight: float = 0.01,
         action_weight: float = 1e-3,
         max_error: Optional[float] = None,
+        reel: Optional[float] = None,
     ) -> None:
         if scenario is None:
             scenario = _native.Scenario.shipped("fig2-taut-n1")
@@ -66,6 +71,12 @@ class TetherEnv(gym.Env):
             raise ValueError(
                 f"a residual action needs a taut or flexible controller, the scenario's is {scenario.mode!r}"
             )
+        if reel is not None:
+            if not scenario.has_winch:
+                raise ValueError(f"reel needs a scenario with a [winch] (SPEC §8); {scenario.name!r} has none")
+            if not (np.isfinite(reel) and reel > 0.0):
+                raise ValueError(f"reel must be a speed > 0 m/s, got {reel!r}")
+        self.reel = None if reel is None else float(reel)
         self.scenario = scenario
         self.action_mode = action
         self.full = scenario.model == "full"
@@ -80,16 +91,17 @@ class TetherEnv(gym.Env):
         self.action_weight = float(action_weight)
         self.max_error = None if max_error is None else float(max_error)
         n = scenario.links
-        dim = 3 + 3 + 9 + 3 + 6 * n + 1
+        dim = 3 + 3 + 9 + 3 + 6 * n + 1 + (2 if self.reel else 0)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(dim,), dtype=np.float64)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(4 if self.full else 3,), dtype=np.float32)
+        inputs = (4 if self.full else 3) + (1 if self.reel else 0)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(inputs,), dtype=np.float32)
         self._base = _native.Controller(scenario) if action == "residual" else None
         self._action = np.zeros(self.action_space.shape, dtype=np.float64)
         self._sim: Optional[_native.Simulation] = None
 
     # The controller callback: the input for the action held over the step.
     def _control(self, t: float, state: dict) -> Any:
-        a = self._action
+        a = self._action[:-1] if self.reel else self._action
         if self.full:
             f, m = a[0] * self.f_scale, a[1:] * self.m_scale
             if self._base is not None:
@@ -107,9 +119,10 @@ class TetherEnv(gym.Env):
         x_d = np.array([row["xd_x"], row["xd_y"], row["xd_z"]])
         e_x = s["x"] - x_d
         e_t = row["tension"] - row["tension_d"] if row["tension_d"] != 0.0 else 0.0
-        obs = np.concatenate(
-            [e_x, s["v"], s["R"].ravel(), s["Omega"], s["q"].ravel(), s["omega"].ravel(), [e_t]]
-        ).astype(np.float64)
+        parts = [e_x, s["v"], s["R"].ravel(), s["Omega"], s["q"].ravel(), s["omega"].ravel(), [e_t]]
+        if self.reel:
+            parts.append([row["length"], row["reel_speed"]])
+        obs = np.concatenate(parts).astype(np.float64)
         return obs, float(e_x @ e_x), float(e_t)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -130,6 +143,8 @@ class TetherEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         a = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
         self._action[:] = np.clip(a, -1.0, 1.0)
+        if self.reel:
+            self._sim.set_reel_speed(float(self._action[-1]) * self.reel)
         try:
             self._sim.step(self.substeps)
         except _native.Diverged as e:

@@ -305,6 +305,16 @@ impl Simulation {
         true
     }
 
+    /// The drum's command now (the elastic tether's or the rigid chain's;
+    /// `None` without a winch).
+    pub fn winch(&self) -> Option<&super::winch::Winch> {
+        match (self.cable.as_deref(), self.reel.as_deref()) {
+            (Some(c), _) => c.winch.as_ref(),
+            (None, Some(r)) => Some(&r.winch),
+            (None, None) => None,
+        }
+    }
+
     /// The elastic tether, if the run has one.
     pub fn cable(&self) -> Option<&Cable> {
         self.cable.as_deref()
