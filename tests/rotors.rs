@@ -217,11 +217,6 @@ fn bad_rotor_keys_are_named() {
             Some(("model = \"full\"", "model = \"simplified\"")),
             "model = \"full\"",
         ),
-        (
-            "",
-            Some(("links = 5", "links = 5\nmodel = \"elastic\"")),
-            "not built yet",
-        ),
     ] {
         let mut text = with_rotors("fig3-taut-n5-T10.toml", extra);
         if let Some((a, b)) = edit {
@@ -240,4 +235,82 @@ fn bad_rotor_keys_are_named() {
         "{:?}",
         s.warnings
     );
+}
+
+#[test]
+fn rotors_on_the_elastic_tether_are_the_direct_inputs_and_close_the_energy() {
+    // winch-wind-n10 (SPEC §8): instant rotors within their limits fly
+    // it as the direct (f, M) do, to rounding, over 1 s (nothing clips
+    // there: checked); lagging ones (τ = 30 ms) close the energy balance
+    // with all of SPEC §8's powers, from the CSV.
+    let direct = Scenario::from_toml(&shipped_text("winch-wind-n10.toml")).unwrap();
+    let instant =
+        Scenario::from_toml(&with_rotors("winch-wind-n10.toml", "max_speed = 5000.0")).unwrap();
+    assert!(instant.cable.is_some() && instant.rotors.is_some());
+    // From 3 s on (its start asks for moments that rotors which cannot
+    // pull would clip), the same run through the rotors for 1 s.
+    let mut a = Simulation::from_scenario(&direct).unwrap();
+    for _ in 0..(3.0 / direct.dt).round() as u64 {
+        a.step().unwrap();
+    }
+    let mut b = a.clone();
+    b.set_rotors(instant.rotors);
+    let (mut worst, mut differs) = (0.0f64, false);
+    for _ in 0..(1.0 / direct.dt).round() as u64 {
+        a.step().unwrap();
+        b.step().unwrap();
+        let (x, y) = (a.sample(), b.sample());
+        assert!(!y.control.saturated, "t = {}", y.t);
+        assert_eq!(y.rotor_speed.len(), 4);
+        worst = worst.max((x.x - y.x).norm());
+        differs |= x.control.f != y.control.f;
+    }
+    eprintln!("elastic, instant rotors: {worst:.1e} m from the direct run over 1 s");
+    assert!(worst < 1e-9 && differs, "{worst:e} {differs}");
+    let lagging = Scenario::from_toml(&with_rotors(
+        "winch-wind-n10.toml",
+        "time_constant = 0.03\nmax_speed = 1200.0",
+    ))
+    .unwrap();
+    let mut text =
+        tetherquad::csv::header_with(lagging.model.n(), tetherquad::csv::Optional::of(&lagging));
+    let short = Scenario::from_file({
+        // At dt = 1 ms the trapezoid leaves 2.3e-3 J; 1.4e-4 at 0.5 ms and
+        // 1.4e-5 J at 0.25 ms (O(h²) and better: the model closes).
+        let mut f = lagging.file.clone();
+        f.simulation.duration = 3.0;
+        f.simulation.dt = 2.5e-4;
+        f
+    })
+    .unwrap();
+    tetherquad::physics::run::run::<anyhow::Error>(&short, 1, |x| {
+        tetherquad::csv::row(x, &mut text);
+        Ok(())
+    })
+    .unwrap();
+    let t = tetherquad::csv::Table::parse(&text).unwrap();
+    let col = |c: &str| t.column(c).unwrap();
+    let names = [
+        "thrust_power",
+        "drag_power",
+        "anchor_power",
+        "winch_power",
+        "ground_power",
+        "damping_power",
+    ];
+    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
+    let (time, e) = (col("t"), col("energy"));
+    let (mut work, mut moved, mut worst) = (0.0, 0.0, 0.0f64);
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        for &c in &powers {
+            work += 0.5 * (r[0][c] + r[1][c]) * h;
+            moved += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
+        }
+        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
+    }
+    let speeds = col("rotor1_speed");
+    assert!(t.rows.iter().all(|r| r[speeds] > 0.0));
+    eprintln!("elastic, lagging rotors: gap {worst:.2e} J of {moved:.2} J moved");
+    assert!(worst < 5e-6 * moved, "{worst} of {moved}");
 }

@@ -230,3 +230,60 @@ fn a_state_set_from_outside_restarts_the_sensors_and_the_controller_updates_at_o
     assert_ne!(f[2], c.f, "505: updated");
     assert_eq!(f[3], f[2], "506: held");
 }
+
+#[test]
+fn sensors_on_the_elastic_tether_see_its_segments() {
+    // slack-elastic-n20 (SPEC §8): quiet sensors without a rate are the
+    // plain run bit for bit (the segments' directions and rates are what
+    // the controller reads); noisy ones make the controller see something
+    // else (meas_err > 0) while the CSV's tether is the true one; a
+    // controller at 100 Hz holds its thrust between updates.
+    let name = "slack-elastic-n20.toml";
+    let plain = Scenario::from_toml(&shipped_text(name)).unwrap();
+    let quiet = with_sensors(
+        name,
+        "seed = 3\nlink_noise = 0.0\nattitude_noise = 0.0\ndelay = 0.0",
+    );
+    assert!(quiet.cable.is_some() && quiet.sensors.is_some());
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    run(&plain, 1.0, |_, s| a.push(s.clone()));
+    run(&quiet, 1.0, |_, s| b.push(s.clone()));
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (x, y) in a.iter().zip(&b) {
+        let mut y = y.clone();
+        assert_eq!(y.measurement_error, Some([0.0, 0.0]));
+        y.measurement_error = None;
+        y.measured_ends.clear();
+        let (mut vx, mut vy) = (Vec::new(), Vec::new());
+        tetherquad::csv::values(x, &mut vx);
+        tetherquad::csv::values(&y, &mut vy);
+        assert_eq!(bits(&vx), bits(&vy), "at t = {}", x.t);
+    }
+    let noisy = with_sensors(name, "seed = 3\nlink_noise = 0.01\nattitude_noise = 0.002");
+    let mut worst = 0.0f64;
+    let mut last = None;
+    run(&noisy, 1.0, |_, s| {
+        worst = worst.max(s.measurement_error.unwrap()[0]);
+        last = Some(s.clone());
+    });
+    let (last, clean) = (last.unwrap(), a.last().unwrap());
+    eprintln!("elastic, noisy links: meas_err_x up to {worst:.3} m");
+    assert!(worst > 0.01, "{worst}");
+    assert!(
+        (last.x - clean.x).norm() > 1e-6,
+        "the noise changed nothing"
+    );
+    let held = with_sensors(name, "seed = 3\nrate = 100.0");
+    let period = (0.01 / held.dt).round() as usize;
+    let mut f = Vec::new();
+    run(&held, 0.2, |_, s| f.push(s.control.f));
+    for (k, w) in f.windows(2).enumerate() {
+        if (k + 1) % period != 0 {
+            assert_eq!(
+                w[0], w[1],
+                "step {k}: the held thrust changed between updates"
+            );
+        }
+    }
+    assert!(f.windows(2).any(|w| w[0] != w[1]), "never updated");
+}

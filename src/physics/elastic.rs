@@ -33,6 +33,8 @@ use super::controller::{ControlOutput, Controller, Frame, ModelKind};
 use super::dynamics::body_rate_dot;
 use super::environment::Environment;
 use super::model::Model;
+use super::rotors::Rotors;
+use super::sensors::{SensorRun, control, sense};
 use super::sim::{InputHook, Pull};
 use super::so3::{E3, M3, V3, hat, reorthonormalize};
 use super::state::State;
@@ -124,6 +126,8 @@ pub struct Nodes {
     pub drum: WinchState,
     /// The flexible law's `∫ e_x dt` ([`State::integral`]).
     pub integral: V3,
+    /// Lagging rotors' speeds, rad/s (SPEC §9; empty without them).
+    pub rotors: Vec<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -134,6 +138,7 @@ struct Rate {
     big_omega: V3,
     drum: WinchRate,
     integral: V3,
+    rotors: Vec<f64>,
 }
 
 impl Rate {
@@ -145,6 +150,7 @@ impl Rate {
             big_omega: V3::zeros(),
             drum: WinchRate::default(),
             integral: V3::zeros(),
+            rotors: Vec::new(),
         }
     }
 }
@@ -192,6 +198,12 @@ pub struct Context<'a> {
     pub pull: Option<Pull>,
     /// An inertial force on the vehicle and until when it acts.
     pub disturbance: Option<(V3, f64)>,
+    /// SPEC §9's sensors between the controllers' view and the controller.
+    pub sensors: Option<&'a mut SensorRun>,
+    /// SPEC §9's rotors between the controller and the vehicle.
+    pub rotors: Option<Rotors>,
+    /// The step the run is at (the sensors' clock).
+    pub steps: u64,
 }
 
 /// The elastic tether in a run: its material, the drum, the nodes and the
@@ -211,6 +223,8 @@ pub struct Cable {
     force: Vec<V3>,
     /// The last evaluation's powers and inputs.
     pub last: CableSample,
+    /// The rotor speeds of the last evaluation (SPEC §9), rad/s.
+    pub last_rotor_speed: [f64; crate::physics::rotors::COUNT],
 }
 
 impl Cable {
@@ -250,7 +264,12 @@ impl Cable {
                 integral: 0.0,
             },
             integral: state.integral,
+            rotors: state.rotors.clone(),
         };
+        let mut k = [Rate::new(n), Rate::new(n), Rate::new(n), Rate::new(n)];
+        for r in &mut k {
+            r.rotors.resize(state.rotors.len(), 0.0);
+        }
         Self {
             elastic,
             mu: model.tether_mass() / length,
@@ -258,15 +277,26 @@ impl Cable {
             winch,
             stage: nodes.clone(),
             nodes,
-            k: [Rate::new(n), Rate::new(n), Rate::new(n), Rate::new(n)],
+            k,
             segments: vec![Segment::default(); n],
             force: vec![V3::zeros(); n],
             last: CableSample::default(),
+            last_rotor_speed: [0.0; crate::physics::rotors::COUNT],
         }
     }
 
     pub fn n(&self) -> usize {
         self.nodes.x.len()
+    }
+
+    /// Lagging rotors at `speeds` from now on (empty: none), SPEC §9.
+    pub fn set_rotors(&mut self, speeds: &[f64]) {
+        self.nodes.rotors.clear();
+        self.nodes.rotors.extend_from_slice(speeds);
+        self.stage.rotors.clone_from(&self.nodes.rotors);
+        for k in &mut self.k {
+            k.rotors.resize(speeds.len(), 0.0);
+        }
     }
 
     /// The mass of node i (0-based; n − 1 is the vehicle) at rest length l0.
@@ -347,6 +377,7 @@ impl Cable {
         state.r = nodes.r;
         state.big_omega = nodes.big_omega;
         state.integral = nodes.integral;
+        state.rotors.clone_from(&nodes.rotors);
         self.segments = segments;
         super::environment::AnchorMotion {
             p: p0,
@@ -385,8 +416,33 @@ impl Cable {
                 .accelerates()
                 .then(|| Frame::of(&anchor, cx.model.g)),
         );
-        let mut c = cx.controller.evaluate(cx.model, t, cx.state);
-        hook(t, cx.model, cx.state, &mut c);
+        // The step's start (and a sample's instant): what the sensors keep.
+        if which == 0
+            && !from_stage
+            && let Some(sr) = cx.sensors.as_deref_mut()
+        {
+            sense(
+                sr,
+                cx.controller,
+                cx.model,
+                cx.steps,
+                t,
+                cx.state,
+                hook,
+                record,
+            );
+        }
+        let mut c = control(
+            cx.sensors.as_deref_mut(),
+            cx.controller,
+            cx.model,
+            t,
+            cx.state,
+            hook,
+        );
+        if let Some(r) = &cx.rotors {
+            self.last_rotor_speed = r.apply(&mut c, cx.state, &mut self.k[which].rotors);
+        }
         let g = E3 * cx.model.g;
         // Weights and tensions.
         let mut force = std::mem::take(&mut self.force);
@@ -556,6 +612,14 @@ impl Cable {
         self.stage.r = s.r + k.r * h;
         self.stage.big_omega = s.big_omega + k.big_omega * h;
         self.stage.integral = s.integral + k.integral * h;
+        for (w, (w0, dw)) in self
+            .stage
+            .rotors
+            .iter_mut()
+            .zip(s.rotors.iter().zip(&k.rotors))
+        {
+            *w = w0 + dw * h;
+        }
         self.stage.drum = s.drum.add(&k.drum, h);
     }
 
@@ -583,6 +647,10 @@ impl Cable {
         if cx.controller.integrates() {
             s.integral +=
                 (k[0].integral + k[1].integral * 2.0 + k[2].integral * 2.0 + k[3].integral) * w;
+        }
+        for (j, speed) in s.rotors.iter_mut().enumerate() {
+            *speed +=
+                (k[0].rotors[j] + k[1].rotors[j] * 2.0 + k[2].rotors[j] * 2.0 + k[3].rotors[j]) * w;
         }
         let d = [k[0].drum, k[1].drum, k[2].drum, k[3].drum];
         s.drum.length += (d[0].length + 2.0 * d[1].length + 2.0 * d[2].length + d[3].length) * w;

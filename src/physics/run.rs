@@ -23,7 +23,8 @@ impl Simulation {
         if let Some(c) = &s.cable {
             // Each segment starts stretched by the rigid chain's tension.
             let tension = sim.sample().link_tension;
-            let cable = Cable::new(c.elastic, c.winch.clone(), &s.model, &s.initial, &tension);
+            // (sim.state: the initial state with the rotors' speeds.)
+            let cable = Cable::new(c.elastic, c.winch.clone(), &s.model, &sim.state, &tension);
             sim.set_cable(cable);
         }
         Ok(sim)

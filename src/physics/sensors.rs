@@ -22,9 +22,11 @@
 //! whole numbers of steps (checked when the scenario loads), so the delayed
 //! state is an exact past state, not an interpolation.
 
-use super::controller::ControlOutput;
+use super::controller::{ControlOutput, Controller, ModelKind};
 use super::environment::SplitMix64;
-use super::so3::{V3, exp_so3};
+use super::model::Model;
+use super::sim::InputHook;
+use super::so3::{E3, V3, exp_so3};
 use super::state::State;
 use std::collections::VecDeque;
 
@@ -181,6 +183,69 @@ impl SensorRun {
     pub fn hold(&mut self, step: u64, c: ControlOutput) {
         self.held = Some(c);
         self.updated_at = Some(step);
+    }
+}
+
+/// Before a step (or a sample) at step `step`, time `t`, of a run whose
+/// state (the controllers' view of it) is `s`: records it for the delay
+/// and, when a controller at its own rate is due, measures and runs it
+/// once, holding its command. A sample (`again`) runs it again at an
+/// update instant, with its own hook: the step that follows then holds
+/// what the sample saw (a simulation sampled first without the hook, as
+/// the Python package's is when it is built, must not keep that command).
+/// The rigid chain's and the elastic tether's steps share it.
+#[allow(clippy::too_many_arguments)]
+pub fn sense(
+    sr: &mut SensorRun,
+    controller: &mut Controller,
+    model: &Model,
+    step: u64,
+    t: f64,
+    s: &State,
+    hook: &mut impl InputHook,
+    again: bool,
+) {
+    sr.record(step, s);
+    let nothing_held = sr.sensors.discrete() && sr.held.is_none();
+    if sr.update_due(step) || (again && sr.update_instant(step)) || nothing_held {
+        sr.measure_delayed(t);
+        let mut c = controller.evaluate(model, t, &sr.measured);
+        hook(t, model, &sr.measured, &mut c);
+        sr.hold(step, c);
+    }
+}
+
+/// The controller's output at `t` for the state (or stage) `s`: from `s`
+/// itself without sensors, from its measurement, or the command held since
+/// the last update of a controller at its own rate (its thrust along the
+/// actual `−R e3`). Rotors not applied yet.
+pub fn control(
+    sensors: Option<&mut SensorRun>,
+    controller: &mut Controller,
+    model: &Model,
+    t: f64,
+    s: &State,
+    hook: &mut impl InputHook,
+) -> ControlOutput {
+    match sensors {
+        None => {
+            let mut c = controller.evaluate(model, t, s);
+            hook(t, model, s, &mut c);
+            c
+        }
+        Some(sr) if sr.sensors.discrete() => {
+            let mut c = sr.held.unwrap_or_else(ControlOutput::zero);
+            if controller.config().model == ModelKind::Full {
+                c.u = -(s.r * E3) * c.f;
+            }
+            c
+        }
+        Some(sr) => {
+            sr.sensors.measure(t, s, &mut sr.measured);
+            let mut c = controller.evaluate(model, t, &sr.measured);
+            hook(t, model, &sr.measured, &mut c);
+            c
+        }
     }
 }
 

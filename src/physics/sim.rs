@@ -191,17 +191,18 @@ impl Simulation {
     /// sampled first without the hook, as the Python package's is when it
     /// is built, must not keep that command).
     fn sense(&mut self, hook: &mut impl InputHook, again: bool) {
-        let (step, t) = (self.steps, self.t);
-        let Some(sr) = self.sensors.as_deref_mut() else {
-            return;
-        };
-        sr.record(step, &self.state);
-        let nothing_held = sr.sensors.discrete() && sr.held.is_none();
-        if sr.update_due(step) || (again && sr.update_instant(step)) || nothing_held {
-            sr.measure_delayed(t);
-            let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
-            hook(t, &self.model, &sr.measured, &mut c);
-            sr.hold(step, c);
+        if let Some(sr) = self.sensors.as_deref_mut() {
+            let (step, t) = (self.steps, self.t);
+            super::sensors::sense(
+                sr,
+                &mut self.controller,
+                &self.model,
+                step,
+                t,
+                &self.state,
+                hook,
+                again,
+            );
         }
     }
 
@@ -211,26 +212,14 @@ impl Simulation {
     /// the actual `−R e3`). Rotors not applied yet.
     fn control(&mut self, t: f64, from_stage: bool, hook: &mut impl InputHook) -> ControlOutput {
         let s = if from_stage { &self.stage } else { &self.state };
-        match self.sensors.as_deref_mut() {
-            None => {
-                let mut c = self.controller.evaluate(&self.model, t, s);
-                hook(t, &self.model, s, &mut c);
-                c
-            }
-            Some(sr) if sr.sensors.discrete() => {
-                let mut c = sr.held.unwrap_or_else(ControlOutput::zero);
-                if self.controller.config().model == ModelKind::Full {
-                    c.u = -(s.r * E3) * c.f;
-                }
-                c
-            }
-            Some(sr) => {
-                sr.sensors.measure(t, s, &mut sr.measured);
-                let mut c = self.controller.evaluate(&self.model, t, &sr.measured);
-                hook(t, &self.model, &sr.measured, &mut c);
-                c
-            }
-        }
+        super::sensors::control(
+            self.sensors.as_deref_mut(),
+            &mut self.controller,
+            &self.model,
+            t,
+            s,
+            hook,
+        )
     }
 
     /// Puts `rotors` between the controller and the vehicle from now on. Lagging
@@ -250,6 +239,9 @@ impl Simulation {
             let c = self.controller.evaluate(&self.model, self.t, &self.state);
             let (t, _) = r.allocate_limited(c.f, &c.moment);
             self.state.rotors.extend_from_slice(&r.speeds_for(&t));
+        }
+        if let Some(cable) = self.cable.as_deref_mut() {
+            cable.set_rotors(&self.state.rotors);
         }
     }
 
@@ -333,6 +325,9 @@ impl Simulation {
                 env: &mut self.env,
                 pull: self.pull,
                 disturbance: self.disturbance,
+                sensors: self.sensors.as_deref_mut(),
+                rotors: self.rotors,
+                steps: self.steps,
             },
         ))
     }

@@ -282,8 +282,23 @@ impl Simulation {
         let (x, v) = (cable.nodes.x[n - 1], cable.nodes.v[n - 1]);
         let mut c = last.control.unwrap_or_else(ControlOutput::zero);
         out.rotor_speed.clear();
-        out.measurement_error = None;
-        out.measured_ends.clear();
+        if self.rotors.is_some() {
+            out.rotor_speed.extend_from_slice(&cable.last_rotor_speed);
+        }
+        out.measurement_error = self
+            .sensors
+            .as_deref()
+            .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
+        match self.sensors.as_deref() {
+            Some(sr) => {
+                sr.measured
+                    .link_ends(&self.model.link_len, &mut out.measured_ends);
+                for e in &mut out.measured_ends {
+                    *e += p0;
+                }
+            }
+            None => out.measured_ends.clear(),
+        }
         if self.env.anchor.moves() {
             c.x_d = c.x_d.map(|x| x + p0);
         }

@@ -42,12 +42,6 @@ pub fn rotors(
             "rotors need [controller] model = \"full\" (the simplified model has no attitude for them to turn)",
         );
     }
-    if file.tether.model.as_deref() == Some("elastic") {
-        return err(
-            &format!("{T} arm"),
-            "rotors with [tether] model = \"elastic\" are not built yet (use the rigid tether)",
-        );
-    }
     let time_constant = match r.time_constant {
         None => 0.0,
         Some(v) if v.is_finite() && v >= 0.0 => v,

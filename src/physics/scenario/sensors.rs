@@ -64,12 +64,6 @@ pub fn sensors(file: &ScenarioFile, dt: f64) -> Result<Option<Sensors>, Scenario
             );
         }
     }
-    if file.tether.model.as_deref() == Some("elastic") {
-        return err(
-            &format!("{T} seed"),
-            "sensors with [tether] model = \"elastic\" are not built yet (use the rigid tether)",
-        );
-    }
     let delay = sigma("delay", s.delay)?;
     if !whole_steps(delay, dt) {
         return err(
