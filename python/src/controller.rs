@@ -108,6 +108,23 @@ impl PyController {
             };
             self.model.set_links(l.into_iter(), mass);
         }
+        // A rigid chain on a winch: the links' l̈/l and l̇/l.
+        for (key, slot) in [
+            ("stretch_accel", &mut self.model.stretch_accel),
+            ("stretch_rate", &mut self.model.stretch_rate),
+        ] {
+            if let Some(v) = d.get_item(key)? {
+                let v: f64 = v
+                    .extract()
+                    .map_err(|_| value_error(format!("state['{key}'] must be a number")))?;
+                if !v.is_finite() {
+                    return Err(value_error(format!(
+                        "state['{key}'] must be finite, got {v}"
+                    )));
+                }
+                *slot = v;
+            }
+        }
         Ok(())
     }
 

@@ -12,6 +12,7 @@ mod controller;
 mod convert;
 mod simulation;
 mod state;
+mod vec_env;
 
 use controller::PyController;
 use simulation::Simulation;
@@ -719,6 +720,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scenario>()?;
     m.add_class::<Simulation>()?;
     m.add_class::<PyController>()?;
+    m.add_class::<vec_env::VecSimulation>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
     m.add_function(wrap_pyfunction!(summarize, m)?)?;

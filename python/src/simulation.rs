@@ -97,9 +97,9 @@ impl Simulation {
             let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
             // An elastic tether's state is its nodes, a drum's its own: kept
             // whole to restore.
-            let whole = (self.sim.cable().is_some() || self.sim.reel().is_some())
-                .then(|| self.sim.clone());
-            let elastic = self.sim.cable().is_some();
+            let whole =
+                (self.sim.cable().is_some() || self.sim.reel().is_some()).then(|| self.sim.clone());
+            let elastic = self.links_vary();
             let mut failure: Option<PyErr> = None;
             let kind = self.sim.controller.config().model;
             let limits = self.sim.controller.config().limits;
@@ -185,7 +185,7 @@ impl Simulation {
                 let ctrl = ctrl.bind(py);
                 let kind = self.sim.controller.config().model;
                 let limits = self.sim.controller.config().limits;
-                let elastic = self.sim.cable().is_some();
+                let elastic = self.links_vary();
                 let mut failure: Option<PyErr> = None;
                 let t0 = self.sim.t;
                 let mut hook =
@@ -277,6 +277,14 @@ impl Simulation {
     }
 }
 
+impl Simulation {
+    /// Whether the links' lengths change in the run (an elastic tether, a
+    /// rigid chain on a winch): the controller's state then carries them.
+    fn links_vary(&self) -> bool {
+        self.sim.cable().is_some() || self.sim.reel().is_some()
+    }
+}
+
 /// Calls the Python controller at one RK4 stage and checks what it returns.
 /// Spacing of the samples of a Python reference, s.
 const REFERENCE_SPACING: f64 = 0.01;
@@ -352,10 +360,13 @@ fn call_controller(
 ) -> PyResult<Input> {
     let d = state_dict(py, s, &model.link_len)?;
     if elastic {
-        // The segments' current lengths and masses, as the built-in
-        // controller sees them (SPEC §8).
+        // The segments' (or the reeled links') current lengths and masses,
+        // and the links' stretch, as the built-in controller sees them
+        // (SPEC §8).
         d.set_item("link_lengths", array(py, &model.link_len, None)?)?;
         d.set_item("link_masses", array(py, &model.link_mass, None)?)?;
+        d.set_item("stretch_accel", model.stretch_accel)?;
+        d.set_item("stretch_rate", model.stretch_rate)?;
     }
     d.set_item("t_step", t_step)?;
     let out = ctrl.call1((t, d))?;

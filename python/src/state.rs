@@ -179,7 +179,8 @@ pub(crate) fn read_state(
         match key.as_str() {
             "q" | "omega" | "R" | "Omega" | "x" | "v" | "integral" => {}
             // An elastic tether's segments (SPEC §8): read by the controller.
-            "link_lengths" | "link_masses" if read == Read::Controller => {}
+            "link_lengths" | "link_masses" | "stretch_accel" | "stretch_rate"
+                if read == Read::Controller => {}
             "t_step" if read == Read::Controller => {
                 let t: f64 = v
                     .extract()

@@ -42,6 +42,16 @@ from gymnasium import spaces
 from . import _native
 
 
+def _squares(v) -> float:
+    """Σ v_k² in order, in doubles: the same bits in `TetherVecEnv`'s
+    native observation and its batched rewards (a BLAS dot may sum in
+    another order)."""
+    total = 0.0
+    for x in v:
+        total += float(x) * float(x)
+    return total
+
+
 class TetherEnv(gym.Env):
     """A tethered quadrotor to steer: residual on the paper's controller, or raw (f, M)."""
 
@@ -123,7 +133,7 @@ class TetherEnv(gym.Env):
         if self.reel:
             parts.append([row["length"], row["reel_speed"]])
         obs = np.concatenate(parts).astype(np.float64)
-        return obs, float(e_x @ e_x), float(e_t)
+        return obs, _squares(e_x), float(e_t)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -151,9 +161,108 @@ class TetherEnv(gym.Env):
             obs = np.zeros(self.observation_space.shape, dtype=np.float64)
             return obs, -100.0, True, False, {"t": self._sim.t, "diverged": str(e)}
         obs, ex2, et = self._observe()
-        reward = -(ex2 + self.tension_weight * et * et + self.action_weight * float(self._action @ self._action))
+        reward = -(ex2 + self.tension_weight * et * et + self.action_weight * _squares(self._action))
         terminated = bool(
             not np.all(np.isfinite(obs)) or (self.max_error is not None and ex2 > self.max_error**2)
         )
         truncated = bool(self._sim.t >= self.episode_seconds - 1e-9)
         return obs, float(reward), terminated, truncated, {"t": self._sim.t}
+
+
+class TetherVecEnv(gym.vector.VectorEnv):
+    """``num_envs`` copies of :class:`TetherEnv` (the same keyword
+    arguments), stepped together in native code: each environment's control
+    step runs its ``substeps`` RK4 steps with the residual (or raw input)
+    applied there, not through a Python callback, on threads with the GIL
+    released (``threads``: default all cores). Each environment's episode is
+    the single env's for the same seed and actions, bit for bit.
+
+    Gymnasium's ``VectorEnv`` with next-step autoreset: the step after an
+    environment terminated or was truncated resets it (its action ignored,
+    reward 0). ``reset(seed=s)`` seeds environment i with ``s + i`` (as
+    ``SyncVectorEnv`` does). ``infos["t"]`` holds each environment's time;
+    ``infos["diverged"]`` the message of one whose run diverged.
+    """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int, scenario: Any = None, threads: Optional[int] = None, **kwargs: Any) -> None:
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be ≥ 1, got {num_envs!r}")
+        self.num_envs = int(num_envs)
+        single = TetherEnv(scenario, **kwargs)
+        self._single = single
+        self.single_observation_space = single.observation_space
+        self.single_action_space = single.action_space
+        self.observation_space = gym.vector.utils.batch_space(single.observation_space, self.num_envs)
+        self.action_space = gym.vector.utils.batch_space(single.action_space, self.num_envs)
+        self._native = _native.VecSimulation(
+            single.scenario,
+            self.num_envs,
+            single.action_mode == "residual",
+            single.substeps,
+            single.f_scale,
+            single.m_scale,
+            single.hover,
+            single.reel,
+            threads,
+        )
+        # The scenario's initial link directions, which reset tilts.
+        self._q0 = _native.Simulation(single.scenario).state()["q"]
+        self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._t = np.zeros(self.num_envs)
+
+    def _reset_one(self, i: int, seed: Optional[int]) -> np.ndarray:
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = gym.utils.seeding.np_random(seed)
+        single = self._single
+        state = None
+        if single.init_noise > 0.0 and single.scenario.tether_model == "rigid":
+            q = self._q0 + single.init_noise * self._rngs[i].standard_normal(self._q0.shape)
+            state = {"q": q}
+        self._t[i] = 0.0
+        return self._native.reset(i, state)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        obs = np.stack([self._reset_one(i, s) for i, s in enumerate(seeds)])
+        self._autoreset[:] = False
+        return obs, {"t": self._t.copy()}
+
+    def step(self, actions):
+        single = self._single
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        a = np.clip(a, -1.0, 1.0)
+        active = ~self._autoreset
+        obs, ex2, et, t, diverged = self._native.step(a, active.tolist())
+        squares = a[:, 0] * a[:, 0]
+        for j in range(1, a.shape[1]):
+            squares = squares + a[:, j] * a[:, j]
+        rewards = -(ex2 + single.tension_weight * et * et + single.action_weight * squares)
+        finite = np.all(np.isfinite(obs), axis=1)
+        terminated = ~finite
+        if single.max_error is not None:
+            terminated |= ex2 > single.max_error**2
+        infos: dict[str, Any] = {}
+        messages = np.full(self.num_envs, None, dtype=object)
+        for i, d in enumerate(diverged):
+            if d is not None and active[i]:
+                messages[i] = d
+                rewards[i] = -100.0
+                terminated[i] = True
+        self._t = np.where(active, t, 0.0)
+        ran_on = active & np.array([m is None for m in messages])
+        truncated = ran_on & (self._t >= single.episode_seconds - 1e-9)
+        terminated &= active
+        # Next-step autoreset: those that ended last step start again now.
+        for i in np.flatnonzero(~active):
+            obs[i] = self._reset_one(i, None)
+            rewards[i] = 0.0
+        self._autoreset = terminated | truncated
+        infos["t"] = self._t.copy()
+        if any(m is not None for m in messages):
+            infos["diverged"] = messages
+            infos["_diverged"] = np.array([m is not None for m in messages])
+        return obs, rewards.astype(np.float64), terminated, truncated, infos

@@ -1,0 +1,126 @@
+"""`tetherquad.gym.TetherVecEnv`: every environment of the batch is the
+single `TetherEnv` for the same seed and actions, bit for bit (the residual
+applied in native code instead of through a Python callback), with
+Gymnasium's next-step autoreset."""
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+import tetherquad as tq  # noqa: E402
+from tetherquad.gym import TetherEnv, TetherVecEnv  # noqa: E402
+
+
+def singles(kwargs, n, seed, actions):
+    """The single envs' rollouts: observations, rewards, terminated, truncated per step."""
+    out = []
+    for i in range(n):
+        env = TetherEnv(**kwargs)
+        obs, _ = env.reset(seed=seed + i)
+        rows = [(obs, 0.0, False, False)]
+        for a in actions[:, i]:
+            obs, r, term, trunc, _ = env.step(a)
+            rows.append((obs, r, term, trunc))
+            if term or trunc:
+                break
+        out.append(rows)
+    return out
+
+
+@pytest.mark.parametrize(
+    "name, action",
+    [("fig3-taut-n5-T10", "residual"), ("fig5-flexible-n5", "residual"), ("fig2-taut-n1", "raw")],
+)
+def test_each_env_of_the_batch_is_the_single_env(name, action):
+    kwargs = dict(scenario=tq.Scenario.shipped(name), action=action, episode_seconds=0.3)
+    n, steps, seed = 3, 40, 11
+    vec = TetherVecEnv(n, threads=2, **kwargs)
+    rng = np.random.default_rng(5)
+    actions = rng.uniform(-0.3, 0.3, size=(steps, n, vec.single_action_space.shape[0])).astype(np.float32)
+    want = singles(kwargs, n, seed, actions)
+    obs, _ = vec.reset(seed=seed)
+    for i in range(n):
+        assert np.array_equal(obs[i], want[i][0][0]), i
+    ended = np.zeros(n, dtype=bool)
+    for k in range(steps):
+        obs, r, term, trunc, info = vec.step(actions[k])
+        for i in range(n):
+            if ended[i] or k + 1 >= len(want[i]):
+                continue
+            w_obs, w_r, w_term, w_trunc = want[i][k + 1]
+            assert np.array_equal(obs[i], w_obs), (i, k)
+            assert r[i] == w_r, (i, k, r[i], w_r)
+            assert (term[i], trunc[i]) == (w_term, w_trunc), (i, k)
+            ended[i] = w_term or w_trunc
+    assert ended.all(), "the episodes ran to their truncation"
+
+
+@pytest.mark.parametrize("tether", ["rigid", "elastic"])
+def test_each_env_with_the_reel_action_is_the_single_env(tmp_path, tether):
+    if tether == "rigid":
+        text = (__import__("conftest").SCENARIOS / "fig3-taut-n5-T10.toml").read_text()
+        path = tmp_path / "drum.toml"
+        path.write_text(text + '\n[winch]\nmode = "speed"\nspeed = 0.0\nmax_length = 20.0\n')
+        sc = tq.Scenario.load(str(path))
+    else:
+        sc = tq.Scenario.shipped("slack-elastic-n20")
+    kwargs = dict(scenario=sc, reel=0.5, episode_seconds=0.2)
+    n, steps, seed = 2, 20, 3
+    vec = TetherVecEnv(n, **kwargs)
+    rng = np.random.default_rng(9)
+    actions = rng.uniform(-1.0, 1.0, size=(steps, n, 5)).astype(np.float32)
+    want = singles(kwargs, n, seed, actions)
+    vec.reset(seed=seed)
+    for k in range(steps):
+        obs, r, *_ = vec.step(actions[k])
+        for i in range(n):
+            assert np.array_equal(obs[i], want[i][k + 1][0]), (tether, i, k)
+            assert r[i] == want[i][k + 1][1]
+
+
+def test_next_step_autoreset_starts_an_ended_env_again():
+    # 0.05 s episodes at 10 ms: truncated at the 5th step; the 6th resets it
+    # (reward 0, not ended) to the start the env's own generator draws next.
+    kwargs = dict(scenario=tq.Scenario.shipped("fig3-taut-n5-T10"), episode_seconds=0.05)
+    vec = TetherVecEnv(2, **kwargs)
+    single = TetherEnv(**kwargs)
+    vec.reset(seed=7)
+    single.reset(seed=7)
+    zero = np.zeros((2, 4), dtype=np.float32)
+    for k in range(5):
+        obs, r, term, trunc, info = vec.step(zero)
+    assert trunc.all() and not term.any()
+    obs, r, term, trunc, info = vec.step(zero)
+    assert np.array_equal(r, [0.0, 0.0]) and not (term.any() or trunc.any())
+    again, _ = single.reset()  # the same generator's next draw
+    assert np.array_equal(obs[0], again)
+    assert np.all(info["t"] == 0.0)
+
+
+def test_a_diverging_env_terminates_alone():
+    # A huge raw moment in env 0 only: it diverges and terminates with −100;
+    # env 1 flies on.
+    kwargs = dict(scenario=tq.Scenario.shipped("fig2-taut-n1"), action="raw", m_scale=50.0, episode_seconds=5.0)
+    vec = TetherVecEnv(2, **kwargs)
+    vec.reset(seed=0)
+    a = np.zeros((2, 4), dtype=np.float32)
+    a[0, 1:] = 1.0
+    for _ in range(200):
+        obs, r, term, trunc, info = vec.step(a)
+        if term[0]:
+            break
+    assert term[0] and r[0] == -100.0 and "diverged" in info and "diverged" in info["diverged"][0]
+    assert not term[1] and info["diverged"][1] is None
+
+
+def test_the_batch_spaces_and_bad_arguments():
+    vec = TetherVecEnv(4, scenario=tq.Scenario.shipped("fig3-taut-n5-T10"))
+    assert vec.observation_space.shape == (4,) + vec.single_observation_space.shape
+    assert vec.action_space.shape == (4, 4)
+    obs, _ = vec.reset(seed=1)
+    assert vec.observation_space.contains(obs)
+    with pytest.raises(ValueError):
+        TetherVecEnv(0)
+    with pytest.raises(ValueError):
+        vec.step(np.zeros((3, 4)))
