@@ -17,7 +17,7 @@ s=assets/scenarios
 "${bin[@]}" plot $s/wind-taut-n5.toml --out docs/figures/wind-taut-n5.png --panels snapshots,lateral,tension,wind,eq --snapshots 0,3,8
 "${bin[@]}" plot $s/ship-flexible-n5.toml --out docs/figures/ship-flexible-n5.png --panels snapshots,position,links,wind --snapshots 0,2.5,10
 "${bin[@]}" plot $s/slack-elastic-n20.toml --out docs/figures/slack-elastic-n20.png --panels snapshots,winch,tension,position --snapshots 0,2,4,9,12
-"${bin[@]}" plot $s/takeoff-winch-n10.toml --out docs/figures/takeoff-winch-n10.png --panels snapshots,winch,position,tension --snapshots 0,3,18,30,40
+"${bin[@]}" plot $s/takeoff-winch-n10.toml --out docs/figures/takeoff-winch-n10.png --panels snapshots,winch,position,tension --snapshots 0,3,18,30,46
 # SPEC §9 (beyond the paper): Fig. 5 in the gusty crosswind without and with
 # integral action; Fig. 5 on measured states with rotors that lag, over the
 # controller's rate and the links' noise (one sweep, one plot).

@@ -391,7 +391,16 @@ impl ScenarioView {
     /// shadow, the scale bar's length) and the axes gizmo.
     pub fn overlay(&self, s: &Sample, opts: &ViewOptions, camera: Camera) -> Overlay {
         let white = [0.95, 0.95, 0.95, 1.0];
-        let mut lines = vec![(format!("t = {:7.3} s   mode: {}", s.t, self.mode), white)];
+        // Beyond the paper: [controller.landing] stopped the rotors.
+        let off = if s.control.disarmed {
+            ", rotors off"
+        } else {
+            ""
+        };
+        let mut lines = vec![(
+            format!("t = {:7.3} s   mode: {}{off}", s.t, self.mode),
+            white,
+        )];
         let tension = match s.control.tension_d {
             Some(td) => format!("T = {:7.3} N   T_d = {td:.3} N", s.tension),
             None => format!("T = {:7.3} N", s.tension),

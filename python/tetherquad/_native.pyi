@@ -143,6 +143,27 @@ class Simulation:
     def set_gains(self, values: Mapping[str, Any]) -> None:
         """Changes ``controller.*`` keys live (``{"controller.taut.kq": 20.0}``)."""
 
+class VecSimulation:
+    """Many runs of one scenario stepped together in native code (``TetherVecEnv``'s engine)."""
+    def __init__(
+        self,
+        scenario: Scenario,
+        num_envs: int,
+        residual: bool,
+        substeps: int,
+        f_scale: float,
+        m_scale: float,
+        hover: float,
+        reel: Optional[float] = None,
+        threads: Optional[int] = None,
+    ) -> None: ...
+    def reset(self, i: int, state: Optional[Mapping[str, Any]] = None) -> np.ndarray: ...
+    def step(
+        self, actions: np.ndarray, active: Optional[list[bool]] = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[Optional[str]]]: ...
+    @property
+    def num_envs(self) -> int: ...
+
 def _sweep_plan(path: Union[str, "PathLike[str]"], axes: Sequence[str]) -> tuple[str, str, int]: ...
 def _sweep_rows(
     text: str, shown: str, axes: Sequence[str], indices: Sequence[int], threads: int = 1
