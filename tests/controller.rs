@@ -660,3 +660,70 @@ fn the_csv_carries_the_integral_state_only_with_integral_action() {
     let header = csv::header_with(paper.model.n(), csv::Optional::of(&paper));
     assert!(!header.contains("integral"), "{header}");
 }
+
+/// SPEC §8: Section IV's LQR gain scheduled over the length a winch pays
+/// out. Fig. 5 on a rigid drum paying out 0.2 m/s from 3.5 s (after the
+/// switch to the stabilizer) for 5 s: 5 → 6 m. The gain is recomputed at a
+/// step's start each time L leaves ±5 % of the length it was computed for
+/// (5.25, then 5.5125 …: the last at 5.788 m), and it is then the LQR of
+/// the chain of equal links of that length, computed here from a model
+/// built from scratch (Model::uniform: its masses and lengths rounded
+/// otherwise, so not the controller's cached solve).
+#[test]
+fn the_flexible_laws_gain_is_scheduled_over_the_winchs_length() {
+    let text = shipped_text("fig5-flexible-n5.toml").replace("duration = 20.0", "duration = 10.0")
+        + "\n[winch]\nmode = \"speed\"\nspeed = [[3.5, 0.0], [3.6, 0.2], [8.5, 0.2], [8.6, 0.0]]\nmax_length = 20.0\n";
+    let s = Scenario::from_toml(&text).unwrap();
+    let mut sim = simulation(&s);
+    let law = |sim: &Simulation| sim.controller.flexible_law().unwrap().gain_length();
+    assert_eq!(law(&sim), 5.0);
+    let mut points = vec![5.0];
+    for _ in 0..(s.duration / s.dt).round() as u64 {
+        let before = sim.model.nominal_length;
+        sim.step().unwrap();
+        let g = law(&sim);
+        if g != *points.last().unwrap() {
+            // Rescheduled at the start of the step just taken, at its length.
+            assert_eq!(g, before, "at t = {}", sim.t);
+            assert!((g / points.last().unwrap() - 1.0).abs() > 0.05);
+            points.push(g);
+        }
+    }
+    let l = sim.model.nominal_length;
+    eprintln!("L {l:.4} m; the gain at {points:?}");
+    assert!((l - 6.0).abs() < 0.01, "{l}");
+    assert_eq!(points.len(), 4, "{points:?}");
+    assert!((points[3] - 5.788).abs() < 0.01, "{points:?}");
+    let g = points[3];
+    let m = &s.model;
+    // (A length a few ulps off: another cache key, so a Riccati solve of
+    // its own.)
+    let fresh = tetherquad::physics::model::Model::uniform(
+        m.m,
+        [m.j[(0, 0)], m.j[(1, 1)], m.j[(2, 2)]],
+        5,
+        0.3 / 5.0 * g,
+        g * (1.0 + 4.0 * f64::EPSILON),
+    )
+    .unwrap();
+    assert!(!tetherquad::physics::linearization::lqr_cached(
+        &fresh, 1.0, 1.0
+    ));
+    let k = tetherquad::physics::linearization::lqr_gain(&fresh, 1.0, 1.0).unwrap();
+    let (kx, kv) = sim.controller.flexible_law().unwrap().gain_blocks();
+    let mut worst = 0.0f64;
+    for i in 0..5 {
+        for r in 0..3 {
+            for c in 0..2 {
+                worst = worst.max((kx[i][(r, c)] - k[(r, 2 * i + c)]).abs());
+                worst = worst.max((kv[i][(r, c)] - k[(r, 10 + 2 * i + c)]).abs());
+            }
+        }
+    }
+    eprintln!("scheduled gain against a fresh LQR at {g:.4} m: {worst:.1e}");
+    assert!(worst < 1e-8 * k.amax(), "{worst}");
+    // And it is not the first one (the test would see a gain left alone).
+    let first = tetherquad::physics::linearization::lqr_gain(m, 1.0, 1.0).unwrap();
+    let moved = (&*first - &*k).amax();
+    assert!(moved > 1e-2 * k.amax(), "{moved} of {}", k.amax());
+}

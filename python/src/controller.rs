@@ -112,6 +112,7 @@ impl PyController {
         for (key, slot) in [
             ("stretch_accel", &mut self.model.stretch_accel),
             ("stretch_rate", &mut self.model.stretch_rate),
+            ("nominal_length", &mut self.model.nominal_length),
         ] {
             if let Some(v) = d.get_item(key)? {
                 let v: f64 = v

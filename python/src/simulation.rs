@@ -367,6 +367,7 @@ fn call_controller(
         d.set_item("link_masses", array(py, &model.link_mass, None)?)?;
         d.set_item("stretch_accel", model.stretch_accel)?;
         d.set_item("stretch_rate", model.stretch_rate)?;
+        d.set_item("nominal_length", model.nominal_length)?;
     }
     d.set_item("t_step", t_step)?;
     let out = ctrl.call1((t, d))?;

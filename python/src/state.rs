@@ -180,6 +180,7 @@ pub(crate) fn read_state(
             "q" | "omega" | "R" | "Omega" | "x" | "v" | "integral" => {}
             // An elastic tether's segments (SPEC §8): read by the controller.
             "link_lengths" | "link_masses" | "stretch_accel" | "stretch_rate"
+            | "nominal_length"
                 if read == Read::Controller => {}
             "t_step" if read == Read::Controller => {
                 let t: f64 = v

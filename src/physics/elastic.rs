@@ -367,6 +367,7 @@ impl Cable {
         // is then that of its nodes' last separation or straight up).
         let shortest = 0.05 * l0;
         model.set_links(segments.iter().map(|s| s.len.max(shortest)), self.mu * l0);
+        model.nominal_length = nodes.drum.length;
         let mut vlower = v0;
         for i in 0..n {
             let s = &segments[i];

@@ -33,6 +33,11 @@ pub struct Model {
     /// `l̇_i / l_i`, likewise (0 for links of fixed length): the joints'
     /// velocities carry `l̇ q` (the drag's and the ground's points).
     pub stretch_rate: f64,
+    /// The tether's unstretched length paid out, m: `Σ l_i` of the paper's
+    /// links, the drum's `L` on a winch, an elastic tether's rest length
+    /// (whose `link_len` are its segments' current, stretched lengths).
+    /// What a controller schedules on (SPEC §8's LQR over `L`).
+    pub nominal_length: f64,
 }
 
 /// Why a set of parameters cannot describe a tethered quadrotor.
@@ -103,11 +108,12 @@ impl Model {
             j,
             j_inv,
             link_mass,
-            link_len,
             g: GRAVITY,
             m_g,
             stretch_accel: 0.0,
             stretch_rate: 0.0,
+            nominal_length: link_len.iter().sum(),
+            link_len,
         })
     }
 

@@ -82,6 +82,7 @@ impl Reel {
         };
         model.stretch_accel = rate.speed / d.length;
         model.stretch_rate = d.speed / d.length;
+        model.nominal_length = d.length;
         (rate, model.stretch_rate)
     }
 

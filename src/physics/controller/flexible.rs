@@ -97,6 +97,10 @@ pub fn check_links(n: usize) -> Result<(), super::ControllerError> {
     Ok(())
 }
 
+/// How far the tether's length may go from the one the LQR gain was
+/// computed for before it is recomputed (SPEC §8: 5 %).
+pub const SCHEDULE_STEP: f64 = 0.05;
+
 /// The control law proper (no scratch for predictions).
 #[derive(Clone, Debug)]
 pub struct FlexibleLaw {
@@ -110,6 +114,10 @@ pub struct FlexibleLaw {
     k_x: Vec<SMatrix<f64, 3, 2>>,
     k_v: Vec<SMatrix<f64, 3, 2>>,
     lqr_weights: (f64, f64),
+    /// The tether length the LQR gain (and the hover thrust) were computed
+    /// for (SPEC §8: rescheduled when it changes by more than
+    /// [`SCHEDULE_STEP`]).
+    gain_length: f64,
     affine: Dynamics,
     total_mass_g: f64,
     /// The apparent weights under a moving anchor (scratch).
@@ -151,6 +159,7 @@ impl FlexibleLaw {
             k_x: vec![SMatrix::zeros(); n],
             k_v: vec![SMatrix::zeros(); n],
             lqr_weights: (f64::NAN, f64::NAN),
+            gain_length: model.nominal_length,
             affine: Dynamics::new(n),
             total_mass_g: model.total_mass() * model.g,
             weights: LinkLoads::default(),
@@ -167,6 +176,42 @@ impl FlexibleLaw {
         if w == self.lqr_weights {
             return Ok(());
         }
+        self.set_gain(model, w)
+    }
+
+    /// SPEC §8: the LQR gain scheduled over the tether's length. When the
+    /// length paid out (`model.nominal_length`: a winch's drum) is more than
+    /// [`SCHEDULE_STEP`] away from the one the gain was computed for, the
+    /// gain and the stabilizer's hover thrust `m_T g` are recomputed for
+    /// the chain of equal links of that length (the elastic tether's rest
+    /// shape). Called at a step's start, so that a step runs one law;
+    /// returns whether it recomputed. `x_d` stays where it was set (the
+    /// paper's `−L e3` of the start, or the own reference).
+    pub fn schedule(&mut self, model: &Model) -> Result<bool, LqrError> {
+        let l = model.nominal_length;
+        if (l - self.gain_length).abs() <= SCHEDULE_STEP * self.gain_length {
+            return Ok(false);
+        }
+        let mut uniform = model.clone();
+        let n = model.n();
+        uniform.set_links(std::iter::repeat_n(l / n as f64, n), model.link_mass[0]);
+        self.set_gain(&uniform, (self.gains.lqr_q, self.gains.lqr_r))?;
+        self.total_mass_g = uniform.total_mass() * uniform.g;
+        self.gain_length = l;
+        Ok(true)
+    }
+
+    /// The length the gain is scheduled at now, m.
+    pub fn gain_length(&self) -> f64 {
+        self.gain_length
+    }
+
+    /// The LQR gain's blocks per link (`K_x`, `K_ẋ` on `Cᵀξ_i`, `Cᵀω_i`).
+    pub fn gain_blocks(&self) -> (&[SMatrix<f64, 3, 2>], &[SMatrix<f64, 3, 2>]) {
+        (&self.k_x, &self.k_v)
+    }
+
+    fn set_gain(&mut self, model: &Model, w: (f64, f64)) -> Result<(), LqrError> {
         let k = lqr_gain(model, w.0, w.1)?;
         let n = model.n();
         for i in 0..n {

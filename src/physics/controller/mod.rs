@@ -278,6 +278,9 @@ pub struct Controller {
     /// [`Landing`]'s verdict for the current step: `None` until the step's
     /// first evaluation decides it from the state it is given.
     disarmed: Option<bool>,
+    /// No evaluation yet in the current step: the flexible law's gain may
+    /// be rescheduled over the tether's length (SPEC §8) at this one.
+    step_start: bool,
 }
 
 impl Controller {
@@ -298,6 +301,7 @@ impl Controller {
             reference: None,
             landing: None,
             disarmed: None,
+            step_start: true,
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -306,6 +310,11 @@ impl Controller {
 
     pub fn config(&self) -> &ControllerConfig {
         &self.config
+    }
+
+    /// The flexible law (its gain and schedule), in flexible mode.
+    pub fn flexible_law(&self) -> Option<&flexible::FlexibleLaw> {
+        self.flexible.as_ref()
     }
 
     /// The flexible mode's `y_d(t − t0)` as the law tracks it now (it
@@ -357,6 +366,7 @@ impl Controller {
             .as_ref()
             .is_some_and(|law| law.stabilizing_at(t));
         self.disarmed = None;
+        self.step_start = true;
     }
 
     /// Stops the rotors at touchdown from now on (`None`: never).
@@ -455,6 +465,11 @@ impl Controller {
             }
             Mode::Flexible(g) => {
                 let law = self.flexible.as_mut()?;
+                // SPEC §8: the gain over the length a winch paid out, at a
+                // step's start (a failed Riccati solve keeps the gain).
+                if self.step_start {
+                    let _ = law.schedule(model);
+                }
                 let gravity = self.frame.map(|f| f.gravity);
                 let fo = law.thrust(
                     model,
@@ -515,6 +530,7 @@ impl Controller {
             reference: _,
             landing: _,
             disarmed: _,
+            step_start: _,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
@@ -574,7 +590,9 @@ impl Controller {
                 .disarmed
                 .get_or_insert_with(|| landing.down(t, &s.position(&model.link_len)));
             if down {
-                return self.disarmed_output(model, t, s);
+                let out = self.disarmed_output(model, t, s);
+                self.step_start = false;
+                return out;
             }
         }
         let limits = self.config.limits;
@@ -637,6 +655,7 @@ impl Controller {
             out.saturated = clipped;
             out.f = out.u.norm();
         }
+        self.step_start = false;
         out
     }
 }
