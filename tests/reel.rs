@@ -166,18 +166,77 @@ fn the_energy_balance_closes_through_the_winch() {
 }
 
 #[test]
-fn the_rigid_winch_refuses_what_is_not_built() {
+fn the_rigid_winch_refuses_unequal_links() {
     let base = std::fs::read_to_string(format!(
         "{}/assets/scenarios/fig3-taut-n5-T10.toml",
         env!("CARGO_MANIFEST_DIR")
     ))
-    .unwrap();
-    let extra = "[winch]\nmode = \"speed\"\nspeed = 0.2\n\n[anchor]\nvelocity = [1.0, 0.0, 0.0]";
-    let e = Scenario::from_toml(&format!("{base}\n{extra}\n"))
+    .unwrap()
+    .replace("length = 5.0", "link_lengths = [0.5, 1.0, 1.0, 1.0, 1.5]");
+    let e = Scenario::from_toml(&format!("{base}\n[winch]\nmode = \"speed\"\nspeed = 0.2\n"))
         .err()
         .map(|e| e.to_string())
         .unwrap_or_default();
-    assert!(e.contains("not built yet") && e.contains("[anchor]"), "{e}");
+    assert!(e.contains("[winch]") && e.contains("equal links"), "{e}");
+}
+
+#[test]
+fn the_energy_balance_closes_through_the_rigid_winch_on_a_moving_station() {
+    // Fig. 3's vehicle on 5 links from a ground station that drives at
+    // 1 m/s and heaves 0.2 m every 3 s (SPEC §6), the winch paying out and
+    // reeling in: E (inertial) − E(0) = ∫ (thrust + anchor + winch) dt,
+    // the joining mass's energy taken at its inertial velocity and height.
+    let text = std::fs::read_to_string(format!(
+        "{}/assets/scenarios/fig3-taut-n5-T10.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 6.0")
+    .replace("dt = 0.001", "dt = 0.00025")
+        + r#"
+[winch]
+mode = "speed"
+speed = [[0.0, 0.0], [1.0, 0.5], [3.0, 0.5], [4.0, -0.3]]
+max_speed = 1.0
+max_acceleration = 2.0
+max_length = 20.0
+
+[anchor]
+velocity = [1.0, 0.0, 0.0]
+
+[[anchor.harmonic]]
+amplitude = [0.0, 0.0, 0.2]
+period = 3.0
+phase = 0.0
+"#;
+    let s = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.reel.is_some());
+    let t = common::csv_of(&s, 1);
+    let col = |c: &str| t.column(c).unwrap();
+    let (time, e) = (col("t"), col("energy"));
+    let names = ["thrust_power", "anchor_power", "winch_power"];
+    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
+    let (mut work, mut worst) = (0.0, 0.0f64);
+    let mut each = [0.0f64; 3];
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        for (k, &c) in powers.iter().enumerate() {
+            work += 0.5 * (r[0][c] + r[1][c]) * h;
+            each[k] += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
+        }
+        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
+    }
+    let moved: f64 = each.iter().sum();
+    eprintln!(
+        "rigid winch on a moving station: gap {worst:.2e} J of {moved:.2} J moved; each {each:?}"
+    );
+    for (name, w) in names.iter().zip(each) {
+        assert!(w > 1.0, "{name} does no work here ({w} J)");
+    }
+    assert!(worst < 3e-6 * moved, "{worst} of {moved}");
+    // The vehicle rides along: x_d is the anchor plus L q_d (inertial).
+    let last = t.rows.last().unwrap();
+    assert!((last[col("anchor_x")] - 6.0).abs() < 1e-9);
 }
 
 #[test]

@@ -32,7 +32,7 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
     h.get_by_label("Winch").click();
     h.run();
     assert!(
-        h.query_by_label("rigid links: the winch reels them from a fixed station")
+        h.query_by_label("rigid links: the winch pays them out and in, L/n each")
             .is_some()
     );
     h.get_by_label("elastic tether (stretch and slack)").click();
@@ -119,10 +119,11 @@ fn the_reel_buttons_reach_the_rigid_chains_drum() {
 
 #[test]
 fn a_winch_the_rigid_chain_refuses_is_not_applied_and_not_shown() {
-    // A moving ground station: the rigid chain's winch is refused there
-    // (not built).
-    let sc = shipped(9); // truck-taut-n10
-    assert!(sc.file.anchor.is_some());
+    // Unequal links: the rigid chain's winch needs L/n each.
+    let mut file = shipped(1).file.clone();
+    file.tether.length = None;
+    file.tether.link_lengths = Some(vec![0.5, 1.0, 1.0, 1.0, 1.5]);
+    let sc = Scenario::from_file(file).unwrap();
     assert!(sc.cable.is_none() && sc.file.winch.is_none());
     let mut h = harness(&sc);
     h.run();
@@ -148,7 +149,7 @@ fn a_winch_the_rigid_chain_refuses_is_not_applied_and_not_shown() {
         .map(|m| m.0.clone())
         .unwrap_or_default();
     assert!(
-        m.starts_with("winch not applied: ") && m.contains("[anchor]"),
+        m.starts_with("winch not applied: ") && m.contains("equal links"),
         "{m}"
     );
 }

@@ -132,7 +132,7 @@ impl Panel {
         if !elastic {
             // The rigid chain of varying length (SPEC §8, physics::reel).
             ui.label(
-                egui::RichText::new("rigid links: the winch reels them from a fixed station")
+                egui::RichText::new("rigid links: the winch pays them out and in, L/n each")
                     .small(),
             );
         }

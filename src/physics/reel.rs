@@ -128,10 +128,10 @@ pub fn vehicle_velocity(model: &Model, s: &State, r: f64) -> V3 {
 }
 
 /// The total energy of the chain of varying length, `𝒯 + 𝒰 + ½ Ω·JΩ`,
-/// its links moving as `ẋ(s) = ẋ_{i−1} + s w_i`, `w_i = l̇ q + l q̇`
-/// (fixed anchor at 0).
-pub fn energy(model: &Model, s: &State, r: f64) -> f64 {
-    let (mut x, mut v) = (V3::zeros(), V3::zeros());
+/// its links moving as `ẋ(s) = ẋ_{i−1} + s w_i`, `w_i = l̇ q + l q̇`, from
+/// the anchor at `p0` moving at `v0` (`None`: fixed at 0).
+pub fn energy(model: &Model, s: &State, r: f64, anchor: Option<(V3, V3)>) -> f64 {
+    let (mut x, mut v) = anchor.unwrap_or((V3::zeros(), V3::zeros()));
     let mut e = 0.0;
     for i in 0..s.n() {
         let (mi, li) = (model.link_mass[i], model.link_len[i]);
@@ -161,9 +161,14 @@ pub fn winch_power(
     omega_dot: &[V3],
     (r, r2): (f64, f64),
     loads: Option<&super::dynamics::LinkLoads>,
+    anchor: Option<(V3, V3)>,
 ) -> f64 {
     let g = E3 * model.g;
-    let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
+    // Positions and velocities inertial (the joining mass's energy is), the
+    // accelerations relative to the anchor, whose frame the loads' apparent
+    // weights describe.
+    let (mut x, mut v) = anchor.unwrap_or((V3::zeros(), V3::zeros()));
+    let mut a = V3::zeros();
     let mut p = 0.0;
     for i in 0..s.n() {
         let (mi, li, q, w) = (model.link_mass[i], model.link_len[i], s.q[i], s.omega[i]);

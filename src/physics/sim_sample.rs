@@ -208,7 +208,9 @@ impl Simulation {
         out.link_tension
             .extend((0..s.n()).map(|i| self.accel.link_tension(&s.q, i)));
         out.energy = match stretch {
-            Some((r, _)) => crate::physics::reel::energy(&self.model, s, r),
+            Some((r, _)) => {
+                crate::physics::reel::energy(&self.model, s, r, moves.then_some((p0, v0)))
+            }
             None => total_energy_moving(&self.model, s, &p0, &v0),
         };
         out.r = s.r;
@@ -236,6 +238,7 @@ impl Simulation {
                 &self.accel.omega_dot,
                 (r, r2),
                 loaded.then_some(&self.loads),
+                moves.then_some((p0, v0)),
             );
         }
         out.anchor_force = self.accel.joint_force[0];

@@ -64,26 +64,14 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ScenarioError> {
 }
 
 /// `[winch]` on the paper's rigid chain (SPEC §8, [`crate::physics::reel`]):
-/// either mode, in wind and over the ground, from a fixed ground station
-/// (what is built of it), or `None` without a winch or with the elastic
-/// tether.
+/// either mode, in wind, over the ground and on a moving ground station,
+/// or `None` without a winch or with the elastic tether.
 pub fn reel(file: &ScenarioFile, model: &Model) -> Result<Option<Winch>, ScenarioError> {
     let Some(w) = &file.winch else {
         return Ok(None);
     };
     if file.tether.model.as_deref().unwrap_or("rigid") != "rigid" {
         return Ok(None);
-    }
-    let not_yet = |what: &str| {
-        err(
-            "[winch]",
-            format!(
-                "on the rigid chain {what} is not built yet (the elastic tether has it: [tether] model = \"elastic\")"
-            ),
-        )
-    };
-    if file.anchor.is_some() {
-        return not_yet("with a moving ground station ([anchor])");
     }
     let uniform = |v: &[f64]| v.iter().all(|x| (x - v[0]).abs() <= 1e-12 * v[0].abs());
     if !uniform(&model.link_len) || !uniform(&model.link_mass) {
