@@ -6,6 +6,7 @@ pub mod dynamics;
 pub mod elastic;
 pub mod energy;
 pub mod environment;
+pub mod ground;
 pub mod hanging;
 mod lanes;
 pub mod linearization;
