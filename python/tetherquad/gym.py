@@ -1,4 +1,5 @@
-"""``TetherEnv``: a Gymnasium environment on tetherquad's physics.
+"""``TetherEnv``: a Gymnasium environment on tetherquad's physics, and
+``TetherVecEnv``: many of them stepped together in native code (below).
 
 Observation (float64): the state relative to the target, ``x − x_d`` (3),
 ``v`` (3), ``R`` row by row (9), ``Ω`` (3), every ``q_i`` (3n), every
