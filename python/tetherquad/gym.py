@@ -232,6 +232,16 @@ class TetherVecEnv(gym.vector.VectorEnv):
         self._autoreset[:] = False
         return obs, {"t": self._t.copy()}
 
+    def reset_envs(self, indices) -> np.ndarray:
+        """Resets the environments ``indices`` now (each continuing its own
+        generator) and returns their observations; the next ``step`` steps
+        them instead of autoresetting them. For libraries that reset in the
+        same step (stable-baselines3's ``VecEnv``)."""
+        idx = [int(i) for i in np.atleast_1d(indices)]
+        obs = np.stack([self._reset_one(i, None) for i in idx]) if idx else np.zeros((0,) + self.single_observation_space.shape)
+        self._autoreset[idx] = False
+        return obs
+
     def step(self, actions):
         single = self._single
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
