@@ -124,3 +124,22 @@ def test_the_batch_spaces_and_bad_arguments():
         TetherVecEnv(0)
     with pytest.raises(ValueError):
         vec.step(np.zeros((3, 4)))
+
+
+def test_reset_envs_restarts_now_and_the_next_step_steps_them():
+    # The same-step reset that stable-baselines3's VecEnv wants: env 1
+    # restarts from its generator's next draw, like the single env's reset().
+    kwargs = dict(scenario=tq.Scenario.shipped("fig3-taut-n5-T10"), episode_seconds=0.05)
+    vec = TetherVecEnv(2, **kwargs)
+    single = TetherEnv(**kwargs)
+    vec.reset(seed=4)
+    single.reset(seed=5)  # env 1's seed
+    zero = np.zeros((2, 4), dtype=np.float32)
+    for _ in range(5):
+        _, _, _, trunc, _ = vec.step(zero)
+    assert trunc.all()
+    obs = vec.reset_envs([1])
+    assert np.array_equal(obs[0], single.reset()[0])
+    o, r, term, trunc, info = vec.step(zero)
+    assert info["t"][1] > 0.0 and r[1] != 0.0, "env 1 stepped, not autoreset"
+    assert info["t"][0] == 0.0 and r[0] == 0.0, "env 0 autoreset"
