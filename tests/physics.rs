@@ -95,6 +95,31 @@ fn fast_solve_matches_dense_lu() {
 }
 
 #[test]
+fn every_sweep_gives_the_pivot_force_of_the_sweep_that_keeps_joint_forces() {
+    // The rigid winch's tension loop reads G_0 from the sweep without
+    // joint forces (and from the controller's feedforward): it must be the
+    // force sweep's G_0 bit for bit, with and without a stretch.
+    let mut rng = Lcg(13);
+    for n in [1usize, 5, 20] {
+        let mut model = random_model(n, &mut rng);
+        let mut dynamics = Dynamics::new(n);
+        let mut acc = ChainAccel::new(n);
+        let mut w = vec![V3::zeros(); n];
+        for stretch in [0.0, 0.37] {
+            model.stretch_accel = stretch;
+            let s = random_state(n, &mut rng);
+            let u = rng.v3() * 20.0;
+            dynamics.chain_loaded(&model, &s.q, &s.omega, &u, None, &mut acc);
+            let kept = acc.joint_force[0];
+            assert_eq!(dynamics.pivot_force(), kept);
+            dynamics.omega_dot_loaded(&model, &s.q, &s.omega, &u, None, &mut w);
+            assert_eq!(dynamics.pivot_force(), kept, "n = {n}");
+            assert_eq!(w, acc.omega_dot);
+        }
+    }
+}
+
+#[test]
 fn affine_map_of_eqn_xddotft_matches_the_solver() {
     let mut rng = Lcg(11);
     let model = paper_model(5);

@@ -40,6 +40,10 @@ pub struct ChainSolver<const K: usize> {
     /// j = 0: the whole tether seen from the pivot).
     a_hat: Vec<Cols3<L4>>,
     c_hat: Vec<Cols<L4, K>>,
+    /// `G_0` of column 0 after the last backward pass: the force of the
+    /// chain on the pivot (`ẍ_0 = 0`), which every sweep has, forces kept
+    /// or not.
+    pivot: V3,
 }
 
 impl<const K: usize> ChainSolver<K> {
@@ -49,6 +53,7 @@ impl<const K: usize> ChainSolver<K> {
             sigma: vec![[L4::ZERO; K]; n],
             a_hat: vec![[L4::ZERO; 3]; n + 1],
             c_hat: vec![[L4::ZERO; K]; n + 1],
+            pivot: V3::zeros(),
         }
     }
 
@@ -177,6 +182,7 @@ impl<const K: usize> ChainSolver<K> {
                 self.c_hat[i] = c.map(T::store);
             }
         }
+        self.pivot = c[0].v3();
     }
 
     /// Forward pass from the fixed pivot (`ẍ_0 = 0`): the joint
@@ -287,6 +293,12 @@ pub struct Dynamics {
 }
 
 impl Dynamics {
+    /// `G_0`, the force of the chain on the pivot, of the last
+    /// [`Dynamics::omega_dot_loaded`] or [`Dynamics::chain_loaded`].
+    pub fn pivot_force(&self) -> V3 {
+        self.one.pivot
+    }
+
     pub fn new(n: usize) -> Self {
         Self {
             one: ChainSolver::new(n),

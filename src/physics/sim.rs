@@ -423,14 +423,17 @@ impl Simulation {
     /// with the thrust `force`, the tension at the drum `T(L̈) = T₀ + T₁ L̈`
     /// from two sweeps, the drum's rate from the root of its loop, and the
     /// model's stretch set to that `L̈`; into `omega_dot`, if given, the
-    /// sweep's `ω̇'` at that `L̈` (affine in it too: no third sweep). `None`
-    /// for any other drum.
+    /// sweep's `ω̇'` at that `L̈` (affine in it too: no third sweep). With
+    /// `known`, the controller's feedforward swept these links at `L̈ = 0`
+    /// with this very force and these loads: its `ω̇'` and `G_0` are the
+    /// first sweep's, bit for bit. `None` for any other drum.
     pub(super) fn solve_reel_tension(
         &mut self,
         t: f64,
         from_stage: bool,
         force: &V3,
         loaded: bool,
+        known: bool,
         omega_dot: Option<&mut Vec<V3>>,
     ) -> Option<super::winch::WinchRate> {
         let reel = self.reel.as_deref().filter(|r| r.holds_tension())?;
@@ -438,16 +441,41 @@ impl Simulation {
         let s = if from_stage { &self.stage } else { &self.state };
         let loads = loaded.then_some(&self.loads);
         let dynamics = &mut self.dynamics;
+        // G_0 is the backward pass's: no joint forces need keeping.
         let mut tension_at = |stretch: f64, model: &mut Model, accel: &mut ChainAccel| {
             model.stretch_accel = stretch;
-            dynamics.chain_loaded(model, &s.q, &s.omega, force, loads, accel);
-            accel.joint_force[0].dot(&s.q[0])
+            if accel.omega_dot.len() != s.n() {
+                *accel = ChainAccel::new(s.n());
+            }
+            dynamics.omega_dot_loaded(model, &s.q, &s.omega, force, loads, &mut accel.omega_dot);
+            dynamics.pivot_force().dot(&s.q[0])
         };
-        let t0 = tension_at(0.0, &mut self.model, &mut self.accel);
         let mut omega_dot = omega_dot;
-        if let Some(w) = omega_dot.as_deref_mut() {
-            w.clone_from(&self.accel.omega_dot);
-        }
+        let reused = match (
+            known
+                .then(|| self.controller.omega_dot_for(force))
+                .flatten(),
+            self.controller.pivot_force_for(force),
+        ) {
+            (Some(w0), Some(g0)) if omega_dot.is_some() => {
+                if let Some(w) = omega_dot.as_deref_mut() {
+                    w.clear();
+                    w.extend_from_slice(w0);
+                }
+                Some(g0.dot(&s.q[0]))
+            }
+            _ => None,
+        };
+        let t0 = match reused {
+            Some(t0) => t0,
+            None => {
+                let t0 = tension_at(0.0, &mut self.model, &mut self.accel);
+                if let Some(w) = omega_dot.as_deref_mut() {
+                    w.clone_from(&self.accel.omega_dot);
+                }
+                t0
+            }
+        };
         let unit = 1.0 / d.length;
         let t1 = tension_at(unit, &mut self.model, &mut self.accel) - t0;
         let (rate, _) = reel.solve_tension(t, &d, t0, t1);
@@ -494,7 +522,8 @@ impl Simulation {
         let mut swept = false;
         if self.reel.as_deref().is_some_and(|r| r.holds_tension()) {
             let mut omega_dot = std::mem::take(&mut self.k[which].omega);
-            let rate = self.solve_reel_tension(t, from_stage, &force, loaded, Some(&mut omega_dot));
+            let rate =
+                self.solve_reel_tension(t, from_stage, &force, loaded, known, Some(&mut omega_dot));
             self.k[which].omega = omega_dot;
             if let (Some(rate), Some(reel)) = (rate, self.reel.as_deref_mut()) {
                 reel.k[which] = rate;

@@ -165,7 +165,7 @@ impl Simulation {
                 .extend(r.apply(&mut c, &self.state, &mut []));
         }
         let force = c.u + self.disturbance_at(self.t);
-        if let Some(rate) = self.solve_reel_tension(self.t, false, &force, loaded, None)
+        if let Some(rate) = self.solve_reel_tension(self.t, false, &force, loaded, false, None)
             && let (Some(st), Some(reel)) = (stretch.as_mut(), self.reel.as_deref())
         {
             st.1 = rate.speed / reel.drum.length;

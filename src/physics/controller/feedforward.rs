@@ -56,6 +56,8 @@ pub struct Feedforward {
     vehicle: [V3; 4],
     /// The thrust `omega_dot` was computed with, until the next evaluation.
     force: Option<V3>,
+    /// That sweep's `G_0` (the chain's force on the pivot).
+    pivot: V3,
     /// The apparent weights at `t` and at `t + JERK_EPS` (moving anchor).
     weights: LinkLoads,
     weights_eps: LinkLoads,
@@ -86,6 +88,7 @@ impl Feedforward {
             w_path: z,
             vehicle: [V3::zeros(); 4],
             force: None,
+            pivot: V3::zeros(),
             weights: LinkLoads::default(),
             weights_eps: LinkLoads::default(),
         }
@@ -106,6 +109,11 @@ impl Feedforward {
     /// exactly the thrust `force` (the integrator then need not sweep again).
     pub fn omega_dot_for(&self, force: &V3) -> Option<&[V3]> {
         (self.force.as_ref() == Some(force)).then_some(&self.omega_dot[..])
+    }
+
+    /// That sweep's `G_0`, with [`Feedforward::omega_dot_for`]'s condition.
+    pub fn pivot_force_for(&self, force: &V3) -> Option<V3> {
+        (self.force.as_ref() == Some(force)).then_some(self.pivot)
     }
 
     /// The state on the Taylor path of the flow at time offset `tau` (first
@@ -167,6 +175,7 @@ impl Feedforward {
         self.dynamics
             .omega_dot_loaded(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
         self.force = Some(u_a);
+        self.pivot = self.dynamics.pivot_force();
         let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
         for i in 0..n {
             let l = model.link_len[i];

@@ -427,6 +427,11 @@ impl Controller {
         self.feedforward.omega_dot_for(force)
     }
 
+    /// The same sweep's force of the chain on the pivot, `G_0`.
+    pub fn pivot_force_for(&self, force: &V3) -> Option<V3> {
+        self.feedforward.pivot_force_for(force)
+    }
+
     /// A disarmed vehicle's output: no thrust, no moment; the law's
     /// `u_cmd` and errors as it would have asked (the plots keep them).
     fn disarmed_output(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {
