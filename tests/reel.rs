@@ -213,20 +213,8 @@ phase = 0.0
     assert!(s.reel.is_some());
     let t = common::csv_of(&s, 1);
     let col = |c: &str| t.column(c).unwrap();
-    let (time, e) = (col("t"), col("energy"));
     let names = ["thrust_power", "anchor_power", "winch_power"];
-    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
-    let (mut work, mut worst) = (0.0, 0.0f64);
-    let mut each = [0.0f64; 3];
-    for r in t.rows.windows(2) {
-        let h = r[1][time] - r[0][time];
-        for (k, &c) in powers.iter().enumerate() {
-            work += 0.5 * (r[0][c] + r[1][c]) * h;
-            each[k] += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
-        }
-        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
-    }
-    let moved: f64 = each.iter().sum();
+    let (worst, moved, each) = common::energy_gap(&t, &names);
     eprintln!(
         "rigid winch on a moving station: gap {worst:.2e} J of {moved:.2} J moved; each {each:?}"
     );
@@ -281,21 +269,8 @@ seed = 3
     let s = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"));
     assert!(s.reel.is_some());
     let t = common::csv_of(&s, 1);
-    let col = |c: &str| t.column(c).unwrap();
-    let (time, e) = (col("t"), col("energy"));
     let names = ["thrust_power", "drag_power", "winch_power", "ground_power"];
-    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
-    let (mut work, mut worst) = (0.0, 0.0f64);
-    let mut each = [0.0f64; 4];
-    for r in t.rows.windows(2) {
-        let h = r[1][time] - r[0][time];
-        for (k, &c) in powers.iter().enumerate() {
-            work += 0.5 * (r[0][c] + r[1][c]) * h;
-            each[k] += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
-        }
-        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
-    }
-    let moved: f64 = each.iter().sum();
+    let (worst, moved, each) = common::energy_gap(&t, &names);
     eprintln!(
         "rigid winch in wind over the ground: gap {worst:.2e} J of {moved:.2} J moved; each {each:?}"
     );

@@ -4,6 +4,8 @@
 //! `(f, M)` run, the first-order lag's closed form, the rotor speeds'
 //! own wrench recomputed from the CSV, the energy balance. No GPU.
 
+mod common;
+
 use tetherquad::physics::scenario::Scenario;
 use tetherquad::physics::sim::{Sample, Simulation};
 
@@ -298,17 +300,7 @@ fn rotors_on_the_elastic_tether_are_the_direct_inputs_and_close_the_energy() {
         "ground_power",
         "damping_power",
     ];
-    let powers: Vec<usize> = names.iter().map(|c| col(c)).collect();
-    let (time, e) = (col("t"), col("energy"));
-    let (mut work, mut moved, mut worst) = (0.0, 0.0, 0.0f64);
-    for r in t.rows.windows(2) {
-        let h = r[1][time] - r[0][time];
-        for &c in &powers {
-            work += 0.5 * (r[0][c] + r[1][c]) * h;
-            moved += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
-        }
-        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
-    }
+    let (worst, moved, _) = common::energy_gap(&t, &names);
     let speeds = col("rotor1_speed");
     assert!(t.rows.iter().all(|r| r[speeds] > 0.0));
     eprintln!("elastic, lagging rotors: gap {worst:.2e} J of {moved:.2} J moved");

@@ -142,23 +142,8 @@ impl Simulation {
         self.sense(hook, true);
         let (loaded, _) = self.update_loads(self.t, false);
         let mut c = self.control(self.t, false, hook);
-        out.measurement_error = self
-            .sensors
-            .as_deref()
-            .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
-        match self.sensors.as_deref() {
-            Some(sr) => {
-                sr.measured
-                    .link_ends(&self.model.link_len, &mut out.measured_ends);
-                if self.env.anchor.moves() {
-                    let p0 = self.env_now.anchor.p;
-                    for p in &mut out.measured_ends {
-                        *p += p0;
-                    }
-                }
-            }
-            None => out.measured_ends.clear(),
-        }
+        let p0 = self.env.anchor.moves().then_some(self.env_now.anchor.p);
+        self.sample_measured(out, p0);
         out.rotor_speed.clear();
         if let Some(r) = &self.rotors {
             out.rotor_speed
@@ -270,6 +255,29 @@ impl Simulation {
         }
     }
 
+    /// What the sensors saw against the truth (the controllers' view, the
+    /// rigid chain's or the elastic tether's segments): the CSV's errors and
+    /// the measured chain's ends, inertial with the anchor at `p0` (`None`:
+    /// nothing added, not even 0).
+    fn sample_measured(&self, out: &mut Sample, p0: Option<V3>) {
+        out.measurement_error = self
+            .sensors
+            .as_deref()
+            .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
+        match self.sensors.as_deref() {
+            Some(sr) => {
+                sr.measured
+                    .link_ends(&self.model.link_len, &mut out.measured_ends);
+                if let Some(p0) = p0 {
+                    for e in &mut out.measured_ends {
+                        *e += p0;
+                    }
+                }
+            }
+            None => out.measured_ends.clear(),
+        }
+    }
+
     /// [`Simulation::sample_into_with`] for an elastic tether: the nodes'
     /// positions, the segments' tensions and the powers of SPEC §8.
     fn sample_cable(&mut self, out: &mut Sample, hook: &mut impl InputHook) {
@@ -288,20 +296,7 @@ impl Simulation {
         if self.rotors.is_some() {
             out.rotor_speed.extend_from_slice(&cable.last_rotor_speed);
         }
-        out.measurement_error = self
-            .sensors
-            .as_deref()
-            .map(|sr| measurement_error(&sr.measured, &self.state, &self.model.link_len));
-        match self.sensors.as_deref() {
-            Some(sr) => {
-                sr.measured
-                    .link_ends(&self.model.link_len, &mut out.measured_ends);
-                for e in &mut out.measured_ends {
-                    *e += p0;
-                }
-            }
-            None => out.measured_ends.clear(),
-        }
+        self.sample_measured(out, Some(p0));
         if self.env.anchor.moves() {
             c.x_d = c.x_d.map(|x| x + p0);
         }

@@ -23,6 +23,25 @@ pub fn csv_of(s: &Scenario, record_every: u64) -> tetherquad::csv::Table {
     csv::Table::parse(&out).unwrap()
 }
 
+/// The energy balance from a CSV alone: `E(t) − E(0) − ∫ Σ powers dt`
+/// by the trapezoid over every row. Returns its largest gap (J), the work
+/// the powers moved, `∫ Σ |P| dt` (J), and each power's `∫ |P| dt`.
+pub fn energy_gap(t: &tetherquad::csv::Table, powers: &[&str]) -> (f64, f64, Vec<f64>) {
+    let (time, e) = (t.column("t").unwrap(), t.column("energy").unwrap());
+    let cols: Vec<usize> = powers.iter().map(|c| t.column(c).unwrap()).collect();
+    let (mut work, mut worst) = (0.0, 0.0f64);
+    let mut each = vec![0.0f64; cols.len()];
+    for r in t.rows.windows(2) {
+        let h = r[1][time] - r[0][time];
+        for (k, &c) in cols.iter().enumerate() {
+            work += 0.5 * (r[0][c] + r[1][c]) * h;
+            each[k] += 0.5 * (r[0][c].abs() + r[1][c].abs()) * h;
+        }
+        worst = worst.max((r[1][e] - t.rows[0][e] - work).abs());
+    }
+    (worst, each.iter().sum(), each)
+}
+
 /// The k-th built-in scenario (0 = Fig. 2 … 3 = Fig. 5).
 pub fn shipped(k: usize) -> Scenario {
     Scenario::from_toml(SHIPPED[k].1).unwrap()
