@@ -8,10 +8,9 @@
 //! are split over threads with the GIL released.
 
 use crate::state::{Input, Read, apply_input, read_state};
-use crate::{Scenario, columns, value_error};
+use crate::{Scenario, value_error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
-use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
@@ -66,8 +65,6 @@ pub struct VecSimulation {
     act: Actuation,
     substeps: u64,
     threads: usize,
-    /// Indices in a CSV row of x_d, T, T_d, L and L̇.
-    cols: [usize; 7],
 }
 
 /// What one control step of one run gave.
@@ -98,15 +95,15 @@ impl VecSimulation {
 }
 
 /// `TetherEnv._observe` of a run whose sample is `smp`: the observation,
-/// `‖e_x‖²` and `T − T_d` (0 without a T_d).
-fn observe(sim: &RsSimulation, smp: &Sample, cols: &[usize; 7], reel: bool, out: &mut Outcome) {
-    let mut row = Vec::new();
-    csv::values(smp, &mut row);
+/// `‖e_x‖²` and `T − T_d` (0 without a T_d). The sample's fields are the
+/// numbers of the CSV row that `TetherEnv` reads (`csv::values`).
+fn observe(sim: &RsSimulation, smp: &Sample, reel: bool, out: &mut Outcome) {
     let s = &sim.state;
     let link_len = &sim.model.link_len;
     let (x, v) = (s.position(link_len), s.velocity(link_len));
-    let e = [x.x - row[cols[0]], x.y - row[cols[1]], x.z - row[cols[2]]];
-    let (tension, tension_d) = (row[cols[3]], row[cols[4]]);
+    let xd = smp.control.x_d.unwrap_or_default();
+    let e = [x.x - xd.x, x.y - xd.y, x.z - xd.z];
+    let (tension, tension_d) = (smp.tension, smp.control.tension_d.unwrap_or(0.0));
     out.obs.clear();
     out.obs.extend_from_slice(&e);
     out.obs.extend_from_slice(v.as_slice());
@@ -129,7 +126,7 @@ fn observe(sim: &RsSimulation, smp: &Sample, cols: &[usize; 7], reel: bool, out:
     };
     out.obs.push(et);
     if reel {
-        out.obs.extend([row[cols[5]], row[cols[6]]]);
+        out.obs.extend([smp.length, smp.reel_speed]);
     }
     out.ex2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     out.et = et;
@@ -145,7 +142,6 @@ fn control_step(
     a: &[f64],
     act: Actuation,
     substeps: u64,
-    cols: &[usize; 7],
     shown: &str,
     out: &mut Outcome,
 ) {
@@ -173,7 +169,7 @@ fn control_step(
     }
     out.diverged = None;
     sim.sample_into_with(smp, &mut hook);
-    observe(sim, smp, cols, act.reel.is_some(), out);
+    observe(sim, smp, act.reel.is_some(), out);
 }
 
 #[pymethods]
@@ -200,17 +196,6 @@ impl VecSimulation {
         if num_envs == 0 || substeps == 0 {
             return Err(value_error("num_envs and substeps must be ≥ 1"));
         }
-        let names = columns(scenario.inner.model.n(), csv::Optional::of(&scenario.inner));
-        let at = |c: &str| names.iter().position(|n| n == c).expect("a CSV column");
-        let cols = [
-            at("xd_x"),
-            at("xd_y"),
-            at("xd_z"),
-            at("tension"),
-            at("tension_d"),
-            at("length"),
-            at("reel_speed"),
-        ];
         let act = Actuation {
             residual,
             full: scenario.inner.controller.model == ModelKind::Full,
@@ -229,7 +214,6 @@ impl VecSimulation {
             act,
             substeps,
             threads,
-            cols,
         };
         for _ in 0..num_envs {
             let mut sim = me.fresh()?;
@@ -265,12 +249,12 @@ impl VecSimulation {
         let mut hook = |_t: f64, _m: &Model, s: &State, c: &mut ControlOutput| {
             apply_input(&act.input(&zero, c), c, s, &limits);
         };
-        let mut smp = sim.sample();
-        sim.sample_into_with(&mut smp, &mut hook);
+        // (Into the run's own buffer: no extra sample before the hook's.)
+        let smp = &mut self.samples[i];
+        sim.sample_into_with(smp, &mut hook);
         let mut out = Outcome::default();
-        observe(&sim, &smp, &self.cols, self.act.reel.is_some(), &mut out);
+        observe(&sim, smp, self.act.reel.is_some(), &mut out);
         self.sims[i] = sim;
-        self.samples[i] = smp;
         Ok(PyArray1::from_vec(py, out.obs))
     }
 
@@ -306,7 +290,7 @@ impl VecSimulation {
             return Err(value_error(format!("active must have {n} entries")));
         }
         let mut outs: Vec<Outcome> = (0..n).map(|_| Outcome::default()).collect();
-        let (act, substeps, cols) = (self.act, self.substeps, self.cols);
+        let (act, substeps) = (self.act, self.substeps);
         let shown = self.scenario.shown.clone();
         let chunk = n.div_ceil(self.threads);
         let sims = &mut self.sims;
@@ -327,7 +311,7 @@ impl VecSimulation {
                                 sims.iter_mut().zip(smps).zip(rows).zip(outs).zip(active)
                             {
                                 if on {
-                                    control_step(sim, smp, a, act, substeps, &cols, shown, out);
+                                    control_step(sim, smp, a, act, substeps, shown, out);
                                 }
                             }
                         });
