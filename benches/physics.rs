@@ -204,6 +204,7 @@ fn elastic(n: usize, mode: Mode, winch: bool) -> Simulation {
     let e = Elastic {
         axial_stiffness: 6e4,
         axial_damping: 0.4,
+        mass: tetherquad::physics::elastic::MassDistribution::Lumped,
     };
     let w = winch.then(|| Winch {
         mode: WinchMode::Speed(vec![(0.0, 0.2)]),

@@ -198,12 +198,29 @@ fn taut(n: usize) -> String {
 
 #[test]
 fn the_energy_balance_closes_from_the_csv_with_a_winch_the_ground_wind_and_a_heaving_anchor() {
-    // Every power of SPEC §8 at work: the drum pays out and reels in under
-    // tension, the tether starts on the ground and lifts off, wind drags on
-    // it and on the vehicle, the deck heaves.
+    energy_balance_closes("lumped", 2e-5);
+}
+
+/// Uniform segments: a tridiagonal mass matrix, the anchor's end of
+/// segment 1 moving with the heaving deck and in the energy, its inertia in
+/// the station's force and power.
+#[test]
+fn with_uniform_segments_the_energy_balance_closes_from_the_csv_too() {
+    // Measured 1.6e-5 (lumped 6.0e-6). Both gaps shrink as O(h) with the
+    // step (1.0e-5 and 4.7e-6 at h/2 and h/4): the dampers' force jumps
+    // when a slack segment comes taut, and RK4 meets each jump within a step.
+    energy_balance_closes("uniform", 1.6e-4);
+}
+
+/// Every power of SPEC §8 at work: the drum pays out and reels in under
+/// tension, the tether starts on the ground and lifts off, wind drags on
+/// it and on the vehicle, the deck heaves.
+fn energy_balance_closes(mass: &str, bound: f64) {
     let text = elastic(
         10,
-        "axial_stiffness = 6.0e4\naxial_damping = 4.0\ndiameter = 0.004",
+        &format!(
+            "axial_stiffness = 6.0e4\naxial_damping = 4.0\ndiameter = 0.004\nmass_distribution = \"{mass}\""
+        ),
         &taut(10).replace(
             &format!("[{}]", ["[0.6, 0.0, -0.8]"; 10].join(", ")),
             &format!(
@@ -268,9 +285,9 @@ speed = [[0.0, 0.0], [0.5, 1.0], [1.5, 1.0], [2.5, -1.0], [3.5, -1.0], [4.0, 0.0
         );
     }
     let rel = worst / moved;
-    eprintln!("energy gap {worst:.3e} J of {moved:.3} J moved ({rel:.2e})");
+    eprintln!("{mass}: energy gap {worst:.3e} J of {moved:.3} J moved ({rel:.2e})");
     assert!(
-        rel < 2e-5,
+        rel < bound,
         "E(t) − E(0) − ∫ P dt reaches {worst} J of {moved} J"
     );
     // The ground station holds segment 1's pull, along it: |G_0| is the
@@ -287,8 +304,9 @@ speed = [[0.0, 0.0], [0.5, 1.0], [1.5, 1.0], [2.5, -1.0], [3.5, -1.0], [4.0, 0.0
     let mut pulled = 0;
     for r in &table.rows {
         let f = (r[fx] * r[fx] + r[fy] * r[fy] + r[fz] * r[fz]).sqrt();
+        // (A uniform segment's end also carries its inertia and weight.)
         assert!(
-            (f - r[tw]).abs() <= 1e-12 * (1.0 + f),
+            mass == "uniform" || (f - r[tw]).abs() <= 1e-12 * (1.0 + f),
             "|G_0| {f} vs {}",
             r[tw]
         );
@@ -755,4 +773,61 @@ fn a_landing_rule_without_ground_or_with_a_bad_height_is_refused() {
         assert!(e.contains(message), "{e}");
         assert!(!e.contains('\n'), "{e}");
     }
+}
+
+/// The stiff limit: at EA = 1e9 N, uniform segments are the paper's rigid
+/// links (same kinetic energy, eqn (T_i), same weight), so Fig. 3's run on
+/// them follows the rigid chain's; lumped half-masses are a chain of point
+/// masses instead and miss by centimetres.
+#[test]
+fn at_a_stiffness_of_1e9_uniform_segments_fly_figure_3_as_the_rigid_chain() {
+    let fig3 = std::fs::read_to_string("assets/scenarios/fig3-taut-n5-T10.toml").unwrap();
+    let fig3 = fig3.replace("duration = 10.0", "duration = 5.0");
+    let stiff = |mass: &str, duration: &str| {
+        let text = fig3
+            .replacen(
+                "length = 5.0\n",
+                &format!(
+                    "length = 5.0\nmodel = \"elastic\"\naxial_stiffness = 1.0e9\nmass_distribution = \"{mass}\"\n"
+                ),
+                1,
+            )
+            .replace("duration = 5.0", duration)
+            // 0.8 of the stable step (6.3e-6 s for 1 m uniform segments).
+            .replace("dt = 0.001", "dt = 5e-6");
+        Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let rigid = common::csv_of(&Scenario::from_toml(&fig3).unwrap(), 10);
+    let uniform = common::csv_of(&stiff("uniform", "duration = 5.0"), 2000);
+    let col = |t: &csv::Table, c: &str| t.column(c).unwrap();
+    let at = |t: &csv::Table, time: f64| {
+        t.rows
+            .iter()
+            .find(|r| (r[0] - time).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at {time}"))
+            .clone()
+    };
+    let gap = |other: &csv::Table, until: f64| {
+        let (mut pos, mut tension) = (0.0f64, 0.0f64);
+        for k in 1..=(until * 100.0).round() as usize {
+            let time = k as f64 / 100.0;
+            let (a, b) = (at(&rigid, time), at(other, time));
+            for c in ["x", "y", "z"] {
+                pos = pos.max((a[col(&rigid, c)] - b[col(other, c)]).abs());
+            }
+            tension = tension.max((a[col(&rigid, "tension")] - b[col(other, "tension")]).abs());
+        }
+        (pos, tension)
+    };
+    let (pos, tension) = gap(&uniform, 5.0);
+    eprintln!("uniform: position within {pos:.2e} m, tension at the vehicle within {tension:.2e} N");
+    // Measured 1.3e-7 m and 6e-4 N; the issue asks 1e-4 m. The tension at
+    // the vehicle is the segment's end force (its mean, the spring, is
+    // 0.3 N lower: half the segment's weight).
+    assert!(pos < 1e-6, "uniform segments leave the rigid chain by {pos} m");
+    assert!(tension < 5e-3, "tension at the vehicle off by {tension} N");
+    let lumped = common::csv_of(&stiff("lumped", "duration = 1.0"), 2000);
+    let (pos, _) = gap(&lumped, 1.0);
+    eprintln!("lumped: {pos:.2e} m after 1 s");
+    assert!(pos > 1e-3, "lumped masses follow the rods within {pos} m");
 }

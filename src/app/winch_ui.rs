@@ -79,6 +79,10 @@ impl Panel {
         let elastic = crate::physics::elastic::Elastic {
             axial_stiffness: t.axial_stiffness.unwrap_or(DEFAULT_ELASTIC.axial_stiffness),
             axial_damping: t.axial_damping.unwrap_or(DEFAULT_ELASTIC.axial_damping),
+            mass: crate::physics::scenario::cable::mass_distribution(
+                t.mass_distribution.as_deref(),
+            )
+            .unwrap_or_default(),
         };
         let l0 = if self.file.winch.is_some() {
             shortest

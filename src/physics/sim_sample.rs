@@ -4,6 +4,7 @@
 //! its nodes.
 
 use super::*;
+use crate::physics::elastic::MassDistribution;
 
 /// Everything a front end records at one instant.
 #[derive(Clone, Debug)]
@@ -308,7 +309,7 @@ impl Simulation {
         out.thrust_power = c.u.dot(&v) + c.moment.dot(&cable.nodes.big_omega);
         out.control = c;
         let segs = &cable.segments;
-        out.tension = segs[n - 1].tension;
+        out.tension = last.vehicle_tension;
         out.link_tension.clear();
         out.link_tension.extend(segs.iter().map(|s| s.tension));
         out.energy = cable.energy(&self.model);
@@ -321,8 +322,11 @@ impl Simulation {
         out.anchor_power = last.anchor_power;
         out.length = cable.nodes.drum.length;
         out.ground_power = last.ground_power;
-        out.anchor_force = segs[0].dir * segs[0].tension;
-        out.anchor_tension = segs[0].tension;
+        out.anchor_force = last.anchor_force;
+        out.anchor_tension = match cable.elastic.mass {
+            MassDistribution::Lumped => segs[0].tension,
+            MassDistribution::Uniform => last.anchor_force.dot(&segs[0].dir),
+        };
         out.link_drag.clone_from(&last.segment_drag);
         out.reel_speed = cable.nodes.drum.speed;
         out.winch_power = last.winch_power;

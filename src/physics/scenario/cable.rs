@@ -3,7 +3,7 @@
 //! a [`CableConfig`].
 
 use super::{ScenarioError, ScenarioFile, err, positive};
-use crate::physics::elastic::{DEFAULT_ELASTIC, Elastic};
+use crate::physics::elastic::{DEFAULT_ELASTIC, Elastic, MassDistribution};
 use crate::physics::model::Model;
 use crate::physics::winch::{Winch, WinchMode};
 use serde::{Deserialize, Serialize};
@@ -98,6 +98,7 @@ pub fn cable(
             for (key, given) in [
                 ("axial_stiffness", t.axial_stiffness.is_some()),
                 ("axial_damping", t.axial_damping.is_some()),
+                ("mass_distribution", t.mass_distribution.is_some()),
             ] {
                 if given {
                     return err(
@@ -120,6 +121,7 @@ pub fn cable(
                 .map(|v| non_negative("[tether] axial_damping", v))
                 .transpose()?
                 .unwrap_or(DEFAULT_ELASTIC.axial_damping),
+            mass: mass_distribution(t.mass_distribution.as_deref())?,
         },
         other => {
             return err(
@@ -162,6 +164,18 @@ pub fn cable(
         shortest_segment: shortest,
         longest,
     }))
+}
+
+/// `[tether] mass_distribution`: "lumped" (default) or "uniform".
+pub fn mass_distribution(key: Option<&str>) -> Result<MassDistribution, ScenarioError> {
+    match key.unwrap_or("lumped") {
+        "lumped" => Ok(MassDistribution::Lumped),
+        "uniform" => Ok(MassDistribution::Uniform),
+        other => err(
+            "[tether] mass_distribution",
+            format!("must be \"lumped\" or \"uniform\", got {other:?}"),
+        ),
+    }
 }
 
 /// The shortest and the longest length the winch reaches over

@@ -27,7 +27,7 @@ use std::path::Path;
 mod describe;
 mod environment;
 use environment::environment;
-mod cable;
+pub mod cable;
 mod controller;
 use controller::{attitude_warning, controller};
 mod reference;
@@ -127,6 +127,10 @@ pub struct TetherSection {
     /// c_A, N s (elastic).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axial_damping: Option<f64>,
+    /// "lumped" (default) or "uniform" (elastic): where a segment's mass
+    /// sits, at its ends or along it as the paper's links.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_distribution: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]

@@ -1,6 +1,8 @@
 //! SPEC §8's elastic tether: n spring-damper segments between n lumped
 //! masses (the vehicle is the last node), paid out and reeled in by the
-//! [`Winch`], integrated by explicit RK4 in O(n) a step.
+//! [`Winch`], integrated by explicit RK4 in O(n) a step. With
+//! `mass_distribution = "uniform"` each segment is a uniform rod instead,
+//! as the paper's links ([`MassDistribution::Uniform`]).
 //!
 //! **Model.** Segment i joins node i−1 (node 0 is the anchor) to node i.
 //! Its rest length is `l0 = L/n` (L paid out by the drum) and its tension
@@ -18,7 +20,13 @@
 //! `winch_power`, so that `E(t) − E(0) = ∫ (thrust_power + drag_power +
 //! anchor_power + winch_power + ground_power + damping_power) dt` holds to
 //! the integrator's accuracy, with `E` the kinetic, potential and strain
-//! energy ([`Cable::energy`]).
+//! energy ([`Cable::energy`]). Uniform segments: `𝐌 a = F` with the
+//! consistent (tridiagonal) mass matrix; the mass paid out joins the
+//! segments' linear velocity field, and its energy `½ vᵀ 𝐌̇ v` plus its
+//! potential are in `winch_power`. The anchor's end of segment 1 then moves
+//! with the station and is part of `E`: the station's force on it
+//! (inertia, weight, drag share and pull) is what `anchor_power` and
+//! `anchor_force` report.
 //!
 //! **Controllers.** They see the segments as the paper's links: `q_i` the
 //! segment's direction, `ω_i = q_i × (v_i − v_{i−1})/ℓ_i`, and a model whose
@@ -28,6 +36,10 @@
 
 // Segment i joins nodes i − 1 and i: indices say it more plainly than zips.
 #![allow(clippy::needless_range_loop)]
+
+mod material;
+
+pub use material::{DEFAULT_ELASTIC, Elastic, MassDistribution};
 
 use super::controller::{ControlOutput, Controller, Frame, ModelKind};
 use super::dynamics::body_rate_dot;
@@ -42,77 +54,6 @@ use super::winch::{Winch, WinchRate, WinchState};
 
 /// A node speed, m/s, past which an elastic run is declared diverged.
 pub const MAX_NODE_SPEED: f64 = 1e3;
-
-/// The cable's material: `EA` and `c_A`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Elastic {
-    /// Axial stiffness EA, N.
-    pub axial_stiffness: f64,
-    /// Axial damping c_A, N s.
-    pub axial_damping: f64,
-}
-
-/// The default material (SPEC §8): the paper's tether as a 2 mm
-/// Dyneema-like line.
-pub const DEFAULT_ELASTIC: Elastic = Elastic {
-    axial_stiffness: 6.0e5,
-    axial_damping: 40.0,
-};
-
-/// The largest `λ h` along the ray of `λ` (Re λ ≤ 0) that RK4 keeps
-/// stable, `|1 + z + z²/2 + z³/6 + z⁴/24| ≤ 1` for `z = λ h`, by bisection.
-fn rk4_radius(re: f64, im: f64) -> f64 {
-    let norm = (re * re + im * im).sqrt();
-    let (ur, ui) = (re / norm, im / norm);
-    let stable = |r: f64| {
-        // Horner on complex z = r (ur + i ui).
-        let (zr, zi) = (r * ur, r * ui);
-        let (mut pr, mut pi) = (1.0 / 24.0, 0.0);
-        for c in [1.0 / 6.0, 0.5, 1.0, 1.0] {
-            let (a, b) = (pr * zr - pi * zi, pr * zi + pi * zr);
-            pr = a + c;
-            pi = b;
-        }
-        pr * pr + pi * pi <= 1.0
-    };
-    let (mut lo, mut hi) = (0.0, 3.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if stable(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
-}
-
-impl Elastic {
-    /// The largest RK4 step at which segments of rest length `l0` and mass
-    /// `μ l0` are stable: their fastest mode, the zig-zag of a node between
-    /// two segments (`λ² + (4c/m) λ + 4k/m = 0`, the bound of Gershgorin's
-    /// discs on the chain's tridiagonal stiffness and damping), kept inside
-    /// RK4's stability region. Without damping this is `2.83/(2√(k/m))`
-    /// `= 1.41 l0 √(μ/EA)`: 4.5e-4 s for 1 m of the paper's tether at
-    /// EA = 6e5 N.
-    pub fn stable_dt(&self, l0: f64, mu: f64) -> f64 {
-        let m = mu * l0;
-        let (k, c) = (self.axial_stiffness / l0, self.axial_damping / l0);
-        let (stiff, damp) = (4.0 * k / m, 4.0 * c / m);
-        let disc = damp * damp - 4.0 * stiff;
-        let roots = if disc >= 0.0 {
-            let s = disc.sqrt();
-            vec![((-damp - s) / 2.0, 0.0), ((-damp + s) / 2.0, 0.0)]
-        } else {
-            vec![(-damp / 2.0, (-disc).sqrt() / 2.0)]
-        };
-        roots
-            .into_iter()
-            .filter(|(re, im)| re.abs() + im.abs() > 0.0)
-            .map(|(re, im)| rk4_radius(re, im) / (re * re + im * im).sqrt())
-            .fold(f64::INFINITY, f64::min)
-    }
-}
 
 /// What the elastic tether integrates: the nodes (inertial), the vehicle's
 /// attitude and the drum.
@@ -184,6 +125,14 @@ pub struct CableSample {
     pub anchor: (V3, V3),
     /// The drag on each segment (empty without tether drag).
     pub segment_drag: Vec<V3>,
+    /// The force of the tether on the station, N: segment 1's pull, and
+    /// with uniform segments also the inertia, weight and drag of its end
+    /// there (the rigid chain's `G_0`).
+    pub anchor_force: V3,
+    /// The axial force where the tether holds the vehicle, N: the last
+    /// segment's tension, and with uniform segments that of its end (the
+    /// rigid chain's `G_n · q_n`).
+    pub vehicle_tension: f64,
 }
 
 /// What a step needs from the simulation around the cable.
@@ -221,6 +170,8 @@ pub struct Cable {
     k: [Rate; 4],
     pub segments: Vec<Segment>,
     force: Vec<V3>,
+    /// The tridiagonal solve's eliminated upper diagonal (uniform segments).
+    sweep: Vec<f64>,
     /// The last evaluation's powers and inputs.
     pub last: CableSample,
     /// The rotor speeds of the last evaluation (SPEC §9), rad/s.
@@ -280,6 +231,7 @@ impl Cable {
             k,
             segments: vec![Segment::default(); n],
             force: vec![V3::zeros(); n],
+            sweep: vec![0.0; n],
             last: CableSample::default(),
             last_rotor_speed: [0.0; crate::physics::rotors::COUNT],
         }
@@ -466,6 +418,8 @@ impl Cable {
         // on the vehicle.
         let env = &mut *cx.env;
         let mut drag_power = 0.0;
+        let uniform = self.elastic.mass == MassDistribution::Uniform;
+        let mut anchor_drag = V3::zeros();
         if record {
             self.last.segment_drag.clear();
         }
@@ -480,6 +434,11 @@ impl Cable {
                 if i > 0 {
                     force[i - 1] += d.force - d.moment;
                     drag_power += (d.force - d.moment).dot(&vlower);
+                } else if uniform {
+                    // The anchor's end of a uniform segment is part of the
+                    // tether's energy: its drag works on it.
+                    anchor_drag = d.force - d.moment;
+                    drag_power += anchor_drag.dot(&vlower);
                 }
                 if record {
                     self.last.segment_drag.push(d.force);
@@ -542,12 +501,64 @@ impl Cable {
                 }
             }
         }
-        let (m_node, m_vehicle) = (self.mu * l0, self.vehicle_mass + 0.5 * self.mu * l0);
         let k = &mut self.k[which];
         for i in 0..n {
             k.x[i] = nodes.v[i];
-            k.v[i] = force[i] / if i + 1 < n { m_node } else { m_vehicle };
         }
+        let m_s = self.mu * l0;
+        // The station's force on the tether (uniform segments: the
+        // anchor's end of segment 1 moves with it and is in the energy).
+        let mut anchor_reaction = -segments[0].dir * segments[0].tension;
+        let mut vehicle_tension = segments[n - 1].tension;
+        match self.elastic.mass {
+            MassDistribution::Lumped => {
+                let (m_node, m_vehicle) = (m_s, self.vehicle_mass + 0.5 * m_s);
+                for i in 0..n {
+                    k.v[i] = force[i] / if i + 1 < n { m_node } else { m_vehicle };
+                }
+            }
+            MassDistribution::Uniform => {
+                // 𝐌 a = F, 𝐌 tridiagonal: 2m/3 on the interior diagonal,
+                // m_Q + m/3 at the vehicle, m/6 beside it; the anchor's
+                // known acceleration moves its m/6 to the right side.
+                let e = m_s / 6.0;
+                let diag = |i: usize| {
+                    if i + 1 < n {
+                        2.0 * m_s / 3.0
+                    } else {
+                        self.vehicle_mass + m_s / 3.0
+                    }
+                };
+                let sweep = &mut self.sweep;
+                let mut denom = diag(0);
+                k.v[0] = (force[0] - anchor.a * e) / denom;
+                for i in 1..n {
+                    sweep[i - 1] = e / denom;
+                    denom = diag(i) - e * sweep[i - 1];
+                    k.v[i] = (force[i] - k.v[i - 1] * e) / denom;
+                }
+                for i in (0..n - 1).rev() {
+                    let next = k.v[i + 1];
+                    k.v[i] -= next * sweep[i];
+                }
+                // Node 0's row: (m/3) a0 + (m/6) a1 = its weight, segment
+                // 1's pull and drag share, and the station's force.
+                anchor_reaction = anchor.a * (m_s / 3.0) + k.v[0] * e
+                    - g * (0.5 * m_s)
+                    - segments[0].dir * segments[0].tension
+                    - anchor_drag;
+                // The vehicle's end of segment n: its row less the
+                // vehicle's own mass, along the segment.
+                let below = if n > 1 { k.v[n - 2] } else { anchor.a };
+                let top = segments[n - 1].dir;
+                vehicle_tension = segments[n - 1].tension
+                    + (k.v[n - 1] * (m_s / 3.0) + below * e - g * (0.5 * m_s)).dot(&top);
+            }
+        }
+        let drum_tension = match self.elastic.mass {
+            MassDistribution::Lumped => segments[0].tension,
+            MassDistribution::Uniform => -anchor_reaction.dot(&segments[0].dir),
+        };
         k.integral = c.integral_rate;
         match cx.controller.config().model {
             ModelKind::Full => {
@@ -563,7 +574,7 @@ impl Cable {
             }
         }
         k.drum = match &self.winch {
-            Some(w) => w.rate(t, &nodes.drum, segments[0].tension),
+            Some(w) => w.rate(t, &nodes.drum, drum_tension),
             None => WinchRate::default(),
         };
         if record {
@@ -582,22 +593,42 @@ impl Cable {
                 }
             }
             // The mass flux's energy (kinetic and potential, h = −x·e3).
-            for i in 0..n {
-                let share = if i + 1 < n { 1.0 } else { 0.5 };
-                let e = 0.5 * nodes.v[i].norm_squared() - cx.model.g * nodes.x[i].dot(&E3);
-                winch_power += share * self.mu * l0dot * e;
+            match self.elastic.mass {
+                MassDistribution::Lumped => {
+                    for i in 0..n {
+                        let share = if i + 1 < n { 1.0 } else { 0.5 };
+                        let e =
+                            0.5 * nodes.v[i].norm_squared() - cx.model.g * nodes.x[i].dot(&E3);
+                        winch_power += share * self.mu * l0dot * e;
+                    }
+                }
+                MassDistribution::Uniform => {
+                    // ½ vᵀ 𝐌̇ v and the potential of the mass paid out, the
+                    // anchor's end included.
+                    let mdot = self.mu * l0dot;
+                    let (mut lower, mut vlower) = (p0, v0);
+                    for i in 0..n {
+                        let (x, v) = (nodes.x[i], nodes.v[i]);
+                        winch_power += mdot / 6.0
+                            * (vlower.norm_squared() + vlower.dot(&v) + v.norm_squared())
+                            - 0.5 * mdot * cx.model.g * (lower + x).dot(&E3);
+                        lower = x;
+                        vlower = v;
+                    }
+                }
             }
-            let anchor_force = segments[0].dir * segments[0].tension;
             self.last = CableSample {
                 control: Some(c),
                 drag_power,
                 ground_power,
                 damping_power,
                 winch_power,
-                anchor_power: -anchor_force.dot(&v0),
+                anchor_power: anchor_reaction.dot(&v0),
                 wind_at_vehicle: wind,
                 anchor: (p0, v0),
                 segment_drag: std::mem::take(&mut self.last.segment_drag),
+                anchor_force: -anchor_reaction,
+                vehicle_tension,
             };
         }
         self.segments = segments;
@@ -670,14 +701,34 @@ impl Cable {
     /// The total energy: kinetic (nodes and the vehicle's rotation),
     /// potential (`g h`, h = −x·e3) and the segments' strain
     /// `½ k (ℓ − l0)²` while stretched, J.
+    ///
+    /// Uniform segments: each one's kinetic energy is eqn (T_i)'s,
+    /// `m/6 (|v_{i−1}|² + v_{i−1}·v_i + |v_i|²)`, its potential that of its
+    /// midpoint, the anchor's end (at the last evaluation's anchor) included.
     pub fn energy(&self, model: &Model) -> f64 {
         let n = self.n();
         let l0 = self.nodes.drum.length / n as f64;
         let k = self.elastic.axial_stiffness / l0;
         let mut e = 0.5 * self.nodes.big_omega.dot(&(model.j * self.nodes.big_omega));
+        let (mut lower, mut vlower) = self.last.anchor;
+        let m_s = self.mu * l0;
         for i in 0..n {
-            let m = self.node_mass(i, l0);
-            e += m * (0.5 * self.nodes.v[i].norm_squared() - model.g * self.nodes.x[i].dot(&E3));
+            let (x, v) = (self.nodes.x[i], self.nodes.v[i]);
+            match self.elastic.mass {
+                MassDistribution::Lumped => {
+                    let m = self.node_mass(i, l0);
+                    e += m * (0.5 * v.norm_squared() - model.g * x.dot(&E3));
+                }
+                MassDistribution::Uniform => {
+                    e += m_s / 6.0 * (vlower.norm_squared() + vlower.dot(&v) + v.norm_squared())
+                        - 0.5 * m_s * model.g * (lower + x).dot(&E3);
+                    if i + 1 == n {
+                        e += self.vehicle_mass * (0.5 * v.norm_squared() - model.g * x.dot(&E3));
+                    }
+                }
+            }
+            lower = x;
+            vlower = v;
             let stretch = self.segments[i].len - l0;
             if stretch > 0.0 {
                 e += 0.5 * k * stretch * stretch;
@@ -718,43 +769,5 @@ impl Cable {
             && s.integral.iter().all(|x| x.is_finite())
             && s.drum.length.is_finite()
             && s.drum.speed.is_finite()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rk4_radius_matches_its_known_axis_values() {
-        // 2.785 on the negative real axis, 2√2 on the imaginary one.
-        assert!((rk4_radius(-1.0, 0.0) - 2.785_293_563).abs() < 1e-8);
-        assert!((rk4_radius(0.0, 1.0) - 8f64.sqrt()).abs() < 1e-8);
-    }
-
-    #[test]
-    fn the_undamped_stable_step_is_the_zigzag_bound() {
-        let e = Elastic {
-            axial_stiffness: 6e5,
-            axial_damping: 0.0,
-        };
-        // ω = 2 √(k/m) = 2 √(EA/(μ l0²)); h = 2√2/ω.
-        let (l0, mu) = (1.0f64, 0.06f64);
-        let w = 2.0 * (6e5 / (mu * l0 * l0)).sqrt();
-        let h = e.stable_dt(l0, mu);
-        assert!((h - 8f64.sqrt() / w).abs() < 1e-12 * h, "{h}");
-        assert!((4.4e-4..4.6e-4).contains(&h), "{h}");
-        // Heavy damping (4c/m = 26 667 1/s ≫ ω) puts the fastest root on
-        // the real axis: h = 2.785/|λ|, λ the larger root; halving l0
-        // halves the undamped step.
-        let heavy = Elastic {
-            axial_damping: 400.0,
-            ..e
-        };
-        let (b, k4) = (4.0 * 400.0 / mu, 4.0 * 6e5 / mu);
-        let root = (b + (b * b - 4.0 * k4).sqrt()) / 2.0;
-        let hd = heavy.stable_dt(l0, mu);
-        assert!((hd - 2.785_293_563 / root).abs() < 1e-9 * hd, "{hd}");
-        assert!((e.stable_dt(0.5, mu) - h / 2.0).abs() < 1e-12);
     }
 }
