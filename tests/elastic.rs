@@ -820,11 +820,16 @@ fn at_a_stiffness_of_1e9_uniform_segments_fly_figure_3_as_the_rigid_chain() {
         (pos, tension)
     };
     let (pos, tension) = gap(&uniform, 5.0);
-    eprintln!("uniform: position within {pos:.2e} m, tension at the vehicle within {tension:.2e} N");
+    eprintln!(
+        "uniform: position within {pos:.2e} m, tension at the vehicle within {tension:.2e} N"
+    );
     // Measured 1.3e-7 m and 6e-4 N; the issue asks 1e-4 m. The tension at
     // the vehicle is the segment's end force (its mean, the spring, is
     // 0.3 N lower: half the segment's weight).
-    assert!(pos < 1e-6, "uniform segments leave the rigid chain by {pos} m");
+    assert!(
+        pos < 1e-6,
+        "uniform segments leave the rigid chain by {pos} m"
+    );
     assert!(tension < 5e-3, "tension at the vehicle off by {tension} N");
     let lumped = common::csv_of(&stiff("lumped", "duration = 1.0"), 2000);
     let (pos, _) = gap(&lumped, 1.0);

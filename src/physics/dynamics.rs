@@ -44,6 +44,22 @@ pub struct ChainSolver<const K: usize> {
     /// chain on the pivot (`ẍ_0 = 0`), which every sweep has, forces kept
     /// or not.
     pivot: V3,
+    /// The factors of the last backward pass that kept them
+    /// ([`Dynamics::omega_dot_kept`]), per link: `N = Ñ / det K_⊥`, `h`,
+    /// `Â q` and `nh`, for a right-hand side of its own
+    /// ([`Dynamics::stretch_sensitivity`]). Empty until then.
+    kept: Vec<Factors>,
+    /// That pass's `δσ_i`, scratch.
+    delta_sigma: Vec<L4>,
+}
+
+/// One link's factors of the sweep ([`ChainSolver::kept`]).
+#[derive(Clone, Copy, Debug)]
+struct Factors {
+    n: Cols3<L4>,
+    h: Cols3<L4>,
+    v: L4,
+    nh: Cols3<L4>,
 }
 
 impl<const K: usize> ChainSolver<K> {
@@ -54,6 +70,8 @@ impl<const K: usize> ChainSolver<K> {
             a_hat: vec![[L4::ZERO; 3]; n + 1],
             c_hat: vec![[L4::ZERO; K]; n + 1],
             pivot: V3::zeros(),
+            kept: Vec::new(),
+            delta_sigma: Vec::new(),
         }
     }
 
@@ -83,8 +101,11 @@ impl<const K: usize> ChainSolver<K> {
     /// `loads`: every force on the links (their weight included) instead of
     /// the weight in `g e3` alone; `None` is the plain chain, computed by
     /// exactly the same operations as before loads existed.
+    ///
+    /// `KEEP`: keep each link's factors for another right-hand side
+    /// ([`ChainSolver::kept`]); the sweep's own numbers are the same bits.
     #[inline(always)]
-    fn backward<T: Lanes, const FORCES: bool>(
+    fn backward<T: Lanes, const FORCES: bool, const KEEP: bool>(
         &mut self,
         model: &Model,
         q: &[V3],
@@ -94,6 +115,18 @@ impl<const K: usize> ChainSolver<K> {
     ) {
         let n = q.len();
         self.resize(n);
+        if KEEP && self.kept.len() != n {
+            let zero = [L4::ZERO; 3];
+            self.kept = vec![
+                Factors {
+                    n: zero,
+                    h: zero,
+                    v: L4::ZERO,
+                    nh: zero
+                };
+                n
+            ];
+        }
         let m = model.m;
         let e = [T::e(0), T::e(1), T::e(2)];
         let mut a = [e[0] * m, e[1] * m, e[2] * m];
@@ -177,12 +210,58 @@ impl<const K: usize> ChainSolver<K> {
             };
             self.nh[i] = nh.map(T::store);
             self.sigma[i] = sigma.map(T::store);
+            if KEEP {
+                self.kept[i] = Factors {
+                    n: nt.map(|c| T::store(c * inv)),
+                    h: h.map(T::store),
+                    v: T::store(v),
+                    nh: self.nh[i],
+                };
+            }
             if FORCES {
                 self.a_hat[i] = a.map(T::store);
                 self.c_hat[i] = c.map(T::store);
             }
         }
         self.pivot = c[0].v3();
+    }
+
+    /// The sweep's answer to a unit of `model.stretch_accel` (`l̈/l`, which
+    /// enters every link as `‖ω‖² − l̈/l`), on the factors the last
+    /// [`ChainSolver::backward`] with `KEEP` left: the same backward and
+    /// forward recursions with that term's right-hand side alone (no thrust,
+    /// no weight, `Â` and `N` not recomputed). Returns `δG_0` and writes
+    /// `δω̇_i`. Both are exactly linear in `l̈/l`, so a sweep at `l̈/l = a`
+    /// gives what the one at 0 gives plus `a` times these.
+    fn stretch_sensitivity<T: Lanes>(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega_dot: &mut [V3],
+    ) -> V3 {
+        let n = q.len();
+        self.delta_sigma.resize(n, L4::ZERO);
+        let mut dc = T::load(&L4::ZERO);
+        for i in (0..n).rev() {
+            let f = &self.kept[i];
+            let li = model.link_len[i];
+            let qv = T::new(q[i].x, q[i].y, q[i].z);
+            let nn = f.n.map(|c| T::load(&c));
+            let h = f.h.map(|c| T::load(&c));
+            // δ rhs = δĉ − Â q l (from l ‖ω‖² Â q), δσ = N δrhs + q.
+            let drhs = dc - T::load(&f.v) * li;
+            let ds = mat_vec(&nn, &drhs) + qv;
+            dc = dc - mat_vec(&h, &ds) * li;
+            self.delta_sigma[i] = T::store(ds);
+        }
+        let mut acc = T::load(&L4::ZERO);
+        for i in 0..n {
+            let nh = self.kept[i].nh.map(|c| T::load(&c));
+            let qdd = T::load(&self.delta_sigma[i]) - mat_vec(&nh, &acc);
+            acc = acc + qdd * model.link_len[i];
+            omega_dot[i] = q[i].cross(&qdd.v3());
+        }
+        dc.v3()
     }
 
     /// Forward pass from the fixed pivot (`ẍ_0 = 0`): the joint
@@ -328,7 +407,7 @@ impl Dynamics {
         if out.omega_dot.len() != n {
             *out = ChainAccel::new(n);
         }
-        out.x_ddot = chain_with::<Fast, true>(
+        out.x_ddot = chain_with::<Fast, true, false>(
             &mut self.one,
             model,
             q,
@@ -363,7 +442,49 @@ impl Dynamics {
         loads: Option<&LinkLoads>,
         omega_dot: &mut [V3],
     ) -> V3 {
-        chain_with::<Fast, false>(&mut self.one, model, q, omega, u, loads, omega_dot, &mut [])
+        chain_with::<Fast, false, false>(
+            &mut self.one,
+            model,
+            q,
+            omega,
+            u,
+            loads,
+            omega_dot,
+            &mut [],
+        )
+    }
+
+    /// [`Dynamics::omega_dot_loaded`], keeping the sweep's factors for
+    /// [`Dynamics::stretch_sensitivity`] (the same bits otherwise). Another
+    /// sweep of this `Dynamics` leaves them as they are.
+    pub fn omega_dot_kept(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        u: &V3,
+        loads: Option<&LinkLoads>,
+        omega_dot: &mut [V3],
+    ) -> V3 {
+        chain_with::<Fast, false, true>(
+            &mut self.one,
+            model,
+            q,
+            omega,
+            u,
+            loads,
+            omega_dot,
+            &mut [],
+        )
+    }
+
+    /// How `G_0` and every `ω̇_i` of the last [`Dynamics::omega_dot_kept`]
+    /// move per unit of `model.stretch_accel` (a rigid drum's `l̈/l`): one
+    /// right-hand side on that sweep's factors, about a third of a sweep.
+    /// `q` and `model`'s links must be that sweep's. Returns `δG_0`.
+    pub fn stretch_sensitivity(&mut self, model: &Model, q: &[V3], omega_dot: &mut [V3]) -> V3 {
+        assert_eq!(self.one.kept.len(), q.len(), "no kept sweep of this chain");
+        self.one.stretch_sensitivity::<Fast>(model, q, omega_dot)
     }
 
     /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
@@ -387,7 +508,7 @@ impl Dynamics {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn chain_with<T: Lanes, const FORCES: bool>(
+fn chain_with<T: Lanes, const FORCES: bool, const KEEP: bool>(
     s: &mut ChainSolver<1>,
     model: &Model,
     q: &[V3],
@@ -402,7 +523,7 @@ fn chain_with<T: Lanes, const FORCES: bool>(
         None => top,
         Some(l) => [T::from_v3(&(u + l.vehicle))],
     };
-    s.backward::<T, FORCES>(model, q, omega, top, loads);
+    s.backward::<T, FORCES, KEEP>(model, q, omega, top, loads);
     if FORCES {
         joint_force[0] = s.c_hat[0][0].v3();
     }
@@ -434,7 +555,7 @@ fn affine_with<T: Lanes>(
         Some(l) => l.vehicle,
     };
     let top = [T::from_v3(&weight), T::e(0), T::e(1), T::e(2)];
-    s.backward::<T, false>(model, q, omega, top, loads);
+    s.backward::<T, false, false>(model, q, omega, top, loads);
     let a = s.forward(model, |_, _: &T, _: &T| {});
     (
         a[0].v3(),
@@ -506,6 +627,58 @@ pub fn dense_omega_dot_loaded(
 mod tests {
     use super::*;
 
+    /// The stretch sensitivity on kept factors against two whole sweeps at
+    /// `l̈/l = 0` and `= a`, whose difference it must be (the sweep is
+    /// affine in `l̈/l`); with loads on the links too. A kept sweep gives
+    /// the plain one's bits, and a later sweep leaves the factors alone.
+    #[test]
+    fn the_stretch_sensitivity_on_kept_factors_is_the_difference_of_two_sweeps() {
+        let n = 23;
+        let mut model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let q: Vec<V3> = (0..n)
+            .map(|i| V3::new((1.3 * i as f64).sin(), (0.7 * i as f64).cos(), -0.6).normalize())
+            .collect();
+        let w: Vec<V3> = q
+            .iter()
+            .map(|qi| V3::new(0.5, 0.2, -0.3).cross(qi))
+            .collect();
+        let u = V3::new(0.8, -0.3, -12.0);
+        let mut loads = LinkLoads::weights(&model, &V3::new(0.3, 0.0, 9.81));
+        loads.add_force(4, &V3::new(0.0, 0.5, 0.1), 0.3);
+        for l in [None, Some(&loads)] {
+            let mut d = Dynamics::new(n);
+            let (mut w0, mut wk, mut wa, mut dw) = (
+                vec![V3::zeros(); n],
+                vec![V3::zeros(); n],
+                vec![V3::zeros(); n],
+                vec![V3::zeros(); n],
+            );
+            model.stretch_accel = 0.0;
+            d.omega_dot_loaded(&model, &q, &w, &u, l, &mut w0);
+            let g0 = d.pivot_force();
+            d.omega_dot_kept(&model, &q, &w, &u, l, &mut wk);
+            assert_eq!(w0, wk);
+            assert_eq!(g0, d.pivot_force());
+            let a = 0.37;
+            model.stretch_accel = a;
+            d.omega_dot_loaded(&model, &q, &w, &u, l, &mut wa);
+            let ga = d.pivot_force();
+            model.stretch_accel = 0.0;
+            let dg = d.stretch_sensitivity(&model, &q, &mut dw);
+            let scale = wa.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let mut worst = 0.0f64;
+            for i in 0..n {
+                worst = worst.max((w0[i] + dw[i] * a - wa[i]).norm() / scale);
+            }
+            let gap = (g0 + dg * a - ga).norm() / ga.norm();
+            // Measured 1.9e-14 and 6.1e-16.
+            assert!(worst < 2e-13 && gap < 1e-14, "ω̇ {worst:.2e}, G_0 {gap:.2e}");
+            // A unit of l̈/l moves the pivot force by more than rounding:
+            // the test sees it.
+            assert!((dg * a).norm() > 1e-3 * ga.norm(), "{dg}");
+        }
+    }
+
     /// The AVX2 lanes against the portable ones: the same operations in
     /// the same order, so the same bits. Two different implementations in
     /// every build (the AVX2 one is compiled for tests on any x86-64); on a
@@ -530,7 +703,7 @@ mod tests {
         let u = V3::new(0.4, -0.3, -9.0);
         let (mut s1, mut s2) = (ChainSolver::<1>::new(n), ChainSolver::<1>::new(n));
         let (mut a1, mut a2) = (ChainAccel::new(n), ChainAccel::new(n));
-        let x1 = chain_with::<Avx, true>(
+        let x1 = chain_with::<Avx, true, false>(
             &mut s1,
             &model,
             &q,
@@ -540,7 +713,7 @@ mod tests {
             &mut a1.omega_dot,
             &mut a1.joint_force,
         );
-        let x2 = chain_with::<L4, true>(
+        let x2 = chain_with::<L4, true, false>(
             &mut s2,
             &model,
             &q,

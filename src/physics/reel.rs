@@ -92,26 +92,56 @@ impl Reel {
     }
 
     /// The drum's rate at `t` in state `d` when the tension at the drum is
-    /// `t0 + t1 L̈`: the root of `L̈ = A(t0 + t1 L̈)` in `[−a, a]` by
-    /// bisection (`A(T) + a ≥ 0` at `−a` and `A(T) − a ≤ 0` at `a`, and `A`
-    /// is continuous), and the tension it makes.
+    /// `t0 + t1 L̈`: the root of `L̈ = A(t0 + t1 L̈)` in `[−a, a]`
+    /// (`A(T) + a ≥ 0` at `−a` and `A(T) − a ≤ 0` at `a`, and `A` is
+    /// continuous), and the tension it makes. `A` is piecewise linear (a PI
+    /// command and a lag between clamps), so regula falsi with the Illinois
+    /// rule lands on the root's piece in a few evaluations where bisection
+    /// takes 64; it keeps a bracket, so it cannot leave `[−a, a]`.
     pub fn solve_tension(&self, t: f64, d: &WinchState, t0: f64, t1: f64) -> (WinchRate, f64) {
         let a = self.winch.max_acceleration;
         let residual = |x: f64| self.winch.rate(t, d, t0 + t1 * x).speed - x;
         let (mut lo, mut hi) = (-a, a);
-        for _ in 0..64 {
-            let mid = 0.5 * (lo + hi);
-            if residual(mid) > 0.0 {
-                lo = mid;
+        let (mut r_lo, mut r_hi) = (residual(lo), residual(hi));
+        let mut x = 0.5 * (lo + hi);
+        let mut side = 0;
+        for _ in 0..100 {
+            if r_lo <= 0.0 {
+                x = lo;
+                break;
+            }
+            if r_hi >= 0.0 {
+                x = hi;
+                break;
+            }
+            x = lo + (hi - lo) * (r_lo / (r_lo - r_hi));
+            if !(x > lo && x < hi) {
+                x = 0.5 * (lo + hi);
+            }
+            let r = residual(x);
+            if r == 0.0 || hi - lo <= 4.0 * f64::EPSILON * a || r.abs() <= 1e-13 * a {
+                break;
+            }
+            // Illinois: a side kept twice has its residual halved, so the
+            // next point moves off it.
+            if r > 0.0 {
+                (lo, r_lo) = (x, r);
+                if side == 1 {
+                    r_hi *= 0.5;
+                }
+                side = 1;
             } else {
-                hi = mid;
+                (hi, r_hi) = (x, r);
+                if side == -1 {
+                    r_lo *= 0.5;
+                }
+                side = -1;
             }
         }
-        let x = 0.5 * (lo + hi);
         let tension = t0 + t1 * x;
         let mut rate = self.winch.rate(t, d, tension);
-        // The root itself, not A of it (they differ by the bisection's last
-        // bit): the sweep and the drum then agree on L̈.
+        // The root itself, not A of it (they differ by the solve's last
+        // bits): the sweep and the drum then agree on L̈.
         rate.speed = x;
         (rate, tension)
     }
@@ -192,4 +222,67 @@ pub fn winch_power(
         a += rel_a;
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::winch::WinchMode;
+
+    /// Regula falsi against 200 bisections of the same residual, over
+    /// drums free, at their speed limit, braking for a length limit and at
+    /// the acceleration clamp, with the tension falling or rising with L̈.
+    #[test]
+    fn the_tension_loops_root_is_the_bisections() {
+        let winch = Winch {
+            mode: WinchMode::Tension {
+                tension: 8.0,
+                kp: 2.0,
+                ki: 0.5,
+            },
+            max_speed: 3.0,
+            max_acceleration: 5.0,
+            min_length: 0.5,
+            max_length: 20.0,
+        };
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 5, 0.3, 5.0).unwrap();
+        let reel = Reel::new(winch.clone(), &model);
+        let mut cases = 0;
+        for (length, speed) in [
+            (5.0, 0.0),
+            (5.0, 2.9),
+            (19.9, 1.0),
+            (0.6, -1.0),
+            (10.0, -3.0),
+        ] {
+            for t0 in [2.0, 7.9, 8.0, 8.3, 15.0, 40.0] {
+                for t1 in [-0.8, -0.05, 0.0, 0.02] {
+                    let d = WinchState {
+                        length,
+                        speed,
+                        integral: 0.3,
+                    };
+                    let residual = |x: f64| winch.rate(0.0, &d, t0 + t1 * x).speed - x;
+                    let (mut lo, mut hi) = (-5.0f64, 5.0f64);
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if residual(mid) > 0.0 {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    let (rate, tension) = reel.solve_tension(0.0, &d, t0, t1);
+                    assert!(
+                        (rate.speed - lo).abs() <= 1e-12,
+                        "L = {length}, L̇ = {speed}, T = {t0} + {t1} L̈: {} vs {lo}",
+                        rate.speed
+                    );
+                    assert_eq!(tension, t0 + t1 * rate.speed);
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 120);
+    }
 }

@@ -440,16 +440,14 @@ impl Simulation {
         let d = if from_stage { reel.stage } else { reel.drum };
         let s = if from_stage { &self.stage } else { &self.state };
         let loads = loaded.then_some(&self.loads);
-        let dynamics = &mut self.dynamics;
-        // G_0 is the backward pass's: no joint forces need keeping.
-        let mut tension_at = |stretch: f64, model: &mut Model, accel: &mut ChainAccel| {
-            model.stretch_accel = stretch;
-            if accel.omega_dot.len() != s.n() {
-                *accel = ChainAccel::new(s.n());
-            }
-            dynamics.omega_dot_loaded(model, &s.q, &s.omega, force, loads, &mut accel.omega_dot);
-            dynamics.pivot_force().dot(&s.q[0])
-        };
+        // The loop needs T and ω̇ at L̈ = 0 and their change per unit of
+        // l̈/l: the feedforward's sweep (same model, same force) and one
+        // right-hand side on its factors, or, when the controller did not
+        // sweep this, the same two here: the same bits either way.
+        self.controller.keep_factors(true);
+        if self.accel.omega_dot.len() != s.n() {
+            self.accel = ChainAccel::new(s.n());
+        }
         let mut omega_dot = omega_dot;
         let reused = match (
             known
@@ -466,23 +464,34 @@ impl Simulation {
             }
             _ => None,
         };
-        let t0 = match reused {
-            Some(t0) => t0,
+        let model = &mut self.model;
+        model.stretch_accel = 0.0;
+        let sensitivity = reused.and_then(|t0| {
+            self.controller
+                .stretch_sensitivity_for(force, model, &s.q, &mut self.accel.omega_dot)
+                .map(|dg| (t0, dg))
+        });
+        let (t0, dg0) = match sensitivity {
+            Some(both) => both,
             None => {
-                let t0 = tension_at(0.0, &mut self.model, &mut self.accel);
-                if let Some(w) = omega_dot.as_deref_mut() {
-                    w.clone_from(&self.accel.omega_dot);
+                let dynamics = &mut self.dynamics;
+                let w = &mut self.accel.omega_dot;
+                dynamics.omega_dot_kept(model, &s.q, &s.omega, force, loads, w);
+                let t0 = dynamics.pivot_force().dot(&s.q[0]);
+                if let Some(out) = omega_dot.as_deref_mut() {
+                    out.clone_from(w);
                 }
-                t0
+                (t0, dynamics.stretch_sensitivity(model, &s.q, w))
             }
         };
         let unit = 1.0 / d.length;
-        let t1 = tension_at(unit, &mut self.model, &mut self.accel) - t0;
+        let t1 = dg0.dot(&s.q[0]) * unit;
         let (rate, _) = reel.solve_tension(t, &d, t0, t1);
-        self.model.stretch_accel = rate.speed * unit;
+        model.stretch_accel = rate.speed * unit;
         if let Some(w) = omega_dot {
-            for (w0, w1) in w.iter_mut().zip(&self.accel.omega_dot) {
-                *w0 += (w1 - *w0) * rate.speed;
+            let scale = rate.speed * unit;
+            for (w0, dw) in w.iter_mut().zip(&self.accel.omega_dot) {
+                *w0 += dw * scale;
             }
         }
         Some(rate)

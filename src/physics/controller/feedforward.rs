@@ -61,6 +61,9 @@ pub struct Feedforward {
     /// The apparent weights at `t` and at `t + JERK_EPS` (moving anchor).
     weights: LinkLoads,
     weights_eps: LinkLoads,
+    /// Keep the first sweep's factors, for a rigid drum's tension loop
+    /// ([`Feedforward::stretch_sensitivity_for`]).
+    keep: bool,
 }
 
 /// The vehicle's thrust magnitude as the plant will apply it.
@@ -91,13 +94,35 @@ impl Feedforward {
             pivot: V3::zeros(),
             weights: LinkLoads::default(),
             weights_eps: LinkLoads::default(),
+            keep: false,
         }
     }
 
     fn resize(&mut self, n: usize) {
         if self.q_dot.len() != n {
+            let keep = self.keep;
             *self = Self::new(n);
+            self.keep = keep;
         }
+    }
+
+    /// Whether the first sweep keeps its factors (the same bits either way).
+    pub fn keep_factors(&mut self, keep: bool) {
+        self.keep = keep;
+    }
+
+    /// With [`Feedforward::omega_dot_for`]'s condition and kept factors:
+    /// `δG_0` and `δω̇_i` of that sweep per unit of `l̈/l`
+    /// ([`Dynamics::stretch_sensitivity`]) for the chain `q` it swept.
+    pub fn stretch_sensitivity_for(
+        &mut self,
+        force: &V3,
+        model: &Model,
+        q: &[V3],
+        omega_dot: &mut [V3],
+    ) -> Option<V3> {
+        (self.keep && self.force.as_ref() == Some(force))
+            .then(|| self.dynamics.stretch_sensitivity(model, q, omega_dot))
     }
 
     /// Forgets the last evaluation's accelerations.
@@ -172,8 +197,13 @@ impl Feedforward {
             self.weights_eps.set_weights(model, &fr.gravity_at(e));
         }
         let w0 = frame.map(|_| &self.weights);
-        self.dynamics
-            .omega_dot_loaded(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
+        if self.keep {
+            self.dynamics
+                .omega_dot_kept(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
+        } else {
+            self.dynamics
+                .omega_dot_loaded(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
+        }
         self.force = Some(u_a);
         self.pivot = self.dynamics.pivot_force();
         let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());

@@ -432,6 +432,27 @@ impl Controller {
         self.feedforward.pivot_force_for(force)
     }
 
+    /// Whether the feedforward's sweep keeps its factors for
+    /// [`Controller::stretch_sensitivity_for`] (a rigid drum holding a
+    /// tension); its numbers are the same bits either way.
+    pub fn keep_factors(&mut self, keep: bool) {
+        self.feedforward.keep_factors(keep);
+    }
+
+    /// The same sweep's `δG_0` and `δω̇_i` per unit of `l̈/l`, if it kept
+    /// its factors and was for exactly `force` (see
+    /// [`crate::physics::dynamics::Dynamics::stretch_sensitivity`]).
+    pub fn stretch_sensitivity_for(
+        &mut self,
+        force: &V3,
+        model: &Model,
+        q: &[V3],
+        omega_dot: &mut [V3],
+    ) -> Option<V3> {
+        self.feedforward
+            .stretch_sensitivity_for(force, model, q, omega_dot)
+    }
+
     /// A disarmed vehicle's output: no thrust, no moment; the law's
     /// `u_cmd` and errors as it would have asked (the plots keep them).
     fn disarmed_output(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {

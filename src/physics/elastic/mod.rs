@@ -597,8 +597,7 @@ impl Cable {
                 MassDistribution::Lumped => {
                     for i in 0..n {
                         let share = if i + 1 < n { 1.0 } else { 0.5 };
-                        let e =
-                            0.5 * nodes.v[i].norm_squared() - cx.model.g * nodes.x[i].dot(&E3);
+                        let e = 0.5 * nodes.v[i].norm_squared() - cx.model.g * nodes.x[i].dot(&E3);
                         winch_power += share * self.mu * l0dot * e;
                     }
                 }
