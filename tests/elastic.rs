@@ -481,8 +481,9 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
     // takeoff-winch-n10 (shipped): landed 2 m out, then the taut law along
     // q_d at 60° with x_d = L q_d for the current L, the winch paying out;
     // from 18 s its [reference] lowers T_d below the winch's set point and
-    // q_d to the ground, and the winch reels the vehicle back in; from 42 s
-    // [controller.landing] stops the rotors of the vehicle on the ground.
+    // q_d to the ground, and the winch reels the vehicle back in to the
+    // station; from 40 s [controller.landing] stops the rotors of the
+    // vehicle on the ground.
     let path = format!(
         "{}/assets/scenarios/takeoff-winch-n10.toml",
         env!("CARGO_MANIFEST_DIR")
@@ -514,27 +515,33 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
         (height - expected).abs() < 0.02 * expected,
         "{height} m up, q_d at 20 m says {expected}"
     );
-    // Back on the ground 1 m from the anchor, the tether in to min_length,
-    // the rotors off: the vehicle's node (0.755 kg and half a 0.1 m segment
-    // of 20 g/m) rests on the ground's 2e3 N/m at its static depth m g / k,
-    // the tether slack.
+    // Back on the ground within 0.2 m of the station (the ask),
+    // the tether in to min_length = 0.2 m, the rotors off: the vehicle's
+    // node (0.755 kg and half a 2 cm segment of 20 g/m) rests on the
+    // ground's 2e3 N/m at its static depth m g / k, the tether slack.
     let last = t.rows.last().unwrap();
-    assert!((last[l] - 1.0).abs() < 1e-3, "length {}", last[l]);
-    let depth = (0.755 + 0.5 * 0.02 * 0.1) * 9.81 / 2.0e3;
+    assert!((last[l] - 0.2).abs() < 1e-6, "length {}", last[l]);
+    let depth = (0.755 + 0.5 * 0.02 * 0.02) * 9.81 / 2.0e3;
+    let out = (last[x] * last[x] + last[col("y")] * last[col("y")]).sqrt();
     assert!(
-        (last[z] - depth).abs() < 1e-9 && (last[x] - 1.0).abs() < 2e-3,
-        "at x = {}, z = {} (static depth {depth})",
-        last[x],
+        (last[z] - depth).abs() < 1e-9 && out <= 0.2,
+        "{out} m from the station, z = {} (static depth {depth})",
         last[z]
     );
-    assert_eq!(last[col("tension")], 0.0, "slack with the rotors off");
+    // Nothing left pulling (measured 1.7e-10 N: the last segment ends a
+    // hair past its rest length on the ground).
+    assert!(
+        last[col("tension")].abs() < 1e-8,
+        "{} N with the rotors off",
+        last[col("tension")]
+    );
     // Disarmed exactly where the rule says, by the test's own reading of
     // the rows (t ≥ 42 s and the vehicle within 2 cm of the ground, h = −z),
     // and then no thrust and no moment at all.
     let (disarmed, f) = (col("disarmed"), col("f"));
     let mut down = 0;
     for r in &t.rows {
-        let rule = r[time] >= 42.0 - 1e-9 && -r[z] <= 0.02;
+        let rule = r[time] >= 40.0 - 1e-9 && -r[z] <= 0.02;
         assert_eq!(
             r[disarmed] == 1.0,
             rule,
@@ -567,7 +574,7 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
     // Within the winch's limits throughout. The tether's pull: bounded by
     // T_d = 8 N and its swings on the way up; on the way down the tether
     // slackens when the vehicle lags the drum and snatches taut again
-    // (measured: 20.3 N at the vehicle, 16.9 N at the drum).
+    // (measured: 20.5 N at the vehicle, 18.1 N at the drum).
     for r in &t.rows {
         assert!(r[v].abs() <= 1.5 + 1e-9, "reel speed {}", r[v]);
         let climbing = r[time] <= 18.0;
