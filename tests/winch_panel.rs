@@ -58,6 +58,49 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
     assert_eq!(h.state().0.file.tether.model.as_deref(), Some("elastic"));
 }
 
+#[test]
+fn uniform_segments_restart_the_run_at_their_shorter_stable_step() {
+    let sc = shipped(1); // Fig. 3: rigid, dt = 1 ms
+    let mut h = harness(&sc);
+    h.run();
+    h.get_by_label("Winch").click();
+    h.run();
+    h.get_by_label("elastic tether (stretch and slack)").click();
+    h.run();
+    let lumped_dt = h.state().0.file.simulation.dt;
+    take_actions(&mut h);
+    h.get_by_label("uniform segments (the paper's rods; restarts)")
+        .click();
+    h.run();
+    let resets: Vec<Scenario> = take_actions(&mut h)
+        .into_iter()
+        .filter_map(|a| match a {
+            Action::Physics(Command::Reset(s)) => Some(*s),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(resets.len(), 1, "one restart");
+    let s = &resets[0];
+    let cable = s.cable.as_ref().expect("the restarted run is elastic");
+    assert_eq!(
+        cable.elastic.mass,
+        tetherquad::physics::elastic::MassDistribution::Uniform
+    );
+    // The zig-zag of uniform 1 m segments (0.06 kg/m, EA = 6e5 N, c_A =
+    // 40 N s) needs a step √3 shorter than lumped ones, and the panel set
+    // one below it.
+    let stable = cable.elastic.stable_dt(1.0, 0.06);
+    assert!(
+        s.dt <= stable && stable < lumped_dt,
+        "dt {} for a stable {stable} (lumped ran at {lumped_dt})",
+        s.dt
+    );
+    assert_eq!(
+        h.state().0.file.tether.mass_distribution.as_deref(),
+        Some("uniform")
+    );
+}
+
 /// Fig. 3's rigid chain with a stopped speed-mode winch in its file.
 fn rigid_on_a_drum() -> Scenario {
     let mut file = shipped(1).file.clone();

@@ -48,6 +48,7 @@ impl Panel {
             t.model = None;
             t.axial_stiffness = None;
             t.axial_damping = None;
+            t.mass_distribution = None;
             self.file.winch = None;
             return;
         }
@@ -120,6 +121,20 @@ impl Panel {
             changed |= ui
                 .add(number_slider(&mut ca, 0.0..=100.0).text("c_A, N s (restarts)"))
                 .changed();
+            // Where the mass sits: the paper's rods, or half-masses at the
+            // nodes (SPEC §8's default); uniform needs a step √3 shorter.
+            let mut uniform = t.mass_distribution.as_deref() == Some("uniform");
+            if checkbox(
+                ui,
+                &mut uniform,
+                "uniform segments (the paper's rods; restarts)",
+            )
+            .on_hover_text("off: each segment's mass lumped at its two ends")
+            .changed()
+            {
+                t.mass_distribution = uniform.then(|| "uniform".into());
+                changed = true;
+            }
             if changed {
                 t.axial_stiffness = Some(ea);
                 t.axial_damping = Some(ca);
