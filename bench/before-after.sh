@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Speed of this checkout against an earlier revision, measured in one run on
-# one machine: the same criterion benchmarks (this checkout's
-# benches/physics.rs, built against each revision's library) run alternately,
+# one machine: the same criterion benchmarks (bench/before-after-bench.rs,
+# the part of benches/physics.rs that builds against both, over the old
+# revision's benches/physics.rs; this checkout's own) run alternately,
 # twice each, and `simulate` of the paper's four scenarios, best of 3.
 #
 #   bash bench/before-after.sh [REV]     (default: 1c7599a, before the exact
@@ -19,19 +20,24 @@ filter='rk4_step_full_model/(none|taut)/(5|100)$|controller_eval_full_model/(tau
 
 build() { # $1: source dir, $2: name
     local exe
-    exe=$(cd "$1" && cargo bench -j2 --bench physics --no-run --message-format=json 2>/dev/null |
+    exe=$(cd "$1" && cargo bench -j2 --bench physics --no-run --message-format=json 2>"$work/build-$2.log" |
         python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
     if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == "physics":
         print(m["executable"])')
+    if [ -z "$exe" ]; then
+        echo "the benchmarks did not build against $2 ($1):" >&2
+        grep -E -A8 '^error' "$work/build-$2.log" | head -40 >&2
+        exit 1
+    fi
     cp "$exe" "$work/bench-$2"
     (cd "$1" && cargo build -j2 --release --quiet)
     cp "$CARGO_TARGET_DIR/release/tetherquad" "$work/tetherquad-$2"
 }
 
 git worktree add --quiet --detach "$work/old" "$rev"
-cp benches/physics.rs "$work/old/benches/physics.rs"
+cp bench/before-after-bench.rs "$work/old/benches/physics.rs"
 build "$work/old" old
 build . new
 
