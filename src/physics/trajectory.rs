@@ -66,6 +66,54 @@ impl DirectionTrajectory {
     }
 }
 
+/// The last few [`DirectionTrajectory::at`] of a controller, by the exact
+/// time: an RK4 step asks for the figure-eight at `t`, `t + dt/2` (twice)
+/// and `t + dt`, each also at `± h` for the feedforward, and the next step
+/// starts at this one's `t + dt`, so half of them were computed already
+/// (four `sin_cos` each). The same numbers, bit for bit.
+#[derive(Clone, Debug, Default)]
+pub struct DirectionCache {
+    entries: [(u64, DirectionTrajectory, DirectionRef); 4],
+    next: usize,
+}
+
+impl Default for DirectionRef {
+    fn default() -> Self {
+        DirectionRef {
+            q: V3::zeros(),
+            omega: V3::zeros(),
+            omega_dot: V3::zeros(),
+        }
+    }
+}
+
+impl Default for DirectionTrajectory {
+    fn default() -> Self {
+        DirectionTrajectory::Fixed(V3::zeros())
+    }
+}
+
+impl DirectionCache {
+    /// `trajectory.at(t)`, from the cache where it has it.
+    pub fn at(&mut self, trajectory: &DirectionTrajectory, t: f64) -> DirectionRef {
+        if let DirectionTrajectory::Fixed(_) = trajectory {
+            return trajectory.at(t);
+        }
+        let key = t.to_bits();
+        if let Some((_, _, r)) = self
+            .entries
+            .iter()
+            .find(|(k, tr, _)| *k == key && tr == trajectory)
+        {
+            return *r;
+        }
+        let r = trajectory.at(t);
+        self.entries[self.next] = (key, *trajectory, r);
+        self.next = (self.next + 1) % self.entries.len();
+        r
+    }
+}
+
 /// `y_d(t) = x(0) e^{−γt} + (1−δ)(1−e^{−γt}) x_d` of Section IV-A, with its
 /// first two derivatives.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,6 +141,25 @@ impl PositionRef {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cache_gives_the_trajectorys_own_bits_and_follows_a_change() {
+        let mut cache = DirectionCache::default();
+        let eight = DirectionTrajectory::FigureEight;
+        let fixed = DirectionTrajectory::Fixed(V3::new(0.6, 0.0, -0.8));
+        for k in 0..40 {
+            // Times that repeat (an RK4 step's stages) and times that do not.
+            let t = 0.001 * (k / 3) as f64 + if k % 3 == 2 { 0.0005 } else { 0.0 };
+            assert_eq!(cache.at(&eight, t), eight.at(t));
+            assert_eq!(cache.at(&fixed, t), fixed.at(t));
+        }
+        // A trajectory changed at a time already cached is not mistaken
+        // for the old one.
+        let t = 0.0123;
+        let _ = cache.at(&eight, t);
+        let other = DirectionTrajectory::Fixed(V3::new(0.0, 0.0, -1.0));
+        assert_eq!(cache.at(&other, t), other.at(t));
+    }
 
     #[test]
     fn figure_eight_derivatives_match_finite_differences() {

@@ -281,6 +281,8 @@ pub struct Controller {
     /// No evaluation yet in the current step: the flexible law's gain may
     /// be rescheduled over the tether's length (SPEC §8) at this one.
     step_start: bool,
+    /// The built-in `q_d(t)` at the times asked lately.
+    directions: crate::physics::trajectory::DirectionCache,
 }
 
 impl Controller {
@@ -302,6 +304,7 @@ impl Controller {
             landing: None,
             disarmed: None,
             step_start: true,
+            directions: Default::default(),
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -399,11 +402,11 @@ impl Controller {
     /// `T_d` where it has them.
     /// `anchor`: the time whose spline piece the own reference is read on
     /// (the predictions at `t ± h` keep the piece of `t`).
-    fn taut_at(&self, g: &TautGains, t: f64, anchor: f64) -> (DirectionRef, TautGains) {
+    fn taut_at(&mut self, g: &TautGains, t: f64, anchor: f64) -> (DirectionRef, TautGains) {
         let r = self.reference.as_deref();
         let dir = r
             .and_then(|r| r.direction_on_piece_of(t, anchor))
-            .unwrap_or_else(|| g.trajectory.at(t));
+            .unwrap_or_else(|| self.directions.at(&g.trajectory, t));
         let tension = r.and_then(|r| r.tension_at(t)).unwrap_or(g.tension);
         (dir, TautGains { tension, ..*g })
     }
@@ -540,7 +543,7 @@ impl Controller {
         h: f64,
     ) -> [V3; 2] {
         // The references at t ± h (the own reference's, where there is one).
-        let at = |dt: f64| match self.config.mode {
+        let mut at = |dt: f64| match self.config.mode {
             Mode::Taut(g) => Some(self.taut_at(&g, t + dt, t)),
             _ => None,
         };
@@ -557,6 +560,7 @@ impl Controller {
             landing: _,
             disarmed: _,
             step_start: _,
+            directions: _,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
