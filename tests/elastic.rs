@@ -475,6 +475,28 @@ fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stab
     );
     let ok = text.replace("dt = 1e-3", &format!("dt = {:e}", stable * 0.99));
     assert!(Scenario::from_toml(&ok).is_ok());
+    // Uniform segments at that step: refused, the message says why (their
+    // zig-zag: λ² + (12c/m) λ + 12k/m = 0, every term 3× the lumped one's).
+    let uniform = ok.replacen(
+        "model = \"elastic\"\n",
+        "model = \"elastic\"\nmass_distribution = \"uniform\"\n",
+        1,
+    );
+    let e = Scenario::from_toml(&uniform).unwrap_err().to_string();
+    assert!(e.contains("uniform segments"), "{e}");
+    let shorter: f64 = e
+        .rsplit(": ")
+        .next()
+        .unwrap()
+        .trim_end_matches(" s")
+        .parse()
+        .unwrap_or_else(|_| panic!("{e}"));
+    let (b, k12) = (12.0 * c / m, 12.0 * k / m);
+    let modulus = (b * b / 4.0 + (k12 - b * b / 4.0).max(0.0)).sqrt();
+    assert!(
+        shorter < 8f64.sqrt() / modulus && shorter > 2.5 / modulus && shorter < stable,
+        "{shorter} for |λ| = {modulus}: {e}"
+    );
 }
 
 #[test]

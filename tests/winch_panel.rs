@@ -87,7 +87,7 @@ fn uniform_segments_restart_the_run_at_their_shorter_stable_step() {
         tetherquad::physics::elastic::MassDistribution::Uniform
     );
     // The zig-zag of uniform 1 m segments (0.06 kg/m, EA = 6e5 N, c_A =
-    // 40 N s) needs a step √3 shorter than lumped ones, and the panel set
+    // 40 N s) needs a step √3 to 3× shorter than lumped ones, and the panel set
     // one below it.
     let stable = cable.elastic.stable_dt(1.0, 0.06);
     assert!(

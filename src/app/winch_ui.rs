@@ -122,7 +122,7 @@ impl Panel {
                 .add(number_slider(&mut ca, 0.0..=100.0).text("c_A, N s (restarts)"))
                 .changed();
             // Where the mass sits: the paper's rods, or half-masses at the
-            // nodes (SPEC §8's default); uniform needs a step √3 shorter.
+            // nodes (SPEC §8's default); uniform needs a step √3 (springs) to 3× (dampers) shorter.
             let mut uniform = t.mass_distribution.as_deref() == Some("uniform");
             if checkbox(
                 ui,

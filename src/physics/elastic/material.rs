@@ -80,7 +80,8 @@ impl Elastic {
     /// `k (a − b)² / ((m/3)(a² + ab + b²))` is at most `12 k/m` (at
     /// `a = −b`), and the vehicle's mass only adds to the denominator. The
     /// dampers have the springs' pattern, so the modes are shared and the
-    /// bound is `λ² + (12c/m) λ + 12k/m = 0`: a step √3 shorter.
+    /// bound is `λ² + (12c/m) λ + 12k/m = 0`: a step √3 shorter where the
+    /// springs set it, 3× shorter where the dampers do.
     pub fn stable_dt(&self, l0: f64, mu: f64) -> f64 {
         let m = mu * l0;
         let (k, c) = (self.axial_stiffness / l0, self.axial_damping / l0);

@@ -95,15 +95,27 @@ pub fn cable(
     let t = &file.tether;
     let elastic = match t.model.as_deref().unwrap_or("rigid") {
         "rigid" => {
-            for (key, given) in [
-                ("axial_stiffness", t.axial_stiffness.is_some()),
-                ("axial_damping", t.axial_damping.is_some()),
-                ("mass_distribution", t.mass_distribution.is_some()),
+            for (key, given, why) in [
+                (
+                    "axial_stiffness",
+                    t.axial_stiffness.is_some(),
+                    "rigid links do not stretch",
+                ),
+                (
+                    "axial_damping",
+                    t.axial_damping.is_some(),
+                    "rigid links do not stretch",
+                ),
+                (
+                    "mass_distribution",
+                    t.mass_distribution.is_some(),
+                    "the rigid links are uniform rods already",
+                ),
             ] {
                 if given {
                     return err(
                         &format!("[tether] {key}"),
-                        "applies to model = \"elastic\" only (rigid links do not stretch)",
+                        format!("applies to model = \"elastic\" only ({why})"),
                     );
                 }
             }
@@ -151,8 +163,12 @@ pub fn cable(
         return err(
             "[simulation] dt",
             format!(
-                "= {dt:e} s is above the largest step RK4 is stable at for the elastic tether's {}segments ({shortest:.3} m, EA = {:e} N, c_A = {} N s): {stable:.2e} s",
+                "= {dt:e} s is above the largest step RK4 is stable at for the elastic tether's {}{}segments ({shortest:.3} m, EA = {:e} N, c_A = {} N s): {stable:.2e} s",
                 if winch.is_some() { "shortest " } else { "" },
+                match elastic.mass {
+                    MassDistribution::Lumped => "",
+                    MassDistribution::Uniform => "uniform ",
+                },
                 elastic.axial_stiffness,
                 elastic.axial_damping
             ),
