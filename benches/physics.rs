@@ -7,7 +7,7 @@ use std::hint::black_box;
 use tetherquad::physics::controller::{
     Controller, ControllerConfig, FlexibleGains, Mode, ModelKind, OpenLoop, TautGains,
 };
-use tetherquad::physics::elastic::{Cable, Elastic};
+use tetherquad::physics::elastic::{Cable, Elastic, MassDistribution};
 use tetherquad::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
@@ -198,13 +198,18 @@ fn controllers(c: &mut Criterion) {
 
 /// `sim(n, mode)` on SPEC §8's elastic tether (a soft line, EA = 6e4 N,
 /// c_A = 0.4 N s, so that its stable step stays usable at n = 100), with or
-/// without a winch paying out at 0.2 m/s, at 0.9 of its stable step.
+/// without a winch paying out at 0.2 m/s, at 0.9 of its stable step;
+/// lumped masses or uniform segments.
 fn elastic(n: usize, mode: Mode, winch: bool) -> Simulation {
+    elastic_with(n, mode, winch, MassDistribution::Lumped)
+}
+
+fn elastic_with(n: usize, mode: Mode, winch: bool, mass: MassDistribution) -> Simulation {
     let mut s = sim(n, mode);
     let e = Elastic {
         axial_stiffness: 6e4,
         axial_damping: 0.4,
-        mass: tetherquad::physics::elastic::MassDistribution::Lumped,
+        mass,
     };
     let w = winch.then(|| Winch {
         mode: WinchMode::Speed(vec![(0.0, 0.2)]),
@@ -255,6 +260,12 @@ fn tether_models(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("elastic_taut_winch", n), &n, |b, &n| {
             let s = elastic(n, taut(), true);
             checked_steps(&format!("elastic_taut_winch/{n}"), &s);
+            bench_steps(b, s)
+        });
+        // Uniform segments: the tridiagonal solve at every evaluation.
+        g.bench_with_input(BenchmarkId::new("uniform_taut", n), &n, |b, &n| {
+            let s = elastic_with(n, taut(), false, MassDistribution::Uniform);
+            checked_steps(&format!("uniform_taut/{n}"), &s);
             bench_steps(b, s)
         });
     }
