@@ -448,6 +448,16 @@ fn a_slack_segment_carries_exactly_zero_and_a_tether_on_the_ground_rests_at_its_
     );
 }
 
+/// The largest stable step a `dt` error ends with (`…: 3.18e-4 s`).
+fn printed_step(e: &str) -> f64 {
+    e.rsplit(": ")
+        .next()
+        .unwrap()
+        .trim_end_matches(" s")
+        .parse()
+        .unwrap_or_else(|_| panic!("{e}"))
+}
+
 #[test]
 fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stable_one() {
     let text = elastic(10, "", &taut(10), "dt = 1e-3\nduration = 1.0", "");
@@ -462,13 +472,7 @@ fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stab
     assert!(e.contains("1e-3") || e.contains("0.001"), "{e}");
     // The step printed is inside RK4's region for that λ: below 2√2/|λ|
     // and above the real axis' 2.785/|λ| less a margin.
-    let stable: f64 = e
-        .rsplit(": ")
-        .next()
-        .unwrap()
-        .trim_end_matches(" s")
-        .parse()
-        .unwrap_or_else(|_| panic!("{e}"));
+    let stable = printed_step(&e);
     assert!(
         stable < 8f64.sqrt() / modulus && stable > 2.5 / modulus,
         "{stable} for |λ| = {modulus}: {e}"
@@ -484,13 +488,7 @@ fn a_step_above_the_elastic_tethers_stable_step_is_refused_with_the_largest_stab
     );
     let e = Scenario::from_toml(&uniform).unwrap_err().to_string();
     assert!(e.contains("uniform segments"), "{e}");
-    let shorter: f64 = e
-        .rsplit(": ")
-        .next()
-        .unwrap()
-        .trim_end_matches(" s")
-        .parse()
-        .unwrap_or_else(|_| panic!("{e}"));
+    let shorter = printed_step(&e);
     let (b, k12) = (12.0 * c / m, 12.0 * k / m);
     let modulus = (b * b / 4.0 + (k12 - b * b / 4.0).max(0.0)).sqrt();
     assert!(

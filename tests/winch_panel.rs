@@ -24,26 +24,37 @@ fn slack() -> Scenario {
     s
 }
 
-#[test]
-fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
-    let sc = shipped(1); // Fig. 3: rigid, dt = 1 ms
-    let mut h = harness(&sc);
+/// The panel on `sc` with its Winch section open.
+fn winch_section(sc: &Scenario) -> egui_kittest::Harness<'static, common::panel::State> {
+    let mut h = harness(sc);
     h.run();
     h.get_by_label("Winch").click();
     h.run();
+    h
+}
+
+/// The restarts the panel asked for since the last look.
+fn resets(h: &mut egui_kittest::Harness<'static, common::panel::State>) -> Vec<Scenario> {
+    take_actions(h)
+        .into_iter()
+        .filter_map(|a| match a {
+            Action::Physics(Command::Reset(s)) => Some(*s),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
+    let sc = shipped(1); // Fig. 3: rigid, dt = 1 ms
+    let mut h = winch_section(&sc);
     assert!(
         h.query_by_label("rigid links: the winch pays them out and in, L/n each")
             .is_some()
     );
     h.get_by_label("elastic tether (stretch and slack)").click();
     h.run();
-    let resets: Vec<Scenario> = take_actions(&mut h)
-        .into_iter()
-        .filter_map(|a| match a {
-            Action::Physics(Command::Reset(s)) => Some(*s),
-            _ => None,
-        })
-        .collect();
+    let resets = resets(&mut h);
     assert_eq!(resets.len(), 1, "one restart");
     let s = &resets[0];
     let cable = s.cable.as_ref().expect("the restarted run is elastic");
@@ -61,10 +72,7 @@ fn switching_on_the_elastic_tether_restarts_the_run_at_a_stable_step() {
 #[test]
 fn uniform_segments_restart_the_run_at_their_shorter_stable_step() {
     let sc = shipped(1); // Fig. 3: rigid, dt = 1 ms
-    let mut h = harness(&sc);
-    h.run();
-    h.get_by_label("Winch").click();
-    h.run();
+    let mut h = winch_section(&sc);
     h.get_by_label("elastic tether (stretch and slack)").click();
     h.run();
     let lumped_dt = h.state().0.file.simulation.dt;
@@ -72,13 +80,7 @@ fn uniform_segments_restart_the_run_at_their_shorter_stable_step() {
     h.get_by_label("uniform segments (the paper's rods; restarts)")
         .click();
     h.run();
-    let resets: Vec<Scenario> = take_actions(&mut h)
-        .into_iter()
-        .filter_map(|a| match a {
-            Action::Physics(Command::Reset(s)) => Some(*s),
-            _ => None,
-        })
-        .collect();
+    let resets = resets(&mut h);
     assert_eq!(resets.len(), 1, "one restart");
     let s = &resets[0];
     let cable = s.cable.as_ref().expect("the restarted run is elastic");
