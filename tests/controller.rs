@@ -484,15 +484,56 @@ fn integral_action_removes_the_steady_wind_offset() {
 
 #[test]
 fn integral_action_holds_the_gusty_wind_scenario_near_x_d() {
-    // The shipped wind-integral-n5 against wind-flexible-n5 (same gusts):
-    // the mean error over the last 10 s, 2.90 m without and 0.44 m with (the gusts move it; the steady offset is gone).
+    // The shipped wind-integral-n5 (k_I = 0.5, the stabilizer an LQI with
+    // lqr_integral = 30) against wind-flexible-n5 (same gusts, Section IV as
+    // published) and against the same integral without lqr_integral (the
+    // LQI at the default weight, whose integral gain is k_I m_T). Measured:
+    // final 2.73 m / 0.060 m / 0.209 m; mean over 10–20 s 2.90 / 0.107 /
+    // 0.192 m (the goal: within 0.1 m at the end).
     let mean_tail = |e: &[f64]| e[e.len() / 2..].iter().sum::<f64>() / (e.len() / 2) as f64;
     let (paper, _) = position_errors(&edited("wind-flexible-n5.toml", &[]));
-    let (integral, _) = position_errors(&edited("wind-integral-n5.toml", &[]));
-    let (p, i) = (mean_tail(&paper), mean_tail(&integral));
-    eprintln!("gusty wind, mean |x − x_d| over 10–20 s: {p:.3} m without, {i:.3} m with");
-    assert!(p > 2.5, "{p}");
-    assert!(i < 0.6, "{i}");
+    let (lqi, _) = position_errors(&edited("wind-integral-n5.toml", &[]));
+    let text = shipped_text("wind-integral-n5.toml");
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("lqr_integral ="))
+        .unwrap();
+    let default_weight = Scenario::from_toml(&text.replace(line, "")).unwrap();
+    let (added, _) = position_errors(&default_weight);
+    let (p, i, a) = (mean_tail(&paper), mean_tail(&lqi), mean_tail(&added));
+    let (pf, lf, af) = (
+        paper[paper.len() - 1],
+        lqi[lqi.len() - 1],
+        added[added.len() - 1],
+    );
+    eprintln!(
+        "gusty wind, |x − x_d| at 20 s: {pf:.3} m without, {lf:.3} m with the LQI, {af:.3} m at its default weight; mean over 10–20 s: {p:.3}, {i:.3}, {a:.3} m"
+    );
+    assert!(pf > 2.5 && p > 2.5, "{pf} {p}");
+    assert!(lf < 0.1, "final {lf}");
+    assert!(i < 0.15, "mean {i}");
+    assert!(af > 0.15 && a > 0.15, "the weight matters: {af} {a}");
+}
+
+#[test]
+fn the_integral_force_carries_over_the_switch() {
+    // One horizontal integral gain for both phases (the LQI's k_s / m_T):
+    // the moment at the switch (3 s) is the law's own jump, not the
+    // integral's. Measured: 1.20 N m; with the tracking phase on k_I and
+    // the LQI's k_s after, 5.44 N m (the Section IV law alone: 0.20 N m).
+    let s = edited("wind-integral-n5.toml", &[("duration", "3.3")]);
+    let mut sim = simulation(&s);
+    let mut sample = sim.sample();
+    let mut peak: f64 = 0.0;
+    while sim.t < s.duration - 1e-9 {
+        sim.step().unwrap();
+        sim.sample_into(&mut sample);
+        if sim.t > 2.9 {
+            peak = peak.max(sample.control.moment.norm());
+        }
+    }
+    eprintln!("largest moment over 2.9–3.3 s: {peak:.3} N m");
+    assert!(peak < 2.0, "{peak}");
 }
 
 #[test]
@@ -546,21 +587,36 @@ fn the_integral_state_is_the_integral_of_the_recorded_error() {
 fn the_integral_action_is_clipped_and_stops_winding_up() {
     use tetherquad::physics::controller::flexible::{MAX_INTEGRAL_ACCEL_G, integral_action};
     let g = 9.81;
+    let k = &V3::repeat(0.5);
     // Inside the clip: −k_I ∫e and the rate e_x itself.
-    let (a, rate) = integral_action(0.5, g, &V3::new(1.0, -2.0, 0.5), &V3::new(0.3, 0.1, -0.2));
+    let (a, rate) = integral_action(k, g, &V3::new(1.0, -2.0, 0.5), &V3::new(0.3, 0.1, -0.2));
     assert_eq!(a, V3::new(-0.5, 1.0, -0.25));
     assert_eq!(rate, V3::new(0.3, 0.1, -0.2));
     // Beyond it: |a| = g/2 along −∫e, and no growth along ∫e.
     let big = V3::new(30.0, 40.0, 0.0);
     let e = V3::new(1.0, 1.0, 0.5);
-    let (a, rate) = integral_action(0.5, g, &big, &e);
+    let (a, rate) = integral_action(k, g, &big, &e);
     assert!((a.norm() - MAX_INTEGRAL_ACCEL_G * g).abs() < 1e-12);
     assert!((a.normalize() + big.normalize()).norm() < 1e-12);
     assert!(rate.dot(&big).abs() < 1e-12);
     assert!((rate - (e - big * (e.dot(&big) / big.norm_squared()))).norm() < 1e-15);
     // An error that unwinds it is integrated as it is.
-    let (_, rate) = integral_action(0.5, g, &big, &-e);
+    let (_, rate) = integral_action(k, g, &big, &-e);
     assert_eq!(rate, -e);
+    // Gains per axis (the stabilizer's LQI horizontally, k_I vertically):
+    // a = −k ∘ ∫e inside the clip; beyond it |a| = g/2 and the rate keeps
+    // |k ∘ ∫e| where it is (its derivative 2 (k∘∫e)·(k∘rate) vanishes).
+    let k3 = V3::new(3.0, 3.0, 0.5);
+    let (a, rate) = integral_action(&k3, g, &V3::new(0.1, -0.2, 0.5), &e);
+    assert_eq!(a, V3::new(-0.30000000000000004, 0.6000000000000001, -0.25));
+    assert_eq!(rate, e);
+    let big3 = V3::new(3.0, 4.0, 8.0);
+    let (a, rate) = integral_action(&k3, g, &big3, &e);
+    assert!((a.norm() - MAX_INTEGRAL_ACCEL_G * g).abs() < 1e-12);
+    assert!((a.normalize() + big3.component_mul(&k3).normalize()).norm() < 1e-12);
+    let growth = big3.component_mul(&k3).dot(&rate.component_mul(&k3));
+    assert!(growth.abs() < 1e-12, "{growth}");
+    assert!(rate.dot(&big3).abs() > 1e-3, "not the isotropic projection");
 }
 
 #[test]

@@ -606,3 +606,56 @@ fn ctrl_drag_pulls_the_tether_and_a_plain_drag_orbits() {
         "the camera orbited"
     );
 }
+
+/// SPEC §9's integral action in the Controller section: the LQI weight
+/// shows only with `integral > 0`, as the file says; switched off, the
+/// controller that runs has its default weight and the file drops the key;
+/// `integral` back to 0 drops it too (a file with it alone is refused).
+#[test]
+fn the_lqi_weight_follows_the_integral_action() {
+    use tetherquad::physics::controller::Mode;
+    let k = tetherquad::app::panel::SHIPPED
+        .iter()
+        .position(|(_, text)| text.contains("lqr_integral = 30.0"))
+        .expect("wind-integral-n5 is shipped");
+    let mut h = harness(&shipped(k));
+    h.run();
+    let label = "LQI weight of ∫e_x (lqr_integral)";
+    assert!(h.query_by_label(label).is_some());
+    let flexible =
+        |h: &Harness<'static, State>| h.state().0.file.controller.flexible.clone().unwrap();
+    assert_eq!(flexible(&h).lqr_integral, Some(30.0));
+    h.get_by_role_and_label(Role::Slider, "lqr_integral")
+        .set_value_accesskit(12.0);
+    h.run();
+    h.get_by_label(label).click();
+    h.run();
+    assert_eq!(flexible(&h).lqr_integral, None);
+    assert!(
+        h.query_by_label("lqr_integral").is_none(),
+        "no slider while off"
+    );
+    let gains: Vec<_> = take_actions(&mut h)
+        .into_iter()
+        .filter_map(|a| match a {
+            Action::Physics(Command::SetController(c)) => match c.mode {
+                Mode::Flexible(g) => Some(g),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect();
+    let seen: Vec<_> = gains.iter().map(|g| g.lqr_integral).collect();
+    assert_eq!(seen, [Some(12.0), None], "{gains:?}");
+    h.get_by_label(label).click();
+    h.run();
+    assert_eq!(flexible(&h).lqr_integral, Some(10.0));
+    h.get_by_role_and_label(Role::Slider, "integral k_I, 1/s³ (beyond the paper)")
+        .set_value_accesskit(0.0);
+    h.run();
+    assert_eq!(flexible(&h).lqr_integral, None);
+    assert!(h.query_by_label(label).is_none());
+    // What the panel would save loads back.
+    let text = toml::to_string(&h.state().0.file).unwrap();
+    Scenario::from_toml(&text).unwrap();
+}

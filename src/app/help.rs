@@ -105,6 +105,12 @@ pub fn tip(label: &str) -> Option<&'static str> {
         "integral k_I, 1/s³ (beyond the paper)" => {
             "Integral action on e_x in both phases, which the paper's Section IV does not have: −k_I ∫e_x dt joins the commanded acceleration, so a steady wind no longer holds the vehicle off x_d. 0 is the paper's law; it must stay below kx·kv."
         }
+        "LQI weight of ∫e_x (lqr_integral)" => {
+            "Beyond the paper: the stabilizer's Riccati equation solved with ∫e_x as a state (an LQI), so the integral and the chain's modes are damped together. Its horizontal integral gain √(lqr_integral / lqr_r) / m_T also drives the tracking phase. Off: the weight lqr_r (k_I m_T)², whose gain is k_I."
+        }
+        "lqr_integral" => {
+            "The LQI's weight of ∫e_x's horizontal components (beside Q = lqr_q I): larger holds the vehicle nearer x_d in gusts (wind-integral-n5: 30). Its gain √(lqr_integral / lqr_r) / m_T must stay below kx·kv."
+        }
         "kR" => "Attitude gain k_R of (eqn Mi), N m: stiffness of the attitude error e_R.",
         "kOmega" => "Rate gain k_Ω of (eqn Mi), N m s: damping of the body-rate error e_Ω.",
         "eps" => {

@@ -646,6 +646,20 @@ impl Panel {
                             .text("integral k_I, 1/s³ (beyond the paper)"),
                     )
                     .changed();
+                if f.integral > 0.0 {
+                    // The stabilizer as an LQI (beyond the paper): off, its
+                    // integral weight is lqr_r (k_I m_T)².
+                    let mut own = f.lqr_integral.is_some();
+                    if checkbox(ui, &mut own, "LQI weight of ∫e_x (lqr_integral)").changed() {
+                        f.lqr_integral = own.then_some(10.0);
+                        live = true;
+                    }
+                    if let Some(w) = f.lqr_integral.as_mut() {
+                        live |= slider(ui, w, 0.01..=1000.0, "lqr_integral");
+                    }
+                } else if f.lqr_integral.take().is_some() {
+                    live = true;
+                }
             }
             "open-loop" => {
                 let o = c.open_loop.get_or_insert_with(OpenLoopSection::default);

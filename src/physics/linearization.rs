@@ -140,6 +140,96 @@ pub fn lqr_cached(model: &Model, q_weight: f64, r_weight: f64) -> bool {
     cached(&cache_key(model, q_weight, r_weight)).is_some()
 }
 
+/// The stabilizer's weights: `Q = q I` on the 4n states of (eqn LEOM),
+/// `R = r I`, and with integral action (beyond the paper, SPEC §9) the
+/// weight of the two horizontal components of `∫e_x dt`, which then join
+/// the state (an LQI design).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights {
+    pub q: f64,
+    pub r: f64,
+    pub integral: Option<f64>,
+}
+
+/// The stabilizer's gain for `weights`: [`lqr_gain`] without integral
+/// action (3 × 4n), else the LQI gain (3 × (4n + 2)): the columns of the 4n
+/// link states, then those of `∫e_x·e1` and `∫e_x·e2` (`δu = −K [z; s]`).
+///
+/// Why an LQI and not the tracking phase's `−k_I ∫e_x` added to the LQR's
+/// force: the chain's slow modes and an integral gain chosen apart from them
+/// make a loop that barely damps (Fig. 5's chain at `q/r = 1` with
+/// `k_I = 0.5` has a pair at `−0.03 ± 0.67i`, a 9 s swing in gusts). Solved
+/// with the integral as a state, the Riccati equation damps them together.
+///
+/// Per axis, the integral of the vehicle's displacement `lᵀx` is one more
+/// state (`ṡ = lᵀx`): the e1 components of the `ξ_i` move the vehicle along
+/// e2 and the e2 components along −e1 (see [`lqr_gain`]), so both axes'
+/// integral gains land on `u_h −= k_s ∫e_x·e_h`, the same `k_s` for both.
+pub fn stabilizer_gain_with_progress(
+    model: &Model,
+    weights: Weights,
+    progress: &mut dyn FnMut(Progress) -> bool,
+) -> Result<Arc<DMatrix<f64>>, LqrError> {
+    let Some(q_i) = weights.integral else {
+        return lqr_gain_with_progress(model, weights.q, weights.r, progress);
+    };
+    let key = lqi_key(model, weights.q, weights.r, q_i);
+    if let Some(k) = cached(&key) {
+        return Ok(k);
+    }
+    let n = model.n();
+    let (a, b) = axis_state_space(model)?;
+    let mut aa = DMatrix::zeros(2 * n + 1, 2 * n + 1);
+    aa.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&a);
+    for i in 0..n {
+        aa[(2 * n, i)] = model.link_len[i];
+    }
+    let mut ba = DMatrix::zeros(2 * n + 1, 1);
+    ba.view_mut((0, 0), (2 * n, 1)).copy_from(&b);
+    let mut qa = DMatrix::identity(2 * n + 1, 2 * n + 1) * weights.q;
+    qa[(2 * n, 2 * n)] = q_i;
+    let axis = care_with_progress(
+        &aa,
+        &ba,
+        &qa,
+        &DMatrix::from_element(1, 1, weights.r),
+        progress,
+    )?;
+    let mut k = DMatrix::zeros(3, 4 * n + 2);
+    for i in 0..n {
+        for (half, offset) in [(0usize, 0usize), (1, 2 * n)] {
+            let g = axis.k[(0, half * n + i)];
+            k[(1, offset + 2 * i)] = g;
+            k[(0, offset + 2 * i + 1)] = -g;
+        }
+    }
+    // Axis 1 (v = u_2) integrates the vehicle's e2 displacement: u_2 −= k_s
+    // ∫e_x·e2. Axis 2 (v = −u_1) integrates Σ l_i ξ_i·e2 = −(its e1
+    // displacement): u_1 = −v = … + k_s s = … − k_s ∫e_x·e1.
+    let k_s = axis.k[(0, 2 * n)];
+    k[(0, 4 * n)] = k_s;
+    k[(1, 4 * n + 1)] = k_s;
+    let k = Arc::new(k);
+    remember(key, k.clone());
+    Ok(k)
+}
+
+/// Whether [`stabilizer_gain_with_progress`] has this gain at hand.
+pub fn stabilizer_cached(model: &Model, weights: Weights) -> bool {
+    match weights.integral {
+        None => lqr_cached(model, weights.q, weights.r),
+        Some(q_i) => cached(&lqi_key(model, weights.q, weights.r, q_i)).is_some(),
+    }
+}
+
+/// [`cache_key`] with the integral's weight last: one element longer, so it
+/// never meets a plain LQR's key.
+fn lqi_key(model: &Model, q_weight: f64, r_weight: f64, q_i: f64) -> Vec<u64> {
+    let mut key = cache_key(model, q_weight, r_weight);
+    key.push(q_i.to_bits());
+    key
+}
+
 /// Everything the linearization depends on, bit for bit.
 fn cache_key(model: &Model, q_weight: f64, r_weight: f64) -> Vec<u64> {
     [model.m, model.g, q_weight, r_weight]
@@ -345,6 +435,143 @@ mod tests {
             assert!(lqr_cached(&m, q, r));
             assert!(!lqr_cached(&m, q, r * 1.5));
         }
+    }
+
+    /// The LQI gain assembled axis by axis against the dense CARE of all
+    /// 4n + 2 states, written out independently: `ṡ_x = ∫e_x·e1` grows with
+    /// the vehicle's e1 displacement `−Σ l_i ξ_i·e2` and `ṡ_y` with
+    /// `Σ l_i ξ_i·e1` (a sign or an axis swapped in the assembly fails this).
+    #[test]
+    fn the_axis_lqi_gain_is_the_dense_gain() {
+        for (n, q, r, q_i) in [
+            (1usize, 1.0, 1.0, 10.0),
+            (3, 2.0, 0.5, 0.3),
+            (5, 1.0, 1.0, 10.0),
+        ] {
+            let m = model(n);
+            let (a, b) = state_space(&m).unwrap();
+            let nz = a.nrows();
+            let mut aa = DMatrix::zeros(nz + 2, nz + 2);
+            aa.view_mut((0, 0), (nz, nz)).copy_from(&a);
+            for i in 0..n {
+                aa[(nz, 2 * i + 1)] = -m.link_len[i];
+                aa[(nz + 1, 2 * i)] = m.link_len[i];
+            }
+            let mut ba = DMatrix::zeros(nz + 2, 3);
+            ba.view_mut((0, 0), (nz, 3)).copy_from(&b);
+            let mut qa = DMatrix::identity(nz + 2, nz + 2) * q;
+            qa[(nz, nz)] = q_i;
+            qa[(nz + 1, nz + 1)] = q_i;
+            let dense =
+                crate::physics::lqr::care(&aa, &ba, &qa, &(DMatrix::identity(3, 3) * r)).unwrap();
+            let w = Weights {
+                q,
+                r,
+                integral: Some(q_i),
+            };
+            let k = stabilizer_gain_with_progress(&m, w, &mut |_| true).unwrap();
+            let err = (&dense.k - &*k).norm() / dense.k.norm();
+            assert!(
+                err < 1e-9,
+                "n={n}: LQI gain differs from the dense one by {err:e}"
+            );
+            // The closed loop with the integral states is Hurwitz, and the
+            // integral gains are the same on both axes, positive.
+            let closed = &aa - &ba * &*k;
+            assert!(crate::physics::lqr::spectral_abscissa(&closed) < -1e-6);
+            assert!(k[(0, nz)] > 0.0 && k[(0, nz)] == k[(1, nz + 1)]);
+            // k_s = √(q_I / r): what the scenario's check of lqr_integral
+            // relies on (no open-loop pole at 0, so at ω → 0 the return
+            // difference is the integral's weight alone).
+            let k_s = k[(0, nz)];
+            assert!(((k_s - (q_i / r).sqrt()) / k_s).abs() < 1e-9, "k_s = {k_s}");
+            assert!(stabilizer_cached(&m, w));
+            assert!(!stabilizer_cached(
+                &m,
+                Weights {
+                    integral: Some(2.0 * q_i),
+                    ..w
+                }
+            ));
+            // Without the integral it is the LQR's gain, the same cache entry.
+            let plain = stabilizer_gain_with_progress(
+                &m,
+                Weights {
+                    integral: None,
+                    ..w
+                },
+                &mut |_| true,
+            )
+            .unwrap();
+            assert_eq!(*plain, *lqr_gain(&m, q, r).unwrap());
+        }
+    }
+
+    /// The reason for the LQI (see [`stabilizer_gain_with_progress`]): on
+    /// Fig. 5's chain the LQR with the integral force `k_I m_T ∫e_x` added
+    /// apart from it leaves a slow pair barely damped, where the LQI with the
+    /// same integral gain damps it.
+    #[test]
+    fn the_lqi_damps_what_an_added_integral_leaves_swinging() {
+        let m = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 5, 0.3, 5.0).unwrap();
+        let n = 5;
+        let k_i = 0.5 * m.total_mass();
+        let (a, b) = axis_state_space(&m).unwrap();
+        let plain = lqr_gain(&m, 1.0, 1.0).unwrap();
+        // Axis 1 (v = u_2): the LQR's row of u_2 on the e1 components.
+        let mut k_axis = DMatrix::zeros(1, 2 * n);
+        for i in 0..n {
+            k_axis[(0, i)] = plain[(1, 2 * i)];
+            k_axis[(0, n + i)] = plain[(1, 2 * n + 2 * i)];
+        }
+        let slowest_damping = |closed: &DMatrix<f64>| {
+            closed
+                .clone()
+                .complex_eigenvalues()
+                .iter()
+                .filter(|e| e.im.abs() > 1e-9 && e.norm() < 2.0)
+                .map(|e| -e.re / e.norm())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut added = DMatrix::zeros(2 * n + 1, 2 * n + 1);
+        added
+            .view_mut((0, 0), (2 * n, 2 * n))
+            .copy_from(&(&a - &b * &k_axis));
+        for i in 0..2 * n {
+            added[(i, 2 * n)] = -b[i] * k_i;
+        }
+        for i in 0..n {
+            added[(2 * n, i)] = m.link_len[i];
+        }
+        let w = Weights {
+            q: 1.0,
+            r: 1.0,
+            integral: Some(k_i * k_i),
+        };
+        let k = stabilizer_gain_with_progress(&m, w, &mut |_| true).unwrap();
+        let mut lqi = DMatrix::zeros(1, 2 * n + 1);
+        for i in 0..n {
+            lqi[(0, i)] = k[(1, 2 * i)];
+            lqi[(0, n + i)] = k[(1, 2 * n + 2 * i)];
+        }
+        lqi[(0, 2 * n)] = k[(1, 4 * n + 1)];
+        let mut aa = DMatrix::zeros(2 * n + 1, 2 * n + 1);
+        aa.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&a);
+        for i in 0..n {
+            aa[(2 * n, i)] = m.link_len[i];
+        }
+        let mut ba = DMatrix::zeros(2 * n + 1, 1);
+        ba.view_mut((0, 0), (2 * n, 1)).copy_from(&b);
+        let zeta_added = slowest_damping(&added);
+        let zeta_lqi = slowest_damping(&(&aa - &ba * &lqi));
+        assert!(zeta_added < 0.1, "added integral: ζ = {zeta_added}");
+        assert!(zeta_lqi > 0.5, "LQI: ζ = {zeta_lqi}");
+        // The default weight r (k_I m_T)² keeps the integral gain k_I m_T.
+        assert!(
+            (lqi[(0, 2 * n)] - k_i).abs() < 1e-6 * k_i,
+            "{}",
+            lqi[(0, 2 * n)]
+        );
     }
 
     #[test]

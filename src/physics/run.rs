@@ -4,7 +4,7 @@
 
 use super::controller::{Controller, ControllerError, Mode, flexible};
 use super::elastic::Cable;
-use super::linearization::{lqr_cached, lqr_gain_with_progress};
+use super::linearization::{stabilizer_cached, stabilizer_gain_with_progress};
 use super::lqr::Progress;
 use super::scenario::Scenario;
 use super::sim::{Sample, SimError, Simulation};
@@ -36,7 +36,7 @@ impl Simulation {
 /// step of building a run that can take seconds (O(n³)).
 pub fn needs_lqr(s: &Scenario) -> bool {
     match s.controller.mode {
-        Mode::Flexible(g) => !lqr_cached(&s.model, g.lqr_q, g.lqr_r),
+        Mode::Flexible(g) => !stabilizer_cached(&s.model, g.weights(&s.model)),
         _ => false,
     }
 }
@@ -51,7 +51,7 @@ pub fn prepare_lqr(
 ) -> Result<(), ControllerError> {
     if let Mode::Flexible(g) = s.controller.mode {
         flexible::check_links(s.model.n())?;
-        lqr_gain_with_progress(&s.model, g.lqr_q, g.lqr_r, progress)?;
+        stabilizer_gain_with_progress(&s.model, g.weights(&s.model), progress)?;
     }
     Ok(())
 }

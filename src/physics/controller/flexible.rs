@@ -4,7 +4,7 @@
 //! of (eqn uLC) with LQR gains for (eqn LEOM) damps the whole chain.
 
 use crate::physics::dynamics::{Dynamics, LinkLoads};
-use crate::physics::linearization::{lqr_gain, xi_of};
+use crate::physics::linearization::{Weights, stabilizer_gain_with_progress, xi_of};
 use crate::physics::lqr::LqrError;
 use crate::physics::model::Model;
 use crate::physics::so3::{E3, M3, V3};
@@ -29,6 +29,12 @@ pub struct FlexibleGains {
     /// paper** (its Section IV has none, and a steady wind moves the vehicle
     /// off `x_d` for good). 0 (the default) is the paper's law, bit for bit.
     pub integral: f64,
+    /// With `integral > 0`: the weight of `∫e_x`'s horizontal components in
+    /// the stabilizer's Riccati equation (an LQI, beyond the paper; see
+    /// [`crate::physics::linearization::stabilizer_gain_with_progress`]).
+    /// `None`: `lqr_r (k_I m_T)²`, which gives the stabilizer the tracking
+    /// phase's integral force `k_I m_T` with its other gains solved around it.
+    pub lqr_integral: Option<f64>,
 }
 
 impl Default for FlexibleGains {
@@ -43,6 +49,23 @@ impl Default for FlexibleGains {
             lqr_q: 1.0,
             lqr_r: 1.0,
             integral: 0.0,
+            lqr_integral: None,
+        }
+    }
+}
+
+impl FlexibleGains {
+    /// The stabilizer's weights for `model` (the default integral weight
+    /// depends on its total mass).
+    pub fn weights(&self, model: &Model) -> Weights {
+        let integral = (self.integral > 0.0).then(|| {
+            self.lqr_integral
+                .unwrap_or_else(|| self.lqr_r * (self.integral * model.total_mass()).powi(2))
+        });
+        Weights {
+            q: self.lqr_q,
+            r: self.lqr_r,
+            integral,
         }
     }
 }
@@ -64,21 +87,27 @@ pub const MAX_LINKS: usize = 200;
 /// up) and its term is clipped there.
 pub const MAX_INTEGRAL_ACCEL_G: f64 = 0.5;
 
-/// The integral action's acceleration `−k_I ∫e_x` (clipped to
-/// [`MAX_INTEGRAL_ACCEL_G`] g) and the rate at which `∫e_x` grows:
-/// `e_x`, less its part along `∫e_x` while the clip holds and `e_x`
-/// would push further into it.
-pub fn integral_action(k_i: f64, g: f64, integral: &V3, e_x: &V3) -> (V3, V3) {
-    let a = integral * k_i;
+/// The integral action's acceleration `−k ∘ ∫e_x` (gains per axis, 1/s³;
+/// clipped to [`MAX_INTEGRAL_ACCEL_G`] g) and the rate at which `∫e_x`
+/// grows: `e_x`, less its part that would push `|k ∘ ∫e_x|` further out
+/// while the clip holds (along `k ∘ k ∘ ∫e_x`, which is `∫e_x`'s own
+/// direction when the gains are equal).
+pub fn integral_action(k: &V3, g: f64, integral: &V3, e_x: &V3) -> (V3, V3) {
+    let a = integral.component_mul(k);
     let max = MAX_INTEGRAL_ACCEL_G * g;
     let na = a.norm();
     if na < max {
         return (-a, *e_x);
     }
-    let i2 = integral.norm_squared();
-    let out = e_x.dot(integral);
+    let outward = if k.x == k.y && k.y == k.z {
+        *integral
+    } else {
+        a.component_mul(k)
+    };
+    let o2 = outward.norm_squared();
+    let out = e_x.dot(&outward);
     let rate = if out > 0.0 {
-        e_x - integral * (out / i2)
+        e_x - outward * (out / o2)
     } else {
         *e_x
     };
@@ -113,7 +142,10 @@ pub struct FlexibleLaw {
     /// Per link, the 3 × 2 blocks of the LQR gain for `Cᵀξ_i` and `Cᵀω_i`.
     k_x: Vec<SMatrix<f64, 3, 2>>,
     k_v: Vec<SMatrix<f64, 3, 2>>,
-    lqr_weights: (f64, f64),
+    /// The LQI's force per `∫e_x` on each horizontal axis, N/(m s) (0
+    /// without integral action).
+    k_s: f64,
+    lqr_weights: Option<Weights>,
     /// The tether length the LQR gain (and the hover thrust) were computed
     /// for (SPEC §8: rescheduled when it changes by more than
     /// [`SCHEDULE_STEP`]).
@@ -158,7 +190,8 @@ impl FlexibleLaw {
             t0,
             k_x: vec![SMatrix::zeros(); n],
             k_v: vec![SMatrix::zeros(); n],
-            lqr_weights: (f64::NAN, f64::NAN),
+            k_s: 0.0,
+            lqr_weights: None,
             gain_length: model.nominal_length,
             affine: Dynamics::new(n),
             total_mass_g: model.total_mass() * model.g,
@@ -172,8 +205,8 @@ impl FlexibleLaw {
 
     /// Recomputes the LQR gain if its weights changed.
     pub fn update_lqr(&mut self, model: &Model) -> Result<(), LqrError> {
-        let w = (self.gains.lqr_q, self.gains.lqr_r);
-        if w == self.lqr_weights {
+        let w = self.gains.weights(model);
+        if Some(w) == self.lqr_weights {
             return Ok(());
         }
         self.set_gain(model, w)
@@ -195,7 +228,7 @@ impl FlexibleLaw {
         let mut uniform = model.clone();
         let n = model.n();
         uniform.set_links(std::iter::repeat_n(l / n as f64, n), model.link_mass[0]);
-        self.set_gain(&uniform, (self.gains.lqr_q, self.gains.lqr_r))?;
+        self.set_gain(&uniform, self.gains.weights(&uniform))?;
         self.total_mass_g = uniform.total_mass() * uniform.g;
         self.gain_length = l;
         Ok(true)
@@ -211,15 +244,41 @@ impl FlexibleLaw {
         (&self.k_x, &self.k_v)
     }
 
-    fn set_gain(&mut self, model: &Model, w: (f64, f64)) -> Result<(), LqrError> {
-        let k = lqr_gain(model, w.0, w.1)?;
+    fn set_gain(&mut self, model: &Model, w: Weights) -> Result<(), LqrError> {
+        let k = stabilizer_gain_with_progress(model, w, &mut |_| true)?;
         let n = model.n();
         for i in 0..n {
             self.k_x[i] = k.fixed_view::<3, 2>(0, 2 * i).into_owned();
             self.k_v[i] = k.fixed_view::<3, 2>(0, 2 * n + 2 * i).into_owned();
         }
-        self.lqr_weights = w;
+        self.k_s = if k.ncols() > 4 * n {
+            k[(0, 4 * n)]
+        } else {
+            0.0
+        };
+        self.lqr_weights = Some(w);
         Ok(())
+    }
+
+    /// The integral action's gains per axis (1/s³), the same in both
+    /// phases so that its force carries over the switch without a jump:
+    /// horizontally the stabilizer's LQI gain `k_s / m_T` (with
+    /// `lqr_integral`; without, `k_I`, which is what the default weight
+    /// gives it), vertically `k_I` (the linear chain has no vertical motion;
+    /// there the integral pulls the tether straighter when wind bows it
+    /// below `x_d`).
+    ///
+    /// Why one gain for both phases: with `k_I` while tracking and the
+    /// LQI's larger `k_s` after, the integral's force jumps at the switch by
+    /// their difference times `∫e_x` (measured on `wind-integral-n5`: a
+    /// 5.4 N m moment at 3 s against 1.2 N m).
+    pub fn integral_gains(&self, model: &Model) -> V3 {
+        let k_i = self.gains.integral;
+        let k_h = match self.gains.lqr_integral {
+            None => k_i,
+            Some(_) => self.k_s / model.total_mass(),
+        };
+        V3::new(k_h, k_h, k_i)
     }
 
     /// Applies changed gains (δ, γ enter `y_d`).
@@ -274,7 +333,8 @@ impl FlexibleLaw {
             }
             let e_x = x - self.reference.x_d;
             if k_i > 0.0 {
-                u += integral_action(k_i, model.g, integral, &e_x).0 * model.total_mass();
+                let k = self.integral_gains(model);
+                u += integral_action(&k, model.g, integral, &e_x).0 * model.total_mass();
             }
             return FlexibleOutput {
                 u,
@@ -303,7 +363,7 @@ impl FlexibleLaw {
         let (x0dd, b_x) = self.affine.x_ddot_affine_loaded(model, q, w, weights);
         let mut accel = yd_ddot - e_x * self.gains.kx - e_v * self.gains.kv;
         if k_i > 0.0 {
-            accel += integral_action(k_i, model.g, integral, &e_x).0;
+            accel += integral_action(&self.integral_gains(model), model.g, integral, &e_x).0;
         }
         let (u, cond) = damped_solve(&b_x, &(accel - x0dd));
         FlexibleOutput {

@@ -510,8 +510,8 @@ impl Controller {
                     &s.integral,
                 );
                 if g.integral > 0.0 {
-                    let (_, rate) =
-                        flexible::integral_action(g.integral, model.g, &s.integral, &fo.e_x);
+                    let k = law.integral_gains(model);
+                    let (_, rate) = flexible::integral_action(&k, model.g, &s.integral, &fo.e_x);
                     out.integral_rate = rate;
                     self.integral_error = (fo.e_x, fo.e_v);
                 }

@@ -10,7 +10,6 @@ pub(super) fn controller(
     model: &Model,
     limits: Limits,
 ) -> Result<ControllerConfig, ScenarioError> {
-    let n = model.n();
     let kind = match c.model.as_str() {
         "full" => ModelKind::Full,
         "simplified" => ModelKind::Simplified,
@@ -30,7 +29,7 @@ pub(super) fn controller(
     };
     let mode = match c.mode.as_str() {
         "taut" => taut_mode(c.taut.clone().unwrap_or_default())?,
-        "flexible" => flexible_mode(c.flexible.clone().unwrap_or_default(), n)?,
+        "flexible" => flexible_mode(c.flexible.clone().unwrap_or_default(), model)?,
         "open-loop" => open_loop_mode(c.open_loop.clone().unwrap_or_default(), model)?,
         "none" => Mode::None,
         other => {
@@ -78,7 +77,8 @@ fn taut_mode(s: TautSection) -> Result<Mode, ScenarioError> {
 }
 
 /// `[controller.flexible]` (n ≥ 2: (eqn xddotFT) needs it).
-fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
+fn flexible_mode(s: FlexibleSection, model: &Model) -> Result<Mode, ScenarioError> {
+    let n = model.n();
     if n < 2 {
         return err(
             "[controller] mode",
@@ -116,6 +116,35 @@ fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
             ),
         );
     }
+    let lqr_r = positive("[controller.flexible] lqr_r", s.lqr_r)?;
+    let key = "[controller.flexible] lqr_integral";
+    let lqr_integral = match s.lqr_integral {
+        None => None,
+        Some(_) if k_i == 0.0 => {
+            return err(
+                key,
+                "weighs the integral action's state, which runs only with integral > 0 (set integral, or drop lqr_integral)",
+            );
+        }
+        Some(w) => {
+            let w = positive(key, w)?;
+            // The LQI's integral gain is k_s = √(q_I / r) exactly (the return
+            // difference at ω → 0; checked against the solve in
+            // linearization.rs), so its horizontal gain k_s / m_T is known
+            // here, and it drives the tracking phase's error too.
+            let k_h = (w / lqr_r).sqrt() / model.total_mass();
+            if k_h >= kx * kv {
+                return err(
+                    key,
+                    format!(
+                        "gives the horizontal integral gain √(lqr_integral / lqr_r) / m_T = {k_h:.4} 1/s³, not below kx·kv = {} (the tracking error's s³ + kv s² + kx s + k would be unstable), got {w}",
+                        kx * kv
+                    ),
+                );
+            }
+            Some(w)
+        }
+    };
     Ok(Mode::Flexible(FlexibleGains {
         kx,
         kv,
@@ -123,8 +152,9 @@ fn flexible_mode(s: FlexibleSection, n: usize) -> Result<Mode, ScenarioError> {
         gamma: positive("[controller.flexible] gamma", s.gamma)?,
         switch_time: s.switch_time,
         lqr_q: positive("[controller.flexible] lqr_q", s.lqr_q)?,
-        lqr_r: positive("[controller.flexible] lqr_r", s.lqr_r)?,
+        lqr_r,
         integral: k_i,
+        lqr_integral,
     }))
 }
 

@@ -46,6 +46,7 @@ impl From<&FlexibleGains> for FlexibleSection {
             lqr_q: g.lqr_q,
             lqr_r: g.lqr_r,
             integral: g.integral,
+            lqr_integral: g.lqr_integral,
         }
     }
 }

@@ -227,6 +227,10 @@ pub struct FlexibleSection {
     /// written only when on, so a saved paper scenario stays as it was.
     #[serde(skip_serializing_if = "is_zero")]
     pub integral: f64,
+    /// With `integral > 0`, the stabilizer's weight of `∫e_x` (an LQI,
+    /// beyond the paper); absent: `lqr_r (k_I m_T)²`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lqr_integral: Option<f64>,
 }
 
 fn is_zero(x: &f64) -> bool {
