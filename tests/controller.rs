@@ -105,7 +105,7 @@ fn the_section_iv_switch_happens_once_at_a_step_boundary() {
 #[test]
 fn attitude_error_converges_for_the_flexible_tether_figures() {
     for (name, bound) in [
-        // About 10× what is measured (1.9e-11, 2.6e-11, 1.4e-11).
+        // 6–11× what is measured (3.2e-11, 2.4e-11, 1.3e-11).
         ("fig3-taut-n5-T10.toml", 2e-10),
         ("fig4-taut-n5-T20.toml", 3e-10),
         ("fig2-taut-n1.toml", 1.5e-10),

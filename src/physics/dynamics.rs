@@ -264,6 +264,41 @@ impl<const K: usize> ChainSolver<K> {
         dc.v3()
     }
 
+    /// The sweep's answer to extra loads alone on the factors the last
+    /// [`ChainSolver::backward`] with `KEEP` left: a moment `moment[i]` on
+    /// each link (in [`LinkLoads::moment`]'s form, `l_i q_i × P` about its
+    /// lower joint; no resultant force, no force on the vehicle). The
+    /// sweep is linear in its loads for fixed `q`, `ω`, so this is what a
+    /// whole sweep with them added gives less the one without. Writes
+    /// `δω̇_i`; about a third of a sweep (three matrix–vector products a
+    /// link, no division).
+    fn moment_response<T: Lanes>(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        moment: &[V3],
+        omega_dot: &mut [V3],
+    ) {
+        let n = q.len();
+        self.delta_sigma.resize(n, L4::ZERO);
+        let mut dc = T::load(&L4::ZERO);
+        for i in (0..n).rev() {
+            let f = &self.kept[i];
+            let nn = f.n.map(|c| T::load(&c));
+            let h = f.h.map(|c| T::load(&c));
+            let ds = mat_vec(&nn, &(dc + T::from_v3(&moment[i])));
+            dc = dc - mat_vec(&h, &ds) * model.link_len[i];
+            self.delta_sigma[i] = T::store(ds);
+        }
+        let mut acc = T::load(&L4::ZERO);
+        for i in 0..n {
+            let nh = self.kept[i].nh.map(|c| T::load(&c));
+            let qdd = T::load(&self.delta_sigma[i]) - mat_vec(&nh, &acc);
+            acc = acc + qdd * model.link_len[i];
+            omega_dot[i] = q[i].cross(&qdd.v3());
+        }
+    }
+
     /// Forward pass from the fixed pivot (`ẍ_0 = 0`): the joint
     /// accelerations for every right-hand side; `link` sees each link's
     /// index, `q̈_i` and `ẍ_i` of column 0.
@@ -487,6 +522,80 @@ impl Dynamics {
         self.one.stretch_sensitivity::<Fast>(model, q, omega_dot)
     }
 
+    /// `δω̇_i` for extra moments on the links (see
+    /// [`Dynamics::moment_residual`]) on the factors of the last
+    /// [`Dynamics::omega_dot_kept`] (its chain `q` and `model`'s links).
+    pub fn moment_response(
+        &mut self,
+        model: &Model,
+        q: &[V3],
+        moment: &[V3],
+        omega_dot: &mut [V3],
+    ) {
+        assert_eq!(self.one.kept.len(), q.len(), "no kept sweep of this chain");
+        self.one
+            .moment_response::<Fast>(model, q, moment, omega_dot);
+    }
+
+    /// The chain's equations of motion checked by inverse dynamics: given
+    /// `ω̇_i` for the state `(q, ω)`, thrust `u` and `loads` (`None`: the
+    /// weights), the moment each link lacks about its lower joint, as the
+    /// load `P_i` that would make `ω̇` the solution: `l_i q_i × P_i = −ρ_i`,
+    /// `ρ_i = l q × (G_i + P_i^loads) − (m l²/3) q × q̈_i − (m l/2) q × ẍ_{i−1}`
+    /// with the joint forces `G_i` from the vehicle down by the rods' Newton
+    /// equations (the module's equations; `P_i = (q_i × ρ_i)/l_i`, exact for
+    /// a unit `q_i`). O(n), without a factorization: the sweep's residual.
+    ///
+    /// Why: the attitude feedforward needs `ω̈` along the flow. At
+    /// `s' = s + ε ṡ` the sweep's answer is `ω̇ − G P/ε·ε` to first order,
+    /// where `ω̇` is its answer at `s` and `G` the response to moment loads
+    /// at `s` ([`Dynamics::moment_response`], on the kept factors): one
+    /// residual and a third of a sweep instead of a second whole sweep.
+    #[allow(clippy::too_many_arguments)]
+    pub fn moment_residual(
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        omega_dot: &[V3],
+        u: &V3,
+        loads: Option<&LinkLoads>,
+        out: &mut [V3],
+    ) {
+        let n = q.len();
+        let g = E3 * model.g;
+        // Joint accelerations from the pivot (ẍ_0 = 0): kept per joint in
+        // `out` first (ẍ_{i−1} for link i), overwritten by the loads below.
+        let mut x_ddot = V3::zeros();
+        for i in 0..n {
+            out[i] = x_ddot;
+            let w2 = omega[i].norm_squared() - model.stretch_accel;
+            let qdd = omega_dot[i].cross(&q[i]) - q[i] * w2;
+            x_ddot += qdd * model.link_len[i];
+        }
+        let vehicle = match loads {
+            None => u + g * model.m,
+            Some(l) => u + l.vehicle,
+        };
+        // G_n: the vehicle's Newton equation.
+        let mut force = vehicle - x_ddot * model.m;
+        for i in (0..n).rev() {
+            let (mi, li) = (model.link_mass[i], model.link_len[i]);
+            let below = out[i];
+            let w2 = omega[i].norm_squared() - model.stretch_accel;
+            let qdd = omega_dot[i].cross(&q[i]) - q[i] * w2;
+            let (f_i, p_i) = match loads {
+                None => (g * mi, g * (0.5 * mi)),
+                Some(l) => (l.force[i], l.moment[i]),
+            };
+            let rho = q[i].cross(
+                &((force + p_i) * li - qdd * (mi * li * li / 3.0) - below * (0.5 * mi * li)),
+            );
+            out[i] = q[i].cross(&rho) / li;
+            // G_{i−1} = G_i + F_i − m_i (ẍ_{i−1} + l_i q̈_i / 2).
+            force = force + f_i - (below + qdd * (0.5 * li)) * mi;
+        }
+    }
+
     /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {
@@ -631,6 +740,52 @@ mod tests {
     /// `l̈/l = 0` and `= a`, whose difference it must be (the sweep is
     /// affine in `l̈/l`); with loads on the links too. A kept sweep gives
     /// the plain one's bits, and a later sweep leaves the factors alone.
+    /// The residual is the sweep's own equations: for the sweep's `ω̇` it
+    /// vanishes; for another acceleration `a` it is the moment load that
+    /// makes `a` the answer, so the kept factors' response to it is exactly
+    /// `a − ω̇` (the sweep is linear in its loads). Plain weights, loads on
+    /// the links and the vehicle, and a link of varying length.
+    #[test]
+    fn the_moment_residual_is_what_the_sweep_answers_to() {
+        let n = 17;
+        let mut model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let q: Vec<V3> = (0..n)
+            .map(|i| V3::new((1.1 * i as f64).sin(), (0.6 * i as f64).cos(), -0.8).normalize())
+            .collect();
+        let w: Vec<V3> = q
+            .iter()
+            .enumerate()
+            .map(|(i, qi)| V3::new(0.5, 0.2 * i as f64, -0.3).cross(qi))
+            .collect();
+        let u = V3::new(0.8, -0.3, -12.0);
+        let mut loads = LinkLoads::weights(&model, &V3::new(0.3, -0.2, 9.81));
+        loads.add_force(4, &V3::new(0.0, 0.5, 0.1), 0.3);
+        loads.vehicle += V3::new(0.4, 0.1, 0.0);
+        for (l, stretch) in [(None, 0.0), (Some(&loads), 0.0), (None, 0.37)] {
+            model.stretch_accel = stretch;
+            let mut d = Dynamics::new(n);
+            let mut w0 = vec![V3::zeros(); n];
+            d.omega_dot_kept(&model, &q, &w, &u, l, &mut w0);
+            let mut p = vec![V3::zeros(); n];
+            Dynamics::moment_residual(&model, &q, &w, &w0, &u, l, &mut p);
+            let scale = w0.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let load = p.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            // Measured 2e-15 of the weights' moments (about 1 N).
+            assert!(load < 1e-12, "the sweep's own ω̇ leaves {load:.2e}");
+            let a: Vec<V3> = (0..n)
+                .map(|i| w0[i] + q[i].cross(&V3::new(0.3, -0.1 * i as f64, 0.2)))
+                .collect();
+            Dynamics::moment_residual(&model, &q, &w, &a, &u, l, &mut p);
+            let mut dw = vec![V3::zeros(); n];
+            d.moment_response(&model, &q, &p, &mut dw);
+            let mut worst = 0.0f64;
+            for i in 0..n {
+                worst = worst.max((w0[i] + dw[i] - a[i]).norm() / scale);
+            }
+            assert!(worst < 1e-12, "{worst:.2e} (stretch {stretch})");
+        }
+    }
+
     #[test]
     fn the_stretch_sensitivity_on_kept_factors_is_the_difference_of_two_sweeps() {
         let n = 23;

@@ -13,9 +13,19 @@
 //! 1. `ω̇_i` by one O(n) sweep with `u_a` (the integrator reuses it);
 //! 2. `u̇ = (u(t+h, s+hṡ) − u(t−h, s−hṡ)) / 2h`, hence `ḟ` and
 //!    `u̇_a = −ḟ R e3 − f R Ω̂ e3` (eqn dotR);
-//! 3. `ω̈_i` by a forward difference of the sweep along `(ṡ, u̇_a)` with step
-//!    [`JERK_EPS`] (one more sweep; the truncation error is `ε/2 ‖ω⃛‖`,
-//!    about 1e-6 relative here, the rounding error `‖ω̇‖ 1e-16/ε`);
+//! 3. `ω̈_i` by a central difference along `(ṡ, u̇_a)` with step
+//!    [`JERK_EPS`], and not of two more sweeps: the first sweep's `ω̇`
+//!    leaves a residual in the equations of motion at `s ± ε ṡ`
+//!    ([`Dynamics::moment_residual`]: inverse dynamics, no factorization),
+//!    and the first sweep's kept factors turn the residuals' difference
+//!    into the change of `ω̇` ([`Dynamics::moment_response`], a third of a
+//!    sweep): `ω̈ = −G (P₊ − P₋) / 2ε`, plus the part along `q` that keeps
+//!    `ω̇ ⊥ q` (`ω̈·q = −ω̇·q̇`). The difference of the two residuals, not
+//!    the one at `s + ε ṡ` alone: in an RK4 stage `|q|` is 1 only to
+//!    ~1e-10, where the sweep's `ω̇` leaves a residual of its own that a
+//!    one-sided quotient would divide by ε. Truncation `ε² ‖ω⁽⁴⁾‖/6` and
+//!    rounding `1e-16/ε`, both about 1e-10 relative at ε = 1e-6 (the
+//!    forward difference of a second sweep it replaces: 1e-7 to 1e-6);
 //! 4. `u(t ± h, s ± hṡ + h²s̈/2)`: the thrusts that
 //!    [`super::attitude::control`] differences into `Ω_c`, `Ω̇_c`.
 //!
@@ -25,8 +35,9 @@
 //! part of `ω` along `q` in an RK4 stage) would add 1e2 rad/s² of noise.
 //!
 //! Each step is exact up to the O(h²) of the central differences, for any n
-//! and any outer loop: two sweeps and four outer-loop evaluations per
-//! controller call, O(n). The controller knows neither external
+//! and any outer loop: one sweep, two residuals and its kept factors'
+//! answer to them, and four outer-loop evaluations per controller call,
+//! O(n). The controller knows neither external
 //! disturbances nor actuator limits beyond the thrust bound.
 
 use super::Frame;
@@ -35,8 +46,11 @@ use crate::physics::model::Model;
 use crate::physics::so3::{E3, V3};
 use crate::physics::state::State;
 
-/// Step of the forward difference that gives `ω̈_i`, s.
-pub const JERK_EPS: f64 = 1e-8;
+/// Step of the central difference that gives `ω̈_i`, s: truncation and
+/// rounding balance near 1e-6 for chains whose modes are near 10 rad/s
+/// (measured on a 6-link state: 1.0e-10 relative at 1e-6, 5.9e-10 at
+/// 3e-6, 6.0e-9 at 1e-5).
+pub const JERK_EPS: f64 = 1e-6;
 
 /// Scratch of the feedforward; allocated once.
 #[derive(Clone, Debug)]
@@ -44,9 +58,11 @@ pub struct Feedforward {
     dynamics: Dynamics,
     omega_dot: Vec<V3>,
     omega_dot_eps: Vec<V3>,
-    /// The state a step `JERK_EPS` along the flow, for the forward difference.
-    q_eps: Vec<V3>,
-    w_eps: Vec<V3>,
+    /// The states a step `JERK_EPS` ahead and back along the flow, and the
+    /// residual moments the first sweep's `ω̇` leaves there.
+    q_eps: [Vec<V3>; 2],
+    w_eps: [Vec<V3>; 2],
+    residual: [Vec<V3>; 2],
     q_dot: Vec<V3>,
     q_ddot: Vec<V3>,
     omega_ddot: Vec<V3>,
@@ -58,11 +74,11 @@ pub struct Feedforward {
     force: Option<V3>,
     /// That sweep's `G_0` (the chain's force on the pivot).
     pivot: V3,
-    /// The apparent weights at `t` and at `t + JERK_EPS` (moving anchor).
+    /// The apparent weights at `t` and at `t ± JERK_EPS` (moving anchor).
     weights: LinkLoads,
-    weights_eps: LinkLoads,
-    /// Keep the first sweep's factors, for a rigid drum's tension loop
-    /// ([`Feedforward::stretch_sensitivity_for`]).
+    weights_eps: [LinkLoads; 2],
+    /// Lend the first sweep's factors (which it always keeps, for `ω̈`) to a
+    /// rigid drum's tension loop ([`Feedforward::stretch_sensitivity_for`]).
     keep: bool,
 }
 
@@ -82,8 +98,9 @@ impl Feedforward {
             dynamics: Dynamics::new(n),
             omega_dot: z.clone(),
             omega_dot_eps: z.clone(),
-            q_eps: z.clone(),
-            w_eps: z.clone(),
+            q_eps: [z.clone(), z.clone()],
+            w_eps: [z.clone(), z.clone()],
+            residual: [z.clone(), z.clone()],
             q_dot: z.clone(),
             q_ddot: z.clone(),
             omega_ddot: z.clone(),
@@ -93,7 +110,7 @@ impl Feedforward {
             force: None,
             pivot: V3::zeros(),
             weights: LinkLoads::default(),
-            weights_eps: LinkLoads::default(),
+            weights_eps: [LinkLoads::default(), LinkLoads::default()],
             keep: false,
         }
     }
@@ -194,24 +211,22 @@ impl Feedforward {
         let e = JERK_EPS;
         if let Some(fr) = frame {
             self.weights.set_weights(model, &fr.gravity);
-            self.weights_eps.set_weights(model, &fr.gravity_at(e));
+            self.weights_eps[0].set_weights(model, &fr.gravity_at(e));
+            self.weights_eps[1].set_weights(model, &fr.gravity_at(-e));
         }
         let w0 = frame.map(|_| &self.weights);
-        if self.keep {
-            self.dynamics
-                .omega_dot_kept(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
-        } else {
-            self.dynamics
-                .omega_dot_loaded(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
-        }
+        self.dynamics
+            .omega_dot_kept(model, &s.q, &s.omega, &u_a, w0, &mut self.omega_dot);
         self.force = Some(u_a);
         self.pivot = self.dynamics.pivot_force();
         let (mut x, mut v, mut a) = (V3::zeros(), V3::zeros(), V3::zeros());
         for i in 0..n {
             let l = model.link_len[i];
             self.q_dot[i] = s.omega[i].cross(&s.q[i]);
-            self.q_eps[i] = s.q[i] + self.q_dot[i] * e;
-            self.w_eps[i] = s.omega[i] + self.omega_dot[i] * e;
+            for (k, sign) in [(0, e), (1, -e)] {
+                self.q_eps[k][i] = s.q[i] + self.q_dot[i] * sign;
+                self.w_eps[k][i] = s.omega[i] + self.omega_dot[i] * sign;
+            }
             // q̈ = ω̇ × q + ω × q̇.
             self.q_ddot[i] = self.omega_dot[i].cross(&s.q[i]) + s.omega[i].cross(&self.q_dot[i]);
             x += s.q[i] * l;
@@ -243,17 +258,30 @@ impl Feedforward {
         };
         let u_a_dot = -(b3 * f_dot + b3_dot * f);
 
-        self.dynamics.omega_dot_loaded(
-            model,
-            &self.q_eps,
-            &self.w_eps,
-            &(u_a + u_a_dot * e),
-            frame.map(|_| &self.weights_eps),
-            &mut self.omega_dot_eps,
-        );
+        // ω̇(s ± ε ṡ) = ω̇ − G P± on the first sweep's factors, P± the
+        // moments ω̇ lacks there (see the module's step 3).
+        for (k, sign) in [(0, e), (1, -e)] {
+            Dynamics::moment_residual(
+                model,
+                &self.q_eps[k],
+                &self.w_eps[k],
+                &self.omega_dot,
+                &(u_a + u_a_dot * sign),
+                frame.map(|_| &self.weights_eps[k]),
+                &mut self.residual[k],
+            );
+        }
+        let [plus, minus] = &mut self.residual;
+        for (p, m) in plus.iter_mut().zip(minus.iter()) {
+            *p -= m;
+        }
+        self.dynamics
+            .moment_response(model, &s.q, &self.residual[0], &mut self.omega_dot_eps);
         let mut jerk = V3::zeros();
         for i in 0..n {
-            let omega_ddot = (self.omega_dot_eps[i] - self.omega_dot[i]) / e;
+            let qi = &s.q[i];
+            let along = -self.omega_dot[i].dot(&self.q_dot[i]) / qi.norm_squared();
+            let omega_ddot = self.omega_dot_eps[i] * (-0.5 / e) + qi * along;
             if chain {
                 self.omega_ddot[i] = omega_ddot;
             }
@@ -279,4 +307,81 @@ pub struct PathPoint<'a> {
     pub omega: &'a [V3],
     pub x: V3,
     pub v: V3,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::so3::exp_so3;
+
+    /// The vehicle's jerk along the flow (what the taut law's second-order
+    /// path needs) against an independent computation: central differences
+    /// of whole sweeps of `ẍ = Σ l_i q̈_i` along `(q̇, ω̇, u̇_a)`, Richardson
+    /// extrapolated (error O(δ⁴)). With `|q_i|` off 1 by 1e-10, as in an
+    /// RK4 stage, where a one-sided residual would be off by percents.
+    #[test]
+    fn the_jerk_is_the_derivative_of_the_sweeps_acceleration() {
+        // Measured: 1.0e-10 on unit links, 1.6e-8 with |q| off by 1e-10
+        // (the sweep's own equations off the sphere).
+        for (off, bound) in [(0.0, 1e-9), (5e-11, 5e-8)] {
+            jerk_error(off, bound);
+        }
+    }
+
+    fn jerk_error(off: f64, bound: f64) {
+        let n = 6;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let q: Vec<V3> = (0..n)
+            .map(|i| {
+                let d = V3::new(0.3 * (i as f64).sin(), 0.2, -0.9).normalize();
+                d * (1.0 + off * (i as f64 + 1.0))
+            })
+            .collect();
+        let omega: Vec<V3> = q
+            .iter()
+            .enumerate()
+            .map(|(i, qi)| V3::new(0.4, -0.3 * i as f64, 0.1).cross(qi))
+            .collect();
+        let s = State {
+            q: q.clone(),
+            omega: omega.clone(),
+            r: exp_so3(&V3::new(0.1, -0.05, 0.02)),
+            big_omega: V3::new(0.3, -0.2, 0.1),
+            integral: V3::zeros(),
+            rotors: Default::default(),
+        };
+        let f = 14.0;
+        let u0 = -(s.r * E3) * f;
+        let mut ff = Feedforward::new(n);
+        let thrust = AppliedThrust { f, clipped: false };
+        ff.predict(&model, &s, &u0, thrust, 1e-4, false, None, |_, _| u0);
+        let jerk = ff.vehicle[3];
+        // The applied thrust's rate with a constant command: ḟ = −u0·ḃ3.
+        let b3 = s.r * E3;
+        let b3_dot = s.r * s.big_omega.cross(&E3);
+        let f_dot = -u0.dot(&b3_dot);
+        let u_dot = -(b3 * f_dot + b3_dot * f);
+        let mut d = Dynamics::new(n);
+        let mut w0 = vec![V3::zeros(); n];
+        d.omega_dot(&model, &q, &omega, &(-b3 * f), &mut w0);
+        let x_ddot = |tau: f64| {
+            let qt: Vec<V3> = (0..n).map(|i| q[i] + omega[i].cross(&q[i]) * tau).collect();
+            let wt: Vec<V3> = (0..n).map(|i| omega[i] + w0[i] * tau).collect();
+            let mut a = vec![V3::zeros(); n];
+            Dynamics::new(n).omega_dot(&model, &qt, &wt, &(-b3 * f + u_dot * tau), &mut a);
+            (0..n)
+                .map(|i| {
+                    (a[i].cross(&qt[i]) + wt[i].cross(&wt[i].cross(&qt[i]))) * model.link_len[i]
+                })
+                .sum::<V3>()
+        };
+        let central = |h: f64| (x_ddot(h) - x_ddot(-h)) / (2.0 * h);
+        let reference = (central(5e-4) * 4.0 - central(1e-3)) / 3.0;
+        let err = (jerk - reference).norm() / reference.norm();
+        assert!(
+            err < bound,
+            "jerk {jerk:?} against {reference:?}: {err:.2e}"
+        );
+        assert!(reference.norm() > 1.0, "{reference:?}");
+    }
 }
