@@ -265,28 +265,34 @@ impl<const K: usize> ChainSolver<K> {
     }
 
     /// The sweep's answer to extra loads alone on the factors the last
-    /// [`ChainSolver::backward`] with `KEEP` left: a moment `moment[i]` on
-    /// each link (in [`LinkLoads::moment`]'s form, `l_i q_i × P` about its
-    /// lower joint; no resultant force, no force on the vehicle). The
-    /// sweep is linear in its loads for fixed `q`, `ω`, so this is what a
-    /// whole sweep with them added gives less the one without. Writes
-    /// `δω̇_i`; about a third of a sweep (three matrix–vector products a
-    /// link, no division).
-    fn moment_response<T: Lanes>(
+    /// [`ChainSolver::backward`] with `KEEP` left: a force `top` on the
+    /// vehicle and, with `moment`, a moment on each link (in
+    /// [`LinkLoads::moment`]'s form, `l_i q_i × P` about its lower joint;
+    /// no resultant force on the links). The sweep is linear in its loads
+    /// for fixed `q`, `ω`, so this is what a whole sweep with them added
+    /// gives less the one without. Writes `δω̇_i` and returns `δG_0`; about
+    /// a third of a sweep (three matrix–vector products a link, no
+    /// division).
+    fn load_response<T: Lanes>(
         &mut self,
         model: &Model,
         q: &[V3],
-        moment: &[V3],
+        top: &V3,
+        moment: Option<&[V3]>,
         omega_dot: &mut [V3],
-    ) {
+    ) -> V3 {
         let n = q.len();
         self.delta_sigma.resize(n, L4::ZERO);
-        let mut dc = T::load(&L4::ZERO);
+        let mut dc = T::from_v3(top);
         for i in (0..n).rev() {
             let f = &self.kept[i];
             let nn = f.n.map(|c| T::load(&c));
             let h = f.h.map(|c| T::load(&c));
-            let ds = mat_vec(&nn, &(dc + T::from_v3(&moment[i])));
+            let rhs = match moment {
+                Some(m) => dc + T::from_v3(&m[i]),
+                None => dc,
+            };
+            let ds = mat_vec(&nn, &rhs);
             dc = dc - mat_vec(&h, &ds) * model.link_len[i];
             self.delta_sigma[i] = T::store(ds);
         }
@@ -297,6 +303,7 @@ impl<const K: usize> ChainSolver<K> {
             acc = acc + qdd * model.link_len[i];
             omega_dot[i] = q[i].cross(&qdd.v3());
         }
+        dc.v3()
     }
 
     /// Forward pass from the fixed pivot (`ẍ_0 = 0`): the joint
@@ -534,7 +541,17 @@ impl Dynamics {
     ) {
         assert_eq!(self.one.kept.len(), q.len(), "no kept sweep of this chain");
         self.one
-            .moment_response::<Fast>(model, q, moment, omega_dot);
+            .load_response::<Fast>(model, q, &V3::zeros(), Some(moment), omega_dot);
+    }
+
+    /// `δω̇_i` and `δG_0` for an extra force `du` on the vehicle, on the
+    /// factors of the last [`Dynamics::omega_dot_kept`]: the sweep is affine
+    /// in the thrust, so `ω̇(u + du) = ω̇(u) + δω̇` (to rounding) for a third
+    /// of a sweep.
+    pub fn force_response(&mut self, model: &Model, q: &[V3], du: &V3, omega_dot: &mut [V3]) -> V3 {
+        assert_eq!(self.one.kept.len(), q.len(), "no kept sweep of this chain");
+        self.one
+            .load_response::<Fast>(model, q, du, None, omega_dot)
     }
 
     /// The chain's equations of motion checked by inverse dynamics: given
@@ -783,6 +800,47 @@ mod tests {
                 worst = worst.max((w0[i] + dw[i] - a[i]).norm() / scale);
             }
             assert!(worst < 1e-12, "{worst:.2e} (stretch {stretch})");
+        }
+    }
+
+    /// The sweep is affine in the thrust: the kept factors' answer to an
+    /// extra vehicle force is the difference of two whole sweeps, `ω̇` and
+    /// `G_0` both.
+    #[test]
+    fn the_force_response_is_the_difference_of_two_sweeps() {
+        let n = 19;
+        let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+        let q: Vec<V3> = (0..n)
+            .map(|i| V3::new((0.9 * i as f64).cos(), (0.4 * i as f64).sin(), -0.7).normalize())
+            .collect();
+        let w: Vec<V3> = q
+            .iter()
+            .map(|qi| V3::new(-0.2, 0.6, 0.1).cross(qi))
+            .collect();
+        let u = V3::new(0.5, 0.2, -11.0);
+        let du = V3::new(-1.3, 0.4, 2.1);
+        let mut loads = LinkLoads::weights(&model, &V3::new(0.1, 0.0, 9.81));
+        loads.add_force(7, &V3::new(0.2, -0.5, 0.0), 0.5);
+        for l in [None, Some(&loads)] {
+            let mut d = Dynamics::new(n);
+            let (mut w0, mut w1, mut dw) = (
+                vec![V3::zeros(); n],
+                vec![V3::zeros(); n],
+                vec![V3::zeros(); n],
+            );
+            d.omega_dot_loaded(&model, &q, &w, &(u + du), l, &mut w1);
+            let g1 = d.pivot_force();
+            d.omega_dot_kept(&model, &q, &w, &u, l, &mut w0);
+            let g0 = d.pivot_force();
+            let dg = d.force_response(&model, &q, &du, &mut dw);
+            let scale = w1.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let worst = (0..n)
+                .map(|i| (w0[i] + dw[i] - w1[i]).norm())
+                .fold(0.0, f64::max)
+                / scale;
+            let gap = (g0 + dg - g1).norm() / g1.norm();
+            assert!(worst < 1e-13 && gap < 1e-14, "ω̇ {worst:.2e}, G_0 {gap:.2e}");
+            assert!(dw.iter().map(|x| x.norm()).fold(0.0, f64::max) > 1e-2 * scale);
         }
     }
 

@@ -544,20 +544,31 @@ impl Simulation {
         let k = &mut self.k[which];
         // The attitude feedforward swept the chain with this very force and
         // these loads (not the pull or the drag, which it does not know).
-        match self.controller.omega_dot_for(&force).filter(|_| known) {
-            _ if swept => {}
-            Some(omega_dot) => k.omega.copy_from_slice(omega_dot),
-            None => {
-                let loads = loaded.then_some(&self.loads);
-                self.dynamics.omega_dot_loaded(
-                    &self.model,
-                    &s.q,
-                    &s.omega,
-                    &force,
-                    loads,
-                    &mut k.omega,
-                );
-            }
+        // Another force on that state (a hook's input, rotors, an impulse):
+        // the same sweep's answer plus its kept factors' answer to the
+        // difference.
+        let reused = swept
+            || (known
+                && match self.controller.omega_dot_for(&force) {
+                    Some(omega_dot) => {
+                        k.omega.copy_from_slice(omega_dot);
+                        true
+                    }
+                    None => self
+                        .controller
+                        .omega_dot_near(&force, &self.model, &s.q, &mut k.omega)
+                        .is_some(),
+                });
+        if !reused {
+            let loads = loaded.then_some(&self.loads);
+            self.dynamics.omega_dot_loaded(
+                &self.model,
+                &s.q,
+                &s.omega,
+                &force,
+                loads,
+                &mut k.omega,
+            );
         }
         for i in 0..s.n() {
             k.q[i] = s.omega[i].cross(&s.q[i]);

@@ -25,7 +25,9 @@ fn model(n: usize) -> Model {
 #[test]
 fn a_hook_that_zeroes_the_input_is_the_unforced_run() {
     // Taut controller with its input replaced by zeros, against mode
-    // none: the same plant, so the same bits.
+    // none: the same plant, to rounding (the integrator answers the hook's
+    // force on the feedforward's kept factors, ω̇(u_a) + G (0 − u_a), where
+    // mode none sweeps with 0 itself).
     let m = model(3);
     let mut s = State::upright(3);
     s.q[0] = V3::new(0.6, 0.0, -0.8);
@@ -49,7 +51,14 @@ fn a_hook_that_zeroes_the_input_is_the_unforced_run() {
     let (hooked, calls) = run(taut(10.0, AttitudeGains::default()), true);
     let (none, _) = run(ControllerConfig::new(Mode::None, ModelKind::Full), false);
     assert_eq!(calls, 4 * 200, "one call per RK4 stage");
-    assert_eq!(hooked, none);
+    let gap = hooked
+        .q
+        .iter()
+        .zip(&none.q)
+        .chain(hooked.omega.iter().zip(&none.omega))
+        .map(|(a, b)| (a - b).norm())
+        .fold((hooked.r - none.r).norm(), f64::max);
+    assert!(gap < 1e-12, "{gap:e}");
     let (taut_run, _) = run(taut(10.0, AttitudeGains::default()), false);
     assert_ne!(taut_run, none, "the taut controller does act");
 }

@@ -153,6 +153,28 @@ impl Feedforward {
         (self.force.as_ref() == Some(force)).then_some(&self.omega_dot[..])
     }
 
+    /// `ω̇_i` for another thrust `force` on the state the last
+    /// [`Feedforward::predict`] swept (`q` its links): that sweep's answer
+    /// plus its kept factors' answer to the difference (a third of a sweep;
+    /// the sweep is affine in the thrust). Returns that `G_0`; `None`
+    /// without a valid sweep.
+    pub fn omega_dot_near(
+        &mut self,
+        force: &V3,
+        model: &Model,
+        q: &[V3],
+        omega_dot: &mut [V3],
+    ) -> Option<V3> {
+        let swept = self.force?;
+        let dg = self
+            .dynamics
+            .force_response(model, q, &(force - swept), omega_dot);
+        for (w, w0) in omega_dot.iter_mut().zip(&self.omega_dot) {
+            *w += w0;
+        }
+        Some(self.pivot + dg)
+    }
+
     /// That sweep's `G_0`, with [`Feedforward::omega_dot_for`]'s condition.
     pub fn pivot_force_for(&self, force: &V3) -> Option<V3> {
         (self.force.as_ref() == Some(force)).then_some(self.pivot)

@@ -430,6 +430,18 @@ impl Controller {
         self.feedforward.omega_dot_for(force)
     }
 
+    /// `ω̇_i` for another thrust on the state the feedforward just swept
+    /// (see [`feedforward::Feedforward::omega_dot_near`]): its `G_0`.
+    pub fn omega_dot_near(
+        &mut self,
+        force: &V3,
+        model: &Model,
+        q: &[V3],
+        omega_dot: &mut [V3],
+    ) -> Option<V3> {
+        self.feedforward.omega_dot_near(force, model, q, omega_dot)
+    }
+
     /// The same sweep's force of the chain on the pivot, `G_0`.
     pub fn pivot_force_for(&self, force: &V3) -> Option<V3> {
         self.feedforward.pivot_force_for(force)
