@@ -11,6 +11,15 @@ each (MuJoCo through mujoco.rollout, its C loop; tetherquad through
     pip install mujoco numpy
     cargo build --release
     python3 bench/compare_mujoco.py [--n 5 20 100] [--duration 2] [--dt 1e-4]
+                                    [--in-process] [--controlled]
+
+`--in-process` times tetherquad inside this process through its Python
+package (`pip install ./python`), as `rollout` is timed: the run alone,
+without a process start or a CSV written to disk. `--controlled` adds a
+row for Fig. 3's chain (n = 5) flown by the paper's taut controller with
+its exact attitude feedforward, against MuJoCo's free chain of the same n
+and dt (MuJoCo has no such controller; the row says what the controller
+costs on top of a chain that MuJoCo steps without one).
 """
 import argparse, math, os, subprocess, sys, tempfile, time
 
@@ -79,8 +88,20 @@ def run_mujoco(n, dt, duration, every):
 
 
 def run_tetherquad(binary, n, dt, duration, every):
+    toml = tetherquad_toml(n, dt, duration)
+    with tempfile.TemporaryDirectory() as tmp:
+        sc, out = os.path.join(tmp, "s.toml"), os.path.join(tmp, "o.csv")
+        open(sc, "w").write(toml)
+        t0 = time.perf_counter()
+        subprocess.run([binary, "simulate", sc, "--out", out, "--record-every", str(every)], check=True, stderr=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        rows = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    return wall, rows[1:, 1:4]
+
+
+def tetherquad_toml(n, dt, duration):
     d = "[" + ", ".join(f"{v}" for v in TILT) + "]"
-    toml = f"""[quadrotor]
+    return f"""[quadrotor]
 mass = {M}
 inertia = [{J[0]}, {J[1]}, {J[2]}]
 [tether]
@@ -96,14 +117,32 @@ model = "full"
 dt = {dt}
 duration = {duration}
 """
-    with tempfile.TemporaryDirectory() as tmp:
-        sc, out = os.path.join(tmp, "s.toml"), os.path.join(tmp, "o.csv")
-        open(sc, "w").write(toml)
+
+
+def best_of(f, tries=3):
+    walls = []
+    for _ in range(tries):
         t0 = time.perf_counter()
-        subprocess.run([binary, "simulate", sc, "--out", out, "--record-every", str(every)], check=True, stderr=subprocess.DEVNULL)
-        wall = time.perf_counter() - t0
-        rows = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
-    return wall, rows[1:, 1:4]
+        out = f()
+        walls.append(time.perf_counter() - t0)
+    return min(walls), out
+
+
+def run_tetherquad_in_process(n, dt, duration, every):
+    import tetherquad as tq
+    sc = tq.Scenario.from_toml(tetherquad_toml(n, dt, duration))
+    wall, out = best_of(lambda: tq.simulate(sc, record_every=every))
+    return wall, np.stack([out["x"], out["y"], out["z"]], axis=1)[1:]
+
+
+def run_fig3_in_process(dt, duration):
+    import tetherquad as tq
+    text = open(os.path.join(os.path.dirname(__file__), "..", "assets", "scenarios", "fig3-taut-n5-T10.toml")).read()
+    text = text.replace("dt = 0.001", f"dt = {dt}").replace("duration = 10.0", f"duration = {duration}")
+    sc = tq.Scenario.from_toml(text)
+    every = int(round(duration / dt))
+    wall, _ = best_of(lambda: tq.simulate(sc, record_every=every))
+    return wall
 
 
 def main():
@@ -112,6 +151,8 @@ def main():
     ap.add_argument("--duration", type=float, default=2.0)
     ap.add_argument("--dt", type=float, default=1e-4)
     ap.add_argument("--binary", default=os.path.join(os.path.dirname(__file__), "..", "target", "release", "tetherquad"))
+    ap.add_argument("--in-process", action="store_true", help="time tetherquad through its Python package")
+    ap.add_argument("--controlled", action="store_true", help="add Fig. 3 with its controller (n = 5)")
     a = ap.parse_args()
     every = int(round(0.01 / a.dt))
     print(f"mujoco {mujoco.__version__}, RK4, dt = {a.dt}, {a.duration} s simulated, free chain released tilted")
@@ -119,12 +160,19 @@ def main():
     print("|---|---|---|---|---|")
     ok = True
     for n in a.n:
-        tw, tx = run_tetherquad(a.binary, n, a.dt, a.duration, every)
+        if a.in_process:
+            tw, tx = run_tetherquad_in_process(n, a.dt, a.duration, every)
+        else:
+            tw, tx = run_tetherquad(a.binary, n, a.dt, a.duration, every)
         mw, mx = run_mujoco(n, a.dt, a.duration, every)
         k = min(len(tx), len(mx))
         err = float(np.max(np.linalg.norm(tx[:k] - mx[:k], axis=1)))
         ok &= err < 1e-3
-        print(f"| {n} | {err:.2e} | {tw:.3f} | {mw:.3f} | {mw / tw:.2f} |")
+        print(f"| {n} | {err:.2e} | {tw:.3f} | {mw:.3f} | {mw / tw:.2f} (tetherquad / MuJoCo {tw / mw:.4f}) |")
+    if a.controlled:
+        tw = run_fig3_in_process(a.dt, a.duration)
+        mw, _ = run_mujoco(5, a.dt, a.duration, every)
+        print(f"| Fig. 3 with its controller (n = 5) | – | {tw:.3f} | {mw:.3f} (free chain) | {mw / tw:.2f} (tetherquad / MuJoCo {tw / mw:.4f}) |")
     sys.exit(0 if ok else 1)
 
 

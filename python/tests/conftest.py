@@ -62,6 +62,18 @@ def assert_bitwise_equal(a, b, what=""):
             raise AssertionError(f"{what}: column {k} row {i}: {x[i]!r} vs {y[i]!r}")
 
 
+def assert_close(a, b, what="", rel=1e-12):
+    """Same columns, every value within `rel` of the column's largest
+    magnitude (or of 1, for a column near 0 such as a conserved energy)."""
+    assert list(a) == list(b), f"{what}: columns differ"
+    for k in a:
+        x, y = np.asarray(a[k], dtype=np.float64), np.asarray(b[k], dtype=np.float64)
+        assert x.shape == y.shape, f"{what}: {k}: {x.shape} vs {y.shape}"
+        scale = max(np.max(np.abs(y)), 1.0)
+        gap = np.max(np.abs(x - y)) / scale
+        assert gap <= rel, f"{what}: column {k} differs by {gap:.2e} of its scale"
+
+
 def with_(text, table, key, value):
     """Replaces the first line `key = ...` inside [table] (removes it if value is None)."""
     out, in_table, done = [], False, False

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import tetherquad as tq
-from conftest import SCENARIOS, SHIPPED, assert_bitwise_equal
+from conftest import SCENARIOS, SHIPPED, assert_bitwise_equal, assert_close
 
 
 def run(sim, steps):
@@ -72,9 +72,11 @@ def test_zeros_reproduce_mode_none():
     none = tq.simulate(sc.with_values({"controller.mode": "none"}))
     got = run(tq.Simulation(sc, controller=lambda t, s: (0.0, [0.0, 0.0, 0.0])), sc.steps)
     # The taut controller's errors and references stay in their columns;
-    # everything the plant does is the unforced run's.
+    # everything the plant does is the unforced run's, to rounding: the
+    # integrator answers the callback's force on the taut feedforward's kept
+    # factors (ω̇(u_a) + G (0 − u_a)) where mode none sweeps with 0 itself.
     plant = [c for c in none if c not in ("eq", "ew", "eR", "eW", "xd_x", "xd_y", "xd_z", "tension_d")]
-    assert_bitwise_equal({c: got[c] for c in plant}, {c: none[c] for c in plant}, "zeros vs none")
+    assert_close({c: got[c] for c in plant}, {c: none[c] for c in plant}, "zeros vs none")
     assert np.any(got["eq"] != none["eq"])  # the taut errors were really computed
 
 

@@ -124,7 +124,10 @@ def test_a_raw_zero_action_is_hover_thrust():
     )
     cols = tq.simulate(open_loop)
     x = env._sim.state()["x"]
-    assert np.array_equal(x, np.array([cols["x"][-1], cols["y"][-1], cols["z"][-1]]))
+    # To rounding: the taut feedforward's kept factors answer the raw
+    # thrust, where the open-loop run sweeps with it.
+    want = np.array([cols["x"][-1], cols["y"][-1], cols["z"][-1]])
+    assert np.max(np.abs(x - want)) < 1e-12 * np.max(np.abs(want)), (x, want)
 
 
 def test_max_error_ends_an_episode_only_when_asked():
