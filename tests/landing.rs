@@ -104,7 +104,7 @@ fn the_take_off_climbs_up_the_line_as_the_winch_pays_out_and_comes_back_down() {
     // Within the winch's limits throughout. The tether's pull: bounded by
     // T_d = 8 N and its swings on the way up; on the way down the tether
     // slackens when the vehicle lags the drum and snatches taut again
-    // (measured: 19.8 N at the vehicle, 17.9 N at the drum).
+    // (measured: 20.6 N at the vehicle, 20.8 N at the drum).
     for r in &t.rows {
         assert!(r[v].abs() <= 1.5 + 1e-9, "reel speed {}", r[v]);
         let climbing = r[time] <= 18.0;
