@@ -254,14 +254,20 @@ impl<const K: usize> ChainSolver<K> {
             dc = dc - mat_vec(&h, &ds) * li;
             self.delta_sigma[i] = T::store(ds);
         }
+        self.kept_forward::<T>(model, q, omega_dot);
+        dc.v3()
+    }
+
+    /// The forward pass on the kept factors for the `δσ_i` a backward pass
+    /// on them left: `δω̇_i` from the fixed pivot.
+    fn kept_forward<T: Lanes>(&self, model: &Model, q: &[V3], omega_dot: &mut [V3]) {
         let mut acc = T::load(&L4::ZERO);
-        for i in 0..n {
+        for i in 0..q.len() {
             let nh = self.kept[i].nh.map(|c| T::load(&c));
             let qdd = T::load(&self.delta_sigma[i]) - mat_vec(&nh, &acc);
             acc = acc + qdd * model.link_len[i];
             omega_dot[i] = q[i].cross(&qdd.v3());
         }
-        dc.v3()
     }
 
     /// The sweep's answer to extra loads alone on the factors the last
@@ -296,13 +302,7 @@ impl<const K: usize> ChainSolver<K> {
             dc = dc - mat_vec(&h, &ds) * model.link_len[i];
             self.delta_sigma[i] = T::store(ds);
         }
-        let mut acc = T::load(&L4::ZERO);
-        for i in 0..n {
-            let nh = self.kept[i].nh.map(|c| T::load(&c));
-            let qdd = T::load(&self.delta_sigma[i]) - mat_vec(&nh, &acc);
-            acc = acc + qdd * model.link_len[i];
-            omega_dot[i] = q[i].cross(&qdd.v3());
-        }
+        self.kept_forward::<T>(model, q, omega_dot);
         dc.v3()
     }
 
