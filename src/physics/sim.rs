@@ -549,16 +549,10 @@ impl Simulation {
         // difference.
         let reused = swept
             || (known
-                && match self.controller.omega_dot_for(&force) {
-                    Some(omega_dot) => {
-                        k.omega.copy_from_slice(omega_dot);
-                        true
-                    }
-                    None => self
-                        .controller
-                        .omega_dot_near(&force, &self.model, &s.q, &mut k.omega)
-                        .is_some(),
-                });
+                && self
+                    .controller
+                    .omega_dot_at(&force, &self.model, &s.q, &mut k.omega)
+                    .is_some());
         if !reused {
             let loads = loaded.then_some(&self.loads);
             self.dynamics.omega_dot_loaded(

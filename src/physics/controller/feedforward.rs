@@ -153,12 +153,12 @@ impl Feedforward {
         (self.force.as_ref() == Some(force)).then_some(&self.omega_dot[..])
     }
 
-    /// `ω̇_i` for another thrust `force` on the state the last
-    /// [`Feedforward::predict`] swept (`q` its links): that sweep's answer
-    /// plus its kept factors' answer to the difference (a third of a sweep;
-    /// the sweep is affine in the thrust). Returns that `G_0`; `None`
-    /// without a valid sweep.
-    pub fn omega_dot_near(
+    /// `ω̇_i` into `omega_dot` for the thrust `force` on the state the last
+    /// [`Feedforward::predict`] swept (`q` its links): that sweep's own for
+    /// its own thrust, else its answer plus its kept factors' answer to the
+    /// difference (a third of a sweep; the sweep is affine in the thrust).
+    /// Returns that `G_0`; `None` without a valid sweep.
+    pub fn omega_dot_at(
         &mut self,
         force: &V3,
         model: &Model,
@@ -166,6 +166,10 @@ impl Feedforward {
         omega_dot: &mut [V3],
     ) -> Option<V3> {
         let swept = self.force?;
+        if swept == *force {
+            omega_dot.copy_from_slice(&self.omega_dot);
+            return Some(self.pivot);
+        }
         let dg = self
             .dynamics
             .force_response(model, q, &(force - swept), omega_dot);
@@ -343,14 +347,15 @@ mod tests {
     /// RK4 stage, where a one-sided residual would be off by percents.
     #[test]
     fn the_jerk_is_the_derivative_of_the_sweeps_acceleration() {
-        // Measured: 1.0e-10 on unit links, 1.6e-8 with |q| off by 1e-10
-        // (the sweep's own equations off the sphere).
-        for (off, bound) in [(0.0, 1e-9), (5e-11, 5e-8)] {
-            jerk_error(off, bound);
+        // Measured, jerk and worst link: 1.0e-10 and 1.6e-9 on unit links,
+        // 1.6e-8 and 8.6e-9 with |q| off by 1e-10 (the sweep's own
+        // equations off the sphere).
+        for (off, bound, link_bound) in [(0.0, 1e-9, 1e-8), (5e-11, 5e-8, 5e-8)] {
+            jerk_error(off, bound, link_bound);
         }
     }
 
-    fn jerk_error(off: f64, bound: f64) {
+    fn jerk_error(off: f64, bound: f64, link_bound: f64) {
         let n = 6;
         let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
         let q: Vec<V3> = (0..n)
@@ -376,7 +381,8 @@ mod tests {
         let u0 = -(s.r * E3) * f;
         let mut ff = Feedforward::new(n);
         let thrust = AppliedThrust { f, clipped: false };
-        ff.predict(&model, &s, &u0, thrust, 1e-4, false, None, |_, _| u0);
+        // `chain`: the flexible law's path, which keeps each ω̈_i.
+        ff.predict(&model, &s, &u0, thrust, 1e-4, true, None, |_, _| u0);
         let jerk = ff.vehicle[3];
         // The applied thrust's rate with a constant command: ḟ = −u0·ḃ3.
         let b3 = s.r * E3;
@@ -386,24 +392,43 @@ mod tests {
         let mut d = Dynamics::new(n);
         let mut w0 = vec![V3::zeros(); n];
         d.omega_dot(&model, &q, &omega, &(-b3 * f), &mut w0);
-        let x_ddot = |tau: f64| {
+        // ω̇_i of whole sweeps along the line, and ẍ = Σ l q̈ from them.
+        let sweep = |tau: f64| {
             let qt: Vec<V3> = (0..n).map(|i| q[i] + omega[i].cross(&q[i]) * tau).collect();
             let wt: Vec<V3> = (0..n).map(|i| omega[i] + w0[i] * tau).collect();
             let mut a = vec![V3::zeros(); n];
             Dynamics::new(n).omega_dot(&model, &qt, &wt, &(-b3 * f + u_dot * tau), &mut a);
-            (0..n)
+            let x_ddot = (0..n)
                 .map(|i| {
                     (a[i].cross(&qt[i]) + wt[i].cross(&wt[i].cross(&qt[i]))) * model.link_len[i]
                 })
-                .sum::<V3>()
+                .sum::<V3>();
+            (a, x_ddot)
         };
-        let central = |h: f64| (x_ddot(h) - x_ddot(-h)) / (2.0 * h);
-        let reference = (central(5e-4) * 4.0 - central(1e-3)) / 3.0;
+        let derivative = |h: f64| {
+            let ((ap, xp), (am, xm)) = (sweep(h), sweep(-h));
+            let a: Vec<V3> = (0..n).map(|i| (ap[i] - am[i]) / (2.0 * h)).collect();
+            (a, (xp - xm) / (2.0 * h))
+        };
+        let ((a1, x1), (a2, x2)) = (derivative(1e-3), derivative(5e-4));
+        let reference = (x2 * 4.0 - x1) / 3.0;
         let err = (jerk - reference).norm() / reference.norm();
         assert!(
             err < bound,
             "jerk {jerk:?} against {reference:?}: {err:.2e}"
         );
         assert!(reference.norm() > 1.0, "{reference:?}");
+        // Each link's ω̈, its part along q_i too (ω̇ stays normal to q_i,
+        // so ω̈·q = −ω̇·q̇, which the residuals alone do not give).
+        let scale = a2.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        for i in 0..n {
+            let want = (a2[i] * 4.0 - a1[i]) / 3.0;
+            let gap = (ff.omega_ddot[i] - want).norm() / scale;
+            assert!(
+                gap < link_bound,
+                "link {i}: ω̈ {:?} against {want:?}: {gap:.2e}",
+                ff.omega_ddot[i]
+            );
+        }
     }
 }

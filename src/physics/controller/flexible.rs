@@ -90,8 +90,8 @@ pub const MAX_INTEGRAL_ACCEL_G: f64 = 0.5;
 /// The integral action's acceleration `−k ∘ ∫e_x` (gains per axis, 1/s³;
 /// clipped to [`MAX_INTEGRAL_ACCEL_G`] g) and the rate at which `∫e_x`
 /// grows: `e_x`, less its part that would push `|k ∘ ∫e_x|` further out
-/// while the clip holds (along `k ∘ k ∘ ∫e_x`, which is `∫e_x`'s own
-/// direction when the gains are equal).
+/// while the clip holds (along `k ∘ k ∘ ∫e_x`, the gradient of
+/// `|k ∘ ∫e_x|² / 2`).
 pub fn integral_action(k: &V3, g: f64, integral: &V3, e_x: &V3) -> (V3, V3) {
     let a = integral.component_mul(k);
     let max = MAX_INTEGRAL_ACCEL_G * g;
@@ -99,11 +99,7 @@ pub fn integral_action(k: &V3, g: f64, integral: &V3, e_x: &V3) -> (V3, V3) {
     if na < max {
         return (-a, *e_x);
     }
-    let outward = if k.x == k.y && k.y == k.z {
-        *integral
-    } else {
-        a.component_mul(k)
-    };
+    let outward = a.component_mul(k);
     let o2 = outward.norm_squared();
     let out = e_x.dot(&outward);
     let rate = if out > 0.0 {
@@ -262,23 +258,18 @@ impl FlexibleLaw {
 
     /// The integral action's gains per axis (1/s³), the same in both
     /// phases so that its force carries over the switch without a jump:
-    /// horizontally the stabilizer's LQI gain `k_s / m_T` (with
-    /// `lqr_integral`; without, `k_I`, which is what the default weight
-    /// gives it), vertically `k_I` (the linear chain has no vertical motion;
-    /// there the integral pulls the tether straighter when wind bows it
-    /// below `x_d`).
+    /// horizontally the stabilizer's LQI gain `k_s / m_T` (at the default
+    /// weight `k_I` to rounding), vertically `k_I` (the linear chain has no
+    /// vertical motion; there the integral pulls the tether straighter when
+    /// wind bows it below `x_d`).
     ///
     /// Why one gain for both phases: with `k_I` while tracking and the
     /// LQI's larger `k_s` after, the integral's force jumps at the switch by
     /// their difference times `∫e_x` (measured on `wind-integral-n5`: a
     /// 5.4 N m moment at 3 s against 1.2 N m).
     pub fn integral_gains(&self, model: &Model) -> V3 {
-        let k_i = self.gains.integral;
-        let k_h = match self.gains.lqr_integral {
-            None => k_i,
-            Some(_) => self.k_s / model.total_mass(),
-        };
-        V3::new(k_h, k_h, k_i)
+        let k_h = self.k_s / model.total_mass();
+        V3::new(k_h, k_h, self.gains.integral)
     }
 
     /// Applies changed gains (δ, γ enter `y_d`).

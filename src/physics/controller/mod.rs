@@ -430,16 +430,17 @@ impl Controller {
         self.feedforward.omega_dot_for(force)
     }
 
-    /// `ω̇_i` for another thrust on the state the feedforward just swept
-    /// (see [`feedforward::Feedforward::omega_dot_near`]): its `G_0`.
-    pub fn omega_dot_near(
+    /// `ω̇_i` for `force` on the state the feedforward just swept, its own
+    /// or on its kept factors (see
+    /// [`feedforward::Feedforward::omega_dot_at`]): its `G_0`.
+    pub fn omega_dot_at(
         &mut self,
         force: &V3,
         model: &Model,
         q: &[V3],
         omega_dot: &mut [V3],
     ) -> Option<V3> {
-        self.feedforward.omega_dot_near(force, model, q, omega_dot)
+        self.feedforward.omega_dot_at(force, model, q, omega_dot)
     }
 
     /// The same sweep's force of the chain on the pivot, `G_0`.
