@@ -106,38 +106,22 @@ pub fn lqr_gain_with_progress(
     r_weight: f64,
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<Arc<DMatrix<f64>>, LqrError> {
-    let key = cache_key(model, q_weight, r_weight);
-    if let Some(k) = cached(&key) {
-        return Ok(k);
-    }
-    let n = model.n();
-    let (a, b) = axis_state_space(model)?;
-    let axis = care_with_progress(
-        &a,
-        &b,
-        &(DMatrix::identity(2 * n, 2 * n) * q_weight),
-        &DMatrix::from_element(1, 1, r_weight),
-        progress,
-    )?;
-    // z = [𝐱; 𝐱̇], 𝐱 = [ξ_1·e1, ξ_1·e2, ξ_2·e1, …]: the e1 components are
-    // driven by u_2 with gain k, the e2 components by −u_1, so u_1 = +k·(e2
-    // part) (δu = −K z with v = −u_1 = −k z_e2 ⇒ u_1 = k z_e2).
-    let mut k = DMatrix::zeros(3, 4 * n);
-    for i in 0..n {
-        for (half, offset) in [(0usize, 0usize), (1, 2 * n)] {
-            let g = axis.k[(0, half * n + i)];
-            k[(1, offset + 2 * i)] = g;
-            k[(0, offset + 2 * i + 1)] = -g;
-        }
-    }
-    let k = Arc::new(k);
-    remember(key, k.clone());
-    Ok(k)
+    let weights = Weights {
+        q: q_weight,
+        r: r_weight,
+        integral: None,
+    };
+    stabilizer_gain_with_progress(model, weights, progress)
 }
 
 /// Whether [`lqr_gain`] has this gain at hand (no Riccati solve needed).
 pub fn lqr_cached(model: &Model, q_weight: f64, r_weight: f64) -> bool {
-    cached(&cache_key(model, q_weight, r_weight)).is_some()
+    let weights = Weights {
+        q: q_weight,
+        r: r_weight,
+        integral: None,
+    };
+    stabilizer_cached(model, weights)
 }
 
 /// The stabilizer's weights: `Q = q I` on the 4n states of (eqn LEOM),
@@ -151,7 +135,7 @@ pub struct Weights {
     pub integral: Option<f64>,
 }
 
-/// The stabilizer's gain for `weights`: [`lqr_gain`] without integral
+/// The stabilizer's gain for `weights`: [`lqr_gain`]'s without integral
 /// action (3 × 4n), else the LQI gain (3 × (4n + 2)): the columns of the 4n
 /// link states, then those of `∫e_x·e1` and `∫e_x·e2` (`δu = −K [z; s]`).
 ///
@@ -163,39 +147,41 @@ pub struct Weights {
 ///
 /// Per axis, the integral of the vehicle's displacement `lᵀx` is one more
 /// state (`ṡ = lᵀx`): the e1 components of the `ξ_i` move the vehicle along
-/// e2 and the e2 components along −e1 (see [`lqr_gain`]), so both axes'
-/// integral gains land on `u_h −= k_s ∫e_x·e_h`, the same `k_s` for both.
+/// e2 and the e2 components along −e1, so both axes' integral gains land
+/// on `u_h −= k_s ∫e_x·e_h`, the same `k_s` for both.
 pub fn stabilizer_gain_with_progress(
     model: &Model,
     weights: Weights,
     progress: &mut dyn FnMut(Progress) -> bool,
 ) -> Result<Arc<DMatrix<f64>>, LqrError> {
-    let Some(q_i) = weights.integral else {
-        return lqr_gain_with_progress(model, weights.q, weights.r, progress);
-    };
-    let key = lqi_key(model, weights.q, weights.r, q_i);
+    let key = cache_key(model, weights);
     if let Some(k) = cached(&key) {
         return Ok(k);
     }
     let n = model.n();
-    let (a, b) = axis_state_space(model)?;
-    let mut aa = DMatrix::zeros(2 * n + 1, 2 * n + 1);
-    aa.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&a);
-    for i in 0..n {
-        aa[(2 * n, i)] = model.link_len[i];
+    let (mut a, mut b) = axis_state_space(model)?;
+    let mut q = DMatrix::identity(2 * n, 2 * n) * weights.q;
+    if let Some(q_i) = weights.integral {
+        a = a.resize(2 * n + 1, 2 * n + 1, 0.0);
+        for i in 0..n {
+            a[(2 * n, i)] = model.link_len[i];
+        }
+        b = b.resize(2 * n + 1, 1, 0.0);
+        q = q.resize(2 * n + 1, 2 * n + 1, 0.0);
+        q[(2 * n, 2 * n)] = q_i;
     }
-    let mut ba = DMatrix::zeros(2 * n + 1, 1);
-    ba.view_mut((0, 0), (2 * n, 1)).copy_from(&b);
-    let mut qa = DMatrix::identity(2 * n + 1, 2 * n + 1) * weights.q;
-    qa[(2 * n, 2 * n)] = q_i;
     let axis = care_with_progress(
-        &aa,
-        &ba,
-        &qa,
+        &a,
+        &b,
+        &q,
         &DMatrix::from_element(1, 1, weights.r),
         progress,
     )?;
-    let mut k = DMatrix::zeros(3, 4 * n + 2);
+    // z = [𝐱; 𝐱̇], 𝐱 = [ξ_1·e1, ξ_1·e2, ξ_2·e1, …]: the e1 components are
+    // driven by u_2 with gain k, the e2 components by −u_1, so u_1 = +k·(e2
+    // part) (δu = −K z with v = −u_1 = −k z_e2 ⇒ u_1 = k z_e2).
+    let integral = usize::from(weights.integral.is_some());
+    let mut k = DMatrix::zeros(3, 4 * n + 2 * integral);
     for i in 0..n {
         for (half, offset) in [(0usize, 0usize), (1, 2 * n)] {
             let g = axis.k[(0, half * n + i)];
@@ -203,12 +189,14 @@ pub fn stabilizer_gain_with_progress(
             k[(0, offset + 2 * i + 1)] = -g;
         }
     }
-    // Axis 1 (v = u_2) integrates the vehicle's e2 displacement: u_2 −= k_s
-    // ∫e_x·e2. Axis 2 (v = −u_1) integrates Σ l_i ξ_i·e2 = −(its e1
-    // displacement): u_1 = −v = … + k_s s = … − k_s ∫e_x·e1.
-    let k_s = axis.k[(0, 2 * n)];
-    k[(0, 4 * n)] = k_s;
-    k[(1, 4 * n + 1)] = k_s;
+    if integral == 1 {
+        // Axis 1 (v = u_2) integrates the vehicle's e2 displacement: u_2 −=
+        // k_s ∫e_x·e2. Axis 2 (v = −u_1) integrates Σ l_i ξ_i·e2 = −(its e1
+        // displacement): u_1 = −v = … + k_s s = … − k_s ∫e_x·e1.
+        let k_s = axis.k[(0, 2 * n)];
+        k[(0, 4 * n)] = k_s;
+        k[(1, 4 * n + 1)] = k_s;
+    }
     let k = Arc::new(k);
     remember(key, k.clone());
     Ok(k)
@@ -216,26 +204,17 @@ pub fn stabilizer_gain_with_progress(
 
 /// Whether [`stabilizer_gain_with_progress`] has this gain at hand.
 pub fn stabilizer_cached(model: &Model, weights: Weights) -> bool {
-    match weights.integral {
-        None => lqr_cached(model, weights.q, weights.r),
-        Some(q_i) => cached(&lqi_key(model, weights.q, weights.r, q_i)).is_some(),
-    }
+    cached(&cache_key(model, weights)).is_some()
 }
 
-/// [`cache_key`] with the integral's weight last: one element longer, so it
-/// never meets a plain LQR's key.
-fn lqi_key(model: &Model, q_weight: f64, r_weight: f64, q_i: f64) -> Vec<u64> {
-    let mut key = cache_key(model, q_weight, r_weight);
-    key.push(q_i.to_bits());
-    key
-}
-
-/// Everything the linearization depends on, bit for bit.
-fn cache_key(model: &Model, q_weight: f64, r_weight: f64) -> Vec<u64> {
-    [model.m, model.g, q_weight, r_weight]
+/// Everything the linearization depends on, bit for bit; an integral's
+/// weight last, one element longer, so an LQI's key never meets an LQR's.
+fn cache_key(model: &Model, weights: Weights) -> Vec<u64> {
+    [model.m, model.g, weights.q, weights.r]
         .into_iter()
         .chain(model.link_mass.iter().copied())
         .chain(model.link_len.iter().copied())
+        .chain(weights.integral)
         .map(f64::to_bits)
         .collect()
 }
