@@ -628,6 +628,17 @@ fn the_lqi_weight_follows_the_integral_action() {
     h.get_by_role_and_label(Role::Slider, "lqr_integral")
         .set_value_accesskit(12.0);
     h.run();
+    // A weight whose gain √(1000) / m_T = 30 1/s³ passes kx·kv = 16: not
+    // applied, said, and the panel keeps what runs.
+    h.get_by_role_and_label(Role::Slider, "lqr_integral")
+        .set_value_accesskit(1000.0);
+    h.run();
+    let (msg, err) = h.state().0.message.clone().expect("a refusal");
+    assert!(
+        err && msg.contains("lqr_integral") && msg.contains("kx·kv"),
+        "{msg}"
+    );
+    assert_eq!(flexible(&h).lqr_integral, Some(12.0));
     h.get_by_label(label).click();
     h.run();
     assert_eq!(flexible(&h).lqr_integral, None);
