@@ -613,6 +613,73 @@ impl Dynamics {
         }
     }
 
+    /// The rate of [`Dynamics::moment_residual`] along the flow with `ω̇`
+    /// held: its exact derivative at `(q, ω)` in the direction
+    /// `(q̇_i = ω_i × q_i, ω̇_i)`, with the thrust changing at `u_dot` and,
+    /// with `loads = Some((l, l̇))`, the loads at `l̇` (a moving anchor's
+    /// apparent weights). One pass of values and derivatives together, the
+    /// same recursions differentiated term by term, no step size: what the
+    /// attitude feedforward turns into `ω̈` on the kept factors
+    /// ([`Dynamics::moment_response`]). `below` is scratch of n vectors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn moment_residual_rate(
+        model: &Model,
+        q: &[V3],
+        omega: &[V3],
+        omega_dot: &[V3],
+        u: &V3,
+        u_dot: &V3,
+        loads: Option<(&LinkLoads, &LinkLoads)>,
+        below: &mut [V3],
+        out: &mut [V3],
+    ) {
+        let n = q.len();
+        let g = E3 * model.g;
+        // q̈_i = ω̇_i × q_i − q_i w2 and its rate, with q̇ = ω × q,
+        // ẇ2 = 2 ω·ω̇ (`stretch_accel` held, as in the residual).
+        let link = |i: usize| {
+            let (qi, wi, ai) = (&q[i], &omega[i], &omega_dot[i]);
+            let w2 = wi.norm_squared() - model.stretch_accel;
+            let dq = wi.cross(qi);
+            let dw2 = 2.0 * wi.dot(ai);
+            let qdd = ai.cross(qi) - qi * w2;
+            let dqdd = ai.cross(&dq) - dq * w2 - qi * dw2;
+            (dq, qdd, dqdd)
+        };
+        // ẍ_{i−1} in `below`, its rate in `out` (overwritten below).
+        let (mut x_ddot, mut dx_ddot) = (V3::zeros(), V3::zeros());
+        for i in 0..n {
+            below[i] = x_ddot;
+            out[i] = dx_ddot;
+            let (_, qdd, dqdd) = link(i);
+            x_ddot += qdd * model.link_len[i];
+            dx_ddot += dqdd * model.link_len[i];
+        }
+        let (vehicle, dvehicle) = match loads {
+            None => (u + g * model.m, *u_dot),
+            Some((l, r)) => (u + l.vehicle, u_dot + r.vehicle),
+        };
+        let mut force = vehicle - x_ddot * model.m;
+        let mut dforce = dvehicle - dx_ddot * model.m;
+        for i in (0..n).rev() {
+            let (mi, li) = (model.link_mass[i], model.link_len[i]);
+            let (b, db) = (below[i], out[i]);
+            let (dq, qdd, dqdd) = link(i);
+            let (f_i, p_i, df_i, dp_i) = match loads {
+                None => (g * mi, g * (0.5 * mi), V3::zeros(), V3::zeros()),
+                Some((l, r)) => (l.force[i], l.moment[i], r.force[i], r.moment[i]),
+            };
+            let (c3, c2) = (mi * li * li / 3.0, 0.5 * mi * li);
+            let w = (force + p_i) * li - qdd * c3 - b * c2;
+            let dw = (dforce + dp_i) * li - dqdd * c3 - db * c2;
+            let rho = q[i].cross(&w);
+            let drho = dq.cross(&w) + q[i].cross(&dw);
+            out[i] = (dq.cross(&rho) + q[i].cross(&drho)) / li;
+            force = force + f_i - (b + qdd * (0.5 * li)) * mi;
+            dforce = dforce + df_i - (db + dqdd * (0.5 * li)) * mi;
+        }
+    }
+
     /// (eqn xddotFT) in the form `ẍ = ẍ₀ + B_x u`, i.e. `𝓕 = −ẍ₀` and
     /// `𝓑 = −B_x`: one backward pass with four right-hand sides, O(n).
     pub fn x_ddot_affine(&mut self, model: &Model, q: &[V3], omega: &[V3]) -> (V3, M3) {

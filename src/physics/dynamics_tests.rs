@@ -48,6 +48,73 @@ fn the_moment_residual_is_what_the_sweep_answers_to() {
     }
 }
 
+/// The residual's rate along the flow is its derivative: against
+/// Richardson-extrapolated central differences of
+/// [`Dynamics::moment_residual`] along `(ω × q, ω̇)` with the thrust and
+/// the loads moving, for any held `ω̇` (not only the sweep's), links off
+/// the unit sphere, loads on the links and a link of varying length.
+#[test]
+fn the_moment_residual_rate_is_its_derivative() {
+    let n = 9;
+    let mut model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], n, 0.3, 5.0).unwrap();
+    let q: Vec<V3> = (0..n)
+        .map(|i| {
+            let d = V3::new((0.7 * i as f64).sin(), (1.3 * i as f64).cos(), -0.9).normalize();
+            d * (1.0 + 1e-3 * i as f64)
+        })
+        .collect();
+    let w: Vec<V3> = q
+        .iter()
+        .enumerate()
+        .map(|(i, qi)| V3::new(0.6, -0.25 * i as f64, 0.4).cross(qi) + qi * 0.05)
+        .collect();
+    let a: Vec<V3> = (0..n)
+        .map(|i| V3::new(1.5 - 0.3 * i as f64, 0.7, -0.2 * i as f64))
+        .collect();
+    let (u, u_dot) = (V3::new(0.8, -0.3, -12.0), V3::new(-2.0, 1.5, 4.0));
+    let mut loads = LinkLoads::weights(&model, &V3::new(0.3, -0.2, 9.81));
+    loads.add_force(4, &V3::new(0.0, 0.5, 0.1), 0.3);
+    loads.vehicle += V3::new(0.4, 0.1, 0.0);
+    let mut rate = LinkLoads::weights(&model, &V3::new(-1.2, 0.8, 0.5));
+    rate.add_force(2, &V3::new(0.7, -0.4, 0.9), 0.6);
+    rate.vehicle += V3::new(0.0, -0.6, 0.3);
+    let along = |l: &LinkLoads, r: &LinkLoads, tau: f64| LinkLoads {
+        force: (0..n).map(|i| l.force[i] + r.force[i] * tau).collect(),
+        moment: (0..n).map(|i| l.moment[i] + r.moment[i] * tau).collect(),
+        vehicle: l.vehicle + r.vehicle * tau,
+    };
+    for (with_loads, stretch) in [(false, 0.0), (true, 0.0), (false, 0.37)] {
+        model.stretch_accel = stretch;
+        let residual = |tau: f64| {
+            let qt: Vec<V3> = (0..n).map(|i| q[i] + w[i].cross(&q[i]) * tau).collect();
+            let wt: Vec<V3> = (0..n).map(|i| w[i] + a[i] * tau).collect();
+            let lt = along(&loads, &rate, tau);
+            let mut p = vec![V3::zeros(); n];
+            let l = with_loads.then_some(&lt);
+            Dynamics::moment_residual(&model, &qt, &wt, &a, &(u + u_dot * tau), l, &mut p);
+            p
+        };
+        let central = |h: f64| {
+            let (p, m) = (residual(h), residual(-h));
+            (0..n).map(|i| (p[i] - m[i]) / (2.0 * h)).collect::<Vec<V3>>()
+        };
+        let (c1, c2) = (central(2e-3), central(1e-3));
+        let mut got = vec![V3::zeros(); n];
+        let mut below = vec![V3::zeros(); n];
+        let l = with_loads.then_some((&loads, &rate));
+        Dynamics::moment_residual_rate(&model, &q, &w, &a, &u, &u_dot, l, &mut below, &mut got);
+        let scale = c2.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        assert!(scale > 1.0, "{scale}");
+        let mut worst = 0.0f64;
+        for i in 0..n {
+            let want = (c2[i] * 4.0 - c1[i]) / 3.0;
+            worst = worst.max((got[i] - want).norm() / scale);
+        }
+        // Measured: about 1e-11 (the extrapolation's O(h⁴) and rounding).
+        assert!(worst < 1e-9, "{worst:.2e} (loads {with_loads}, stretch {stretch})");
+    }
+}
+
 /// The sweep is affine in the thrust: the kept factors' answer to an
 /// extra vehicle force is the difference of two whole sweeps, `ω̇` and
 /// `G_0` both.

@@ -13,19 +13,19 @@
 //! 1. `ω̇_i` by one O(n) sweep with `u_a` (the integrator reuses it);
 //! 2. `u̇ = (u(t+h, s+hṡ) − u(t−h, s−hṡ)) / 2h`, hence `ḟ` and
 //!    `u̇_a = −ḟ R e3 − f R Ω̂ e3` (eqn dotR);
-//! 3. `ω̈_i` by a central difference along `(ṡ, u̇_a)` with step
-//!    [`JERK_EPS`], and not of two more sweeps: the first sweep's `ω̇`
-//!    leaves a residual in the equations of motion at `s ± ε ṡ`
-//!    ([`Dynamics::moment_residual`]: inverse dynamics, no factorization),
-//!    and the first sweep's kept factors turn the residuals' difference
-//!    into the change of `ω̇` ([`Dynamics::moment_response`], a third of a
-//!    sweep): `ω̈ = −G (P₊ − P₋) / 2ε`, plus the part along `q` that keeps
-//!    `ω̇ ⊥ q` (`ω̈·q = −ω̇·q̇`). The difference of the two residuals, not
-//!    the one at `s + ε ṡ` alone: in an RK4 stage `|q|` is 1 only to
-//!    ~1e-10, where the sweep's `ω̇` leaves a residual of its own that a
-//!    one-sided quotient would divide by ε. Truncation `ε² ‖ω⁽⁴⁾‖/6` and
-//!    rounding `1e-16/ε`, both about 1e-10 relative at ε = 1e-6 (the
-//!    forward difference of a second sweep it replaces: 1e-7 to 1e-6);
+//! 3. `ω̈_i` exactly, and not from more sweeps: held fixed, the first
+//!    sweep's `ω̇` leaves a residual in the equations of motion as the
+//!    state moves along `(ṡ, u̇_a)` ([`Dynamics::moment_residual`]: inverse
+//!    dynamics, no factorization). One pass gives that residual's rate
+//!    `Ṗ` ([`Dynamics::moment_residual_rate`], the recursions
+//!    differentiated term by term), and the first sweep's kept factors
+//!    turn it into the change of `ω̇` ([`Dynamics::moment_response`], a
+//!    third of a sweep): `ω̈ = −G Ṗ`, plus the part along `q` that keeps
+//!    `ω̇ ⊥ q` (`ω̈·q = −ω̇·q̇`). Exact to rounding, for `|q|` off 1 too (an
+//!    RK4 stage's `|q|` is 1 only to ~1e-10). It replaced a central
+//!    difference of two residuals at `s ± ε ṡ` (1e-10 relative at
+//!    ε = 1e-6, and one more pass), which had replaced a forward
+//!    difference of a second sweep (1e-7 to 1e-6);
 //! 4. `u(t ± h, s ± hṡ + h²s̈/2)`: the thrusts that
 //!    [`super::attitude::control`] differences into `Ω_c`, `Ω̇_c`.
 //!
@@ -35,8 +35,8 @@
 //! part of `ω` along `q` in an RK4 stage) would add 1e2 rad/s² of noise.
 //!
 //! Each step is exact up to the O(h²) of the central differences, for any n
-//! and any outer loop: one sweep, two residuals and its kept factors'
-//! answer to them, and four outer-loop evaluations per controller call,
+//! and any outer loop: one sweep, one residual-rate pass and its kept factors
+//! answer to it, and four outer-loop evaluations per controller call,
 //! O(n). The controller knows neither external
 //! disturbances nor actuator limits beyond the thrust bound.
 
@@ -46,23 +46,16 @@ use crate::physics::model::Model;
 use crate::physics::so3::{E3, V3};
 use crate::physics::state::State;
 
-/// Step of the central difference that gives `ω̈_i`, s: truncation and
-/// rounding balance near 1e-6 for chains whose modes are near 10 rad/s
-/// (measured on a 6-link state: 1.0e-10 relative at 1e-6, 5.9e-10 at
-/// 3e-6, 6.0e-9 at 1e-5).
-pub const JERK_EPS: f64 = 1e-6;
-
 /// Scratch of the feedforward; allocated once.
 #[derive(Clone, Debug)]
 pub struct Feedforward {
     dynamics: Dynamics,
     omega_dot: Vec<V3>,
-    omega_dot_eps: Vec<V3>,
-    /// The states a step `JERK_EPS` ahead and back along the flow, and the
-    /// residual moments the first sweep's `ω̇` leaves there.
-    q_eps: [Vec<V3>; 2],
-    w_eps: [Vec<V3>; 2],
-    residual: [Vec<V3>; 2],
+    response: Vec<V3>,
+    /// The rate of the residual moments the first sweep's `ω̇` leaves
+    /// along the flow, and the scratch of the pass that gives it.
+    residual_rate: Vec<V3>,
+    below: Vec<V3>,
     q_dot: Vec<V3>,
     q_ddot: Vec<V3>,
     omega_ddot: Vec<V3>,
@@ -74,9 +67,9 @@ pub struct Feedforward {
     force: Option<V3>,
     /// That sweep's `G_0` (the chain's force on the pivot).
     pivot: V3,
-    /// The apparent weights at `t` and at `t ± JERK_EPS` (moving anchor).
+    /// The apparent weights at `t` and their rate (moving anchor).
     weights: LinkLoads,
-    weights_eps: [LinkLoads; 2],
+    weights_rate: LinkLoads,
     /// Lend the first sweep's factors (which it always keeps, for `ω̈`) to a
     /// rigid drum's tension loop ([`Feedforward::stretch_sensitivity_for`]).
     keep: bool,
@@ -97,10 +90,9 @@ impl Feedforward {
         Self {
             dynamics: Dynamics::new(n),
             omega_dot: z.clone(),
-            omega_dot_eps: z.clone(),
-            q_eps: [z.clone(), z.clone()],
-            w_eps: [z.clone(), z.clone()],
-            residual: [z.clone(), z.clone()],
+            response: z.clone(),
+            residual_rate: z.clone(),
+            below: z.clone(),
             q_dot: z.clone(),
             q_ddot: z.clone(),
             omega_ddot: z.clone(),
@@ -110,7 +102,7 @@ impl Feedforward {
             force: None,
             pivot: V3::zeros(),
             weights: LinkLoads::default(),
-            weights_eps: [LinkLoads::default(), LinkLoads::default()],
+            weights_rate: LinkLoads::default(),
             keep: false,
         }
     }
@@ -234,11 +226,11 @@ impl Feedforward {
         let f = thrust.f;
         // The integrator's force is `−(R e3) f` too: the same bits.
         let u_a = -b3 * f;
-        let e = JERK_EPS;
         if let Some(fr) = frame {
+            // The weights are linear in the gravity: their rate is the
+            // weights in its rate.
             self.weights.set_weights(model, &fr.gravity);
-            self.weights_eps[0].set_weights(model, &fr.gravity_at(e));
-            self.weights_eps[1].set_weights(model, &fr.gravity_at(-e));
+            self.weights_rate.set_weights(model, &fr.gravity_rate);
         }
         let w0 = frame.map(|_| &self.weights);
         self.dynamics
@@ -249,10 +241,6 @@ impl Feedforward {
         for i in 0..n {
             let l = model.link_len[i];
             self.q_dot[i] = s.omega[i].cross(&s.q[i]);
-            for (k, sign) in [(0, e), (1, -e)] {
-                self.q_eps[k][i] = s.q[i] + self.q_dot[i] * sign;
-                self.w_eps[k][i] = s.omega[i] + self.omega_dot[i] * sign;
-            }
             // q̈ = ω̇ × q + ω × q̇.
             self.q_ddot[i] = self.omega_dot[i].cross(&s.q[i]) + s.omega[i].cross(&self.q_dot[i]);
             x += s.q[i] * l;
@@ -284,30 +272,26 @@ impl Feedforward {
         };
         let u_a_dot = -(b3 * f_dot + b3_dot * f);
 
-        // ω̇(s ± ε ṡ) = ω̇ − G P± on the first sweep's factors, P± the
-        // moments ω̇ lacks there (see the module's step 3).
-        for (k, sign) in [(0, e), (1, -e)] {
-            Dynamics::moment_residual(
-                model,
-                &self.q_eps[k],
-                &self.w_eps[k],
-                &self.omega_dot,
-                &(u_a + u_a_dot * sign),
-                frame.map(|_| &self.weights_eps[k]),
-                &mut self.residual[k],
-            );
-        }
-        let [plus, minus] = &mut self.residual;
-        for (p, m) in plus.iter_mut().zip(minus.iter()) {
-            *p -= m;
-        }
+        // d/dt ω̇ = −G Ṗ on the first sweep's factors, Ṗ the rate of the
+        // moments the held ω̇ lacks along the flow (the module's step 3).
+        Dynamics::moment_residual_rate(
+            model,
+            &s.q,
+            &s.omega,
+            &self.omega_dot,
+            &u_a,
+            &u_a_dot,
+            frame.map(|_| (&self.weights, &self.weights_rate)),
+            &mut self.below,
+            &mut self.residual_rate,
+        );
         self.dynamics
-            .moment_response(model, &s.q, &self.residual[0], &mut self.omega_dot_eps);
+            .moment_response(model, &s.q, &self.residual_rate, &mut self.response);
         let mut jerk = V3::zeros();
         for i in 0..n {
             let qi = &s.q[i];
             let along = -self.omega_dot[i].dot(&self.q_dot[i]) / qi.norm_squared();
-            let omega_ddot = self.omega_dot_eps[i] * (-0.5 / e) + qi * along;
+            let omega_ddot = qi * along - self.response[i];
             if chain {
                 self.omega_ddot[i] = omega_ddot;
             }
@@ -343,13 +327,15 @@ mod tests {
     /// The vehicle's jerk along the flow (what the taut law's second-order
     /// path needs) against an independent computation: central differences
     /// of whole sweeps of `ẍ = Σ l_i q̈_i` along `(q̇, ω̇, u̇_a)`, Richardson
-    /// extrapolated (error O(δ⁴)). With `|q_i|` off 1 by 1e-10, as in an
-    /// RK4 stage, where a one-sided residual would be off by percents.
+    /// extrapolated (error O(δ⁴)). With `|q_i|` off 1 by 1e-10 too, as in
+    /// an RK4 stage, where a one-sided difference of residuals was off by
+    /// percents.
     #[test]
     fn the_jerk_is_the_derivative_of_the_sweeps_acceleration() {
-        // Measured, jerk and worst link: 1.0e-10 and 1.6e-9 on unit links,
-        // 1.6e-8 and 8.6e-9 with |q| off by 1e-10 (the sweep's own
-        // equations off the sphere).
+        // Measured, jerk and worst link: 4.0e-10 and 1.7e-9 on unit links
+        // (the reference's own error: its jerk moves by 1.6e-10 to 8.2e-10
+        // as its steps go from 1e-3 to 1e-4), 1.6e-8 and 1.6e-8 with |q|
+        // off by 1e-10 (the sweep's own equations off the sphere).
         for (off, bound, link_bound) in [(0.0, 1e-9, 1e-8), (5e-11, 5e-8, 5e-8)] {
             jerk_error(off, bound, link_bound);
         }
