@@ -35,7 +35,7 @@
 //! part of `ω` along `q` in an RK4 stage) would add 1e2 rad/s² of noise.
 //!
 //! Each step is exact up to the O(h²) of the central differences, for any n
-//! and any outer loop: one sweep, one residual-rate pass and its kept factors
+//! and any outer loop: one sweep, one residual-rate pass and its kept factors'
 //! answer to it, and four outer-loop evaluations per controller call,
 //! O(n). The controller knows neither external
 //! disturbances nor actuator limits beyond the thrust bound.
