@@ -3,13 +3,17 @@
 # one machine: the same criterion benchmarks (bench/before-after-bench.rs,
 # the part of benches/physics.rs that builds against both, over the old
 # revision's benches/physics.rs; this checkout's own) run alternately,
-# twice each, and `simulate` of the paper's four scenarios, best of 3.
+# twice each, `simulate` of the paper's four scenarios in turns, best of
+# 5, and, with valgrind installed, the instructions each `simulate` runs
+# (callgrind: the same count on every run, whatever else the machine does).
 #
 #   bash bench/before-after.sh [REV]     (default: 1c7599a, before the exact
 #                                          attitude feedforward)
 #
-# Prints Markdown tables. Takes about 10 minutes on 2 cores (two release
-# builds that share one target directory, then the runs).
+# Prints Markdown tables. Takes about 15 minutes on 2 cores (two release
+# builds that share one target directory, then the runs); the old
+# revision's binaries are kept under the target directory's keep/ for the
+# next run against the same revision.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev=${1:-1c7599a}
@@ -36,9 +40,15 @@ for line in sys.stdin:
     cp "$CARGO_TARGET_DIR/release/tetherquad" "$work/tetherquad-$2"
 }
 
-git worktree add --quiet --detach "$work/old" "$rev"
-cp bench/before-after-bench.rs "$work/old/benches/physics.rs"
-build "$work/old" old
+keep="$CARGO_TARGET_DIR/keep/$(git rev-parse "$rev")"
+if [ -x "$keep/bench-old" ] && [ -x "$keep/tetherquad-old" ]; then
+    cp "$keep/bench-old" "$keep/tetherquad-old" "$work/"
+else
+    git worktree add --quiet --detach "$work/old" "$rev"
+    cp bench/before-after-bench.rs "$work/old/benches/physics.rs"
+    build "$work/old" old
+    mkdir -p "$keep" && cp "$work/bench-old" "$work/tetherquad-old" "$keep/"
+fi
 build . new
 
 echo "criterion medians, $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs):"
@@ -58,21 +68,37 @@ for name in cols[0]:
     print(f"| `{name}` | " + " | ".join(c.get(name, "–") for c in cols) + " |")
 EOF
 echo
-echo "\`simulate\` of the paper's scenarios (whole process, CSV every step), best of 3:"
+echo "\`simulate\` of the paper's scenarios (whole process, CSV every step), in turns, best of 5:"
 echo
-echo "| scenario | $rev (s) | this (s) |"
-echo "|---|---|---|"
+echo "| scenario | $rev (s) | this (s) | ratio |"
+echo "|---|---|---|---|"
 for f in assets/scenarios/fig*.toml; do
-    best() {
-        python3 - "$1" "$f" "$work/out.csv" <<'EOF'
-import subprocess, sys, time
-ts = []
-for _ in range(3):
-    t0 = time.perf_counter()
-    subprocess.run([sys.argv[1], "simulate", sys.argv[2], "--out", sys.argv[3]], check=True)
-    ts.append(time.perf_counter() - t0)
-print(f"{min(ts):.3f}")
+    python3 - "$work/tetherquad-old" "$work/tetherquad-new" "$f" "$work/out.csv" <<'EOF'
+import os, subprocess, sys, time
+old, new, scenario, out = sys.argv[1:]
+ts = {old: [], new: []}
+for _ in range(5):
+    for exe in (old, new):
+        t0 = time.perf_counter()
+        subprocess.run([exe, "simulate", scenario, "--out", out], check=True)
+        ts[exe].append(time.perf_counter() - t0)
+a, b = min(ts[old]), min(ts[new])
+print(f"| `{os.path.basename(scenario)}` | {a:.3f} | {b:.3f} | {b / a:.2f}× |")
 EOF
-    }
-    echo "| \`$(basename "$f")\` | $(best "$work/tetherquad-old") | $(best "$work/tetherquad-new") |"
 done
+if command -v valgrind >/dev/null 2>&1; then
+    echo
+    echo "Instructions of the same runs (valgrind --tool=callgrind, millions):"
+    echo
+    echo "| scenario | $rev | this | ratio |"
+    echo "|---|---|---|---|"
+    for f in assets/scenarios/fig*.toml; do
+        count() {
+            valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" "$1" simulate "$f" --out "$work/out.csv" 2>&1 |
+                sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+        }
+        a=$(count "$work/tetherquad-old")
+        b=$(count "$work/tetherquad-new")
+        python3 -c "import sys; a, b = int(sys.argv[2]), int(sys.argv[3]); print(f'| \`{sys.argv[1]}\` | {a / 1e6:.0f} | {b / 1e6:.0f} | {b / a:.3f}× |')" "$(basename "$f")" "$a" "$b"
+    done
+fi

@@ -2,7 +2,7 @@
 """TetherVecEnv against Gymnasium's SyncVectorEnv of TetherEnv: env-steps
 per second of the same batch, the same actions, one run on this machine.
 
-    python3 python/bench/vec_env.py [--envs 64] [--steps 50] [--scenario fig3-taut-n5-T10] [--threads N]
+    python3 python/bench/vec_env.py [--envs 64] [--steps 100] [--scenario fig3-taut-n5-T10] [--threads N]
 
 Each env-step is one control step (10 ms: 10 RK4 steps of the scenario's
 1 ms) with a random residual on the scenario's controller.
@@ -32,7 +32,7 @@ def rate(env, steps, seed):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", type=int, default=64)
-    ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--scenario", default="fig3-taut-n5-T10")
     ap.add_argument("--threads", type=int, default=None)
     a = ap.parse_args()
@@ -41,7 +41,9 @@ def main():
     native = TetherVecEnv(a.envs, threads=a.threads, **kw)
     sync = gym.vector.SyncVectorEnv([lambda: TetherEnv(**kw) for _ in range(a.envs)])
     r_native = rate(native, a.steps, 0)
-    r_sync = rate(sync, max(2, a.steps // 10), 0)
+    # The same steps for both: the single env's cost is steady, but a few
+    # steps alone are at the mercy of this machine's noise.
+    r_sync = rate(sync, a.steps, 0)
     cores = os.cpu_count()
     print(f"{a.scenario}, {a.envs} envs, {cores} cores: TetherVecEnv {r_native:.0f} env-steps/s, "
           f"SyncVectorEnv of TetherEnv {r_sync:.0f} env-steps/s: {r_native / r_sync:.1f}x")

@@ -65,6 +65,8 @@ pub struct VecSimulation {
     act: Actuation,
     substeps: u64,
     threads: usize,
+    /// Each run's last outcome (buffers reused from step to step).
+    outs: Vec<Outcome>,
 }
 
 /// What one control step of one run gave.
@@ -214,6 +216,7 @@ impl VecSimulation {
             act,
             substeps,
             threads,
+            outs: Vec::new(),
         };
         for _ in 0..num_envs {
             let mut sim = me.fresh()?;
@@ -284,12 +287,14 @@ impl VecSimulation {
                 a.shape()
             )));
         }
-        let rows: Vec<Vec<f64>> = a.outer_iter().map(|r| r.to_vec()).collect();
+        let rows: Vec<f64> = a.iter().copied().collect();
         let active = active.unwrap_or_else(|| vec![true; n]);
         if active.len() != n {
             return Err(value_error(format!("active must have {n} entries")));
         }
-        let mut outs: Vec<Outcome> = (0..n).map(|_| Outcome::default()).collect();
+        // The outcomes' buffers live from step to step.
+        let mut outs = std::mem::take(&mut self.outs);
+        outs.resize_with(n, Outcome::default);
         let (act, substeps) = (self.act, self.substeps);
         let shown = self.scenario.shown.clone();
         let chunk = n.div_ceil(self.threads);
@@ -297,24 +302,39 @@ impl VecSimulation {
         let samples = &mut self.samples;
         let ok = py.detach(|| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let run = |sims: &mut [RsSimulation],
+                           smps: &mut [Sample],
+                           rows: &[f64],
+                           outs: &mut [Outcome],
+                           active: &[bool]| {
+                    for ((((sim, smp), a), out), &on) in sims
+                        .iter_mut()
+                        .zip(smps)
+                        .zip(rows.chunks(width))
+                        .zip(outs)
+                        .zip(active)
+                    {
+                        if on {
+                            control_step(sim, smp, a, act, substeps, &shown, out);
+                        } else {
+                            (out.ex2, out.et, out.t) = (0.0, 0.0, 0.0);
+                        }
+                    }
+                };
                 std::thread::scope(|scope| {
-                    for ((((sims, smps), rows), outs), active) in sims
+                    let mut parts = sims
                         .chunks_mut(chunk)
                         .zip(samples.chunks_mut(chunk))
-                        .zip(rows.chunks(chunk))
+                        .zip(rows.chunks(chunk * width))
                         .zip(outs.chunks_mut(chunk))
-                        .zip(active.chunks(chunk))
-                    {
-                        let shown = &shown;
-                        scope.spawn(move || {
-                            for ((((sim, smp), a), out), &on) in
-                                sims.iter_mut().zip(smps).zip(rows).zip(outs).zip(active)
-                            {
-                                if on {
-                                    control_step(sim, smp, a, act, substeps, shown, out);
-                                }
-                            }
-                        });
+                        .zip(active.chunks(chunk));
+                    // The first part on this thread, the others on their own.
+                    let first = parts.next();
+                    for ((((sims, smps), rows), outs), active) in parts {
+                        scope.spawn(move || run(sims, smps, rows, outs, active));
+                    }
+                    if let Some(((((sims, smps), rows), outs), active)) = first {
+                        run(sims, smps, rows, outs, active);
                     }
                 });
             }))
@@ -336,7 +356,8 @@ impl VecSimulation {
         let ex2 = PyArray1::from_iter(py, outs.iter().map(|o| o.ex2));
         let et = PyArray1::from_iter(py, outs.iter().map(|o| o.et));
         let t = PyArray1::from_iter(py, outs.iter().map(|o| o.t));
-        let diverged = outs.into_iter().map(|o| o.diverged).collect();
+        let diverged = outs.iter_mut().map(|o| o.diverged.take()).collect();
+        self.outs = outs;
         Ok((obs, ex2, et, t, diverged))
     }
 

@@ -257,23 +257,26 @@ class TetherVecEnv(gym.vector.VectorEnv):
         if single.max_error is not None:
             terminated |= ex2 > single.max_error**2
         infos: dict[str, Any] = {}
+        # (The loops over environments only where one diverged or ended.)
+        failed = [i for i, d in enumerate(diverged) if d is not None and active[i]]
         messages = np.full(self.num_envs, None, dtype=object)
-        for i, d in enumerate(diverged):
-            if d is not None and active[i]:
-                messages[i] = d
-                rewards[i] = -100.0
-                terminated[i] = True
+        for i in failed:
+            messages[i] = diverged[i]
+            rewards[i] = -100.0
+            terminated[i] = True
         self._t = np.where(active, t, 0.0)
-        ran_on = active & np.array([m is None for m in messages])
+        ran_on = active.copy()
+        ran_on[failed] = False
         truncated = ran_on & (self._t >= single.episode_seconds - 1e-9)
         terminated &= active
         # Next-step autoreset: those that ended last step start again now.
-        for i in np.flatnonzero(~active):
-            obs[i] = self._reset_one(i, None)
-            rewards[i] = 0.0
+        if not active.all():
+            for i in np.flatnonzero(~active):
+                obs[i] = self._reset_one(i, None)
+                rewards[i] = 0.0
         self._autoreset = terminated | truncated
         infos["t"] = self._t.copy()
-        if any(m is not None for m in messages):
+        if failed:
             infos["diverged"] = messages
             infos["_diverged"] = np.array([m is not None for m in messages])
         return obs, rewards.astype(np.float64), terminated, truncated, infos

@@ -620,7 +620,9 @@ impl Dynamics {
     /// apparent weights). One pass of values and derivatives together, the
     /// same recursions differentiated term by term, no step size: what the
     /// attitude feedforward turns into `ω̈` on the kept factors
-    /// ([`Dynamics::moment_response`]). `below` is scratch of n vectors.
+    /// ([`Dynamics::moment_response`]). `scratch` holds n entries: each
+    /// link's `ẍ_{i−1}`, its rate, `q̇_i`, `q̈_i` and `q⃛_i` from the pass
+    /// down, which the pass up reads instead of computing them again.
     #[allow(clippy::too_many_arguments)]
     pub fn moment_residual_rate(
         model: &Model,
@@ -630,7 +632,7 @@ impl Dynamics {
         u: &V3,
         u_dot: &V3,
         loads: Option<(&LinkLoads, &LinkLoads)>,
-        below: &mut [V3],
+        scratch: &mut [[V3; 5]],
         out: &mut [V3],
     ) {
         let n = q.len();
@@ -646,12 +648,10 @@ impl Dynamics {
             let dqdd = ai.cross(&dq) - dq * w2 - qi * dw2;
             (dq, qdd, dqdd)
         };
-        // ẍ_{i−1} in `below`, its rate in `out` (overwritten below).
         let (mut x_ddot, mut dx_ddot) = (V3::zeros(), V3::zeros());
-        for i in 0..n {
-            below[i] = x_ddot;
-            out[i] = dx_ddot;
-            let (_, qdd, dqdd) = link(i);
+        for (i, kept) in scratch.iter_mut().enumerate().take(n) {
+            let (dq, qdd, dqdd) = link(i);
+            *kept = [x_ddot, dx_ddot, dq, qdd, dqdd];
             x_ddot += qdd * model.link_len[i];
             dx_ddot += dqdd * model.link_len[i];
         }
@@ -663,8 +663,7 @@ impl Dynamics {
         let mut dforce = dvehicle - dx_ddot * model.m;
         for i in (0..n).rev() {
             let (mi, li) = (model.link_mass[i], model.link_len[i]);
-            let (b, db) = (below[i], out[i]);
-            let (dq, qdd, dqdd) = link(i);
+            let [b, db, dq, qdd, dqdd] = scratch[i];
             let (f_i, p_i, df_i, dp_i) = match loads {
                 None => (g * mi, g * (0.5 * mi), V3::zeros(), V3::zeros()),
                 Some((l, r)) => (l.force[i], l.moment[i], r.force[i], r.moment[i]),

@@ -96,13 +96,15 @@ fn the_moment_residual_rate_is_its_derivative() {
         };
         let central = |h: f64| {
             let (p, m) = (residual(h), residual(-h));
-            (0..n).map(|i| (p[i] - m[i]) / (2.0 * h)).collect::<Vec<V3>>()
+            (0..n)
+                .map(|i| (p[i] - m[i]) / (2.0 * h))
+                .collect::<Vec<V3>>()
         };
         let (c1, c2) = (central(2e-3), central(1e-3));
         let mut got = vec![V3::zeros(); n];
-        let mut below = vec![V3::zeros(); n];
+        let mut scratch = vec![[V3::zeros(); 5]; n];
         let l = with_loads.then_some((&loads, &rate));
-        Dynamics::moment_residual_rate(&model, &q, &w, &a, &u, &u_dot, l, &mut below, &mut got);
+        Dynamics::moment_residual_rate(&model, &q, &w, &a, &u, &u_dot, l, &mut scratch, &mut got);
         let scale = c2.iter().map(|x| x.norm()).fold(0.0, f64::max);
         assert!(scale > 1.0, "{scale}");
         let mut worst = 0.0f64;
@@ -111,7 +113,10 @@ fn the_moment_residual_rate_is_its_derivative() {
             worst = worst.max((got[i] - want).norm() / scale);
         }
         // Measured: about 1e-11 (the extrapolation's O(h⁴) and rounding).
-        assert!(worst < 1e-9, "{worst:.2e} (loads {with_loads}, stretch {stretch})");
+        assert!(
+            worst < 1e-9,
+            "{worst:.2e} (loads {with_loads}, stretch {stretch})"
+        );
     }
 }
 

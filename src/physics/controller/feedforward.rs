@@ -55,7 +55,7 @@ pub struct Feedforward {
     /// The rate of the residual moments the first sweep's `ω̇` leaves
     /// along the flow, and the scratch of the pass that gives it.
     residual_rate: Vec<V3>,
-    below: Vec<V3>,
+    rate_scratch: Vec<[V3; 5]>,
     q_dot: Vec<V3>,
     q_ddot: Vec<V3>,
     omega_ddot: Vec<V3>,
@@ -92,7 +92,7 @@ impl Feedforward {
             omega_dot: z.clone(),
             response: z.clone(),
             residual_rate: z.clone(),
-            below: z.clone(),
+            rate_scratch: vec![[V3::zeros(); 5]; n],
             q_dot: z.clone(),
             q_ddot: z.clone(),
             omega_ddot: z.clone(),
@@ -282,7 +282,7 @@ impl Feedforward {
             &u_a,
             &u_a_dot,
             frame.map(|_| (&self.weights, &self.weights_rate)),
-            &mut self.below,
+            &mut self.rate_scratch,
             &mut self.residual_rate,
         );
         self.dynamics

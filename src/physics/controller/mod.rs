@@ -9,6 +9,7 @@
 pub mod attitude;
 pub mod feedforward;
 pub mod flexible;
+mod memo;
 pub mod taut;
 
 use crate::physics::model::Model;
@@ -18,6 +19,7 @@ use crate::physics::state::State;
 use crate::physics::trajectory::DirectionRef;
 pub use attitude::AttitudeGains;
 pub use flexible::FlexibleGains;
+use memo::Memo;
 use std::sync::Arc;
 pub use taut::TautGains;
 
@@ -283,6 +285,8 @@ pub struct Controller {
     step_start: bool,
     /// The built-in `q_d(t)` at the times asked lately.
     directions: crate::physics::trajectory::DirectionCache,
+    /// The last evaluation at a step's start and what it was computed from.
+    memo: Memo,
 }
 
 impl Controller {
@@ -305,6 +309,7 @@ impl Controller {
             disarmed: None,
             step_start: true,
             directions: Default::default(),
+            memo: Memo::default(),
         };
         c.set_config(config, model, initial, 0.0)?;
         c.begin_step(0.0);
@@ -354,6 +359,7 @@ impl Controller {
             self.flexible = None;
         }
         self.config = config;
+        self.memo.valid = false;
         Ok(())
     }
 
@@ -376,6 +382,7 @@ impl Controller {
     pub fn set_landing(&mut self, landing: Option<Landing>) {
         self.landing = landing;
         self.disarmed = None;
+        self.memo.valid = false;
     }
 
     /// The landing rule set by [`Controller::set_landing`].
@@ -391,6 +398,7 @@ impl Controller {
             law.custom = reference.clone();
         }
         self.reference = reference;
+        self.memo.valid = false;
     }
 
     /// The reference set by [`Controller::set_reference`].
@@ -453,6 +461,7 @@ impl Controller {
     /// tension); its numbers are the same bits either way.
     pub fn keep_factors(&mut self, keep: bool) {
         self.feedforward.keep_factors(keep);
+        self.memo.valid = false;
     }
 
     /// The same sweep's `δG_0` and `δω̇_i` per unit of `l̈/l`, if it kept
@@ -574,6 +583,7 @@ impl Controller {
             disarmed: _,
             step_start: _,
             directions: _,
+            memo: _,
         } = self;
         let frame = frame.as_ref();
         let gravity = |tau: f64| frame.map(|f| f.gravity_at(tau));
@@ -627,6 +637,20 @@ impl Controller {
 
     /// Evaluates the controller at `(t, s)`.
     pub fn evaluate(&mut self, model: &Model, t: f64, s: &State) -> ControlOutput {
+        let at_start = self.step_start;
+        if at_start
+            && let Some(out) = self.memo.out
+            && self.memo.matches(t, s, model, self.frame.as_ref())
+        {
+            self.disarmed = self.memo.disarmed;
+            self.step_start = false;
+            #[cfg(test)]
+            {
+                self.memo.hits += 1;
+            }
+            return out;
+        }
+        self.memo.valid = false;
         self.feedforward.invalidate();
         if let Some(landing) = self.landing {
             let down = *self
@@ -697,6 +721,11 @@ impl Controller {
             out.u = u;
             out.saturated = clipped;
             out.f = out.u.norm();
+        }
+        if at_start {
+            self.memo.store(t, s, model, self.frame.as_ref());
+            self.memo.disarmed = self.disarmed;
+            self.memo.out = Some(out);
         }
         self.step_start = false;
         out
