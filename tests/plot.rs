@@ -408,11 +408,13 @@ fn the_winch_panel_draws_the_length_paid_out() {
     let (left, top, right, bottom) = l.area;
     let ((t0, t1), (y0, y1)) = (l.x_range, l.y_range);
     let row = |v: f64| top as f64 + (y1 - v) / (y1 - y0) * (bottom - top) as f64;
-    // At five times: the L line where L = 5 + 0.5 t says (the tension
-    // curves drawn after it may cross it at one of them), never 2 m below.
-    let near = |x: i32, v: f64, want: [u8; 3]| {
+    // Where L = 5 + 0.5 t says, at twenty times across the run, the L line
+    // in its colour, never 2 m below; skipped where the tension curves,
+    // drawn after it, cover that row (where they cross L depends on the
+    // slack cable's snaps, not on the winch).
+    let close = |x: i32, v: f64, want: [u8; 3], reach: i32| {
         let r = row(v).round() as i32;
-        (r - 2..=r + 2).any(|y| {
+        (r - reach..=r + reach).any(|y| {
             let p = img.get_pixel(x as u32, y as u32).0;
             (0..3)
                 .map(|k| (p[k] as i32 - want[k] as i32).abs())
@@ -420,21 +422,33 @@ fn the_winch_panel_draws_the_length_paid_out() {
                 < 90
         })
     };
-    let c = tetherquad::cli::plot::PALETTE[0];
-    let blue = [c.0, c.1, c.2];
-    let mut found = 0;
-    for k in 1..=5 {
-        let x = left + (right - left) * k / 6;
+    let rgb = |k: usize| {
+        let c = tetherquad::cli::plot::PALETTE[k];
+        [c.0, c.1, c.2]
+    };
+    let (blue, green, orange) = (rgb(0), rgb(2), rgb(3));
+    let mut checked = 0;
+    for k in 1..=20 {
+        let x = left + (right - left) * k / 21;
         let t = t0 + (x - left) as f64 / (right - left) as f64 * (t1 - t0);
         let length = 5.0 + 0.5 * t;
-        found += usize::from(near(x, length, blue));
+        if close(x, length, green, 4) || close(x, length, orange, 4) {
+            continue;
+        }
+        checked += 1;
         assert!(
-            !near(x, length - 2.0, blue),
+            close(x, length, blue, 2),
+            "no L line at t = {t:.3} s, L = {length:.3} m (row {:.1})",
+            row(length)
+        );
+        assert!(
+            !close(x, length - 2.0, blue, 2),
             "L drawn away from its value at t = {t:.3} s"
         );
     }
     assert!(
-        found >= 4,
-        "the L line is at 5 + 0.5 t at only {found} of 5 times"
+        checked >= 10,
+        "the tension curves cover the L line at {} of 20 times",
+        20 - checked
     );
 }
