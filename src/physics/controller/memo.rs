@@ -26,12 +26,15 @@ pub(super) struct Memo {
 
 impl Memo {
     /// Everything an evaluation reads besides the controller's own
-    /// settings, in one sequence of numbers.
+    /// settings, in one sequence of numbers: `stabilizing` is the flexible
+    /// law that [`super::Controller::begin_step`] chose for the step (a
+    /// function of the step's start, which may differ from `t`).
     fn key<'a>(
         t: f64,
         s: &'a State,
         model: &'a Model,
         frame: Option<&Frame>,
+        stabilizing: bool,
     ) -> impl Iterator<Item = f64> + 'a {
         let fr = frame.map_or([0.0; 10], |f| {
             let (g, r, a) = (f.gravity, f.gravity_rate, f.gravity_accel);
@@ -39,6 +42,7 @@ impl Memo {
         });
         let scalars = [
             t,
+            f64::from(u8::from(stabilizing)),
             s.n() as f64,
             model.m,
             model.g,
@@ -61,17 +65,31 @@ impl Memo {
     }
 
     /// Bit for bit (a NaN state never matches a finite one; ±0 differ).
-    pub fn matches(&self, t: f64, s: &State, model: &Model, frame: Option<&Frame>) -> bool {
+    pub fn matches(
+        &self,
+        t: f64,
+        s: &State,
+        model: &Model,
+        frame: Option<&Frame>,
+        stabilizing: bool,
+    ) -> bool {
         let mut kept = self.key.iter();
         self.valid
-            && Self::key(t, s, model, frame)
+            && Self::key(t, s, model, frame, stabilizing)
                 .all(|x| kept.next().map(|k| k.to_bits()) == Some(x.to_bits()))
             && kept.next().is_none()
     }
 
-    pub fn store(&mut self, t: f64, s: &State, model: &Model, frame: Option<&Frame>) {
+    pub fn store(
+        &mut self,
+        t: f64,
+        s: &State,
+        model: &Model,
+        frame: Option<&Frame>,
+        stabilizing: bool,
+    ) {
         self.key.clear();
-        self.key.extend(Self::key(t, s, model, frame));
+        self.key.extend(Self::key(t, s, model, frame, stabilizing));
         self.valid = true;
     }
 }
@@ -183,6 +201,27 @@ mod tests {
         let got = at_start(&mut c, model, t, s);
         assert_eq!(c.memo.hits, hits, "new gains");
         assert_eq!(format!("{got:?}"), format!("{:?}", fresh(&c, model, t, s)));
+    }
+
+    /// Fig. 5's law changes at 3 s: a step that began at 2.999 s still
+    /// tracks at 3.0, one that begins at 3.0 stabilizes. The same time and
+    /// state under the other law is another call.
+    #[test]
+    fn the_steps_law_is_part_of_the_call() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fig5-flexible-n5.toml");
+        let sim = Simulation::from_scenario(&Scenario::load(&path).unwrap()).unwrap();
+        let (model, s) = (&sim.model, &sim.state);
+        let mut c = sim.controller.clone();
+        c.begin_step(2.999);
+        let tracking = c.evaluate(model, 3.0, s);
+        let stabilizing = at_start(&mut c, model, 3.0, s);
+        assert_eq!(c.memo.hits, 0);
+        assert_ne!(tracking.f, stabilizing.f);
+        assert_eq!(
+            format!("{stabilizing:?}"),
+            format!("{:?}", fresh(&c, model, 3.0, s))
+        );
     }
 
     /// The run is the same with a sample (a CSV row) before every step as

@@ -640,7 +640,9 @@ impl Controller {
         let at_start = self.step_start;
         if at_start
             && let Some(out) = self.memo.out
-            && self.memo.matches(t, s, model, self.frame.as_ref())
+            && self
+                .memo
+                .matches(t, s, model, self.frame.as_ref(), self.stabilizing)
         {
             self.disarmed = self.memo.disarmed;
             self.step_start = false;
@@ -723,7 +725,8 @@ impl Controller {
             out.f = out.u.norm();
         }
         if at_start {
-            self.memo.store(t, s, model, self.frame.as_ref());
+            self.memo
+                .store(t, s, model, self.frame.as_ref(), self.stabilizing);
             self.memo.disarmed = self.disarmed;
             self.memo.out = Some(out);
         }
