@@ -19,52 +19,64 @@ pub(super) struct Memo {
     /// How often it answered (for the tests).
     #[cfg(test)]
     pub hits: usize,
-    key: Vec<f64>,
+    /// The bits of the key's fixed-size part ([`Memo::head`]) and its
+    /// per-link parts.
+    head: Vec<u64>,
+    link_mass: Vec<f64>,
+    link_len: Vec<f64>,
+    q: Vec<V3>,
+    omega: Vec<V3>,
     pub disarmed: Option<bool>,
     pub out: Option<ControlOutput>,
 }
 
+/// Bit for bit (a NaN never matches a number; ±0 differ).
+fn same(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+fn same_vectors(a: &[V3], b: &[V3]) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| {
+            x.x.to_bits() == y.x.to_bits()
+                && x.y.to_bits() == y.y.to_bits()
+                && x.z.to_bits() == y.z.to_bits()
+        })
+}
+
+const HEAD: usize = 41;
+
 impl Memo {
-    /// Everything an evaluation reads besides the controller's own
-    /// settings, in one sequence of numbers: `stabilizing` is the flexible
+    /// The fixed-size part of everything an evaluation reads besides the
+    /// controller's own settings (the links' masses, lengths, directions
+    /// and rates are compared as they are): `stabilizing` is the flexible
     /// law that [`super::Controller::begin_step`] chose for the step (a
     /// function of the step's start, which may differ from `t`).
-    fn key<'a>(
+    fn head(
         t: f64,
-        s: &'a State,
-        model: &'a Model,
+        s: &State,
+        model: &Model,
         frame: Option<&Frame>,
         stabilizing: bool,
-    ) -> impl Iterator<Item = f64> + 'a {
+    ) -> [u64; HEAD] {
         let fr = frame.map_or([0.0; 10], |f| {
             let (g, r, a) = (f.gravity, f.gravity_rate, f.gravity_accel);
             [1.0, g.x, g.y, g.z, r.x, r.y, r.z, a.x, a.y, a.z]
         });
-        let scalars = [
-            t,
-            f64::from(u8::from(stabilizing)),
-            s.n() as f64,
-            model.m,
-            model.g,
-            model.stretch_accel,
-            model.stretch_rate,
-            model.nominal_length,
+        let (j, r, w, i) = (&model.j, &s.r, &s.big_omega, &s.integral);
+        #[rustfmt::skip]
+        let values: [f64; HEAD] = [
+            t, f64::from(u8::from(stabilizing)),
+            model.m, model.g, model.stretch_accel, model.stretch_rate, model.nominal_length,
+            fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], fr[6], fr[7], fr[8], fr[9],
+            j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], j[8],
+            r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8],
+            w.x, w.y, w.z,
+            i.x, i.y, i.z,
         ];
-        let vectors = |v: &'a [V3]| v.iter().flat_map(|x| x.iter().copied());
-        scalars
-            .into_iter()
-            .chain(fr)
-            .chain(model.j.iter().copied())
-            .chain(model.link_mass.iter().copied())
-            .chain(model.link_len.iter().copied())
-            .chain(vectors(&s.q))
-            .chain(vectors(&s.omega))
-            .chain(s.r.iter().copied())
-            .chain(s.big_omega.iter().copied())
-            .chain(s.integral.iter().copied())
+        values.map(f64::to_bits)
     }
 
-    /// Bit for bit (a NaN state never matches a finite one; ±0 differ).
     pub fn matches(
         &self,
         t: f64,
@@ -73,11 +85,12 @@ impl Memo {
         frame: Option<&Frame>,
         stabilizing: bool,
     ) -> bool {
-        let mut kept = self.key.iter();
         self.valid
-            && Self::key(t, s, model, frame, stabilizing)
-                .all(|x| kept.next().map(|k| k.to_bits()) == Some(x.to_bits()))
-            && kept.next().is_none()
+            && self.head[..] == Self::head(t, s, model, frame, stabilizing)[..]
+            && same_vectors(&self.q, &s.q)
+            && same_vectors(&self.omega, &s.omega)
+            && same(&self.link_len, &model.link_len)
+            && same(&self.link_mass, &model.link_mass)
     }
 
     pub fn store(
@@ -88,8 +101,13 @@ impl Memo {
         frame: Option<&Frame>,
         stabilizing: bool,
     ) {
-        self.key.clear();
-        self.key.extend(Self::key(t, s, model, frame, stabilizing));
+        self.head.clear();
+        self.head
+            .extend_from_slice(&Self::head(t, s, model, frame, stabilizing));
+        self.q.clone_from(&s.q);
+        self.omega.clone_from(&s.omega);
+        self.link_len.clone_from(&model.link_len);
+        self.link_mass.clone_from(&model.link_mass);
         self.valid = true;
     }
 }
