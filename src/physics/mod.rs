@@ -9,6 +9,7 @@ pub mod environment;
 pub mod ground;
 pub mod hanging;
 mod lanes;
+pub(crate) mod lanes_chain;
 pub mod linearization;
 pub mod lqr;
 pub mod model;

@@ -7,7 +7,8 @@ use super::elastic::Cable;
 use super::linearization::{stabilizer_cached, stabilizer_gain_with_progress};
 use super::lqr::Progress;
 use super::scenario::Scenario;
-use super::sim::{Sample, SimError, Simulation};
+use super::lanes_chain::WIDTH;
+use super::sim::{Lanes, Sample, SimError, Simulation};
 
 impl Simulation {
     /// The simulation a scenario describes, at its initial state.
@@ -95,4 +96,112 @@ pub fn run<E: From<ControllerError>>(
         }
     }
     Ok(None)
+}
+
+/// Whether a scenario's run can go in lanes ([`Simulation::lane_ready`],
+/// judged from the scenario before its run is built).
+pub fn lanes_fit(s: &Scenario) -> bool {
+    let env = &s.environment;
+    s.cable.is_none()
+        && s.reel.is_none()
+        && s.rotors.is_none()
+        && s.sensors.is_none()
+        && s.landing.is_none()
+        && matches!(s.controller.mode, Mode::None | Mode::OpenLoop(_))
+        && !env.drags()
+        && !env.anchor.moves()
+        && env.ground.is_none()
+}
+
+/// Splits a batch of scenarios into groups for [`run_group`] on `threads`
+/// threads: runs that fit in lanes ([`lanes_fit`]) with the same n and
+/// number of steps go together, [`WIDTH`] at a time (fewer when there are
+/// too few to keep every thread busy), every other run alone. Indices
+/// into `scenarios`, each once, in input order within a group.
+pub fn lane_groups(scenarios: &[&Scenario], threads: usize) -> Vec<Vec<usize>> {
+    let mut buckets: Vec<((usize, u64), Vec<usize>)> = Vec::new();
+    let mut groups = Vec::new();
+    for (k, s) in scenarios.iter().enumerate() {
+        if !lanes_fit(s) {
+            groups.push(vec![k]);
+            continue;
+        }
+        let key = (s.model.n(), s.steps());
+        match buckets.iter_mut().find(|(b, _)| *b == key) {
+            Some((_, v)) => v.push(k),
+            None => buckets.push((key, vec![k])),
+        }
+    }
+    let fitting: usize = buckets.iter().map(|(_, v)| v.len()).sum();
+    let size = fitting.div_ceil(threads.max(1)).clamp(1, WIDTH);
+    for (_, v) in buckets {
+        groups.extend(v.chunks(size).map(<[usize]>::to_vec));
+    }
+    groups.sort_by_key(|g| g[0]);
+    groups
+}
+
+/// [`run`] for each of `group`, with `record(k, sample)` for the k-th:
+/// in lanes ([`Lanes`]) when they all fit and have one n and one number of
+/// steps, else one after the other. The results are [`run`]'s, lane by
+/// lane, bit for bit: a lane that diverges or whose `record` fails stops
+/// alone.
+pub fn run_group<E: From<ControllerError>>(
+    group: &[&Scenario],
+    record_every: u64,
+    mut record: impl FnMut(usize, &Sample) -> Result<(), E>,
+) -> Vec<Result<Option<SimError>, E>> {
+    let one_by_one = |record: &mut dyn FnMut(usize, &Sample) -> Result<(), E>| {
+        group
+            .iter()
+            .enumerate()
+            .map(|(k, s)| run(s, record_every, |smp| record(k, smp)))
+            .collect()
+    };
+    let steps = group.first().map(|s| s.steps());
+    if group.len() < 2 || group.iter().any(|s| Some(s.steps()) != steps) {
+        return one_by_one(&mut record);
+    }
+    let Ok(mut sims) = group
+        .iter()
+        .map(|s| Simulation::from_scenario(s))
+        .collect::<Result<Vec<_>, _>>()
+    else {
+        return one_by_one(&mut record);
+    };
+    let Ok(mut lanes) = Lanes::new(&sims) else {
+        return one_by_one(&mut record);
+    };
+    let (steps, every) = (steps.unwrap_or(0), record_every.max(1));
+    let mut out: Vec<Option<Result<Option<SimError>, E>>> = group.iter().map(|_| None).collect();
+    let mut samples: Vec<Sample> = sims.iter_mut().map(|s| s.sample()).collect();
+    for (k, smp) in samples.iter().enumerate() {
+        if let Err(e) = record(k, smp) {
+            out[k] = Some(Err(e));
+            lanes.stop(k);
+        }
+    }
+    for step in 1..=steps {
+        if (0..group.len()).all(|k| !lanes.alive(k)) {
+            break;
+        }
+        for (k, e) in lanes.step(&mut sims).into_iter().enumerate() {
+            if let Some(e) = e {
+                out[k] = Some(Ok(Some(e)));
+            }
+        }
+        if step % every == 0 || step == steps {
+            lanes.sync(&mut sims);
+            for (k, (sim, smp)) in sims.iter_mut().zip(&mut samples).enumerate() {
+                if lanes.alive(k) {
+                    sim.sample_into(smp);
+                    if let Err(e) = record(k, smp) {
+                        out[k] = Some(Err(e));
+                        lanes.stop(k);
+                    }
+                }
+            }
+        }
+    }
+    out.into_iter().map(|o| o.unwrap_or(Ok(None))).collect()
 }

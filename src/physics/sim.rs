@@ -746,6 +746,10 @@ impl Simulation {
 mod sample;
 pub use sample::Sample;
 
+#[path = "sim_lanes.rs"]
+mod lanes;
+pub use lanes::{LaneError, Lanes};
+
 #[cfg(test)]
 #[path = "sim_tests.rs"]
 mod tests;

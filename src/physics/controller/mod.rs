@@ -698,32 +698,9 @@ impl Controller {
                 }
                 out
             }
-            None => {
-                let mut out = ControlOutput::zero();
-                if let Mode::OpenLoop(o) = self.config.mode {
-                    if full {
-                        out.f = o.f;
-                        out.moment = o.moment;
-                    } else {
-                        out.u = o.thrust;
-                    }
-                    out.u_cmd = out.u;
-                }
-                out
-            }
+            None => self.open_loop(),
         };
-        if full {
-            let (f, moment, clipped) = limits.apply_full(out.f, out.moment);
-            out.f = f;
-            out.moment = moment;
-            out.saturated = clipped;
-            out.u = -(s.r * E3) * out.f;
-        } else {
-            let (u, clipped) = limits.apply_simplified(out.u);
-            out.u = u;
-            out.saturated = clipped;
-            out.f = out.u.norm();
-        }
+        self.limit(&mut out, &s.r);
         if at_start {
             self.memo
                 .store(t, s, model, self.frame.as_ref(), self.stabilizing);
@@ -731,6 +708,60 @@ impl Controller {
             self.memo.out = Some(out);
         }
         self.step_start = false;
+        out
+    }
+}
+
+impl Controller {
+    /// The output of a mode without an outer loop (`None`, `OpenLoop`)
+    /// before the limits.
+    fn open_loop(&self) -> ControlOutput {
+        let mut out = ControlOutput::zero();
+        if let Mode::OpenLoop(o) = self.config.mode {
+            if self.config.model == ModelKind::Full {
+                out.f = o.f;
+                out.moment = o.moment;
+            } else {
+                out.u = o.thrust;
+            }
+            out.u_cmd = out.u;
+        }
+        out
+    }
+
+    /// The actuator limits on `out`, and the thrust vector `u` as the plant
+    /// applies it with the attitude `r` (full model: `−f R e3`).
+    fn limit(&self, out: &mut ControlOutput, r: &M3) {
+        let limits = self.config.limits;
+        if self.config.model == ModelKind::Full {
+            let (f, moment, clipped) = limits.apply_full(out.f, out.moment);
+            out.f = f;
+            out.moment = moment;
+            out.saturated = clipped;
+            out.u = -(r * E3) * out.f;
+        } else {
+            let (u, clipped) = limits.apply_simplified(out.u);
+            out.u = u;
+            out.saturated = clipped;
+            out.f = out.u.norm();
+        }
+    }
+
+    /// Whether the output depends on the state only through the attitude's
+    /// `R e3` (`None` and `OpenLoop` without a landing): then
+    /// [`Controller::open_loop_output`] is [`Controller::evaluate`], bit for
+    /// bit, and the controller keeps no state between calls. What lets a
+    /// run go in lanes ([`crate::physics::sim::Lanes`]).
+    pub fn is_open_loop(&self) -> bool {
+        matches!(self.config.mode, Mode::None | Mode::OpenLoop(_)) && self.landing.is_none()
+    }
+
+    /// [`Controller::evaluate`] of an open-loop controller
+    /// ([`Controller::is_open_loop`]) in a state of attitude `r`, by the same
+    /// operations, without touching its memo.
+    pub fn open_loop_output(&self, r: &M3) -> ControlOutput {
+        let mut out = self.open_loop();
+        self.limit(&mut out, r);
         out
     }
 }

@@ -1,0 +1,389 @@
+//! Scenarios in SIMD lanes (issue 23): the chain sweep of
+//! [`super::dynamics`] for [`WIDTH`] chains of the same n at once, one
+//! chain per lane. Every number is an [`F4`], one value per scenario, so
+//! every operation is vertical: no broadcasts, no horizontal sums, no lane
+//! that is padding (the single sweep's lanes hold x, y, z and a pad, and
+//! spend a third of its instructions moving numbers between lanes).
+//!
+//! **Bit for bit the single sweep.** Each lane does exactly the IEEE
+//! operations of [`super::dynamics::ChainSolver`]'s backward and forward
+//! passes (plain chain, one right-hand side), in the same order: the
+//! products with the identity's columns included (`0 · m` is computed, not
+//! dropped, since `x + 0` is not `x` for `x = −0`), `(a + b) + c` where the
+//! single sweep adds three lanes, no fused multiply–add. So a lane's `ω̇`
+//! equals the single sweep's for its chain, bits included; the tests hold
+//! the two equal for random states and models, and whole runs equal their
+//! single runs.
+//!
+//! `[f64; 4]` with element-wise operations, inlined: in a build for AVX2
+//! (`.cargo/config.toml`) LLVM emits one 256-bit instruction per operation;
+//! elsewhere the same code runs on SSE2 pairs or scalars, same results.
+
+use super::model::Model;
+use std::ops::{Add, Div, Mul, Sub};
+
+/// Scenarios per lane group.
+pub const WIDTH: usize = 4;
+
+/// One f64 per scenario.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub(crate) struct F4(pub(crate) [f64; WIDTH]);
+
+impl F4 {
+    #[inline(always)]
+    pub(crate) fn splat(x: f64) -> Self {
+        F4([x; WIDTH])
+    }
+
+    #[inline(always)]
+    pub(crate) fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        F4(std::array::from_fn(f))
+    }
+
+    #[inline(always)]
+    pub(crate) fn sqrt(self) -> Self {
+        F4(self.0.map(f64::sqrt))
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                let (a, b) = (self.0, o.0);
+                F4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+            }
+        }
+        impl $tr<f64> for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, s: f64) -> F4 {
+                let a = self.0;
+                F4([a[0] $op s, a[1] $op s, a[2] $op s, a[3] $op s])
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+/// A 3-vector per scenario.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct X3 {
+    pub(crate) x: F4,
+    pub(crate) y: F4,
+    pub(crate) z: F4,
+}
+
+impl X3 {
+    /// Component k.
+    #[inline(always)]
+    fn c(&self, k: usize) -> F4 {
+        match k {
+            0 => self.x,
+            1 => self.y,
+            _ => self.z,
+        }
+    }
+
+    #[inline(always)]
+    fn map(&self, f: impl Fn(F4) -> F4) -> X3 {
+        X3 {
+            x: f(self.x),
+            y: f(self.y),
+            z: f(self.z),
+        }
+    }
+
+    #[inline(always)]
+    fn zip(&self, o: &X3, f: impl Fn(F4, F4) -> F4) -> X3 {
+        X3 {
+            x: f(self.x, o.x),
+            y: f(self.y, o.y),
+            z: f(self.z, o.z),
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn add(&self, o: &X3) -> X3 {
+        self.zip(o, |a, b| a + b)
+    }
+
+    #[inline(always)]
+    pub(crate) fn sub(&self, o: &X3) -> X3 {
+        self.zip(o, |a, b| a - b)
+    }
+
+    #[inline(always)]
+    pub(crate) fn scale(&self, s: F4) -> X3 {
+        self.map(|a| a * s)
+    }
+
+    /// Each component divided by `s` (nalgebra's `v /= s`).
+    #[inline(always)]
+    pub(crate) fn map_div(&self, s: F4) -> X3 {
+        self.map(|a| a / s)
+    }
+
+    /// `(x x' + y y') + z z'`: nalgebra's `dot` and the lanes' `sum3`.
+    #[inline(always)]
+    pub(crate) fn dot(&self, o: &X3) -> F4 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// nalgebra's `cross`, term by term.
+    #[inline(always)]
+    pub(crate) fn cross(&self, b: &X3) -> X3 {
+        X3 {
+            x: self.y * b.z - self.z * b.y,
+            y: self.z * b.x - self.x * b.z,
+            z: self.x * b.y - self.y * b.x,
+        }
+    }
+
+    /// Column k of the identity times `s`, as the single sweep computes
+    /// `e_k · s` (`1 · s` is `s`; `0 · s` is computed).
+    #[inline(always)]
+    fn e(k: usize, s: F4) -> X3 {
+        let zero = F4::splat(0.0) * s;
+        X3 {
+            x: if k == 0 { s } else { zero },
+            y: if k == 1 { s } else { zero },
+            z: if k == 2 { s } else { zero },
+        }
+    }
+}
+
+/// `M v` for M given by its columns: `(m₀ vx + m₁ vy) + m₂ vz`, as
+/// [`super::lanes::mat_vec`].
+#[inline(always)]
+fn mat_vec(m: &[X3; 3], v: &X3) -> X3 {
+    X3 {
+        x: m[0].x * v.x + m[1].x * v.y + m[2].x * v.z,
+        y: m[0].y * v.x + m[1].y * v.y + m[2].y * v.z,
+        z: m[0].z * v.x + m[1].z * v.y + m[2].z * v.z,
+    }
+}
+
+/// The sweep of [`super::dynamics::ChainSolver`] for up to [`WIDTH`]
+/// chains with the same number of links: each lane its own masses,
+/// lengths and gravity. Scratch allocated once.
+#[derive(Clone, Debug)]
+pub(crate) struct LaneChain {
+    nh: Vec<[X3; 3]>,
+    sigma: Vec<X3>,
+    mass: Vec<F4>,
+    len: Vec<F4>,
+    m: F4,
+    g: F4,
+    stretch: F4,
+}
+
+impl LaneChain {
+    /// The chains of `models` (all of one n), lane by lane; lanes past
+    /// `models.len()` repeat the first (their results are not read).
+    pub(crate) fn new(models: &[&Model]) -> Self {
+        let n = models[0].n();
+        let lane = |k: usize| models[k.min(models.len() - 1)];
+        let per_link =
+            |f: &dyn Fn(&Model, usize) -> f64, i| F4::from_fn(|k| f(lane(k), i));
+        Self {
+            nh: vec![[X3::default(); 3]; n],
+            sigma: vec![X3::default(); n],
+            mass: (0..n).map(|i| per_link(&|m, i| m.link_mass[i], i)).collect(),
+            len: (0..n).map(|i| per_link(&|m, i| m.link_len[i], i)).collect(),
+            m: F4::from_fn(|k| lane(k).m),
+            g: F4::from_fn(|k| lane(k).g),
+            stretch: F4::from_fn(|k| lane(k).stretch_accel),
+        }
+    }
+
+    /// Each link's length, per lane (for the tests).
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> &[F4] {
+        &self.len
+    }
+
+    /// `ω̇_i` of (eqn widot) for every lane: the single sweep's
+    /// `Dynamics::omega_dot` with `top = u + m g e3` (the thrust and the
+    /// vehicle's weight, as that sweep forms it), operation for operation.
+    pub(crate) fn omega_dot(&mut self, q: &[X3], omega: &[X3], top: &X3, omega_dot: &mut [X3]) {
+        let n = q.len();
+        debug_assert_eq!(n, self.nh.len());
+        let m = self.m;
+        let mut a = [X3::e(0, m), X3::e(1, m), X3::e(2, m)];
+        let mut c = *top;
+        let g = self.g;
+        for i in (0..n).rev() {
+            let (mi, li) = (self.mass[i], self.len[i]);
+            let qv = q[i];
+            // ‖ω‖² − l̈/l (0 + the dot product: nalgebra's norm_squared).
+            let w2 = omega[i].dot(&omega[i]) - self.stretch;
+            let v = mat_vec(&a, &qv);
+            let s = qv.dot(&v);
+            let u = v.sub(&qv.scale(s));
+            let tr = a[0].x + a[1].y + a[2].z;
+            let sq = X3 {
+                x: a[0].x * a[0].x + a[1].x * a[1].x + a[2].x * a[2].x,
+                y: a[0].y * a[0].y + a[1].y * a[1].y + a[2].y * a[2].y,
+                z: a[0].z * a[0].z + a[1].z * a[1].z + a[2].z * a[2].z,
+            };
+            let sigma2 = F4::splat(0.5) * (tr * tr - (sq.x + sq.y + sq.z));
+            let det_a = sigma2 - s * tr + v.dot(&v);
+            let tau = tr - s;
+            let alpha = mi * li / 3.0;
+            let beta = alpha + li * tau;
+            let inv = F4::splat(1.0) / (alpha * beta + li * li * det_a);
+            // Ñ = β P − l Â_⊥, column k: (e_k − q q_k) β − (a_k − q u_k − v q_k) l.
+            let nt: [X3; 3] = std::array::from_fn(|k| {
+                let (qk, uk) = (qv.c(k), u.c(k));
+                let one = F4::splat(1.0);
+                let zero = F4::splat(0.0);
+                let ek = |j: usize| if j == k { one } else { zero };
+                let col = |j: usize| {
+                    let (qj, vj, akj) = (qv.c(j), v.c(j), a[k].c(j));
+                    (ek(j) - qj * qk) * beta - (akj - qj * uk - vj * qk) * li
+                };
+                X3 {
+                    x: col(0),
+                    y: col(1),
+                    z: col(2),
+                }
+            });
+            let half = F4::splat(0.5) * mi;
+            let h: [X3; 3] = std::array::from_fn(|k| a[k].add(&X3::e(k, half)));
+            let nth = [
+                mat_vec(&nt, &h[0]),
+                mat_vec(&nt, &h[1]),
+                mat_vec(&nt, &h[2]),
+            ];
+            // The upper triangle of h Ñ h (column k, row j ≤ k), mirrored.
+            let hnh = |k: usize, j: usize| {
+                let (hk, hj) = (nth[k], |c: usize| h[c].c(j));
+                hj(0) * hk.x + hj(1) * hk.y + hj(2) * hk.z
+            };
+            let (h00, h10, h11, h20, h21, h22) =
+                (hnh(0, 0), hnh(1, 0), hnh(1, 1), hnh(2, 0), hnh(2, 1), hnh(2, 2));
+            let hm = [
+                X3 {
+                    x: h00,
+                    y: h10,
+                    z: h20,
+                },
+                X3 {
+                    x: h10,
+                    y: h11,
+                    z: h21,
+                },
+                X3 {
+                    x: h20,
+                    y: h21,
+                    z: h22,
+                },
+            ];
+            let rhs = c.add(&v.scale(li * w2)).add(&X3::e(2, half * g));
+            let sigma = mat_vec(&nt, &rhs).scale(inv).sub(&qv.scale(w2));
+            let nh = [nth[0].scale(inv), nth[1].scale(inv), nth[2].scale(inv)];
+            let li_inv = li * inv;
+            a = std::array::from_fn(|k| a[k].add(&X3::e(k, mi)).sub(&hm[k].scale(li_inv)));
+            c = c.sub(&mat_vec(&h, &sigma).scale(li));
+            c = c.add(&X3::e(2, mi * g));
+            self.nh[i] = nh;
+            self.sigma[i] = sigma;
+        }
+        let mut acc = X3::default();
+        for i in 0..n {
+            let qdd = self.sigma[i].sub(&mat_vec(&self.nh[i], &acc));
+            acc = acc.add(&qdd.scale(self.len[i]));
+            omega_dot[i] = q[i].cross(&qdd);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::dynamics::Dynamics;
+    use crate::physics::so3::{E3, V3};
+
+    /// A random unit vector and a rate normal to it, from a small LCG.
+    fn rng(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    fn gather(v: &[V3; WIDTH]) -> X3 {
+        X3 {
+            x: F4::from_fn(|k| v[k].x),
+            y: F4::from_fn(|k| v[k].y),
+            z: F4::from_fn(|k| v[k].z),
+        }
+    }
+
+    #[test]
+    fn each_lane_is_the_single_sweep_bit_for_bit() {
+        let mut seed = 7u64;
+        for n in [1usize, 2, 5, 13] {
+            // Four different chains: masses, lengths, vehicle, gravity.
+            let models: Vec<Model> = (0..WIDTH)
+                .map(|k| {
+                    let mass = (0..n)
+                        .map(|_| 0.3 / n as f64 * (1.0 + 0.3 * rng(&mut seed).abs()))
+                        .collect();
+                    let len = (0..n)
+                        .map(|_| 5.0 / n as f64 * (1.0 + 0.3 * rng(&mut seed).abs()))
+                        .collect();
+                    let mut m =
+                        Model::new(0.755 * (1.0 + 0.1 * k as f64), [0.0043, 0.0043, 0.0103], mass, len)
+                            .unwrap();
+                    m.g = 9.81 + 0.5 * k as f64;
+                    m
+                })
+                .collect();
+            let refs: Vec<&Model> = models.iter().collect();
+            let mut lanes = LaneChain::new(&refs);
+            for _ in 0..20 {
+                let mut q = vec![[V3::zeros(); WIDTH]; n];
+                let mut w = vec![[V3::zeros(); WIDTH]; n];
+                let mut u = [V3::zeros(); WIDTH];
+                for k in 0..WIDTH {
+                    for i in 0..n {
+                        let d = V3::new(rng(&mut seed), rng(&mut seed), 1.0 + rng(&mut seed));
+                        q[i][k] = d / d.norm();
+                        let r = V3::new(rng(&mut seed), rng(&mut seed), rng(&mut seed)) * 3.0;
+                        w[i][k] = r - q[i][k] * r.dot(&q[i][k]);
+                    }
+                    u[k] = V3::new(rng(&mut seed), rng(&mut seed), -10.0 + rng(&mut seed));
+                }
+                let top: [V3; WIDTH] =
+                    std::array::from_fn(|k| u[k] + E3 * (models[k].m * models[k].g));
+                let qs: Vec<X3> = q.iter().map(gather).collect();
+                let ws: Vec<X3> = w.iter().map(gather).collect();
+                let mut out = vec![X3::default(); n];
+                lanes.omega_dot(&qs, &ws, &gather(&top), &mut out);
+                for k in 0..WIDTH {
+                    let qk: Vec<V3> = q.iter().map(|l| l[k]).collect();
+                    let wk: Vec<V3> = w.iter().map(|l| l[k]).collect();
+                    let mut single = vec![V3::zeros(); n];
+                    Dynamics::new(n).omega_dot(&models[k], &qk, &wk, &u[k], &mut single);
+                    for i in 0..n {
+                        let lane = V3::new(out[i].x.0[k], out[i].y.0[k], out[i].z.0[k]);
+                        assert_eq!(
+                            lane.map(f64::to_bits),
+                            single[i].map(f64::to_bits),
+                            "n = {n}, lane {k}, link {i}: {lane:?} vs {:?}",
+                            single[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! Scenarios in SIMD lanes (issue 23): every lane of a batch is its single
+//! run, bit for bit, for chains that differ in everything but n; a lane
+//! that diverges stops alone with its single run's error; what cannot go in
+//! lanes runs alone with the same results.
+
+use tetherquad::csv;
+use tetherquad::physics::run::{self, lane_groups, lanes_fit, run_group};
+use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::{LaneError, Lanes, SimError, Simulation};
+
+/// A chain of `n` links released from a tilted, bent line, with the
+/// controller section `controller` (TOML), masses, lengths and rates that
+/// vary with `k`.
+fn chain(n: usize, k: usize, controller: &str, dt: f64, duration: f64) -> Scenario {
+    let text = chain_text(n, k, controller, dt, duration);
+    Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+fn chain_text(n: usize, k: usize, controller: &str, dt: f64, duration: f64) -> String {
+    let f = |i: usize, s: f64| 1.0 + s * (((i * 7 + k * 3) % 5) as f64);
+    let dirs: Vec<String> = (0..n)
+        .map(|i| format!("[{}, {}, 1.0]", 0.1 * f(i, 0.5), -0.05 * (i as f64) + 0.02 * k as f64))
+        .collect();
+    let rates: Vec<String> = (0..n)
+        .map(|i| format!("[{}, {}, 0.0]", 0.3 * f(i, 0.2) - 0.4, 0.1 * k as f64))
+        .collect();
+    let masses: Vec<String> = (0..n).map(|i| format!("{}", 0.06 * f(i, 0.3))).collect();
+    let lengths: Vec<String> = (0..n).map(|i| format!("{}", 1.0 * f(i, 0.1))).collect();
+    format!(
+        r#"[quadrotor]
+mass = {}
+inertia = [0.0043, 0.0045, 0.0080]
+[tether]
+links = {n}
+link_masses = [{}]
+link_lengths = [{}]
+[initial]
+directions = [{}]
+angular_velocities = [{}]
+attitude = [0.9, 0.3, -0.3, 0.1]
+body_rate = [0.3, -0.2, {}]
+{controller}
+[simulation]
+dt = {dt}
+duration = {duration}
+"#,
+        0.755 + 0.05 * k as f64,
+        masses.join(", "),
+        lengths.join(", "),
+        dirs.join(", "),
+        rates.join(", "),
+        0.1 * k as f64,
+    )
+}
+
+fn shipped(name: &str) -> Scenario {
+    Scenario::load(std::path::Path::new(&format!("assets/scenarios/{name}.toml"))).unwrap()
+}
+
+const NONE_FULL: &str = "[controller]\nmode = \"none\"\nmodel = \"full\"";
+const NONE_SIMPLE: &str = "[controller]\nmode = \"none\"\nmodel = \"simplified\"";
+const OPEN_FULL: &str = "[controller]\nmode = \"open-loop\"\nmodel = \"full\"\n[controller.open_loop]\nf = 11.0\nmoment = [0.001, -0.002, 0.0005]";
+const OPEN_SIMPLE: &str = "[controller]\nmode = \"open-loop\"\nmodel = \"simplified\"\n[controller.open_loop]\nthrust = [0.5, -0.3, -10.3]";
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Every recorded row of each scenario, as `run` records it alone.
+fn single(s: &Scenario, every: u64) -> (Vec<Vec<u64>>, Option<SimError>) {
+    let mut rows = Vec::new();
+    let mut v = Vec::new();
+    let end = run::run::<tetherquad::physics::controller::ControllerError>(s, every, |smp| {
+        csv::values(smp, &mut v);
+        rows.push(bits(&v));
+        Ok(())
+    })
+    .unwrap();
+    (rows, end)
+}
+
+fn grouped(
+    group: &[&Scenario],
+    every: u64,
+) -> (Vec<Vec<Vec<u64>>>, Vec<Option<SimError>>) {
+    let mut rows = vec![Vec::new(); group.len()];
+    let mut v = Vec::new();
+    let ends = run_group::<tetherquad::physics::controller::ControllerError>(
+        group,
+        every,
+        |k, smp| {
+            csv::values(smp, &mut v);
+            rows[k].push(bits(&v));
+            Ok(())
+        },
+    );
+    (rows, ends.into_iter().map(|e| e.unwrap()).collect())
+}
+
+#[test]
+fn every_lane_is_its_single_run_bit_for_bit() {
+    for n in [1usize, 3, 8] {
+        // Four chains that share only n: masses, lengths, vehicle, shape,
+        // rates, controller mode and model, and the time step.
+        let scs = [
+            chain(n, 0, NONE_FULL, 1e-3, 0.5),
+            chain(n, 1, OPEN_FULL, 2e-3, 1.0),
+            chain(n, 2, NONE_SIMPLE, 1e-3, 0.5),
+            chain(n, 3, OPEN_SIMPLE, 5e-4, 0.25),
+        ];
+        assert!(scs.iter().all(lanes_fit));
+        let refs: Vec<&Scenario> = scs.iter().collect();
+        let (rows, ends) = grouped(&refs, 7);
+        for (k, s) in scs.iter().enumerate() {
+            let (want, end) = single(s, 7);
+            assert_eq!(end, None);
+            assert_eq!(ends[k], None);
+            assert_eq!(want.len(), 73, "500 steps: the initial row, 71 every 7th, the last");
+            assert_eq!(rows[k].len(), want.len(), "n = {n}, lane {k}");
+            for (r, (a, b)) in rows[k].iter().zip(&want).enumerate() {
+                assert_eq!(a, b, "n = {n}, lane {k}, row {r}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_lanes_state_is_the_single_step_s_after_every_step() {
+    let scs: Vec<Scenario> = [NONE_FULL, OPEN_FULL, OPEN_SIMPLE]
+        .iter()
+        .enumerate()
+        .map(|(k, c)| chain(5, k, c, 1e-3, 1.0))
+        .collect();
+    let mut alone: Vec<Simulation> =
+        scs.iter().map(|s| Simulation::from_scenario(s).unwrap()).collect();
+    let mut sims = alone.clone();
+    let mut lanes = Lanes::new(&sims).unwrap();
+    for _ in 0..300 {
+        let errs = lanes.step(&mut sims);
+        lanes.sync(&mut sims);
+        for (k, (a, b)) in alone.iter_mut().zip(&sims).enumerate() {
+            a.step().unwrap();
+            assert!(errs[k].is_none());
+            assert_eq!(a.steps, b.steps);
+            assert_eq!(a.t.to_bits(), b.t.to_bits());
+            let s = |sim: &Simulation| {
+                let st = &sim.state;
+                let mut v: Vec<f64> = st.q.iter().chain(&st.omega).flat_map(|x| x.iter().copied()).collect();
+                v.extend(st.r.iter());
+                v.extend(st.big_omega.iter());
+                bits(&v)
+            };
+            assert_eq!(s(a), s(b), "lane {k} after step {}", a.steps);
+        }
+    }
+    // The run moved: a chain released bent swings (not a test of nothing).
+    let q0 = &scs[0].initial.q;
+    assert!((sims[0].state.q[0] - q0[0]).norm() > 1e-2);
+}
+
+#[test]
+fn a_diverging_lane_stops_alone_with_its_single_run_s_error() {
+    // dt = 0.2 s is far past RK4's stable step for 1 m links (the lane
+    // blows up); the same 50 steps as the others.
+    let scs = [
+        chain(4, 0, NONE_FULL, 1e-3, 0.05),
+        chain(4, 1, NONE_FULL, 0.2, 10.0),
+        chain(4, 2, OPEN_FULL, 1e-3, 0.05),
+    ];
+    let refs: Vec<&Scenario> = scs.iter().collect();
+    let (rows, ends) = grouped(&refs, 1);
+    let (want, end) = single(&scs[1], 1);
+    let Some(SimError::Diverged { t, reason }) = end else {
+        panic!("the premise: dt = 0.2 s diverges alone");
+    };
+    assert!(want.len() < 51, "it stopped before its end");
+    assert_eq!(ends[1], Some(SimError::Diverged { t, reason }));
+    assert_eq!(rows[1], want, "the diverging lane's rows up to its stop");
+    for k in [0, 2] {
+        let (want, end) = single(&scs[k], 1);
+        assert_eq!((end, &ends[k]), (None, &None));
+        assert_eq!(rows[k].len(), 51);
+        assert_eq!(rows[k], want, "lane {k} went on as alone");
+    }
+}
+
+#[test]
+fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
+    let taut = shipped("fig3-taut-n5-T10");
+    assert!(!lanes_fit(&taut), "a taut controller does not go in lanes");
+    // Drag in wind, a moving anchor: alone.
+    let text = chain_text(3, 1, NONE_FULL, 1e-3, 0.2);
+    let windy = text.replace("[tether]\n", "[tether]\ndiameter = 0.004\n")
+        + "[environment.wind]\nmean = [4.0, 0.0, 0.0]\n";
+    let windy = Scenario::from_toml(&windy).unwrap();
+    let moving = Scenario::from_toml(&(text + "[anchor]\nvelocity = [0.5, 0.0, 0.0]\n")).unwrap();
+    assert!(!lanes_fit(&windy) && !lanes_fit(&moving));
+    let plain = chain(3, 0, NONE_FULL, 1e-3, 0.2);
+    // Different n, different step counts, a closed loop: each alone.
+    let other_n = chain(4, 0, NONE_FULL, 1e-3, 0.2);
+    let other_steps = chain(3, 2, NONE_FULL, 1e-3, 0.3);
+    for group in [
+        vec![&plain, &other_n],
+        vec![&plain, &other_steps],
+        vec![&plain, &taut],
+        vec![&plain, &windy, &moving],
+    ] {
+        let (rows, ends) = grouped(&group, 10);
+        for (k, s) in group.iter().enumerate() {
+            let (want, end) = single(s, 10);
+            assert_eq!(ends[k], end);
+            assert_eq!(rows[k], want);
+        }
+    }
+    let sims: Vec<Simulation> = [&plain, &other_n]
+        .iter()
+        .map(|s| Simulation::from_scenario(s).unwrap())
+        .collect();
+    assert_eq!(Lanes::new(&sims).err(), Some(LaneError::Links(3, 4)));
+    assert_eq!(Lanes::new(&[]).err(), Some(LaneError::Count(0)));
+    let taut3 = chain(3, 0, "[controller]\nmode = \"taut\"\nmodel = \"full\"\n[controller.taut]\ndirection = [0.0, 0.0, -1.0]", 1e-3, 0.2);
+    let sims = vec![
+        Simulation::from_scenario(&plain).unwrap(),
+        Simulation::from_scenario(&taut3).unwrap(),
+    ];
+    assert_eq!(Lanes::new(&sims).err(), Some(LaneError::NotReady(1)));
+}
+
+#[test]
+fn groups_take_same_n_runs_that_fit_four_at_a_time() {
+    let a: Vec<Scenario> = (0..6).map(|k| chain(3, k, NONE_FULL, 1e-3, 0.1)).collect();
+    let b = chain(5, 0, NONE_FULL, 1e-3, 0.1);
+    let taut = shipped("fig3-taut-n5-T10");
+    let mut refs: Vec<&Scenario> = a.iter().collect();
+    refs.insert(2, &b);
+    refs.insert(4, &taut);
+    // 0,1,3,5,6,7 are the n = 3 chains; 2 the n = 5 one; 4 the taut run.
+    let groups = lane_groups(&refs, 1);
+    assert_eq!(groups, vec![vec![0, 1, 3, 5], vec![2], vec![4], vec![6, 7]]);
+    // With more threads than groups of four would feed: smaller groups.
+    let groups = lane_groups(&refs, 4);
+    assert_eq!(groups, vec![vec![0, 1], vec![2], vec![3, 5], vec![4], vec![6, 7]]);
+    // Every index once.
+    let mut all: Vec<usize> = lane_groups(&refs, 3).concat();
+    all.sort();
+    assert_eq!(all, (0..8).collect::<Vec<_>>());
+}
