@@ -11,7 +11,7 @@ use tetherquad::physics::elastic::{Cable, Elastic, MassDistribution};
 use tetherquad::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
-use tetherquad::physics::sim::Simulation;
+use tetherquad::physics::sim::{Lanes, Simulation};
 use tetherquad::physics::state::State;
 use tetherquad::physics::winch::{Winch, WinchMode};
 
@@ -272,5 +272,60 @@ fn tether_models(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps, environment, controllers, tether_models);
+/// Issue 23's lanes: four free chains stepped together ([`Lanes`], one
+/// chain per SIMD lane) against the same four stepped one by one; one
+/// iteration is a step of all four either way. The four differ in their
+/// starting shape, so no lane repeats another's numbers.
+fn lanes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step_four_chains");
+    for n in [1usize, 5, 20, 100] {
+        let start: Vec<Simulation> = (0..4)
+            .map(|k| {
+                let mut s = sim(n, Mode::None);
+                for q in s.state.q.iter_mut() {
+                    *q = Vector3::new(1.0, 0.2 + 0.1 * k as f64, -0.5).normalize();
+                }
+                s
+            })
+            .collect();
+        for s in &start {
+            checked(&format!("four chains/{n}"), s);
+        }
+        g.bench_with_input(BenchmarkId::new("one_by_one", n), &n, |b, _| {
+            let mut sims = start.clone();
+            let mut k = 0;
+            b.iter(|| {
+                if k == WINDOW {
+                    sims = start.clone();
+                    k = 0;
+                }
+                k += 1;
+                for s in sims.iter_mut() {
+                    if let Err(e) = s.step() {
+                        panic!("the benchmark's run diverged: {e}");
+                    }
+                }
+            });
+        });
+        g.bench_with_input(BenchmarkId::new("lanes", n), &n, |b, _| {
+            let mut sims = start.clone();
+            let mut lanes = Lanes::new(&sims).unwrap();
+            let mut k = 0;
+            b.iter(|| {
+                if k == WINDOW {
+                    sims = start.clone();
+                    lanes = Lanes::new(&sims).unwrap();
+                    k = 0;
+                }
+                k += 1;
+                if let Some(e) = lanes.step(&mut sims).into_iter().flatten().next() {
+                    panic!("the benchmark's run diverged: {e}");
+                }
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps, environment, controllers, tether_models, lanes);
 criterion_main!(benches);

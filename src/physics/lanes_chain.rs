@@ -146,6 +146,17 @@ impl X3 {
         }
     }
 
+    /// Column k of the identity.
+    #[inline(always)]
+    fn unit(k: usize) -> X3 {
+        let (one, zero) = (F4::splat(1.0), F4::splat(0.0));
+        X3 {
+            x: if k == 0 { one } else { zero },
+            y: if k == 1 { one } else { zero },
+            z: if k == 2 { one } else { zero },
+        }
+    }
+
     /// Column k of the identity times `s`, as the single sweep computes
     /// `e_k · s` (`1 · s` is `s`; `0 · s` is computed).
     #[inline(always)]
@@ -168,6 +179,26 @@ fn mat_vec(m: &[X3; 3], v: &X3) -> X3 {
         y: m[0].y * v.x + m[1].y * v.y + m[2].y * v.z,
         z: m[0].z * v.x + m[1].z * v.y + m[2].z * v.z,
     }
+}
+
+/// Column k of `Ñ = β P − l Â_⊥`: row j is
+/// `(δ_kj − q_j q_k) β − ((a_kj − q_j u_k) − v_j q_k) l`, as the single
+/// sweep's `(e_k − q q_k) β − (a_k − q u_k − v q_k) l`.
+#[inline(always)]
+fn nt_col(k: usize, q: &X3, u: &X3, v: &X3, ak: &X3, beta: F4, li: F4) -> X3 {
+    let (qk, uk) = (q.c(k), u.c(k));
+    let e = X3::unit(k);
+    X3 {
+        x: (e.x - q.x * qk) * beta - (ak.x - q.x * uk - v.x * qk) * li,
+        y: (e.y - q.y * qk) * beta - (ak.y - q.y * uk - v.y * qk) * li,
+        z: (e.z - q.z * qk) * beta - (ak.z - q.z * uk - v.z * qk) * li,
+    }
+}
+
+/// Row j of `h (Ñ h_k)` (the single sweep's `mat_vec(h, nth_k)`).
+#[inline(always)]
+fn hnh(h: &[X3; 3], nth_k: &X3, j: usize) -> F4 {
+    h[0].c(j) * nth_k.x + h[1].c(j) * nth_k.y + h[2].c(j) * nth_k.z
 }
 
 /// The sweep of [`super::dynamics::ChainSolver`] for up to [`WIDTH`]
@@ -240,35 +271,31 @@ impl LaneChain {
             let beta = alpha + li * tau;
             let inv = F4::splat(1.0) / (alpha * beta + li * li * det_a);
             // Ñ = β P − l Â_⊥, column k: (e_k − q q_k) β − (a_k − q u_k − v q_k) l.
-            let nt: [X3; 3] = std::array::from_fn(|k| {
-                let (qk, uk) = (qv.c(k), u.c(k));
-                let one = F4::splat(1.0);
-                let zero = F4::splat(0.0);
-                let ek = |j: usize| if j == k { one } else { zero };
-                let col = |j: usize| {
-                    let (qj, vj, akj) = (qv.c(j), v.c(j), a[k].c(j));
-                    (ek(j) - qj * qk) * beta - (akj - qj * uk - vj * qk) * li
-                };
-                X3 {
-                    x: col(0),
-                    y: col(1),
-                    z: col(2),
-                }
-            });
+            let nt = [
+                nt_col(0, &qv, &u, &v, &a[0], beta, li),
+                nt_col(1, &qv, &u, &v, &a[1], beta, li),
+                nt_col(2, &qv, &u, &v, &a[2], beta, li),
+            ];
             let half = F4::splat(0.5) * mi;
-            let h: [X3; 3] = std::array::from_fn(|k| a[k].add(&X3::e(k, half)));
+            let h = [
+                a[0].add(&X3::e(0, half)),
+                a[1].add(&X3::e(1, half)),
+                a[2].add(&X3::e(2, half)),
+            ];
             let nth = [
                 mat_vec(&nt, &h[0]),
                 mat_vec(&nt, &h[1]),
                 mat_vec(&nt, &h[2]),
             ];
             // The upper triangle of h Ñ h (column k, row j ≤ k), mirrored.
-            let hnh = |k: usize, j: usize| {
-                let (hk, hj) = (nth[k], |c: usize| h[c].c(j));
-                hj(0) * hk.x + hj(1) * hk.y + hj(2) * hk.z
-            };
-            let (h00, h10, h11, h20, h21, h22) =
-                (hnh(0, 0), hnh(1, 0), hnh(1, 1), hnh(2, 0), hnh(2, 1), hnh(2, 2));
+            let (h00, h10, h11, h20, h21, h22) = (
+                hnh(&h, &nth[0], 0),
+                hnh(&h, &nth[1], 0),
+                hnh(&h, &nth[1], 1),
+                hnh(&h, &nth[2], 0),
+                hnh(&h, &nth[2], 1),
+                hnh(&h, &nth[2], 2),
+            );
             let hm = [
                 X3 {
                     x: h00,
@@ -290,7 +317,11 @@ impl LaneChain {
             let sigma = mat_vec(&nt, &rhs).scale(inv).sub(&qv.scale(w2));
             let nh = [nth[0].scale(inv), nth[1].scale(inv), nth[2].scale(inv)];
             let li_inv = li * inv;
-            a = std::array::from_fn(|k| a[k].add(&X3::e(k, mi)).sub(&hm[k].scale(li_inv)));
+            a = [
+                a[0].add(&X3::e(0, mi)).sub(&hm[0].scale(li_inv)),
+                a[1].add(&X3::e(1, mi)).sub(&hm[1].scale(li_inv)),
+                a[2].add(&X3::e(2, mi)).sub(&hm[2].scale(li_inv)),
+            ];
             c = c.sub(&mat_vec(&h, &sigma).scale(li));
             c = c.add(&X3::e(2, mi * g));
             self.nh[i] = nh;
