@@ -5,9 +5,12 @@
    ``mujoco.rollout`` with the same number of threads, on the same chain
    (``bench/compare_mujoco.py``'s model: n uniform rods on ball joints and
    the quadrotor, no input, released tilted, RK4 at the same dt), for a
-   batch of equal rollouts. tetherquad is timed recording only the first
-   and last rows, and recording every step (the CSV's columns, as
-   ``rollout`` records its state every step).
+   batch of equal rollouts. tetherquad is timed in SIMD lanes (four runs a
+   lane group, the default) and one run at a time (``lanes=False``: what
+   it did before issue 23), recording only the first and last rows, and
+   in lanes recording every step (the CSV's columns, as ``rollout``
+   records its state every step). All four are timed in turns, best of
+   ``--tries``. Issue 23's figure: ``--batch 64 --dt 1e-3 --threads 2``.
 2. The overhead of a Python controller callback: a step of Fig. 3 (n = 5)
    with the built-in controller natively, with a Python callable that
    returns a constant input, and with the built-in controller called from
@@ -63,14 +66,21 @@ def best(f, tries):
     return out
 
 
-def bench_tetherquad(n, dt, duration, batch, threads, every, tries):
+def tetherquad_run(n, dt, duration, batch, threads, every, lanes):
+    """One timing of `simulate_many` (in lanes or one run at a time)."""
     sc = chain(n, dt, duration)
     scs = [sc] * batch
-    wall = best(lambda: tq.simulate_many(scs, threads=threads, record_every=every), tries)
-    return batch * sc.steps / wall
+
+    def run():
+        t0 = time.perf_counter()
+        tq.simulate_many(scs, threads=threads, record_every=every, lanes=lanes)
+        return batch * sc.steps / (time.perf_counter() - t0)
+
+    return run
 
 
-def bench_mujoco(n, dt, duration, batch, threads, tries):
+def mujoco_run(n, dt, duration, batch, threads):
+    """One timing of `rollout` on the same batch."""
     model = mujoco.MjModel.from_xml_string(mjcf(n, dt))
     data = mujoco.MjData(model)
     data.qpos[0:4] = tilt_quaternion()
@@ -83,8 +93,23 @@ def bench_mujoco(n, dt, duration, batch, threads, tries):
     init = np.tile(state0, (batch, 1))
     out = np.empty((batch, nstep, state0.size))
     rollout.rollout(model, datas, init, nstep=10)
-    wall = best(lambda: rollout.rollout(model, datas, init, nstep=nstep, state=out), tries)
-    return batch * nstep / wall
+
+    def run():
+        t0 = time.perf_counter()
+        rollout.rollout(model, datas, init, nstep=nstep, state=out)
+        return batch * nstep / (time.perf_counter() - t0)
+
+    return run
+
+
+def in_turns(runs, tries):
+    """The best rate of each of `runs`, timed in turns (each try runs every
+    one once), so that a machine's drift hits them alike."""
+    rates = [0.0] * len(runs)
+    for _ in range(tries):
+        for k, r in enumerate(runs):
+            rates[k] = max(rates[k], r())
+    return rates
 
 
 def bench_callback(steps, tries):
@@ -117,15 +142,27 @@ def main():
         f"batch of {a.batch} rollouts of {a.duration} s at dt = {a.dt} (RK4), steps/s (best of {a.tries})"
     )
     print()
-    print("| n | threads | tetherquad (first/last row) | tetherquad (every row) | MuJoCo rollout | tetherquad / MuJoCo |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| n | threads | tetherquad in lanes (first/last row) | one run at a time (first/last row) "
+        "| in lanes (every row) | MuJoCo rollout | lanes / MuJoCo | one at a time / MuJoCo | lanes / one at a time |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     steps = int(round(a.duration / a.dt))
     for n in a.n:
         for th in a.threads:
-            lean = bench_tetherquad(n, a.dt, a.duration, a.batch, th, steps, a.tries)
-            full = bench_tetherquad(n, a.dt, a.duration, a.batch, th, 1, a.tries)
-            mj = bench_mujoco(n, a.dt, a.duration, a.batch, th, a.tries)
-            print(f"| {n} | {th} | {lean:,.0f} | {full:,.0f} | {mj:,.0f} | {lean / mj:.2f} |")
+            lanes, alone, full, mj = in_turns(
+                [
+                    tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, True),
+                    tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, False),
+                    tetherquad_run(n, a.dt, a.duration, a.batch, th, 1, True),
+                    mujoco_run(n, a.dt, a.duration, a.batch, th),
+                ],
+                a.tries,
+            )
+            print(
+                f"| {n} | {th} | {lanes:,.0f} | {alone:,.0f} | {full:,.0f} | {mj:,.0f} "
+                f"| {lanes / mj:.2f} | {alone / mj:.2f} | {lanes / alone:.2f} |"
+            )
     native, const, builtin = bench_callback(2000, a.tries)
     print()
     print(f"(load average {os.getloadavg()[0]:.1f} at the end)")

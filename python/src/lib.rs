@@ -470,6 +470,38 @@ fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
     caught.unwrap_or_else(|_| RunEnd::Panicked("internal error: the run panicked".into()))
 }
 
+/// [`run_rows`] for each of `group`, stepped together in SIMD lanes where
+/// they can be ([`tetherquad::physics::run::run_group`]): the same rows,
+/// bit for bit.
+fn run_group_rows(group: &[&RsScenario], record_every: u64) -> Vec<RunEnd> {
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut rows: Vec<Rows> = group.iter().map(|s| Rows::new(s)).collect();
+        let mut scratch = Vec::new();
+        let ends = tetherquad::physics::run::run_group::<ControllerError>(
+            group,
+            record_every,
+            |k, smp| {
+                rows[k].push(smp, &mut scratch);
+                Ok(())
+            },
+        );
+        rows.into_iter()
+            .zip(ends)
+            .map(|(rows, end)| match end {
+                Ok(None) => RunEnd::Done(rows),
+                Ok(Some(e)) => RunEnd::Diverged(rows, e),
+                Err(e) => RunEnd::Failed(e.to_string()),
+            })
+            .collect()
+    }));
+    caught.unwrap_or_else(|_| {
+        group
+            .iter()
+            .map(|_| RunEnd::Panicked("internal error: the run panicked".into()))
+            .collect()
+    })
+}
+
 /// The `Diverged` exception for `e`, carrying `columns` (or None).
 fn diverged(
     py: Python<'_>,
@@ -526,14 +558,19 @@ fn simulate<'py>(
 /// cores) with the GIL released; returns one `simulate` result per
 /// scenario, in input order. If a run diverges, `Diverged` is raised for
 /// the first such scenario (its `index` attribute says which), after all
-/// have run.
+/// have run. With `lanes` (the default), runs of the same n that can
+/// ([`tetherquad::physics::run::lanes_fit`]: the rigid chain under `none`
+/// or `open-loop`, no environment) are stepped four at a time in SIMD
+/// lanes, with the same results bit for bit; `lanes=False` runs each
+/// alone (to compare).
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads = None, record_every = 1))]
+#[pyo3(signature = (scenarios, threads = None, record_every = 1, lanes = true))]
 fn simulate_many<'py>(
     py: Python<'py>,
     scenarios: &Bound<'py, PyAny>,
     threads: Option<i64>,
     record_every: i64,
+    lanes: bool,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let every = check_record_every(record_every)?;
     let list: Vec<Scenario> = scenarios
@@ -549,7 +586,23 @@ fn simulate_many<'py>(
         Some(t) => return Err(value_error(format!("threads must be ≥ 1, got {t}"))),
     };
     let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
-    let ends = py.detach(|| parallel(&inner, threads, |s| run_rows(s, every)));
+    let ends = py.detach(|| {
+        if !lanes {
+            return parallel(&inner, threads, |s| run_rows(s, every));
+        }
+        let groups = tetherquad::physics::run::lane_groups(&inner, threads);
+        let done = parallel(&groups, threads, |g| {
+            let group: Vec<&RsScenario> = g.iter().map(|&k| inner[k]).collect();
+            run_group_rows(&group, every)
+        });
+        let mut ends: Vec<Option<RunEnd>> = inner.iter().map(|_| None).collect();
+        for (g, d) in groups.iter().zip(done) {
+            for (&k, end) in g.iter().zip(d.into_iter().flatten()) {
+                ends[k] = Some(end);
+            }
+        }
+        ends
+    });
     let ends = ends.into_iter().map(|e| {
         e.unwrap_or_else(|| RunEnd::Panicked("internal error: a worker thread died".into()))
     });

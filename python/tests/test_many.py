@@ -137,3 +137,80 @@ def test_bad_arguments_are_python_errors():
     with pytest.raises(TypeError):
         tq.simulate_many([1, 2])
     assert tq.simulate_many([]) == []
+
+
+def free_chain(n, mass=0.755, tether_mass=0.3, tilt=0.3, dt=1e-3, duration=0.5, controller='mode = "none"'):
+    d = f"[{tilt}, 0.0, 1.0]"
+    return tq.Scenario.from_toml(
+        f"""[quadrotor]
+mass = {mass}
+inertia = [0.0043, 0.0043, 0.0080]
+[tether]
+links = {n}
+mass = {tether_mass}
+length = 5.0
+[initial]
+directions = [{", ".join([d] * n)}]
+[controller]
+{controller}
+[simulation]
+dt = {dt}
+duration = {duration}
+"""
+    )
+
+
+def test_lanes_give_every_run_its_own_rows_bit_for_bit():
+    # Six chains of n = 4 that fit in lanes (free and open-loop, masses,
+    # shapes and steps that differ), one of another n and a closed loop,
+    # shuffled: simulate_many groups them, each result is its single run.
+    open_loop = 'mode = "open-loop"\nmodel = "full"\n[controller.open_loop]\nf = 12.0\nmoment = [0.0, 0.001, 0.0]'
+    batch = [
+        free_chain(4),
+        free_chain(4, mass=0.9, tilt=0.5),
+        free_chain(6),
+        free_chain(4, tether_mass=0.5, dt=2e-3, duration=1.0),
+        tq.Scenario.shipped("fig2-taut-n1").with_values({"simulation.duration": 0.5}),
+        free_chain(4, controller=open_loop),
+        free_chain(4, tilt=-0.2, controller='mode = "none"\nmodel = "simplified"'),
+        free_chain(4, mass=0.6, tilt=1.5),
+    ]
+    many = tq.simulate_many(batch, threads=2, record_every=9)
+    alone = tq.simulate_many(batch, threads=2, record_every=9, lanes=False)
+    for k, sc in enumerate(batch):
+        want = tq.simulate(sc, record_every=9)
+        assert_bitwise_equal(many[k], want, f"scenario {k} in lanes")
+        assert_bitwise_equal(alone[k], want, f"scenario {k} alone")
+    # The chains moved (rows that differ from the start, not a still life).
+    assert abs(many[1]["x"][-1] - many[1]["x"][0]) > 0.1
+
+
+def test_a_lane_that_diverges_stops_alone_and_is_named():
+    good = [free_chain(4, tilt=0.1 * k) for k in range(3)]
+    # dt = 0.25 s: far past RK4's stable step; 2 steps as the others' 500.
+    bad = free_chain(4, dt=0.25, duration=125.0)
+    with pytest.raises(tq.Diverged) as alone:
+        tq.simulate(bad)
+    with pytest.raises(tq.Diverged) as e:
+        tq.simulate_many([good[0], bad, good[1], good[2]], threads=1)
+    assert e.value.index == 1
+    assert e.value.t == alone.value.t and e.value.reason == alone.value.reason
+    assert_bitwise_equal(e.value.columns, alone.value.columns, "the diverged lane's rows")
+
+
+def test_lanes_cost_less_cpu_than_one_run_at_a_time():
+    # If the lanes silently fell back to single runs, the rows would still
+    # be equal; the CPU time says whether they ran together. Measured
+    # here: about 2.5-3x less; the bound leaves room for a noisy machine.
+    batch = [free_chain(20, tilt=0.1 + 0.05 * k, duration=3.0) for k in range(8)]
+
+    def cpu(lanes):
+        best = float("inf")
+        for _ in range(3):
+            t0 = time.process_time()
+            tq.simulate_many(batch, threads=1, record_every=1000, lanes=lanes)
+            best = min(best, time.process_time() - t0)
+        return best
+
+    alone, together = cpu(False), cpu(True)
+    assert together < 0.7 * alone, (together, alone)

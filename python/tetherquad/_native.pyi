@@ -90,10 +90,15 @@ def simulate(scenario: ScenarioLike, record_every: int = 1) -> dict[str, Array]:
     bit-identical to the CLI; ``Diverged`` carries the rows up to then."""
 
 def simulate_many(
-    scenarios: Iterable[ScenarioLike], threads: Optional[int] = None, record_every: int = 1
+    scenarios: Iterable[ScenarioLike],
+    threads: Optional[int] = None,
+    record_every: int = 1,
+    lanes: bool = True,
 ) -> list[dict[str, Array]]:
     """``simulate`` of each, in parallel (default: all cores), GIL released;
-    results in input order."""
+    results in input order. ``lanes``: runs of one n under ``none`` or
+    ``open-loop`` without an environment step four at a time in SIMD lanes,
+    the same results bit for bit (``False``: each alone)."""
 
 def summarize(scenario: ScenarioLike) -> dict[str, Any]:
     """The metrics of a ``tetherquad sweep`` row for one run (floats, NaN where
