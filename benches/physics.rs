@@ -327,5 +327,12 @@ fn lanes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps, environment, controllers, tether_models, lanes);
+criterion_group!(
+    benches,
+    steps,
+    environment,
+    controllers,
+    tether_models,
+    lanes
+);
 criterion_main!(benches);

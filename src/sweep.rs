@@ -9,7 +9,7 @@
 
 use crate::physics::controller::{ControllerError, Mode};
 use crate::physics::scenario::{Scenario, ScenarioError, ScenarioFile};
-use crate::physics::sim::{SimError, Simulation};
+use crate::physics::sim::{Sample, SimError, Simulation};
 use crate::physics::so3::{E3, V3};
 use std::time::Instant;
 
@@ -222,6 +222,21 @@ pub fn run_point(s: &Scenario) -> Result<Summary, String> {
     }
 }
 
+/// [`run_point`] of each of `group`, in SIMD lanes where they can go
+/// together ([`summarize_group`]).
+pub fn run_points(group: &[&Scenario]) -> Vec<Result<Summary, String>> {
+    summarize_group(group)
+        .into_iter()
+        .map(|r| match r {
+            Ok(s) => match &s.diverged {
+                Some(e) => Err(e.to_string()),
+                None => Ok(s),
+            },
+            Err(e) => Err(e.to_string()),
+        })
+        .collect()
+}
+
 /// One sweep row (without the newline): the values, the metrics, `ok` or
 /// the quoted reason the run stopped (its metrics NaN).
 pub fn row(labels: &[String], result: &Result<Summary, String>) -> String {
@@ -289,87 +304,161 @@ pub struct Summary {
 pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
     let mut sim = Simulation::from_scenario(s)?;
     let start = Instant::now();
-    let (mut s1, mut s3, mut k) = (0.0, 0.0, 0usize);
-    let mut max_t = f64::NEG_INFINITY;
-    let mut max_m = 0.0f64;
-    let mut max_lat: f64 = 0.0;
-    let (mut t_lo, mut t_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut settle = 0.0;
-    let n = s.model.n();
+    let mut gather = Gather::new(s.model.n());
     let mut diverged = None;
     for step in 1..=s.steps() {
         if let Err(e) = sim.step() {
             diverged = Some(e);
             break;
         }
-        if step % 10 == 0 {
-            let smp = sim.sample();
-            max_t = max_t.max(smp.tension);
-            max_m = max_m.max(smp.control.moment.norm());
-            if smp.control.e_q > 0.02 {
-                settle = smp.t;
-            }
-            if smp.t >= 5.0 {
-                t_lo = t_lo.min(smp.tension);
-                t_hi = t_hi.max(smp.tension);
-            }
-            if smp.t >= 5.0 && n >= 2 {
-                // Relative to the ground station (SPEC §6: positions are inertial).
-                let a = smp.anchor;
-                let dir = (smp.x - a).normalize();
-                let lat = |p: &V3| {
-                    let p = p - a;
-                    (p - dir * p.dot(&dir)).norm()
-                };
-                s1 += lat(&smp.link_ends[0]).powi(2);
-                if n >= 4 {
-                    s3 += lat(&smp.link_ends[2]).powi(2);
-                }
-                k += 1;
-                // The joints; the vehicle's own end is on the line.
-                max_lat = smp.link_ends[..n - 1]
-                    .iter()
-                    .map(lat)
-                    .fold(max_lat, f64::max);
-            }
+        if step % GATHER_EVERY == 0 {
+            gather.take(&sim.sample());
         }
     }
     let wall = start.elapsed().as_secs_f64();
-    let last = sim.sample();
-    // x_d of the samples is inertial; the flexible goal is relative.
-    let x_d = match s.controller.mode {
-        Mode::Flexible(_) => Some(-E3 * s.model.tether_length() + last.anchor),
-        _ => last.control.x_d,
+    Ok(gather.finish(s, &sim.sample(), wall, diverged))
+}
+
+/// [`summarize`] of each of `group`: in SIMD lanes
+/// ([`crate::physics::run::in_lanes`]) when they can go together, else one
+/// by one; the same summaries either way, bit for bit, but for
+/// `wall_seconds` (in lanes: each run's share of the group's time).
+pub fn summarize_group(group: &[&Scenario]) -> Vec<Result<Summary, ControllerError>> {
+    let Some((mut sims, mut lanes, steps)) = crate::physics::run::in_lanes(group) else {
+        return group.iter().map(|s| summarize(s)).collect();
     };
-    Ok(Summary {
-        name: s.name.clone(),
-        e_q: last.control.e_q,
-        e_r: last.control.e_r,
-        tension_error: last
-            .control
-            .tension_d
-            .map(|td| (last.tension - td).abs())
-            .unwrap_or(f64::NAN),
-        max_tension: max_t,
-        lateral_rms: if k > 0 {
-            let x3 = if n >= 4 {
-                (s3 / k as f64).sqrt()
+    let start = Instant::now();
+    let mut gathers: Vec<Gather> = group.iter().map(|s| Gather::new(s.model.n())).collect();
+    let ends = crate::physics::run::drive_lanes(
+        &mut sims,
+        &mut lanes,
+        steps,
+        GATHER_EVERY,
+        |k, sim, step| {
+            // The last step, when it is not a tenth, is not gathered.
+            if step % GATHER_EVERY == 0 {
+                gathers[k].take(&sim.sample());
+            }
+            true
+        },
+    );
+    let wall = start.elapsed().as_secs_f64() / group.len() as f64;
+    group
+        .iter()
+        .zip(gathers)
+        .zip(sims.iter_mut().zip(ends))
+        .map(|((s, g), (sim, diverged))| Ok(g.finish(s, &sim.sample(), wall, diverged)))
+        .collect()
+}
+
+/// A sweep row's statistics are taken every this many steps.
+const GATHER_EVERY: u64 = 10;
+
+/// The statistics of a run's samples (every [`GATHER_EVERY`]-th step)
+/// that a [`Summary`] reports.
+struct Gather {
+    n: usize,
+    s1: f64,
+    s3: f64,
+    k: usize,
+    max_t: f64,
+    max_m: f64,
+    max_lat: f64,
+    t_lo: f64,
+    t_hi: f64,
+    settle: f64,
+}
+
+impl Gather {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            s1: 0.0,
+            s3: 0.0,
+            k: 0,
+            max_t: f64::NEG_INFINITY,
+            max_m: 0.0,
+            max_lat: 0.0,
+            t_lo: f64::INFINITY,
+            t_hi: f64::NEG_INFINITY,
+            settle: 0.0,
+        }
+    }
+
+    fn take(&mut self, smp: &Sample) {
+        let n = self.n;
+        self.max_t = self.max_t.max(smp.tension);
+        self.max_m = self.max_m.max(smp.control.moment.norm());
+        if smp.control.e_q > 0.02 {
+            self.settle = smp.t;
+        }
+        if smp.t >= 5.0 {
+            self.t_lo = self.t_lo.min(smp.tension);
+            self.t_hi = self.t_hi.max(smp.tension);
+        }
+        if smp.t >= 5.0 && n >= 2 {
+            // Relative to the ground station (SPEC §6: positions are inertial).
+            let a = smp.anchor;
+            let dir = (smp.x - a).normalize();
+            let lat = |p: &V3| {
+                let p = p - a;
+                (p - dir * p.dot(&dir)).norm()
+            };
+            self.s1 += lat(&smp.link_ends[0]).powi(2);
+            if n >= 4 {
+                self.s3 += lat(&smp.link_ends[2]).powi(2);
+            }
+            self.k += 1;
+            // The joints; the vehicle's own end is on the line.
+            self.max_lat = smp.link_ends[..n - 1]
+                .iter()
+                .map(lat)
+                .fold(self.max_lat, f64::max);
+        }
+    }
+
+    /// The summary, from the statistics and the run's `last` sample.
+    fn finish(self, s: &Scenario, last: &Sample, wall: f64, diverged: Option<SimError>) -> Summary {
+        let (n, k) = (self.n, self.k);
+        // x_d of the samples is inertial; the flexible goal is relative.
+        let x_d = match s.controller.mode {
+            Mode::Flexible(_) => Some(-E3 * s.model.tether_length() + last.anchor),
+            _ => last.control.x_d,
+        };
+        Summary {
+            name: s.name.clone(),
+            e_q: last.control.e_q,
+            e_r: last.control.e_r,
+            tension_error: last
+                .control
+                .tension_d
+                .map(|td| (last.tension - td).abs())
+                .unwrap_or(f64::NAN),
+            max_tension: self.max_t,
+            lateral_rms: if k > 0 {
+                let x3 = if n >= 4 {
+                    (self.s3 / k as f64).sqrt()
+                } else {
+                    f64::NAN
+                };
+                ((self.s1 / k as f64).sqrt(), x3)
+            } else {
+                (f64::NAN, f64::NAN)
+            },
+            settling_time: self.settle,
+            max_lateral: if k > 0 { self.max_lat } else { f64::NAN },
+            tension_range: if self.t_hi >= self.t_lo {
+                self.t_hi - self.t_lo
             } else {
                 f64::NAN
-            };
-            ((s1 / k as f64).sqrt(), x3)
-        } else {
-            (f64::NAN, f64::NAN)
-        },
-        settling_time: settle,
-        max_lateral: if k > 0 { max_lat } else { f64::NAN },
-        tension_range: if t_hi >= t_lo { t_hi - t_lo } else { f64::NAN },
-        max_moment: max_m,
-        position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
-        wall_seconds: wall,
-        simulated_seconds: last.t,
-        diverged,
-    })
+            },
+            max_moment: self.max_m,
+            position_error: x_d.map(|xd| (last.x - xd).norm()).unwrap_or(f64::NAN),
+            wall_seconds: wall,
+            simulated_seconds: last.t,
+            diverged,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -19,7 +19,13 @@ fn chain(n: usize, k: usize, controller: &str, dt: f64, duration: f64) -> Scenar
 fn chain_text(n: usize, k: usize, controller: &str, dt: f64, duration: f64) -> String {
     let f = |i: usize, s: f64| 1.0 + s * (((i * 7 + k * 3) % 5) as f64);
     let dirs: Vec<String> = (0..n)
-        .map(|i| format!("[{}, {}, 1.0]", 0.1 * f(i, 0.5), -0.05 * (i as f64) + 0.02 * k as f64))
+        .map(|i| {
+            format!(
+                "[{}, {}, 1.0]",
+                0.1 * f(i, 0.5),
+                -0.05 * (i as f64) + 0.02 * k as f64
+            )
+        })
         .collect();
     let rates: Vec<String> = (0..n)
         .map(|i| format!("[{}, {}, 0.0]", 0.3 * f(i, 0.2) - 0.4, 0.1 * k as f64))
@@ -54,7 +60,10 @@ duration = {duration}
 }
 
 fn shipped(name: &str) -> Scenario {
-    Scenario::load(std::path::Path::new(&format!("assets/scenarios/{name}.toml"))).unwrap()
+    Scenario::load(std::path::Path::new(&format!(
+        "assets/scenarios/{name}.toml"
+    )))
+    .unwrap()
 }
 
 const NONE_FULL: &str = "[controller]\nmode = \"none\"\nmodel = \"full\"";
@@ -79,21 +88,15 @@ fn single(s: &Scenario, every: u64) -> (Vec<Vec<u64>>, Option<SimError>) {
     (rows, end)
 }
 
-fn grouped(
-    group: &[&Scenario],
-    every: u64,
-) -> (Vec<Vec<Vec<u64>>>, Vec<Option<SimError>>) {
+fn grouped(group: &[&Scenario], every: u64) -> (Vec<Vec<Vec<u64>>>, Vec<Option<SimError>>) {
     let mut rows = vec![Vec::new(); group.len()];
     let mut v = Vec::new();
-    let ends = run_group::<tetherquad::physics::controller::ControllerError>(
-        group,
-        every,
-        |k, smp| {
+    let ends =
+        run_group::<tetherquad::physics::controller::ControllerError>(group, every, |k, smp| {
             csv::values(smp, &mut v);
             rows[k].push(bits(&v));
             Ok(())
-        },
-    );
+        });
     (rows, ends.into_iter().map(|e| e.unwrap()).collect())
 }
 
@@ -110,12 +113,17 @@ fn every_lane_is_its_single_run_bit_for_bit() {
         ];
         assert!(scs.iter().all(lanes_fit));
         let refs: Vec<&Scenario> = scs.iter().collect();
+        assert!(run::in_lanes(&refs).is_some(), "they go in lanes");
         let (rows, ends) = grouped(&refs, 7);
         for (k, s) in scs.iter().enumerate() {
             let (want, end) = single(s, 7);
             assert_eq!(end, None);
             assert_eq!(ends[k], None);
-            assert_eq!(want.len(), 73, "500 steps: the initial row, 71 every 7th, the last");
+            assert_eq!(
+                want.len(),
+                73,
+                "500 steps: the initial row, 71 every 7th, the last"
+            );
             assert_eq!(rows[k].len(), want.len(), "n = {n}, lane {k}");
             for (r, (a, b)) in rows[k].iter().zip(&want).enumerate() {
                 assert_eq!(a, b, "n = {n}, lane {k}, row {r}");
@@ -131,8 +139,10 @@ fn the_lanes_state_is_the_single_step_s_after_every_step() {
         .enumerate()
         .map(|(k, c)| chain(5, k, c, 1e-3, 1.0))
         .collect();
-    let mut alone: Vec<Simulation> =
-        scs.iter().map(|s| Simulation::from_scenario(s).unwrap()).collect();
+    let mut alone: Vec<Simulation> = scs
+        .iter()
+        .map(|s| Simulation::from_scenario(s).unwrap())
+        .collect();
     let mut sims = alone.clone();
     let mut lanes = Lanes::new(&sims).unwrap();
     for _ in 0..300 {
@@ -145,7 +155,11 @@ fn the_lanes_state_is_the_single_step_s_after_every_step() {
             assert_eq!(a.t.to_bits(), b.t.to_bits());
             let s = |sim: &Simulation| {
                 let st = &sim.state;
-                let mut v: Vec<f64> = st.q.iter().chain(&st.omega).flat_map(|x| x.iter().copied()).collect();
+                let mut v: Vec<f64> =
+                    st.q.iter()
+                        .chain(&st.omega)
+                        .flat_map(|x| x.iter().copied())
+                        .collect();
                 v.extend(st.r.iter());
                 v.extend(st.big_omega.iter());
                 bits(&v)
@@ -168,6 +182,7 @@ fn a_diverging_lane_stops_alone_with_its_single_run_s_error() {
         chain(4, 2, OPEN_FULL, 1e-3, 0.05),
     ];
     let refs: Vec<&Scenario> = scs.iter().collect();
+    assert!(run::in_lanes(&refs).is_some(), "they go in lanes");
     let (rows, ends) = grouped(&refs, 1);
     let (want, end) = single(&scs[1], 1);
     let Some(SimError::Diverged { t, reason }) = end else {
@@ -205,6 +220,7 @@ fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
         vec![&plain, &taut],
         vec![&plain, &windy, &moving],
     ] {
+        assert!(run::in_lanes(&group).is_none());
         let (rows, ends) = grouped(&group, 10);
         for (k, s) in group.iter().enumerate() {
             let (want, end) = single(s, 10);
@@ -218,7 +234,13 @@ fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
         .collect();
     assert_eq!(Lanes::new(&sims).err(), Some(LaneError::Links(3, 4)));
     assert_eq!(Lanes::new(&[]).err(), Some(LaneError::Count(0)));
-    let taut3 = chain(3, 0, "[controller]\nmode = \"taut\"\nmodel = \"full\"\n[controller.taut]\ndirection = [0.0, 0.0, -1.0]", 1e-3, 0.2);
+    let taut3 = chain(
+        3,
+        0,
+        "[controller]\nmode = \"taut\"\nmodel = \"full\"\n[controller.taut]\ndirection = [0.0, 0.0, -1.0]",
+        1e-3,
+        0.2,
+    );
     let sims = vec![
         Simulation::from_scenario(&plain).unwrap(),
         Simulation::from_scenario(&taut3).unwrap(),
@@ -239,9 +261,54 @@ fn groups_take_same_n_runs_that_fit_four_at_a_time() {
     assert_eq!(groups, vec![vec![0, 1, 3, 5], vec![2], vec![4], vec![6, 7]]);
     // With more threads than groups of four would feed: smaller groups.
     let groups = lane_groups(&refs, 4);
-    assert_eq!(groups, vec![vec![0, 1], vec![2], vec![3, 5], vec![4], vec![6, 7]]);
+    assert_eq!(
+        groups,
+        vec![vec![0, 1], vec![2], vec![3, 5], vec![4], vec![6, 7]]
+    );
     // Every index once.
     let mut all: Vec<usize> = lane_groups(&refs, 3).concat();
     all.sort();
     assert_eq!(all, (0..8).collect::<Vec<_>>());
+}
+
+#[test]
+fn a_sweep_s_summaries_in_lanes_are_those_of_single_runs() {
+    use tetherquad::sweep::{Summary, summarize, summarize_group};
+    fn fields(s: &Summary) -> (Vec<u64>, Option<SimError>) {
+        let v = [
+            s.e_q,
+            s.e_r,
+            s.tension_error,
+            s.max_tension,
+            s.lateral_rms.0,
+            s.lateral_rms.1,
+            s.settling_time,
+            s.max_lateral,
+            s.tension_range,
+            s.max_moment,
+            s.position_error,
+            s.simulated_seconds,
+        ];
+        (bits(&v), s.diverged.clone())
+    }
+    // Past 5 s, where the lateral statistics start; the second diverges.
+    let scs = [
+        chain(4, 0, OPEN_FULL, 2e-3, 5.5),
+        chain(4, 1, NONE_FULL, 0.2, 550.0),
+        chain(4, 2, OPEN_SIMPLE, 2e-3, 5.5),
+        chain(4, 3, NONE_SIMPLE, 2e-3, 5.5),
+    ];
+    let refs: Vec<&Scenario> = scs.iter().collect();
+    assert!(run::in_lanes(&refs).is_some(), "they go in lanes");
+    let together = summarize_group(&refs);
+    for (k, s) in scs.iter().enumerate() {
+        let alone = summarize(s).unwrap();
+        let got = together[k].as_ref().unwrap();
+        assert_eq!(fields(got), fields(&alone), "lane {k}");
+        assert_eq!(alone.diverged.is_some(), k == 1);
+        assert!(
+            alone.lateral_rms.1.is_finite() || k == 1,
+            "lane {k} gathered after 5 s"
+        );
+    }
 }

@@ -718,11 +718,28 @@ fn _sweep_rows(
         .collect::<Result<Vec<_>, String>>()
         .map_err(value_error)?;
     let rows = py.detach(|| {
-        parallel(&points, threads, |p| {
-            let r = std::panic::catch_unwind(|| sweep::run_point(&p.scenario))
-                .unwrap_or_else(|_| Err("internal error: the run panicked".into()));
-            sweep::row(&p.labels, &r)
-        })
+        // Open-loop points of one n go four at a time in SIMD lanes.
+        let scenarios: Vec<&RsScenario> = points.iter().map(|p| &p.scenario).collect();
+        let groups = tetherquad::physics::run::lane_groups(&scenarios, threads);
+        let done = parallel(&groups, threads, |g| {
+            let group: Vec<&RsScenario> = g.iter().map(|&k| scenarios[k]).collect();
+            let rs = std::panic::catch_unwind(|| sweep::run_points(&group)).unwrap_or_else(|_| {
+                g.iter()
+                    .map(|_| Err("internal error: the run panicked".into()))
+                    .collect()
+            });
+            g.iter()
+                .zip(rs)
+                .map(|(&k, r)| sweep::row(&points[k].labels, &r))
+                .collect::<Vec<_>>()
+        });
+        let mut rows: Vec<Option<String>> = points.iter().map(|_| None).collect();
+        for (g, d) in groups.iter().zip(done) {
+            for (&k, row) in g.iter().zip(d.into_iter().flatten()) {
+                rows[k] = Some(row);
+            }
+        }
+        rows
     });
     rows.into_iter()
         .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("internal error: a worker thread died")))

@@ -126,3 +126,47 @@ def test_a_ray_cluster_started_with_ray_start_gives_the_cli_rows(scenario, cli_r
         assert out.read_bytes() == cli_rows
     finally:
         ray("stop", "--force", check=False)
+
+
+def test_an_open_loop_grid_in_lanes_gives_each_point_s_own_summary(cli, tmp_path):
+    # Eight free chains of n = 4 (the points go four at a time in SIMD
+    # lanes); each row's numbers are those of that point run alone.
+    import tetherquad as tq
+
+    base = tmp_path / "chain.toml"
+    d = "[0.3, 0.0, 1.0]"
+    base.write_text(
+        f"""[quadrotor]
+mass = 0.755
+inertia = [0.0043, 0.0043, 0.0080]
+[tether]
+links = 4
+mass = 0.3
+length = 5.0
+[initial]
+directions = [{", ".join([d] * 4)}]
+[controller]
+mode = "none"
+[simulation]
+dt = 0.002
+duration = 5.5
+"""
+    )
+    out = tmp_path / "sweep.csv"
+    sets = ["tether.mass=0.2,0.3,0.4,0.5", "quadrotor.mass=0.7,0.9"]
+    args = ["sweep", base]
+    for s in sets:
+        args += ["--set", s]
+    cli(*args, "--out", out)
+    lines = out.read_text().splitlines()
+    header = lines[0].split(",")
+    assert len(lines) == 9
+    sc = tq.Scenario.load(str(base))
+    for line in lines[1:]:
+        cells = dict(zip(header, line.split(",")))
+        point = sc.with_values({"tether.mass": float(cells["tether.mass"]), "quadrotor.mass": float(cells["quadrotor.mass"])})
+        alone = tq.summarize(point)
+        assert cells["status"] == "ok" == alone["status"]
+        for key in ("max_tension", "rms_lateral_x1", "rms_lateral_x3", "max_lateral", "tension_range", "max_moment"):
+            assert float(cells[key]).hex() == float(alone[key]).hex() or (cells[key] == "NaN" and alone[key] != alone[key]), (key, cells[key], alone[key])
+        assert float(cells["max_tension"]) > 0 and float(cells["rms_lateral_x1"]) > 0

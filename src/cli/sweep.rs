@@ -5,8 +5,9 @@
 //! `controller.taut.tension` or `tether.links`.
 
 use crate::io::AtomicFile;
+use crate::physics::run::lane_groups;
 use crate::physics::scenario::Scenario;
-use crate::sweep::{Summary, grid_len, header, point, row, run_point};
+use crate::sweep::{Summary, grid_len, header, point, row, run_points};
 use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::Path;
@@ -34,19 +35,25 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2);
+    // Open-loop points of one n go four at a time in SIMD lanes.
+    let scenarios: Vec<&Scenario> = jobs.iter().map(|j| &j.scenario).collect();
+    let groups = lane_groups(&scenarios, threads);
     std::thread::scope(|s| {
-        for _ in 0..threads.min(jobs.len()) {
+        for _ in 0..threads.min(groups.len()) {
             s.spawn(|| {
                 loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    if k >= jobs.len() {
+                    let g = next.fetch_add(1, Ordering::SeqCst);
+                    if g >= groups.len() {
                         break;
                     }
-                    let r = run_point(&jobs[k].scenario);
+                    let group: Vec<&Scenario> = groups[g].iter().map(|&k| scenarios[k]).collect();
+                    let rs = run_points(&group);
                     if let Ok(mut v) = results.lock() {
-                        v[k] = Some(r);
+                        for (&k, r) in groups[g].iter().zip(rs) {
+                            v[k] = Some(r);
+                        }
                     }
-                    bar.inc(1);
+                    bar.inc(groups[g].len() as u64);
                 }
             });
         }

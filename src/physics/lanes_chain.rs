@@ -221,12 +221,13 @@ impl LaneChain {
     pub(crate) fn new(models: &[&Model]) -> Self {
         let n = models[0].n();
         let lane = |k: usize| models[k.min(models.len() - 1)];
-        let per_link =
-            |f: &dyn Fn(&Model, usize) -> f64, i| F4::from_fn(|k| f(lane(k), i));
+        let per_link = |f: &dyn Fn(&Model, usize) -> f64, i| F4::from_fn(|k| f(lane(k), i));
         Self {
             nh: vec![[X3::default(); 3]; n],
             sigma: vec![X3::default(); n],
-            mass: (0..n).map(|i| per_link(&|m, i| m.link_mass[i], i)).collect(),
+            mass: (0..n)
+                .map(|i| per_link(&|m, i| m.link_mass[i], i))
+                .collect(),
             len: (0..n).map(|i| per_link(&|m, i| m.link_len[i], i)).collect(),
             m: F4::from_fn(|k| lane(k).m),
             g: F4::from_fn(|k| lane(k).g),
@@ -371,9 +372,13 @@ mod tests {
                     let len = (0..n)
                         .map(|_| 5.0 / n as f64 * (1.0 + 0.3 * rng(&mut seed).abs()))
                         .collect();
-                    let mut m =
-                        Model::new(0.755 * (1.0 + 0.1 * k as f64), [0.0043, 0.0043, 0.0103], mass, len)
-                            .unwrap();
+                    let mut m = Model::new(
+                        0.755 * (1.0 + 0.1 * k as f64),
+                        [0.0043, 0.0043, 0.0103],
+                        mass,
+                        len,
+                    )
+                    .unwrap();
                     m.g = 9.81 + 0.5 * k as f64;
                     m
                 })

@@ -4,10 +4,10 @@
 
 use super::controller::{Controller, ControllerError, Mode, flexible};
 use super::elastic::Cable;
+use super::lanes_chain::WIDTH;
 use super::linearization::{stabilizer_cached, stabilizer_gain_with_progress};
 use super::lqr::Progress;
 use super::scenario::Scenario;
-use super::lanes_chain::WIDTH;
 use super::sim::{Lanes, Sample, SimError, Simulation};
 
 impl Simulation {
@@ -141,6 +141,23 @@ pub fn lane_groups(scenarios: &[&Scenario], threads: usize) -> Vec<Vec<usize>> {
     groups
 }
 
+/// The runs of `group` and their [`Lanes`], with their number of steps,
+/// when they can go in lanes: two or more, one n, one number of steps,
+/// every run built and [`Simulation::lane_ready`].
+pub fn in_lanes(group: &[&Scenario]) -> Option<(Vec<Simulation>, Lanes, u64)> {
+    let steps = group.first()?.steps();
+    if group.len() < 2 || group.iter().any(|s| s.steps() != steps) {
+        return None;
+    }
+    let sims = group
+        .iter()
+        .map(|s| Simulation::from_scenario(s))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()?;
+    let lanes = Lanes::new(&sims).ok()?;
+    Some((sims, lanes, steps))
+}
+
 /// [`run`] for each of `group`, with `record(k, sample)` for the k-th:
 /// in lanes ([`Lanes`]) when they all fit and have one n and one number of
 /// steps, else one after the other. The results are [`run`]'s, lane by
@@ -158,21 +175,10 @@ pub fn run_group<E: From<ControllerError>>(
             .map(|(k, s)| run(s, record_every, |smp| record(k, smp)))
             .collect()
     };
-    let steps = group.first().map(|s| s.steps());
-    if group.len() < 2 || group.iter().any(|s| Some(s.steps()) != steps) {
-        return one_by_one(&mut record);
-    }
-    let Ok(mut sims) = group
-        .iter()
-        .map(|s| Simulation::from_scenario(s))
-        .collect::<Result<Vec<_>, _>>()
-    else {
+    let Some((mut sims, mut lanes, steps)) = in_lanes(group) else {
         return one_by_one(&mut record);
     };
-    let Ok(mut lanes) = Lanes::new(&sims) else {
-        return one_by_one(&mut record);
-    };
-    let (steps, every) = (steps.unwrap_or(0), record_every.max(1));
+    let every = record_every.max(1);
     let mut out: Vec<Option<Result<Option<SimError>, E>>> = group.iter().map(|_| None).collect();
     let mut samples: Vec<Sample> = sims.iter_mut().map(|s| s.sample()).collect();
     for (k, smp) in samples.iter().enumerate() {
@@ -181,27 +187,54 @@ pub fn run_group<E: From<ControllerError>>(
             lanes.stop(k);
         }
     }
+    let ends = drive_lanes(&mut sims, &mut lanes, steps, every, |k, sim, _| {
+        sim.sample_into(&mut samples[k]);
+        match record(k, &samples[k]) {
+            Ok(()) => true,
+            Err(e) => {
+                out[k] = Some(Err(e));
+                false
+            }
+        }
+    });
+    for (k, e) in ends.into_iter().enumerate() {
+        if let Some(e) = e {
+            out[k] = Some(Ok(Some(e)));
+        }
+    }
+    out.into_iter().map(|o| o.unwrap_or(Ok(None))).collect()
+}
+
+/// Steps the runs `sims` in `lanes` to step `steps`, calling `at(k, sim,
+/// step)` for each live lane after every `every`-th step and after the
+/// last, its state written back (`false` from it stops that lane). Returns
+/// each lane's divergence (its simulation holds the diverged state).
+pub fn drive_lanes(
+    sims: &mut [Simulation],
+    lanes: &mut Lanes,
+    steps: u64,
+    every: u64,
+    mut at: impl FnMut(usize, &mut Simulation, u64) -> bool,
+) -> Vec<Option<SimError>> {
+    let mut out: Vec<Option<SimError>> = sims.iter().map(|_| None).collect();
+    let every = every.max(1);
     for step in 1..=steps {
-        if (0..group.len()).all(|k| !lanes.alive(k)) {
+        if (0..sims.len()).all(|k| !lanes.alive(k)) {
             break;
         }
-        for (k, e) in lanes.step(&mut sims).into_iter().enumerate() {
-            if let Some(e) = e {
-                out[k] = Some(Ok(Some(e)));
+        for (k, e) in lanes.step(sims).into_iter().enumerate() {
+            if e.is_some() {
+                out[k] = e;
             }
         }
         if step % every == 0 || step == steps {
-            lanes.sync(&mut sims);
-            for (k, (sim, smp)) in sims.iter_mut().zip(&mut samples).enumerate() {
-                if lanes.alive(k) {
-                    sim.sample_into(smp);
-                    if let Err(e) = record(k, smp) {
-                        out[k] = Some(Err(e));
-                        lanes.stop(k);
-                    }
+            lanes.sync(sims);
+            for (k, sim) in sims.iter_mut().enumerate() {
+                if lanes.alive(k) && !at(k, sim, step) {
+                    lanes.stop(k);
                 }
             }
         }
     }
-    out.into_iter().map(|o| o.unwrap_or(Ok(None))).collect()
+    out
 }

@@ -150,7 +150,11 @@ impl Lanes {
     /// bit for bit. A lane whose state diverges gets its error, with its
     /// state written back, and stops; the others go on.
     pub fn step(&mut self, sims: &mut [Simulation]) -> [Option<SimError>; WIDTH] {
-        assert_eq!(sims.len(), self.lanes, "Lanes::step: the simulations it was made for");
+        assert_eq!(
+            sims.len(),
+            self.lanes,
+            "Lanes::step: the simulations it was made for"
+        );
         let h = F4::from_fn(|k| sims[k.min(self.lanes - 1)].dt);
         let half = F4::from_fn(|k| h.0[k] / 2.0);
         self.eval(sims, 0, false);
