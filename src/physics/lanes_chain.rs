@@ -235,12 +235,6 @@ impl LaneChain {
         }
     }
 
-    /// Each link's length, per lane (for the tests).
-    #[cfg(test)]
-    pub(crate) fn len(&self) -> &[F4] {
-        &self.len
-    }
-
     /// `ω̇_i` of (eqn widot) for every lane: the single sweep's
     /// `Dynamics::omega_dot` with `top = u + m g e3` (the thrust and the
     /// vehicle's weight, as that sweep forms it), operation for operation.
