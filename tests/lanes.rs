@@ -312,3 +312,61 @@ fn a_sweep_s_summaries_in_lanes_are_those_of_single_runs() {
         );
     }
 }
+
+/// What lets the lanes (and a single open-loop step) skip `evaluate`: its
+/// output is `open_loop_output`'s, bit for bit, for both modes, both
+/// models, any attitude, with and without limits that clip.
+#[test]
+fn an_open_loop_s_output_is_evaluate_s_bit_for_bit() {
+    use tetherquad::physics::controller::{
+        Controller, ControllerConfig, Limits, Mode, ModelKind, OpenLoop,
+    };
+    use tetherquad::physics::model::Model;
+    use tetherquad::physics::so3::{V3, exp_so3};
+    use tetherquad::physics::state::State;
+    let model = Model::uniform(0.755, [0.0043, 0.0043, 0.0103], 3, 0.3, 5.0).unwrap();
+    let open = OpenLoop {
+        thrust: V3::new(0.4, -0.2, -12.0),
+        f: 12.5,
+        moment: V3::new(0.02, -0.01, 0.005),
+    };
+    let limits = [
+        Limits::default(),
+        Limits {
+            min_thrust: 1.0,
+            max_thrust: Some(11.0),
+            max_moment: Some(0.01),
+        },
+        Limits {
+            min_thrust: -5.0,
+            max_thrust: Some(20.0),
+            max_moment: None,
+        },
+    ];
+    let mut checked = 0;
+    for mode in [Mode::None, Mode::OpenLoop(open)] {
+        for kind in [ModelKind::Full, ModelKind::Simplified] {
+            for lim in limits {
+                let mut cfg = ControllerConfig::new(mode, kind);
+                cfg.limits = lim;
+                let mut state = State::upright(3);
+                let mut c = Controller::new(cfg, &model, &state).unwrap();
+                assert!(c.is_open_loop());
+                for k in 0..10 {
+                    let w = V3::new(0.3 * k as f64, -0.7 + 0.2 * k as f64, 0.1 * (k % 3) as f64);
+                    state.r = exp_so3(&w);
+                    let t = 0.01 * k as f64;
+                    c.begin_step(t);
+                    let a = c.evaluate(&model, t, &state);
+                    let b = c.open_loop_output(&state.r);
+                    assert_eq!(a, b);
+                    assert_eq!(a.u.map(f64::to_bits), b.u.map(f64::to_bits));
+                    assert_eq!(a.moment.map(f64::to_bits), b.moment.map(f64::to_bits));
+                    assert_eq!(a.f.to_bits(), b.f.to_bits());
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 120);
+}

@@ -158,14 +158,13 @@ impl X3 {
     }
 
     /// Column k of the identity times `s`, as the single sweep computes
-    /// `e_k · s` (`1 · s` is `s`; `0 · s` is computed).
+    /// `e_k · s` (`1 · s` is `s`; `0 · s` is computed, once).
     #[inline(always)]
-    fn e(k: usize, s: F4) -> X3 {
-        let zero = F4::splat(0.0) * s;
+    fn e(k: usize, s: &Scaled) -> X3 {
         X3 {
-            x: if k == 0 { s } else { zero },
-            y: if k == 1 { s } else { zero },
-            z: if k == 2 { s } else { zero },
+            x: if k == 0 { s.s } else { s.zero },
+            y: if k == 1 { s.s } else { s.zero },
+            z: if k == 2 { s.s } else { s.zero },
         }
     }
 }
@@ -201,6 +200,36 @@ fn hnh(h: &[X3; 3], nth_k: &X3, j: usize) -> F4 {
     h[0].c(j) * nth_k.x + h[1].c(j) * nth_k.y + h[2].c(j) * nth_k.z
 }
 
+/// A number and `0 ·` it, as `e_k · s` needs them ([`X3::e`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct Scaled {
+    s: F4,
+    zero: F4,
+}
+
+impl Scaled {
+    fn new(s: F4) -> Self {
+        Self {
+            s,
+            zero: F4::splat(0.0) * s,
+        }
+    }
+}
+
+/// What the sweep computes of a link's constants, computed once, by the
+/// same operations: `α = m l/3` (a division), `l²`, `m/2`, `(m/2) g`,
+/// `m g`.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    len: F4,
+    alpha: F4,
+    len2: F4,
+    mass: Scaled,
+    half: Scaled,
+    half_g: Scaled,
+    mass_g: Scaled,
+}
+
 /// The sweep of [`super::dynamics::ChainSolver`] for up to [`WIDTH`]
 /// chains with the same number of links: each lane its own masses,
 /// lengths and gravity. Scratch allocated once.
@@ -208,10 +237,8 @@ fn hnh(h: &[X3; 3], nth_k: &X3, j: usize) -> F4 {
 pub(crate) struct LaneChain {
     nh: Vec<[X3; 3]>,
     sigma: Vec<X3>,
-    mass: Vec<F4>,
-    len: Vec<F4>,
-    m: F4,
-    g: F4,
+    links: Vec<Link>,
+    m: Scaled,
     stretch: F4,
 }
 
@@ -221,16 +248,28 @@ impl LaneChain {
     pub(crate) fn new(models: &[&Model]) -> Self {
         let n = models[0].n();
         let lane = |k: usize| models[k.min(models.len() - 1)];
-        let per_link = |f: &dyn Fn(&Model, usize) -> f64, i| F4::from_fn(|k| f(lane(k), i));
+        let g = F4::from_fn(|k| lane(k).g);
+        let links = (0..n)
+            .map(|i| {
+                let mi = F4::from_fn(|k| lane(k).link_mass[i]);
+                let li = F4::from_fn(|k| lane(k).link_len[i]);
+                let half = F4::splat(0.5) * mi;
+                Link {
+                    len: li,
+                    alpha: mi * li / 3.0,
+                    len2: li * li,
+                    mass: Scaled::new(mi),
+                    half: Scaled::new(half),
+                    half_g: Scaled::new(half * g),
+                    mass_g: Scaled::new(mi * g),
+                }
+            })
+            .collect();
         Self {
             nh: vec![[X3::default(); 3]; n],
             sigma: vec![X3::default(); n],
-            mass: (0..n)
-                .map(|i| per_link(&|m, i| m.link_mass[i], i))
-                .collect(),
-            len: (0..n).map(|i| per_link(&|m, i| m.link_len[i], i)).collect(),
-            m: F4::from_fn(|k| lane(k).m),
-            g: F4::from_fn(|k| lane(k).g),
+            links,
+            m: Scaled::new(F4::from_fn(|k| lane(k).m)),
             stretch: F4::from_fn(|k| lane(k).stretch_accel),
         }
     }
@@ -241,12 +280,12 @@ impl LaneChain {
     pub(crate) fn omega_dot(&mut self, q: &[X3], omega: &[X3], top: &X3, omega_dot: &mut [X3]) {
         let n = q.len();
         debug_assert_eq!(n, self.nh.len());
-        let m = self.m;
+        let m = &self.m;
         let mut a = [X3::e(0, m), X3::e(1, m), X3::e(2, m)];
         let mut c = *top;
-        let g = self.g;
         for i in (0..n).rev() {
-            let (mi, li) = (self.mass[i], self.len[i]);
+            let link = &self.links[i];
+            let li = link.len;
             let qv = q[i];
             // ‖ω‖² − l̈/l (0 + the dot product: nalgebra's norm_squared).
             let w2 = omega[i].dot(&omega[i]) - self.stretch;
@@ -262,16 +301,16 @@ impl LaneChain {
             let sigma2 = F4::splat(0.5) * (tr * tr - (sq.x + sq.y + sq.z));
             let det_a = sigma2 - s * tr + v.dot(&v);
             let tau = tr - s;
-            let alpha = mi * li / 3.0;
+            let alpha = link.alpha;
             let beta = alpha + li * tau;
-            let inv = F4::splat(1.0) / (alpha * beta + li * li * det_a);
+            let inv = F4::splat(1.0) / (alpha * beta + link.len2 * det_a);
             // Ñ = β P − l Â_⊥, column k: (e_k − q q_k) β − (a_k − q u_k − v q_k) l.
             let nt = [
                 nt_col(0, &qv, &u, &v, &a[0], beta, li),
                 nt_col(1, &qv, &u, &v, &a[1], beta, li),
                 nt_col(2, &qv, &u, &v, &a[2], beta, li),
             ];
-            let half = F4::splat(0.5) * mi;
+            let half = &link.half;
             let h = [
                 a[0].add(&X3::e(0, half)),
                 a[1].add(&X3::e(1, half)),
@@ -308,24 +347,24 @@ impl LaneChain {
                     z: h22,
                 },
             ];
-            let rhs = c.add(&v.scale(li * w2)).add(&X3::e(2, half * g));
+            let rhs = c.add(&v.scale(li * w2)).add(&X3::e(2, &link.half_g));
             let sigma = mat_vec(&nt, &rhs).scale(inv).sub(&qv.scale(w2));
             let nh = [nth[0].scale(inv), nth[1].scale(inv), nth[2].scale(inv)];
             let li_inv = li * inv;
             a = [
-                a[0].add(&X3::e(0, mi)).sub(&hm[0].scale(li_inv)),
-                a[1].add(&X3::e(1, mi)).sub(&hm[1].scale(li_inv)),
-                a[2].add(&X3::e(2, mi)).sub(&hm[2].scale(li_inv)),
+                a[0].add(&X3::e(0, &link.mass)).sub(&hm[0].scale(li_inv)),
+                a[1].add(&X3::e(1, &link.mass)).sub(&hm[1].scale(li_inv)),
+                a[2].add(&X3::e(2, &link.mass)).sub(&hm[2].scale(li_inv)),
             ];
             c = c.sub(&mat_vec(&h, &sigma).scale(li));
-            c = c.add(&X3::e(2, mi * g));
+            c = c.add(&X3::e(2, &link.mass_g));
             self.nh[i] = nh;
             self.sigma[i] = sigma;
         }
         let mut acc = X3::default();
         for i in 0..n {
             let qdd = self.sigma[i].sub(&mat_vec(&self.nh[i], &acc));
-            acc = acc.add(&qdd.scale(self.len[i]));
+            acc = acc.add(&qdd.scale(self.links[i].len));
             omega_dot[i] = q[i].cross(&qdd);
         }
     }

@@ -212,6 +212,14 @@ impl Simulation {
     /// the actual `−R e3`). Rotors not applied yet.
     fn control(&mut self, t: f64, from_stage: bool, hook: &mut impl InputHook) -> ControlOutput {
         let s = if from_stage { &self.stage } else { &self.state };
+        if self.sensors.is_none() && self.controller.is_open_loop() {
+            // `evaluate`'s output, bit for bit, without its memo's
+            // bookkeeping (an open loop keeps no state): 12 % of a free
+            // chain's step at n = 5.
+            let mut c = self.controller.open_loop_output(&s.r);
+            hook(t, &self.model, s, &mut c);
+            return c;
+        }
         super::sensors::control(
             self.sensors.as_deref_mut(),
             &mut self.controller,
