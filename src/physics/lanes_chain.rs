@@ -20,6 +20,7 @@
 //! elsewhere the same code runs on SSE2 pairs or scalars, same results.
 
 use super::model::Model;
+use super::so3::{M3, V3};
 use std::ops::{Add, Div, Mul, Sub};
 
 /// Scenarios per lane group.
@@ -166,6 +167,165 @@ impl X3 {
             y: if k == 1 { s.s } else { s.zero },
             z: if k == 2 { s.s } else { s.zero },
         }
+    }
+}
+
+impl X3 {
+    /// The lanes of `f(k)`, lane k.
+    #[inline(always)]
+    pub(crate) fn gather(f: impl Fn(usize) -> V3) -> X3 {
+        let v: [V3; WIDTH] = std::array::from_fn(f);
+        X3 {
+            x: F4::from_fn(|k| v[k].x),
+            y: F4::from_fn(|k| v[k].y),
+            z: F4::from_fn(|k| v[k].z),
+        }
+    }
+
+    /// Lane k.
+    #[inline(always)]
+    pub(crate) fn lane(&self, k: usize) -> V3 {
+        V3::new(self.x.0[k], self.y.0[k], self.z.0[k])
+    }
+
+    /// `−v`, each component's sign flipped (nalgebra's `Neg`).
+    #[inline(always)]
+    pub(crate) fn neg(&self) -> X3 {
+        self.map(|a| F4(a.0.map(|x| -x)))
+    }
+}
+
+/// A 3 × 3 matrix per lane, as nalgebra stores one: by columns. Its
+/// products do nalgebra's operations in nalgebra's order (entry
+/// `(i, j)` of `A B` is `(a_i0 b_0j + a_i1 b_1j) + a_i2 b_2j`), which the
+/// tests hold bit for bit against nalgebra.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct M3L {
+    pub(crate) c: [X3; 3],
+}
+
+impl M3L {
+    /// The lanes of `f(k)`, lane k.
+    pub(crate) fn gather(f: impl Fn(usize) -> M3) -> M3L {
+        let m: [M3; WIDTH] = std::array::from_fn(f);
+        M3L {
+            c: std::array::from_fn(|j| X3::gather(|k| m[k].column(j).into_owned())),
+        }
+    }
+
+    /// Lane k.
+    pub(crate) fn lane(&self, k: usize) -> M3 {
+        M3::from_columns(&[self.c[0].lane(k), self.c[1].lane(k), self.c[2].lane(k)])
+    }
+
+    #[inline(always)]
+    fn zip(&self, o: &M3L, f: impl Fn(&X3, &X3) -> X3) -> M3L {
+        M3L {
+            c: [
+                f(&self.c[0], &o.c[0]),
+                f(&self.c[1], &o.c[1]),
+                f(&self.c[2], &o.c[2]),
+            ],
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn add(&self, o: &M3L) -> M3L {
+        self.zip(o, X3::add)
+    }
+
+    #[inline(always)]
+    pub(crate) fn sub(&self, o: &M3L) -> M3L {
+        self.zip(o, X3::sub)
+    }
+
+    #[inline(always)]
+    pub(crate) fn scale(&self, s: F4) -> M3L {
+        M3L {
+            c: [self.c[0].scale(s), self.c[1].scale(s), self.c[2].scale(s)],
+        }
+    }
+
+    /// `M v`.
+    #[inline(always)]
+    pub(crate) fn mul_vec(&self, v: &X3) -> X3 {
+        mat_vec(&self.c, v)
+    }
+
+    /// `A B`, column by column.
+    #[inline(always)]
+    pub(crate) fn mul(&self, b: &M3L) -> M3L {
+        M3L {
+            c: [
+                self.mul_vec(&b.c[0]),
+                self.mul_vec(&b.c[1]),
+                self.mul_vec(&b.c[2]),
+            ],
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn transpose(&self) -> M3L {
+        let c = &self.c;
+        M3L {
+            c: [
+                X3 {
+                    x: c[0].x,
+                    y: c[1].x,
+                    z: c[2].x,
+                },
+                X3 {
+                    x: c[0].y,
+                    y: c[1].y,
+                    z: c[2].y,
+                },
+                X3 {
+                    x: c[0].z,
+                    y: c[1].z,
+                    z: c[2].z,
+                },
+            ],
+        }
+    }
+
+    /// [`crate::physics::so3::hat`]: columns `(0, z, −y)`, `(−z, 0, x)`,
+    /// `(y, −x, 0)`.
+    #[inline(always)]
+    pub(crate) fn hat(w: &X3) -> M3L {
+        let zero = F4::splat(0.0);
+        let neg = |a: F4| F4(a.0.map(|x| -x));
+        M3L {
+            c: [
+                X3 {
+                    x: zero,
+                    y: w.z,
+                    z: neg(w.y),
+                },
+                X3 {
+                    x: neg(w.z),
+                    y: zero,
+                    z: w.x,
+                },
+                X3 {
+                    x: w.y,
+                    y: neg(w.x),
+                    z: zero,
+                },
+            ],
+        }
+    }
+
+    /// [`crate::physics::so3::reorthonormalize`]: two Newton–Schulz steps
+    /// `R ← R (3I − RᵀR) / 2`.
+    #[inline(always)]
+    pub(crate) fn reorthonormalize(&self) -> M3L {
+        let three = M3L::gather(|_| M3::identity() * 3.0);
+        let mut r = *self;
+        for _ in 0..2 {
+            let rtr = r.transpose().mul(&r);
+            r = r.mul(&three.sub(&rtr)).scale(F4::splat(0.5));
+        }
+        r
     }
 }
 
@@ -389,6 +549,66 @@ mod tests {
             x: F4::from_fn(|k| v[k].x),
             y: F4::from_fn(|k| v[k].y),
             z: F4::from_fn(|k| v[k].z),
+        }
+    }
+
+    fn bits3(m: &M3) -> Vec<u64> {
+        m.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_attitude_s_lanes_are_nalgebra_s_products_bit_for_bit() {
+        use crate::physics::dynamics::body_rate_dot;
+        use crate::physics::so3::{hat, reorthonormalize};
+        let mut seed = 11u64;
+        let model = Model::new(0.755, [0.0043, 0.0047, 0.0103], vec![0.1], vec![1.0]).unwrap();
+        for _ in 0..200 {
+            let a: [M3; WIDTH] = std::array::from_fn(|_| M3::from_fn(|_, _| rng(&mut seed) * 3.0));
+            let b: [M3; WIDTH] = std::array::from_fn(|_| M3::from_fn(|_, _| rng(&mut seed) * 3.0));
+            let v: [V3; WIDTH] = std::array::from_fn(|_| {
+                V3::new(rng(&mut seed), rng(&mut seed), rng(&mut seed)) * 5.0
+            });
+            // Near a rotation, as the integrator leaves R.
+            let r: [M3; WIDTH] =
+                std::array::from_fn(|k| crate::physics::so3::exp_so3(&v[k]) + a[k] * 1e-6);
+            let (al, bl, vl, rl) = (
+                M3L::gather(|k| a[k]),
+                M3L::gather(|k| b[k]),
+                X3::gather(|k| v[k]),
+                M3L::gather(|k| r[k]),
+            );
+            let (ab, av, h, ro) = (
+                al.mul(&bl),
+                al.mul_vec(&vl),
+                M3L::hat(&vl),
+                rl.reorthonormalize(),
+            );
+            let jl = M3L::gather(|_| model.j);
+            let jinv = M3L::gather(|_| model.j_inv);
+            let rate = jinv.mul_vec(&vl.sub(&vl.cross(&jl.mul_vec(&vl))));
+            for k in 0..WIDTH {
+                assert_eq!(bits3(&ab.lane(k)), bits3(&(a[k] * b[k])), "A B");
+                assert_eq!(
+                    av.lane(k).map(f64::to_bits),
+                    (a[k] * v[k]).map(f64::to_bits),
+                    "A v"
+                );
+                assert_eq!(bits3(&h.lane(k)), bits3(&hat(&v[k])), "hat");
+                assert_eq!(
+                    bits3(&ro.lane(k)),
+                    bits3(&reorthonormalize(&r[k])),
+                    "reorthonormalize"
+                );
+                assert_eq!(
+                    rate.lane(k).map(f64::to_bits),
+                    body_rate_dot(&model, &v[k], &v[k]).map(f64::to_bits),
+                    "body_rate_dot"
+                );
+                assert_eq!(
+                    vl.neg().lane(k).map(f64::to_bits),
+                    (-v[k]).map(f64::to_bits)
+                );
+            }
         }
     }
 

@@ -14,9 +14,9 @@
 //! wind, drag, ground, winch, elastic cable, sensors, rotors, pull or
 //! impulse. Anything else runs alone, as before.
 
-use super::super::lanes_chain::{F4, LaneChain, WIDTH, X3};
-use super::{MAX_RATE, ModelKind, SimError, Simulation, body_rate_dot, hat};
-use crate::physics::so3::{E3, M3, V3};
+use super::super::lanes_chain::{F4, LaneChain, M3L, WIDTH, X3};
+use super::{ControlOutput, MAX_RATE, ModelKind, SimError, Simulation};
+use crate::physics::so3::{M3, V3};
 
 impl Simulation {
     /// Whether [`Lanes`] can step this run: see the module's doc.
@@ -37,25 +37,37 @@ impl Simulation {
     }
 }
 
-/// The lanes' own state: the links' `q_i, ω_i` of every lane (the
-/// simulations' `state.q`, `state.omega` are written back by
-/// [`Lanes::sync`]), the RK4 stages' derivatives and the stage state.
+/// The lanes' own state: every lane's `q_i, ω_i, R, Ω` (the simulations'
+/// `state` is written back by [`Lanes::sync`]), the RK4 stages'
+/// derivatives and the stage state, and each lane's constants.
 pub struct Lanes {
     chain: LaneChain,
     lanes: usize,
     alive: [bool; WIDTH],
     q: Vec<X3>,
     omega: Vec<X3>,
+    r: M3L,
+    big_omega: X3,
     stage_q: Vec<X3>,
     stage_omega: Vec<X3>,
+    stage_r: M3L,
+    stage_big_omega: X3,
     kq: [Vec<X3>; 4],
     komega: [Vec<X3>; 4],
-    /// Per lane: the stage's attitude and its derivatives.
-    stage_r: [M3; WIDTH],
-    stage_big_omega: [V3; WIDTH],
-    kr: [[M3; WIDTH]; 4],
-    kbig: [[V3; WIDTH]; 4],
-    top: X3,
+    kr: [M3L; 4],
+    kbig: [X3; 4],
+    /// Per lane: the full model (else the simplified one, whose `R` and
+    /// `Ω` stand still), `J`, `J⁻¹`, `m g`, and the open loop's output:
+    /// `f` and `M` (full) or `u` (simplified) after the limits, which do
+    /// not depend on the state
+    /// ([`crate::physics::controller::Controller::open_loop_output`]).
+    full: [bool; WIDTH],
+    j: M3L,
+    j_inv: M3L,
+    mg: F4,
+    f: F4,
+    moment: X3,
+    u_fixed: X3,
 }
 
 /// Why a set of simulations cannot share lanes.
@@ -69,17 +81,10 @@ pub enum LaneError {
     NotReady(usize),
 }
 
-fn gather(f: impl Fn(usize) -> V3) -> X3 {
-    let v: [V3; WIDTH] = std::array::from_fn(f);
-    X3 {
-        x: F4::from_fn(|k| v[k].x),
-        y: F4::from_fn(|k| v[k].y),
-        z: F4::from_fn(|k| v[k].z),
-    }
-}
-
-fn lane(x: &X3, k: usize) -> V3 {
-    V3::new(x.x.0[k], x.y.0[k], x.z.0[k])
+/// Lane by lane, `a` where `full`, else `b`.
+#[inline(always)]
+fn select(full: &[bool; WIDTH], a: F4, b: F4) -> F4 {
+    F4::from_fn(|k| if full[k] { a.0[k] } else { b.0[k] })
 }
 
 impl Lanes {
@@ -99,23 +104,37 @@ impl Lanes {
             }
         }
         let models: Vec<_> = sims.iter().map(|s| &s.model).collect();
-        let at = |k: usize| &sims[k.min(sims.len() - 1)].state;
+        // Lanes past the last simulation repeat it (never read back).
+        let sim = |k: usize| &sims[k.min(sims.len() - 1)];
+        let out: Vec<ControlOutput> = (0..WIDTH)
+            .map(|k| sim(k).controller.open_loop_output(&M3::identity()))
+            .collect();
         let zero = vec![X3::default(); n];
         Ok(Self {
             chain: LaneChain::new(&models),
             lanes: sims.len(),
             alive: std::array::from_fn(|k| k < sims.len()),
-            q: (0..n).map(|i| gather(|k| at(k).q[i])).collect(),
-            omega: (0..n).map(|i| gather(|k| at(k).omega[i])).collect(),
+            q: (0..n).map(|i| X3::gather(|k| sim(k).state.q[i])).collect(),
+            omega: (0..n)
+                .map(|i| X3::gather(|k| sim(k).state.omega[i]))
+                .collect(),
+            r: M3L::gather(|k| sim(k).state.r),
+            big_omega: X3::gather(|k| sim(k).state.big_omega),
             stage_q: zero.clone(),
             stage_omega: zero.clone(),
+            stage_r: M3L::default(),
+            stage_big_omega: X3::default(),
             kq: std::array::from_fn(|_| zero.clone()),
             komega: std::array::from_fn(|_| zero.clone()),
-            stage_r: [M3::zeros(); WIDTH],
-            stage_big_omega: [V3::zeros(); WIDTH],
-            kr: [[M3::zeros(); WIDTH]; 4],
-            kbig: [[V3::zeros(); WIDTH]; 4],
-            top: X3::default(),
+            kr: [M3L::default(); 4],
+            kbig: [X3::default(); 4],
+            full: std::array::from_fn(|k| sim(k).controller.config().model == ModelKind::Full),
+            j: M3L::gather(|k| sim(k).model.j),
+            j_inv: M3L::gather(|k| sim(k).model.j_inv),
+            mg: F4::from_fn(|k| sim(k).model.m * sim(k).model.g),
+            f: F4::from_fn(|k| out[k].f),
+            moment: X3::gather(|k| out[k].moment),
+            u_fixed: X3::gather(|k| out[k].u),
         })
     }
 
@@ -129,7 +148,7 @@ impl Lanes {
         self.alive[k] = false;
     }
 
-    /// Writes every live lane's links into its simulation's state, for
+    /// Writes every live lane's state into its simulation, for
     /// [`Simulation::sample`] and whatever else reads it.
     pub fn sync(&self, sims: &mut [Simulation]) {
         for (k, sim) in sims.iter_mut().enumerate().take(self.lanes) {
@@ -141,9 +160,11 @@ impl Lanes {
 
     fn sync_lane(&self, k: usize, sim: &mut Simulation) {
         for (i, (q, w)) in self.q.iter().zip(&self.omega).enumerate() {
-            sim.state.q[i] = lane(q, k);
-            sim.state.omega[i] = lane(w, k);
+            sim.state.q[i] = q.lane(k);
+            sim.state.omega[i] = w.lane(k);
         }
+        sim.state.r = self.r.lane(k);
+        sim.state.big_omega = self.big_omega.lane(k);
     }
 
     /// One RK4 step of every live lane: [`Simulation::step`] for each,
@@ -157,28 +178,41 @@ impl Lanes {
         );
         let h = F4::from_fn(|k| sims[k.min(self.lanes - 1)].dt);
         let half = F4::from_fn(|k| h.0[k] / 2.0);
-        self.eval(sims, 0, false);
-        self.set_stage(sims, 0, half);
-        self.eval(sims, 1, true);
-        self.set_stage(sims, 1, half);
-        self.eval(sims, 2, true);
-        self.set_stage(sims, 2, h);
-        self.eval(sims, 3, true);
+        self.eval(0, false);
+        self.set_stage(0, half);
+        self.eval(1, true);
+        self.set_stage(1, half);
+        self.eval(2, true);
+        self.set_stage(2, h);
+        self.eval(3, true);
         let w = F4::from_fn(|k| h.0[k] / 6.0);
         let two = F4::splat(2.0);
-        let (kq, kw) = (&self.kq, &self.komega);
+        let sum = |k: &[X3; 4]| {
+            k[0].add(&k[1].scale(two))
+                .add(&k[2].scale(two))
+                .add(&k[3])
+                .scale(w)
+        };
         for i in 0..self.q.len() {
-            let sum = |k: &[Vec<X3>; 4]| {
-                k[0][i]
-                    .add(&k[1][i].scale(two))
-                    .add(&k[2][i].scale(two))
-                    .add(&k[3][i])
-                    .scale(w)
-            };
-            self.q[i] = self.q[i].add(&sum(kq));
-            self.omega[i] = self.omega[i].add(&sum(kw));
+            let kq = [self.kq[0][i], self.kq[1][i], self.kq[2][i], self.kq[3][i]];
+            let kw = [
+                self.komega[0][i],
+                self.komega[1][i],
+                self.komega[2][i],
+                self.komega[3][i],
+            ];
+            self.q[i] = self.q[i].add(&sum(&kq));
+            self.omega[i] = self.omega[i].add(&sum(&kw));
         }
-        // State::project on the links: q ← q/‖q‖, ω ← ω − q (ω·q).
+        let kr = &self.kr;
+        let dr = kr[0]
+            .add(&kr[1].scale(two))
+            .add(&kr[2].scale(two))
+            .add(&kr[3])
+            .scale(w);
+        self.r = self.r.add(&dr);
+        self.big_omega = self.big_omega.add(&sum(&self.kbig));
+        // State::project: q ← q/‖q‖, ω ← ω − q (ω·q), R polar-projected.
         let mut bad = F4::splat(0.0);
         let mut spin = F4::splat(0.0);
         for (q, w) in self.q.iter_mut().zip(self.omega.iter_mut()) {
@@ -190,25 +224,23 @@ impl Lanes {
             let w2 = w.dot(w);
             spin = F4::from_fn(|k| spin.0[k].max(w2.0[k]));
         }
+        self.r = self.r.reorthonormalize();
+        for c in &self.r.c {
+            bad = bad + (c.x + c.y + c.z) * 0.0;
+        }
+        let b = &self.big_omega;
+        bad = bad + (b.x + b.y + b.z) * 0.0;
+        let body = b.dot(b);
         let mut out: [Option<SimError>; WIDTH] = Default::default();
+        // A lane near a bound is checked by `Simulation::check` itself (the
+        // test here only has to be at least as quick to suspect).
+        let near = 0.99 * MAX_RATE * MAX_RATE;
         for (k, sim) in sims.iter_mut().enumerate() {
             if !self.alive[k] {
                 continue;
             }
-            let kr = &self.kr;
-            let kb = &self.kbig;
-            let w = w.0[k];
-            let s = &mut sim.state;
-            s.r += (kr[0][k] + kr[1][k] * 2.0 + kr[2][k] * 2.0 + kr[3][k]) * w;
-            s.big_omega += (kb[0][k] + kb[1][k] * 2.0 + kb[2][k] * 2.0 + kb[3][k]) * w;
-            s.r = crate::physics::so3::reorthonormalize(&s.r);
             sim.tick();
-            let suspect = bad.0[k].is_nan()
-                || spin.0[k] > MAX_RATE * MAX_RATE
-                || !sim.state.r.iter().all(|x| x.is_finite())
-                || !sim.state.big_omega.iter().all(|x| x.is_finite())
-                || sim.state.big_omega.norm() > MAX_RATE;
-            if suspect {
+            if bad.0[k].is_nan() || spin.0[k] > near || body.0[k] > near {
                 self.sync_lane(k, sim);
                 if let Err(e) = sim.check() {
                     out[k] = Some(e);
@@ -219,62 +251,66 @@ impl Lanes {
         out
     }
 
-    /// [`Simulation::eval`] of stage `which` for every live lane.
-    fn eval(&mut self, sims: &mut [Simulation], which: usize, from_stage: bool) {
-        for (k, sim) in sims.iter_mut().enumerate() {
-            if !self.alive[k] {
-                continue;
-            }
-            let (r, big_omega) = if from_stage {
-                (self.stage_r[k], self.stage_big_omega[k])
-            } else {
-                (sim.state.r, sim.state.big_omega)
-            };
-            let c = sim.controller.open_loop_output(&r);
-            let force = c.u + V3::zeros();
-            let top = force + E3 * (sim.model.m * sim.model.g);
-            for (f, v) in [
-                (&mut self.top.x, top.x),
-                (&mut self.top.y, top.y),
-                (&mut self.top.z, top.z),
-            ] {
-                f.0[k] = v;
-            }
-            match sim.controller.config().model {
-                ModelKind::Full => {
-                    self.kr[which][k] = r * hat(&big_omega);
-                    self.kbig[which][k] = body_rate_dot(&sim.model, &big_omega, &c.moment);
-                }
-                ModelKind::Simplified => {
-                    self.kr[which][k] = M3::zeros();
-                    self.kbig[which][k] = V3::zeros();
-                }
-            }
-        }
-        let (q, w) = if from_stage {
-            (&self.stage_q, &self.stage_omega)
+    /// [`Simulation::eval`] of stage `which` for every lane.
+    fn eval(&mut self, which: usize, from_stage: bool) {
+        let (q, w, r, big) = if from_stage {
+            (
+                &self.stage_q,
+                &self.stage_omega,
+                &self.stage_r,
+                &self.stage_big_omega,
+            )
         } else {
-            (&self.q, &self.omega)
+            (&self.q, &self.omega, &self.r, &self.big_omega)
         };
-        self.chain
-            .omega_dot(q, w, &self.top, &mut self.komega[which]);
+        // The open loop's thrust: full, `−(R e3) f`; simplified, fixed.
+        let e3 = X3 {
+            x: F4::splat(0.0),
+            y: F4::splat(0.0),
+            z: F4::splat(1.0),
+        };
+        let u_full = r.mul_vec(&e3).neg().scale(self.f);
+        let full = &self.full;
+        let u = X3 {
+            x: select(full, u_full.x, self.u_fixed.x),
+            y: select(full, u_full.y, self.u_fixed.y),
+            z: select(full, u_full.z, self.u_fixed.z),
+        };
+        // force = u + 0 (no impulse); top = force + m g e3.
+        let zero = X3::default();
+        let weight = X3 {
+            x: F4::splat(0.0) * self.mg,
+            y: F4::splat(0.0) * self.mg,
+            z: self.mg,
+        };
+        let top = u.add(&zero).add(&weight);
+        // Full: Ṙ = R Ω̂, Ω̇ of (eqn Wdot); simplified: both zero.
+        let kr = r.mul(&M3L::hat(big));
+        let kb = self
+            .j_inv
+            .mul_vec(&self.moment.sub(&big.cross(&self.j.mul_vec(big))));
+        let pick = |a: &X3| X3 {
+            x: select(full, a.x, F4::splat(0.0)),
+            y: select(full, a.y, F4::splat(0.0)),
+            z: select(full, a.z, F4::splat(0.0)),
+        };
+        self.kr[which] = M3L {
+            c: [pick(&kr.c[0]), pick(&kr.c[1]), pick(&kr.c[2])],
+        };
+        self.kbig[which] = pick(&kb);
+        self.chain.omega_dot(q, w, &top, &mut self.komega[which]);
         for (kq, (q, w)) in self.kq[which].iter_mut().zip(q.iter().zip(w)) {
             *kq = w.cross(q);
         }
     }
 
     /// [`Simulation::set_stage`]: the stage state `s + k_from h`.
-    fn set_stage(&mut self, sims: &[Simulation], from: usize, h: F4) {
+    fn set_stage(&mut self, from: usize, h: F4) {
         for i in 0..self.q.len() {
             self.stage_q[i] = self.q[i].add(&self.kq[from][i].scale(h));
             self.stage_omega[i] = self.omega[i].add(&self.komega[from][i].scale(h));
         }
-        for (k, sim) in sims.iter().enumerate() {
-            if self.alive[k] {
-                let s = &sim.state;
-                self.stage_r[k] = s.r + self.kr[from][k] * h.0[k];
-                self.stage_big_omega[k] = s.big_omega + self.kbig[from][k] * h.0[k];
-            }
-        }
+        self.stage_r = self.r.add(&self.kr[from].scale(h));
+        self.stage_big_omega = self.big_omega.add(&self.kbig[from].scale(h));
     }
 }
