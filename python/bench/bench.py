@@ -66,14 +66,20 @@ def best(f, tries):
     return out
 
 
+# A package from before issue 23's lanes has no `lanes` keyword (and runs
+# one run at a time): `python/bench/before-after.sh` times one against this.
+HAS_LANES = "lanes" in (getattr(tq.simulate_many, "__text_signature__", None) or "")
+
+
 def tetherquad_run(n, dt, duration, batch, threads, every, lanes):
     """One timing of `simulate_many` (in lanes or one run at a time)."""
     sc = chain(n, dt, duration)
     scs = [sc] * batch
+    kw = {"lanes": lanes} if HAS_LANES else {}
 
     def run():
         t0 = time.perf_counter()
-        tq.simulate_many(scs, threads=threads, record_every=every, lanes=lanes)
+        tq.simulate_many(scs, threads=threads, record_every=every, **kw)
         return batch * sc.steps / (time.perf_counter() - t0)
 
     return run
@@ -137,6 +143,7 @@ def main():
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--tries", type=int, default=3)
     a = ap.parse_args()
+    print(f"tetherquad from {os.path.dirname(tq.__file__)}")
     print(
         f"mujoco {mujoco.__version__}, {os.cpu_count()} cores (load average {os.getloadavg()[0]:.1f} at start), "
         f"batch of {a.batch} rollouts of {a.duration} s at dt = {a.dt} (RK4), steps/s (best of {a.tries})"
@@ -150,6 +157,17 @@ def main():
     steps = int(round(a.duration / a.dt))
     for n in a.n:
         for th in a.threads:
+            if not HAS_LANES:
+                alone, full, mj = in_turns(
+                    [
+                        tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, False),
+                        tetherquad_run(n, a.dt, a.duration, a.batch, th, 1, False),
+                        mujoco_run(n, a.dt, a.duration, a.batch, th),
+                    ],
+                    a.tries,
+                )
+                print(f"| {n} | {th} | – | {alone:,.0f} | {full:,.0f} (one at a time) | {mj:,.0f} | – | {alone / mj:.2f} | – |")
+                continue
             lanes, alone, full, mj = in_turns(
                 [
                     tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, True),
