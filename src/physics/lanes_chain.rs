@@ -15,6 +15,9 @@
 //! the two equal for random states and models, and whole runs equal their
 //! single runs.
 //!
+//! [`M3L`] does the same for the vehicle's 3 × 3 matrices (nalgebra's
+//! products, in nalgebra's order).
+//!
 //! `[f64; 4]` with element-wise operations, inlined: in a build for AVX2
 //! (`.cargo/config.toml`) LLVM emits one 256-bit instruction per operation;
 //! elsewhere the same code runs on SSE2 pairs or scalars, same results.

@@ -33,7 +33,7 @@ impl Simulation {
 }
 
 /// Whether building this scenario's controller solves a Riccati equation
-/// first (flexible mode, a gain not yet in [`lqr_gain`]'s cache): the one
+/// first (flexible mode, a gain not yet in the LQR cache): the one
 /// step of building a run that can take seconds (O(n³)).
 pub fn needs_lqr(s: &Scenario) -> bool {
     match s.controller.mode {

@@ -756,7 +756,7 @@ pub use sample::Sample;
 
 #[path = "sim_lanes.rs"]
 mod lanes;
-pub use lanes::{LaneError, Lanes};
+pub use lanes::{LaneError, Lanes, WIDTH};
 
 #[cfg(test)]
 #[path = "sim_tests.rs"]

@@ -3,18 +3,21 @@
 //! state after every step bit-identical to what [`Simulation::step`] gives
 //! that run alone.
 //!
-//! What goes in lanes: every O(n) part of the step (the sweep, `q̇ = ω × q`,
-//! the RK4 stages and sum, the projection onto S², the divergence check).
-//! The vehicle's attitude (`R`, `Ω`: a fixed 3 × 3 cost a stage) stays in
-//! each lane's own [`Simulation`] and is stepped by the very nalgebra
-//! expressions of [`Simulation::step`]. What can run this way
+//! The whole step goes in lanes: the sweep, `q̇ = ω × q`, the vehicle's
+//! attitude (`R Ω̂`, (eqn Wdot), nalgebra's products in nalgebra's order:
+//! [`M3L`]), the open loop's thrust `−f R e3`, the RK4 stages and sum, the
+//! projection onto (S²)ⁿ × SO(3) and a test for divergence (a lane it
+//! suspects is judged by [`Simulation::check`] itself, so the error is the
+//! single run's). Each lane's [`Simulation`] keeps its time and step count;
+//! its `state` is written back at [`Lanes::sync`]. What can run this way
 //! ([`Simulation::lane_ready`]): the rigid chain on a fixed anchor, with a
 //! controller whose output depends on nothing but `R e3` (modes `none` and
 //! `open-loop`; the search and learning runs of free and driven chains), no
 //! wind, drag, ground, winch, elastic cable, sensors, rotors, pull or
 //! impulse. Anything else runs alone, as before.
 
-use super::super::lanes_chain::{F4, LaneChain, M3L, WIDTH, X3};
+pub use super::super::lanes_chain::WIDTH;
+use super::super::lanes_chain::{F4, LaneChain, M3L, X3};
 use super::{ControlOutput, MAX_RATE, ModelKind, SimError, Simulation};
 use crate::physics::so3::{M3, V3};
 
