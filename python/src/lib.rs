@@ -10,23 +10,23 @@
 
 mod controller;
 mod convert;
+mod runs;
 mod simulation;
 mod state;
+mod sweeps;
 mod vec_env;
 
 use controller::PyController;
+pub(crate) use runs::diverged;
 use simulation::Simulation;
 
 use convert::{from_toml_value, to_toml_value};
-use numpy::PyArray1;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use tetherquad::physics::controller::{ControllerError, ModelKind};
+use tetherquad::physics::controller::ModelKind;
 use tetherquad::physics::scenario::{FromTomlError, LoadError, Scenario as RsScenario};
-use tetherquad::physics::sim::{Sample, SimError};
 use tetherquad::{csv, sweep};
 
 pyo3::create_exception!(
@@ -400,389 +400,12 @@ fn scenario_arg(ob: &Bound<'_, PyAny>) -> PyResult<Scenario> {
 }
 
 /// The CSV columns for n links and the optional ones (`csv::header_with`'s names).
-fn columns(n: usize, optional: csv::Optional) -> Vec<String> {
+pub(crate) fn columns(n: usize, optional: csv::Optional) -> Vec<String> {
     csv::header_with(n, optional)
         .trim_end()
         .split(',')
         .map(str::to_owned)
         .collect()
-}
-
-/// The rows of a run, flat, `columns.len()` values each.
-struct Rows {
-    columns: Vec<String>,
-    values: Vec<f64>,
-}
-
-impl Rows {
-    fn new(s: &RsScenario) -> Self {
-        Self {
-            columns: columns(s.model.n(), csv::Optional::of(s)),
-            values: Vec::new(),
-        }
-    }
-
-    fn push(&mut self, s: &Sample, scratch: &mut Vec<f64>) {
-        csv::values(s, scratch);
-        debug_assert_eq!(scratch.len(), self.columns.len());
-        self.values.extend_from_slice(scratch);
-    }
-
-    /// `{column: array}` in the CSV's order.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        let w = self.columns.len();
-        let rows = self.values.len().checked_div(w).unwrap_or(0);
-        for (c, name) in self.columns.iter().enumerate() {
-            let col: Vec<f64> = (0..rows).map(|r| self.values[r * w + c]).collect();
-            d.set_item(name, PyArray1::from_vec(py, col))?;
-        }
-        Ok(d)
-    }
-}
-
-/// A run's outcome without the GIL: its rows and how it ended.
-enum RunEnd {
-    Done(Rows),
-    Diverged(Rows, SimError),
-    /// No controller could be built (e.g. the LQR of the flexible mode failed).
-    Failed(String),
-    /// A bug: a panic caught before it reached Python.
-    Panicked(String),
-}
-
-/// Runs a scenario to its end as `tetherquad simulate` does
-/// ([`tetherquad::physics::run::run`]), recording the values of the CSV.
-fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut rows = Rows::new(s);
-        let mut scratch = Vec::with_capacity(rows.columns.len());
-        let r = tetherquad::physics::run::run::<ControllerError>(s, record_every, |smp| {
-            rows.push(smp, &mut scratch);
-            Ok(())
-        });
-        match r {
-            Ok(None) => RunEnd::Done(rows),
-            Ok(Some(e)) => RunEnd::Diverged(rows, e),
-            Err(e) => RunEnd::Failed(e.to_string()),
-        }
-    }));
-    caught.unwrap_or_else(|_| RunEnd::Panicked("internal error: the run panicked".into()))
-}
-
-/// [`run_rows`] for each of `group`, stepped together in SIMD lanes where
-/// they can be ([`tetherquad::physics::run::run_group`]): the same rows,
-/// bit for bit.
-fn run_group_rows(group: &[&RsScenario], record_every: u64) -> Vec<RunEnd> {
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut rows: Vec<Rows> = group.iter().map(|s| Rows::new(s)).collect();
-        let mut scratch = Vec::new();
-        let ends = tetherquad::physics::run::run_group::<ControllerError>(
-            group,
-            record_every,
-            |k, smp| {
-                rows[k].push(smp, &mut scratch);
-                Ok(())
-            },
-        );
-        rows.into_iter()
-            .zip(ends)
-            .map(|(rows, end)| match end {
-                Ok(None) => RunEnd::Done(rows),
-                Ok(Some(e)) => RunEnd::Diverged(rows, e),
-                Err(e) => RunEnd::Failed(e.to_string()),
-            })
-            .collect()
-    }));
-    caught.unwrap_or_else(|_| {
-        group
-            .iter()
-            .map(|_| RunEnd::Panicked("internal error: the run panicked".into()))
-            .collect()
-    })
-}
-
-/// The `Diverged` exception for `e`, carrying `columns` (or None).
-fn diverged(
-    py: Python<'_>,
-    shown: &str,
-    e: &SimError,
-    columns: Option<Bound<'_, PyDict>>,
-) -> PyErr {
-    let err = Diverged::new_err(format!("{shown}: {e}"));
-    let SimError::Diverged { t, reason } = e;
-    let v = err.value(py);
-    let _ = v.setattr("t", *t);
-    let _ = v.setattr("reason", reason.as_str());
-    let _ = v.setattr("columns", columns);
-    err
-}
-
-fn end_to_py<'py>(py: Python<'py>, shown: &str, end: RunEnd) -> PyResult<Bound<'py, PyDict>> {
-    match end {
-        RunEnd::Done(rows) => rows.to_dict(py),
-        RunEnd::Diverged(rows, e) => Err(diverged(py, shown, &e, Some(rows.to_dict(py)?))),
-        RunEnd::Failed(m) => Err(value_error(format!("{shown}: {m}"))),
-        RunEnd::Panicked(m) => Err(PyRuntimeError::new_err(format!("{shown}: {m}"))),
-    }
-}
-
-fn check_record_every(record_every: i64) -> PyResult<u64> {
-    if record_every < 1 {
-        return Err(value_error(format!(
-            "record_every must be ≥ 1, got {record_every}"
-        )));
-    }
-    Ok(record_every as u64)
-}
-
-/// Runs a scenario headless to its end: the CSV columns of `tetherquad
-/// simulate` (`t`, `x`, …, `link{i}_x`, …) as numpy arrays, one value per
-/// recorded row (the initial row, every `record_every`-th step, the last),
-/// bit-identical to the CLI's CSV. A diverged run raises `Diverged` with the
-/// rows up to then. The GIL is released while it runs.
-#[pyfunction]
-#[pyo3(signature = (scenario, record_every = 1))]
-fn simulate<'py>(
-    py: Python<'py>,
-    scenario: &Bound<'py, PyAny>,
-    record_every: i64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = scenario_arg(scenario)?;
-    let every = check_record_every(record_every)?;
-    let end = py.detach(|| run_rows(&s.inner, every));
-    end_to_py(py, &s.shown, end)
-}
-
-/// Runs many scenarios in parallel on `threads` threads (default: all
-/// cores) with the GIL released; returns one `simulate` result per
-/// scenario, in input order. If a run diverges, `Diverged` is raised for
-/// the first such scenario (its `index` attribute says which), after all
-/// have run. With `lanes` (the default), runs of the same n that can
-/// ([`tetherquad::physics::run::lanes_fit`]: the rigid chain under `none`
-/// or `open-loop`, no environment) are stepped four at a time in SIMD
-/// lanes, with the same results bit for bit; `lanes=False` runs each
-/// alone (to compare).
-#[pyfunction]
-#[pyo3(signature = (scenarios, threads = None, record_every = 1, lanes = true))]
-fn simulate_many<'py>(
-    py: Python<'py>,
-    scenarios: &Bound<'py, PyAny>,
-    threads: Option<i64>,
-    record_every: i64,
-    lanes: bool,
-) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let every = check_record_every(record_every)?;
-    let list: Vec<Scenario> = scenarios
-        .try_iter()
-        .map_err(|_| PyTypeError::new_err("scenarios must be an iterable of Scenario"))?
-        .map(|ob| scenario_arg(&ob?))
-        .collect::<PyResult<_>>()?;
-    let threads = match threads {
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-        Some(t) if t >= 1 => t as usize,
-        Some(t) => return Err(value_error(format!("threads must be ≥ 1, got {t}"))),
-    };
-    let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
-    let ends = py.detach(|| {
-        if !lanes {
-            return parallel(&inner, threads, |s| run_rows(s, every));
-        }
-        let groups = tetherquad::physics::run::lane_groups(&inner, threads);
-        let done = parallel(&groups, threads, |g| {
-            let group: Vec<&RsScenario> = g.iter().map(|&k| inner[k]).collect();
-            run_group_rows(&group, every)
-        });
-        let mut ends: Vec<Option<RunEnd>> = inner.iter().map(|_| None).collect();
-        for (g, d) in groups.iter().zip(done) {
-            for (&k, end) in g.iter().zip(d.into_iter().flatten()) {
-                ends[k] = Some(end);
-            }
-        }
-        ends
-    });
-    let ends = ends.into_iter().map(|e| {
-        e.unwrap_or_else(|| RunEnd::Panicked("internal error: a worker thread died".into()))
-    });
-    let mut out = Vec::with_capacity(ends.len());
-    let mut first_err: Option<PyErr> = None;
-    for (k, (end, s)) in ends.into_iter().zip(&list).enumerate() {
-        match end_to_py(py, &s.shown, end) {
-            Ok(d) => out.push(d),
-            Err(e) => {
-                if first_err.is_none() {
-                    let _ = e.value(py).setattr("index", k);
-                    first_err = Some(e);
-                }
-                out.push(PyDict::new(py));
-            }
-        }
-    }
-    match first_err {
-        Some(e) => Err(e),
-        None => Ok(out),
-    }
-}
-
-/// `f` of every item on `threads` scoped threads (work stealing by an
-/// atomic counter); results in input order, `None` where a worker died
-/// (the callers' `f` catch their own panics, so only a bug gives one).
-fn parallel<T: Sync, R: Send>(
-    items: &[T],
-    threads: usize,
-    f: impl Fn(&T) -> R + Sync,
-) -> Vec<Option<R>> {
-    let next = AtomicUsize::new(0);
-    let threads = threads.clamp(1, items.len().max(1));
-    let parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, Ordering::Relaxed);
-                        if k >= items.len() {
-                            break;
-                        }
-                        mine.push((k, f(&items[k])));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        handles.into_iter().filter_map(|h| h.join().ok()).collect()
-    });
-    let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
-    for (k, r) in parts.into_iter().flatten() {
-        out[k] = Some(r);
-    }
-    out
-}
-
-/// Validates a sweep as `tetherquad sweep SCENARIO --set …` does (every
-/// grid point, before anything runs): returns the scenario file's text,
-/// the CSV header and the number of grid points. `ValueError` carries the
-/// CLI's message.
-#[pyfunction]
-fn _sweep_plan(path: PathBuf, axes: Vec<String>) -> PyResult<(String, String, usize)> {
-    let axes = parse_axes(&axes)?;
-    let shown = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            PyFileNotFoundError::new_err(format!("{shown}: cannot read: {e}"))
-        } else {
-            PyOSError::new_err(format!("{shown}: cannot read: {e}"))
-        }
-    })?;
-    let base = RsScenario::load(&path).map_err(value_error)?;
-    for k in 0..sweep::grid_len(&axes) {
-        sweep::point(&base.file, &shown, &axes, k).map_err(value_error)?;
-    }
-    Ok((text, sweep::header(&axes), sweep::grid_len(&axes)))
-}
-
-fn parse_axes(axes: &[String]) -> PyResult<Vec<sweep::Axis>> {
-    if axes.is_empty() {
-        return Err(value_error("a sweep needs at least one --set KEY=V1,V2,…"));
-    }
-    axes.iter()
-        .map(|a| sweep::parse_axis(a).map_err(value_error))
-        .collect()
-}
-
-/// The sweep rows (CSV lines without the newline) of the grid points
-/// `indices` of the scenario `text` (what `_sweep_plan` returned), as
-/// `tetherquad sweep` writes them, run on `threads` threads with the GIL
-/// released. One call is one Ray task's batch.
-#[pyfunction]
-#[pyo3(signature = (text, shown, axes, indices, threads = 1))]
-fn _sweep_rows(
-    py: Python<'_>,
-    text: &str,
-    shown: &str,
-    axes: Vec<String>,
-    indices: Vec<usize>,
-    threads: usize,
-) -> PyResult<Vec<String>> {
-    let axes = parse_axes(&axes)?;
-    let base = RsScenario::from_toml(text).map_err(value_error)?;
-    let n = sweep::grid_len(&axes);
-    if let Some(k) = indices.iter().find(|&&k| k >= n) {
-        return Err(value_error(format!("grid point {k} out of range (0..{n})")));
-    }
-    let points = indices
-        .iter()
-        .map(|&k| sweep::point(&base.file, shown, &axes, k))
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(value_error)?;
-    let rows = py.detach(|| {
-        // Open-loop points of one n go four at a time in SIMD lanes.
-        let scenarios: Vec<&RsScenario> = points.iter().map(|p| &p.scenario).collect();
-        let groups = tetherquad::physics::run::lane_groups(&scenarios, threads);
-        let done = parallel(&groups, threads, |g| {
-            let group: Vec<&RsScenario> = g.iter().map(|&k| scenarios[k]).collect();
-            let rs = std::panic::catch_unwind(|| sweep::run_points(&group)).unwrap_or_else(|_| {
-                g.iter()
-                    .map(|_| Err("internal error: the run panicked".into()))
-                    .collect()
-            });
-            g.iter()
-                .zip(rs)
-                .map(|(&k, r)| sweep::row(&points[k].labels, &r))
-                .collect::<Vec<_>>()
-        });
-        let mut rows: Vec<Option<String>> = points.iter().map(|_| None).collect();
-        for (g, d) in groups.iter().zip(done) {
-            for (&k, row) in g.iter().zip(d.into_iter().flatten()) {
-                rows[k] = Some(row);
-            }
-        }
-        rows
-    });
-    rows.into_iter()
-        .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("internal error: a worker thread died")))
-        .collect()
-}
-
-/// The metrics of one run as a sweep row has them (`final_eq`,
-/// `final_eR`, `final_tension_error`, `max_tension`, `rms_lateral_x1`,
-/// `rms_lateral_x3`, `max_lateral`, `final_position_error`,
-/// `tension_range`, `max_moment`: floats, NaN where they do not apply; `status`: `"ok"`
-/// or why the run stopped), from
-/// the same code as `tetherquad sweep`. The GIL is released while it runs.
-#[pyfunction]
-fn summarize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-    let s = scenario_arg(scenario)?;
-    let r = py.detach(|| {
-        std::panic::catch_unwind(|| sweep::run_point(&s.inner))
-            .unwrap_or_else(|_| Err("internal error: the run panicked".into()))
-    });
-    let d = PyDict::new(py);
-    let vals = match &r {
-        Ok(m) => [
-            m.e_q,
-            m.e_r,
-            m.tension_error,
-            m.max_tension,
-            m.lateral_rms.0,
-            m.lateral_rms.1,
-            m.max_lateral,
-            m.position_error,
-        ],
-        Err(_) => [f64::NAN; 8],
-    };
-    for (name, v) in sweep::METRICS.iter().zip(vals) {
-        d.set_item(*name, v)?;
-    }
-    d.set_item("status", r.as_ref().err().map_or("ok", String::as_str))?;
-    d.set_item(
-        "tension_range",
-        r.as_ref().map_or(f64::NAN, |m| m.tension_range),
-    )?;
-    d.set_item("max_moment", r.as_ref().map_or(f64::NAN, |m| m.max_moment))?;
-    Ok(d)
 }
 
 #[pymodule]
@@ -791,11 +414,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add_class::<PyController>()?;
     m.add_class::<vec_env::VecSimulation>()?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_many, m)?)?;
-    m.add_function(wrap_pyfunction!(summarize, m)?)?;
-    m.add_function(wrap_pyfunction!(_sweep_plan, m)?)?;
-    m.add_function(wrap_pyfunction!(_sweep_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::simulate_many, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::summarize, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::_sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweeps::_sweep_rows, m)?)?;
     m.add("Diverged", m.py().get_type::<Diverged>())?;
     Ok(())
 }
