@@ -259,12 +259,12 @@ fn groups_take_same_n_runs_that_fit_four_at_a_time() {
     // 0,1,3,5,6,7 are the n = 3 chains; 2 the n = 5 one; 4 the taut run.
     let groups = lane_groups(&refs, 1);
     assert_eq!(groups, vec![vec![0, 1, 3, 5], vec![2], vec![4], vec![6, 7]]);
-    // With more threads than groups of four would feed: smaller groups.
+    // With more threads than groups of four and the taut run would feed:
+    // smaller groups, as many as the threads the taut run leaves (3).
     let groups = lane_groups(&refs, 4);
-    assert_eq!(
-        groups,
-        vec![vec![0, 1], vec![2], vec![3, 5], vec![4], vec![6, 7]]
-    );
+    assert_eq!(groups, vec![vec![0, 1, 3], vec![2], vec![4], vec![5, 6, 7]]);
+    // Eight threads for seven runs that fit: each alone.
+    assert_eq!(lane_groups(&refs, 8).len(), 8);
     // Every index once.
     let mut all: Vec<usize> = lane_groups(&refs, 3).concat();
     all.sort();

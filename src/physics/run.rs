@@ -115,8 +115,8 @@ pub fn lanes_fit(s: &Scenario) -> bool {
 
 /// Splits a batch of scenarios into groups for [`run_group`] on `threads`
 /// threads: runs that fit in lanes ([`lanes_fit`]) with the same n and
-/// number of steps go together, [`WIDTH`] at a time (fewer when there are
-/// too few to keep every thread busy), every other run alone. Indices
+/// number of steps go together, [`WIDTH`] at a time (fewer when full
+/// groups would leave a thread idle), every other run alone. Indices
 /// into `scenarios`, each once, in input order within a group.
 pub fn lane_groups(scenarios: &[&Scenario], threads: usize) -> Vec<Vec<usize>> {
     let mut buckets: Vec<((usize, u64), Vec<usize>)> = Vec::new();
@@ -132,8 +132,18 @@ pub fn lane_groups(scenarios: &[&Scenario], threads: usize) -> Vec<Vec<usize>> {
             None => buckets.push((key, vec![k])),
         }
     }
-    let fitting: usize = buckets.iter().map(|(_, v)| v.len()).sum();
-    let size = fitting.div_ceil(threads.max(1)).clamp(1, WIDTH);
+    // Full groups unless they and the runs alone would leave a thread
+    // idle; then as many groups as the threads the others leave.
+    let (fitting, others) = (
+        buckets.iter().map(|(_, v)| v.len()).sum::<usize>(),
+        groups.len(),
+    );
+    let threads = threads.max(1);
+    let size = if fitting.div_ceil(WIDTH) + others >= threads {
+        WIDTH
+    } else {
+        fitting.div_ceil(threads - others).clamp(1, WIDTH)
+    };
     for (_, v) in buckets {
         groups.extend(v.chunks(size).map(<[usize]>::to_vec));
     }
