@@ -105,9 +105,14 @@ fn every_lane_is_its_single_run_bit_for_bit() {
     for n in [1usize, 3, 8] {
         // Four chains that share only n: masses, lengths, vehicle, shape,
         // rates, controller mode and model, and the time step.
+        // Lane 1's limits clip its thrust and moment.
+        let limited = chain_text(n, 1, OPEN_FULL, 2e-3, 1.0).replace(
+            "[quadrotor]\n",
+            "[quadrotor]\nmax_thrust = 10.5\nmax_moment = 0.0015\n",
+        );
         let scs = [
             chain(n, 0, NONE_FULL, 1e-3, 0.5),
-            chain(n, 1, OPEN_FULL, 2e-3, 1.0),
+            Scenario::from_toml(&limited).unwrap(),
             chain(n, 2, NONE_SIMPLE, 1e-3, 0.5),
             chain(n, 3, OPEN_SIMPLE, 5e-4, 0.25),
         ];
@@ -369,4 +374,40 @@ fn an_open_loop_s_output_is_evaluate_s_bit_for_bit() {
         }
     }
     assert_eq!(checked, 120);
+}
+
+/// A run switched from a closed loop to an open one mid-run steps as a run
+/// that had the open loop from there: the closed loop's last sweep (its
+/// feedforward's, which the integrator reuses) is forgotten, though an
+/// open loop never evaluates again to forget it itself.
+#[test]
+fn a_switch_to_an_open_loop_forgets_the_closed_loop_s_sweep() {
+    use tetherquad::physics::controller::{Controller, ControllerConfig, Mode};
+    let fig3 = shipped("fig3-taut-n5-T10");
+    let mut switched = Simulation::from_scenario(&fig3).unwrap();
+    for _ in 0..100 {
+        switched.step().unwrap();
+    }
+    let cfg = ControllerConfig::new(Mode::None, fig3.controller.model);
+    let (model, state) = (switched.model.clone(), switched.state.clone());
+    switched
+        .controller
+        .set_config(cfg, &model, &state, switched.t)
+        .unwrap();
+    let c = Controller::new(cfg, &model, &state).unwrap();
+    let mut fresh = Simulation::new(model, c, state, switched.dt);
+    for k in 0..50 {
+        switched.step().unwrap();
+        fresh.step().unwrap();
+        let bits = |s: &Simulation| -> Vec<u64> {
+            let st = &s.state;
+            st.q.iter()
+                .chain(&st.omega)
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(&switched), bits(&fresh), "step {k} after the switch");
+    }
+    // And it may go in lanes, with the same steps.
+    assert!(switched.lane_ready());
 }

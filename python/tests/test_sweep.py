@@ -154,11 +154,18 @@ duration = 5.5
     )
     out = tmp_path / "sweep.csv"
     sets = ["tether.mass=0.2,0.3,0.4,0.5", "quadrotor.mass=0.7,0.9"]
+    # On one thread the eight points go in two groups of four lanes
+    # whatever the machine's cores (the CLI's grouping depends on them).
+    from tetherquad import _native
+
+    text, head, n = _native._sweep_plan(str(base), sets)
+    rows = _native._sweep_rows(text, str(base), sets, list(range(n)), 1)
     args = ["sweep", base]
     for s in sets:
         args += ["--set", s]
     cli(*args, "--out", out)
     lines = out.read_text().splitlines()
+    assert lines == [head] + rows, "the CLI's rows, grouped for its cores, are the same"
     header = lines[0].split(",")
     assert len(lines) == 9
     sc = tq.Scenario.load(str(base))

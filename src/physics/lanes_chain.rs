@@ -407,7 +407,7 @@ pub(crate) struct LaneChain {
 
 impl LaneChain {
     /// The chains of `models` (all of one n), lane by lane; lanes past
-    /// `models.len()` repeat the first (their results are not read).
+    /// `models.len()` repeat the last (their results are not read).
     pub(crate) fn new(models: &[&Model]) -> Self {
         let n = models[0].n();
         let lane = |k: usize| models[k.min(models.len() - 1)];
@@ -450,7 +450,8 @@ impl LaneChain {
             let link = &self.links[i];
             let li = link.len;
             let qv = q[i];
-            // ‖ω‖² − l̈/l (0 + the dot product: nalgebra's norm_squared).
+            // ‖ω‖² − l̈/l: nalgebra's norm_squared is `0 + dot`, the dot
+            // product's bits (a sum of squares is ≥ +0).
             let w2 = omega[i].dot(&omega[i]) - self.stretch;
             let v = mat_vec(&a, &qv);
             let s = qv.dot(&v);

@@ -214,8 +214,9 @@ impl Simulation {
         let s = if from_stage { &self.stage } else { &self.state };
         if self.sensors.is_none() && self.controller.is_open_loop() {
             // `evaluate`'s output, bit for bit, without its memo's
-            // bookkeeping (an open loop keeps no state): 12 % of a free
-            // chain's step at n = 5.
+            // bookkeeping (an open loop's output is a function of `R`
+            // alone; `set_config` forgot any earlier law's sweep): 7 % of
+            // a free chain's step at n = 5.
             let mut c = self.controller.open_loop_output(&s.r);
             hook(t, &self.model, s, &mut c);
             return c;

@@ -37,6 +37,9 @@ impl Simulation {
             && self.state.rotors.is_empty()
             && self.controller.is_open_loop()
             && !self.controller.integrates()
+            // A start that is not finite fails its first step's check
+            // alone (the lanes test only what a step changes).
+            && self.state.is_finite()
     }
 }
 
@@ -92,7 +95,10 @@ fn select(full: &[bool; WIDTH], a: F4, b: F4) -> F4 {
 
 impl Lanes {
     /// Lanes for `sims` (1 to [`WIDTH`], all of one n, all
-    /// [`Simulation::lane_ready`]), starting from their states.
+    /// [`Simulation::lane_ready`]), starting from their states. The lanes
+    /// keep each simulation's model and open-loop output as they are now:
+    /// after changing a simulation's model, controller or state, make new
+    /// lanes.
     pub fn new(sims: &[Simulation]) -> Result<Self, LaneError> {
         if sims.is_empty() || sims.len() > WIDTH {
             return Err(LaneError::Count(sims.len()));

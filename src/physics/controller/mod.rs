@@ -360,6 +360,10 @@ impl Controller {
         }
         self.config = config;
         self.memo.valid = false;
+        // The last law's sweep is not this one's to offer the integrator:
+        // an open loop never evaluates again to forget it (its step goes
+        // straight to `open_loop_output`).
+        self.feedforward.invalidate();
         Ok(())
     }
 
@@ -750,8 +754,9 @@ impl Controller {
     /// Whether the output depends on the state only through the attitude's
     /// `R e3` (`None` and `OpenLoop` without a landing): then
     /// [`Controller::open_loop_output`] is [`Controller::evaluate`], bit for
-    /// bit, and the controller keeps no state between calls. What lets a
-    /// run go in lanes ([`crate::physics::sim::Lanes`]).
+    /// bit, and nothing of an evaluation is kept for later (no memo is
+    /// needed; [`Controller::set_config`] forgets a previous law's sweep).
+    /// What lets a run go in lanes ([`crate::physics::sim::Lanes`]).
     pub fn is_open_loop(&self) -> bool {
         matches!(self.config.mode, Mode::None | Mode::OpenLoop(_)) && self.landing.is_none()
     }
