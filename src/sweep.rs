@@ -213,7 +213,12 @@ pub fn header(axes: &[Axis]) -> String {
 /// Runs one grid point: its summary, or why it stopped (diverged, or no
 /// controller could be built) as the row's status says it.
 pub fn run_point(s: &Scenario) -> Result<Summary, String> {
-    match summarize(s) {
+    point_result(summarize(s))
+}
+
+/// A summary as a row has it: a diverged run's reason is its status.
+fn point_result(r: Result<Summary, ControllerError>) -> Result<Summary, String> {
+    match r {
         Ok(s) => match &s.diverged {
             Some(e) => Err(e.to_string()),
             None => Ok(s),
@@ -227,13 +232,7 @@ pub fn run_point(s: &Scenario) -> Result<Summary, String> {
 pub fn run_points(group: &[&Scenario]) -> Vec<Result<Summary, String>> {
     summarize_group(group)
         .into_iter()
-        .map(|r| match r {
-            Ok(s) => match &s.diverged {
-                Some(e) => Err(e.to_string()),
-                None => Ok(s),
-            },
-            Err(e) => Err(e.to_string()),
-        })
+        .map(point_result)
         .collect()
 }
 
