@@ -208,13 +208,13 @@ fn a_diverging_lane_stops_alone_with_its_single_run_s_error() {
 fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
     let taut = shipped("fig3-taut-n5-T10");
     assert!(!lanes_fit(&taut), "a taut controller does not go in lanes");
-    // Drag in wind, a moving anchor: alone.
+    // The ground's contact: alone.
     let text = chain_text(3, 1, NONE_FULL, 1e-3, 0.2);
-    let windy = text.replace("[tether]\n", "[tether]\ndiameter = 0.004\n")
-        + "[environment.wind]\nmean = [4.0, 0.0, 0.0]\n";
-    let windy = Scenario::from_toml(&windy).unwrap();
-    let moving = Scenario::from_toml(&(text + "[anchor]\nvelocity = [0.5, 0.0, 0.0]\n")).unwrap();
-    assert!(!lanes_fit(&windy) && !lanes_fit(&moving));
+    let grounded = Scenario::from_toml(
+        &(text + "[ground]\nheight = 3.0\nstiffness = 2.0e3\ndamping = 20.0\nfriction = 0.5\n"),
+    )
+    .unwrap();
+    assert!(!lanes_fit(&grounded));
     let plain = chain(3, 0, NONE_FULL, 1e-3, 0.2);
     // Different n, different step counts, a closed loop: each alone.
     let other_n = chain(4, 0, NONE_FULL, 1e-3, 0.2);
@@ -223,7 +223,7 @@ fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
         vec![&plain, &other_n],
         vec![&plain, &other_steps],
         vec![&plain, &taut],
-        vec![&plain, &windy, &moving],
+        vec![&plain, &grounded],
     ] {
         assert!(run::in_lanes(&group).is_none());
         let (rows, ends) = grouped(&group, 10);
@@ -410,4 +410,66 @@ fn a_switch_to_an_open_loop_forgets_the_closed_loop_s_sweep() {
     }
     // And it may go in lanes, with the same steps.
     assert!(switched.lane_ready());
+}
+
+/// Wind (steady and Dryden gusts of different seeds), drag on the links and
+/// the vehicle, and moving anchors (a truck, a heaving deck) in one batch:
+/// each lane's loads are its own, computed at its own stage states, and
+/// every row is its single run's, bit for bit.
+#[test]
+fn wind_gusts_and_moving_anchors_in_one_batch_are_each_lane_s_single_run() {
+    let with = |k: usize, controller: &str, tether: &str, quad: &str, extra: &str| {
+        let text = chain_text(4, k, controller, 1e-3, 0.4)
+            .replace("[tether]\n", &format!("[tether]\n{tether}"))
+            .replace("[quadrotor]\n", &format!("[quadrotor]\n{quad}"))
+            + extra;
+        Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+    };
+    let drag = "diameter = 0.004\ndrag_coefficient = 1.2\n";
+    let scs = [
+        with(0, NONE_FULL, "", "", ""),
+        with(
+            1,
+            OPEN_FULL,
+            drag,
+            "drag_area = 0.05\n",
+            "[environment.wind]\nmean = [6.0, 1.0, 0.0]\n",
+        ),
+        with(
+            2,
+            NONE_SIMPLE,
+            drag,
+            "",
+            "[environment.wind]\nmean = [4.0, 0.0, 0.0]\nturbulence = \"dryden\"\nintensity = 1.5\nseed = 3\n",
+        ),
+        with(
+            3,
+            NONE_FULL,
+            drag,
+            "",
+            "[environment.wind]\nmean = [3.0, 0.0, 0.0]\nturbulence = \"dryden\"\nseed = 11\n\
+             [anchor]\nvelocity = [0.8, 0.0, 0.0]\n[[anchor.harmonic]]\namplitude = [0.0, 0.0, 0.5]\nperiod = 2.0\n",
+        ),
+    ];
+    assert!(scs.iter().all(lanes_fit));
+    let refs: Vec<&Scenario> = scs.iter().collect();
+    let (sims, _, _) = run::in_lanes(&refs).expect("they go in lanes");
+    assert_eq!(
+        sims.iter().map(|s| s.lane_ready()).collect::<Vec<_>>(),
+        [true; 4]
+    );
+    let (rows, ends) = grouped(&refs, 5);
+    for (k, s) in scs.iter().enumerate() {
+        let (want, end) = single(s, 5);
+        assert_eq!((end, &ends[k]), (None, &None));
+        assert_eq!(rows[k].len(), want.len());
+        for (r, (a, b)) in rows[k].iter().zip(&want).enumerate() {
+            assert_eq!(a, b, "lane {k}, row {r}");
+        }
+    }
+    // The loads act: lane 1 without its wind ends elsewhere.
+    let still = chain(4, 1, OPEN_FULL, 1e-3, 0.4);
+    let (calm, _) = single(&still, 5);
+    let x = |row: &Vec<u64>| f64::from_bits(row[1]);
+    assert!((x(rows[1].last().unwrap()) - x(calm.last().unwrap())).abs() > 1e-3);
 }

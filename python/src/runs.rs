@@ -165,7 +165,7 @@ pub(crate) fn simulate<'py>(
 /// the first such scenario (its `index` attribute says which), after all
 /// have run. With `lanes` (the default), runs of the same n that can
 /// ([`tetherquad::physics::run::lanes_fit`]: the rigid chain under `none`
-/// or `open-loop`, no drag, ground or moving anchor) are stepped four at a time in SIMD
+/// or `open-loop`, no ground) are stepped four at a time in SIMD
 /// lanes, with the same results bit for bit; `lanes=False` runs each
 /// alone (to compare).
 #[pyfunction]

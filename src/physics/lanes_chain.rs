@@ -191,6 +191,12 @@ impl X3 {
         V3::new(self.x.0[k], self.y.0[k], self.z.0[k])
     }
 
+    /// Sets lane k to `v`.
+    #[inline(always)]
+    pub(crate) fn set_lane(&mut self, k: usize, v: &V3) {
+        (self.x.0[k], self.y.0[k], self.z.0[k]) = (v.x, v.y, v.z);
+    }
+
     /// `−v`, each component's sign flipped (nalgebra's `Neg`).
     #[inline(always)]
     pub(crate) fn neg(&self) -> X3 {
@@ -440,7 +446,20 @@ impl LaneChain {
     /// `ω̇_i` of (eqn widot) for every lane: the single sweep's
     /// `Dynamics::omega_dot` with `top = u + m g e3` (the thrust and the
     /// vehicle's weight, as that sweep forms it), operation for operation.
-    pub(crate) fn omega_dot(&mut self, q: &[X3], omega: &[X3], top: &X3, omega_dot: &mut [X3]) {
+    ///
+    /// `loads`: per link, the vector the single sweep adds to the moment's
+    /// right-hand side and the force it adds to the chain's (with
+    /// `LinkLoads`, its `moment[i]` and `force[i]`; for a lane without
+    /// loads, `e3 (m_i/2) g` and `e3 m_i g`, the very products the plain
+    /// sweep adds), and `top = u + vehicle` then. `None`: every lane plain.
+    pub(crate) fn omega_dot(
+        &mut self,
+        q: &[X3],
+        omega: &[X3],
+        top: &X3,
+        loads: Option<(&[X3], &[X3])>,
+        omega_dot: &mut [X3],
+    ) {
         let n = q.len();
         debug_assert_eq!(n, self.nh.len());
         let m = &self.m;
@@ -511,7 +530,11 @@ impl LaneChain {
                     z: h22,
                 },
             ];
-            let rhs = c.add(&v.scale(li * w2)).add(&X3::e(2, &link.half_g));
+            let extra = match loads {
+                None => X3::e(2, &link.half_g),
+                Some((moment, _)) => moment[i],
+            };
+            let rhs = c.add(&v.scale(li * w2)).add(&extra);
             let sigma = mat_vec(&nt, &rhs).scale(inv).sub(&qv.scale(w2));
             let nh = [nth[0].scale(inv), nth[1].scale(inv), nth[2].scale(inv)];
             let li_inv = li * inv;
@@ -521,7 +544,10 @@ impl LaneChain {
                 a[2].add(&X3::e(2, &link.mass)).sub(&hm[2].scale(li_inv)),
             ];
             c = c.sub(&mat_vec(&h, &sigma).scale(li));
-            c = c.add(&X3::e(2, &link.mass_g));
+            c = c.add(&match loads {
+                None => X3::e(2, &link.mass_g),
+                Some((_, force)) => force[i],
+            });
             self.nh[i] = nh;
             self.sigma[i] = sigma;
         }
@@ -537,7 +563,7 @@ impl LaneChain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::dynamics::Dynamics;
+    use crate::physics::dynamics::{Dynamics, LinkLoads};
     use crate::physics::so3::{E3, V3};
 
     /// A random unit vector and a rate normal to it, from a small LCG.
@@ -660,7 +686,59 @@ mod tests {
                 let qs: Vec<X3> = q.iter().map(gather).collect();
                 let ws: Vec<X3> = w.iter().map(gather).collect();
                 let mut out = vec![X3::default(); n];
-                lanes.omega_dot(&qs, &ws, &gather(&top), &mut out);
+                lanes.omega_dot(&qs, &ws, &gather(&top), None, &mut out);
+                // With loads on lanes 1 and 3 and the plain terms on 0 and 2.
+                let loads: Vec<LinkLoads> = (0..WIDTH)
+                    .map(|k| {
+                        let mut l = LinkLoads::weights(&models[k], &(E3 * models[k].g));
+                        for i in 0..n {
+                            l.add_force(i, &V3::new(rng(&mut seed), rng(&mut seed), 0.3), 0.4);
+                        }
+                        l.vehicle += V3::new(0.2, rng(&mut seed), -0.1);
+                        l
+                    })
+                    .collect();
+                let loaded = |k: usize| k % 2 == 1;
+                let term = |i: usize, k: usize, moment: bool| -> V3 {
+                    let m = &models[k];
+                    match (loaded(k), moment) {
+                        (true, true) => loads[k].moment[i],
+                        (true, false) => loads[k].force[i],
+                        (false, true) => E3 * (0.5 * m.link_mass[i] * m.g),
+                        (false, false) => E3 * (m.link_mass[i] * m.g),
+                    }
+                };
+                let lm: Vec<X3> = (0..n).map(|i| X3::gather(|k| term(i, k, true))).collect();
+                let lf: Vec<X3> = (0..n).map(|i| X3::gather(|k| term(i, k, false))).collect();
+                let top_l = X3::gather(|k| {
+                    if loaded(k) {
+                        u[k] + loads[k].vehicle
+                    } else {
+                        top[k]
+                    }
+                });
+                let mut out_l = vec![X3::default(); n];
+                lanes.omega_dot(&qs, &ws, &top_l, Some((&lm, &lf)), &mut out_l);
+                for k in 0..WIDTH {
+                    let qk: Vec<V3> = q.iter().map(|l| l[k]).collect();
+                    let wk: Vec<V3> = w.iter().map(|l| l[k]).collect();
+                    let mut single = vec![V3::zeros(); n];
+                    Dynamics::new(n).omega_dot_loaded(
+                        &models[k],
+                        &qk,
+                        &wk,
+                        &u[k],
+                        loaded(k).then_some(&loads[k]),
+                        &mut single,
+                    );
+                    for i in 0..n {
+                        assert_eq!(
+                            out_l[i].lane(k).map(f64::to_bits),
+                            single[i].map(f64::to_bits),
+                            "with loads: n = {n}, lane {k}, link {i}"
+                        );
+                    }
+                }
                 for k in 0..WIDTH {
                     let qk: Vec<V3> = q.iter().map(|l| l[k]).collect();
                     let wk: Vec<V3> = w.iter().map(|l| l[k]).collect();

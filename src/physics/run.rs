@@ -108,8 +108,6 @@ pub fn lanes_fit(s: &Scenario) -> bool {
         && s.sensors.is_none()
         && s.landing.is_none()
         && matches!(s.controller.mode, Mode::None | Mode::OpenLoop(_))
-        && !env.drags()
-        && !env.anchor.moves()
         && env.ground.is_none()
 }
 

@@ -9,17 +9,22 @@
 //! projection onto (S²)ⁿ × SO(3) and a test for divergence (a lane it
 //! suspects is judged by [`Simulation::check`] itself, so the error is the
 //! single run's). Each lane's [`Simulation`] keeps its time and step count;
-//! its `state` is written back at [`Lanes::sync`]. What can run this way
-//! ([`Simulation::lane_ready`]): the rigid chain on a fixed anchor, with a
-//! controller whose output depends on nothing but `R e3` (modes `none` and
-//! `open-loop`; the search and learning runs of free and driven chains), no
-//! wind, drag, ground, winch, elastic cable, sensors, rotors, pull or
-//! impulse. Anything else runs alone, as before.
+//! its `state` is written back at [`Lanes::sync`]. Wind's drag and a moving
+//! anchor's apparent gravity are each lane's own loads, computed by its own
+//! `Environment::loads` at its stage state (scalar, O(n)), and swept in
+//! lanes. What can run this way ([`Simulation::lane_ready`]): the rigid
+//! chain, with a controller whose output depends on nothing but `R e3`
+//! (modes `none` and `open-loop`: the search and learning runs of free and
+//! driven chains), wind, drag and a moving anchor allowed, no ground,
+//! winch, elastic cable, sensors, rotors, pull or impulse. Anything else
+//! runs alone, as before.
 
 pub use super::super::lanes_chain::WIDTH;
 use super::super::lanes_chain::{F4, LaneChain, M3L, X3};
-use super::{ControlOutput, MAX_RATE, ModelKind, SimError, Simulation};
-use crate::physics::so3::{M3, V3};
+use super::{ControlOutput, LinkLoads, MAX_RATE, ModelKind, SimError, Simulation};
+use crate::physics::model::Model;
+use crate::physics::so3::{E3, M3, V3};
+use crate::physics::state::State;
 
 impl Simulation {
     /// Whether [`Lanes`] can step this run: see the module's doc.
@@ -30,8 +35,8 @@ impl Simulation {
             && self.sensors.is_none()
             && self.pull.is_none()
             && self.disturbance.is_none()
-            && !self.env_loads()
-            && !self.env.anchor.moves()
+            // Wind's drag and a moving anchor's apparent gravity are loads
+            // the lanes take per lane; the ground's contact is not.
             && self.env.ground.is_none()
             && self.env_now.ground_moment == V3::zeros()
             && self.state.rotors.is_empty()
@@ -74,6 +79,15 @@ pub struct Lanes {
     f: F4,
     moment: X3,
     u_fixed: X3,
+    /// The lanes with loads (drag, a moving anchor's apparent gravity:
+    /// `Simulation::env_loads`), their stage state and loads as the single
+    /// run forms them, and the sweep's per-link terms: those loads, or for
+    /// a lane without, the plain sweep's `e3 (m_i/2) g` and `e3 m_i g`.
+    loaded: [bool; WIDTH],
+    stage_state: Vec<State>,
+    link_loads: Vec<LinkLoads>,
+    load_moment: Vec<X3>,
+    load_force: Vec<X3>,
 }
 
 /// Why a set of simulations cannot share lanes.
@@ -119,6 +133,16 @@ impl Lanes {
             .map(|k| sim(k).controller.open_loop_output(&M3::identity()))
             .collect();
         let zero = vec![X3::default(); n];
+        let loaded: [bool; WIDTH] = std::array::from_fn(|k| k < sims.len() && sim(k).env_loads());
+        // Without loads, the plain sweep's terms, as it computes them.
+        let plain =
+            |i: usize, f: &dyn Fn(&Model, usize) -> f64| X3::gather(|k| E3 * f(&sim(k).model, i));
+        let load_moment = (0..n)
+            .map(|i| plain(i, &|m, i| 0.5 * m.link_mass[i] * m.g))
+            .collect();
+        let load_force = (0..n)
+            .map(|i| plain(i, &|m, i| m.link_mass[i] * m.g))
+            .collect();
         Ok(Self {
             chain: LaneChain::new(&models),
             lanes: sims.len(),
@@ -144,6 +168,11 @@ impl Lanes {
             f: F4::from_fn(|k| out[k].f),
             moment: X3::gather(|k| out[k].moment),
             u_fixed: X3::gather(|k| out[k].u),
+            loaded,
+            stage_state: (0..WIDTH).map(|k| sim(k).state.clone()).collect(),
+            link_loads: vec![LinkLoads::default(); WIDTH],
+            load_moment,
+            load_force,
         })
     }
 
@@ -187,13 +216,16 @@ impl Lanes {
         );
         let h = F4::from_fn(|k| sims[k.min(self.lanes - 1)].dt);
         let half = F4::from_fn(|k| h.0[k] / 2.0);
-        self.eval(0, false);
+        // The stages' times, as `Simulation::step` forms them.
+        let t = F4::from_fn(|k| sims[k.min(self.lanes - 1)].t);
+        let (t_half, t_end) = (t + half, t + h);
+        self.eval(sims, 0, false, t);
         self.set_stage(0, half);
-        self.eval(1, true);
+        self.eval(sims, 1, true, t_half);
         self.set_stage(1, half);
-        self.eval(2, true);
+        self.eval(sims, 2, true, t_half);
         self.set_stage(2, h);
-        self.eval(3, true);
+        self.eval(sims, 3, true, t_end);
         let w = F4::from_fn(|k| h.0[k] / 6.0);
         let two = F4::splat(2.0);
         let sum = |k: &[X3; 4]| {
@@ -261,7 +293,10 @@ impl Lanes {
     }
 
     /// [`Simulation::eval`] of stage `which` for every lane.
-    fn eval(&mut self, which: usize, from_stage: bool) {
+    fn eval(&mut self, sims: &mut [Simulation], which: usize, from_stage: bool, t: F4) {
+        if self.loaded.iter().any(|&l| l) {
+            self.take_loads(sims, from_stage, t);
+        }
         let (q, w, r, big) = if from_stage {
             (
                 &self.stage_q,
@@ -292,7 +327,11 @@ impl Lanes {
             y: F4::splat(0.0) * self.mg,
             z: self.mg,
         };
-        let top = u.add(&zero).add(&weight);
+        let mut top = u.add(&zero).add(&weight);
+        for k in (0..WIDTH).filter(|&k| self.loaded[k]) {
+            // `u + loads.vehicle` for a lane with loads.
+            top.set_lane(k, &(u.add(&zero).lane(k) + self.link_loads[k].vehicle));
+        }
         // Full: Ṙ = R Ω̂, Ω̇ of (eqn Wdot); simplified: both zero.
         let kr = r.mul(&M3L::hat(big));
         let kb = self
@@ -307,9 +346,49 @@ impl Lanes {
             c: [pick(&kr.c[0]), pick(&kr.c[1]), pick(&kr.c[2])],
         };
         self.kbig[which] = pick(&kb);
-        self.chain.omega_dot(q, w, &top, &mut self.komega[which]);
+        let loads = self
+            .loaded
+            .iter()
+            .any(|&l| l)
+            .then_some((&self.load_moment[..], &self.load_force[..]));
+        self.chain
+            .omega_dot(q, w, &top, loads, &mut self.komega[which]);
         for (kq, (q, w)) in self.kq[which].iter_mut().zip(q.iter().zip(w)) {
             *kq = w.cross(q);
+        }
+    }
+
+    /// `Environment::loads` of each lane with loads at its stage state
+    /// and time `t` (what `Simulation::update_loads` computes), into the
+    /// sweep's per-link terms.
+    fn take_loads(&mut self, sims: &mut [Simulation], from_stage: bool, t: F4) {
+        let (q, w, r, big) = if from_stage {
+            (
+                &self.stage_q,
+                &self.stage_omega,
+                &self.stage_r,
+                &self.stage_big_omega,
+            )
+        } else {
+            (&self.q, &self.omega, &self.r, &self.big_omega)
+        };
+        for (k, sim) in sims.iter_mut().enumerate() {
+            if !(self.loaded[k] && self.alive[k]) {
+                continue;
+            }
+            let st = &mut self.stage_state[k];
+            for (i, (qi, wi)) in q.iter().zip(w).enumerate() {
+                st.q[i] = qi.lane(k);
+                st.omega[i] = wi.lane(k);
+            }
+            st.r = r.lane(k);
+            st.big_omega = big.lane(k);
+            let loads = &mut self.link_loads[k];
+            sim.env_now = sim.env.loads(&sim.model, st, t.0[k], loads);
+            for (i, (m, f)) in loads.moment.iter().zip(&loads.force).enumerate() {
+                self.load_moment[i].set_lane(k, m);
+                self.load_force[i].set_lane(k, f);
+            }
         }
     }
 
