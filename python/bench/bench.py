@@ -35,14 +35,16 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "bench"))
 from compare_mujoco import J, M, TETHER_LEN, TETHER_MASS, TILT, mjcf, tilt_quaternion  # noqa: E402
 
 
-def chain(n, dt, duration):
+def chain(n, dt, duration, wind=None):
     d = "[" + ", ".join(f"{v}" for v in TILT) + "]"
+    drag = "" if wind is None else "diameter = 0.004\n"
+    air = "" if wind is None else f"[environment.wind]\nmean = [{wind}, 0.0, 0.0]\n"
     return tq.Scenario.from_toml(
-        f"""[quadrotor]
+        f"""{air}[quadrotor]
 mass = {M}
 inertia = [{J[0]}, {J[1]}, {J[2]}]
 [tether]
-links = {n}
+{drag}links = {n}
 mass = {TETHER_MASS}
 length = {TETHER_LEN}
 [initial]
@@ -71,9 +73,9 @@ def best(f, tries):
 HAS_LANES = "lanes" in (getattr(tq.simulate_many, "__text_signature__", None) or "")
 
 
-def tetherquad_run(n, dt, duration, batch, threads, every, lanes):
+def tetherquad_run(n, dt, duration, batch, threads, every, lanes, wind=None):
     """One timing of `simulate_many` (in lanes or one run at a time)."""
-    sc = chain(n, dt, duration)
+    sc = chain(n, dt, duration, wind)
     scs = [sc] * batch
     kw = {"lanes": lanes} if HAS_LANES else {}
 
@@ -142,6 +144,7 @@ def main():
     ap.add_argument("--dt", type=float, default=1e-4)
     ap.add_argument("--duration", type=float, default=1.0)
     ap.add_argument("--tries", type=int, default=3)
+    ap.add_argument("--wind", type=float, default=None, help="also time the chains with tether drag in this wind (m/s), lanes against one at a time")
     a = ap.parse_args()
     print(f"tetherquad from {os.path.dirname(tq.__file__)}")
     print(
@@ -181,6 +184,22 @@ def main():
                 f"| {n} | {th} | {lanes:,.0f} | {alone:,.0f} | {full:,.0f} | {mj:,.0f} "
                 f"| {lanes / mj:.2f} | {alone / mj:.2f} | {lanes / alone:.2f} |"
             )
+    if a.wind is not None and HAS_LANES:
+        print()
+        print(f"With drag on the links (d = 4 mm) in a {a.wind} m/s wind (no MuJoCo counterpart):")
+        print()
+        print("| n | threads | in lanes | one run at a time | lanes / one at a time |")
+        print("|---|---|---|---|---|")
+        for n in a.n:
+            for th in a.threads:
+                lanes, alone = in_turns(
+                    [
+                        tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, True, a.wind),
+                        tetherquad_run(n, a.dt, a.duration, a.batch, th, steps, False, a.wind),
+                    ],
+                    a.tries,
+                )
+                print(f"| {n} | {th} | {lanes:,.0f} | {alone:,.0f} | {lanes / alone:.2f} |")
     native, const, builtin = bench_callback(2000, a.tries)
     print()
     print(f"(load average {os.getloadavg()[0]:.1f} at the end)")
