@@ -427,7 +427,15 @@ fn wind_gusts_and_moving_anchors_in_one_batch_are_each_lane_s_single_run() {
     };
     let drag = "diameter = 0.004\ndrag_coefficient = 1.2\n";
     let scs = [
-        with(0, NONE_FULL, "", "", ""),
+        // A truck without drag: no loads (its lane takes the plain terms
+        // in the loaded sweep), positions relative to a moving anchor.
+        with(
+            0,
+            NONE_FULL,
+            "",
+            "",
+            "[anchor]\nvelocity = [0.8, 0.0, 0.0]\n",
+        ),
         with(
             1,
             OPEN_FULL,
