@@ -481,3 +481,37 @@ fn wind_gusts_and_moving_anchors_in_one_batch_are_each_lane_s_single_run() {
     let x = |row: &Vec<u64>| f64::from_bits(row[1]);
     assert!((x(rows[1].last().unwrap()) - x(calm.last().unwrap())).abs() > 1e-3);
 }
+
+/// `lanes_fit` (judged from the scenario, to group runs before they are
+/// built) and `Simulation::lane_ready` (judged from the built run) agree
+/// on every shipped scenario under the open loop `none`: a scenario that
+/// fits but whose run is not ready would fall back silently, one that is
+/// ready but does not fit would lose the lanes.
+#[test]
+fn the_scenario_s_and_the_run_s_test_for_lanes_agree() {
+    let (mut fit, mut not) = (0, 0);
+    for entry in std::fs::read_dir("assets/scenarios").unwrap() {
+        let path = entry.unwrap().path();
+        let sc = Scenario::load(&path).unwrap();
+        let none = tetherquad::sweep::with_values(
+            &sc.file,
+            &[("controller.mode", toml::Value::String("none".into()))],
+        );
+        let Ok(none) = none else {
+            continue;
+        };
+        for s in [&sc, &none] {
+            let ready = Simulation::from_scenario(s).unwrap().lane_ready();
+            assert_eq!(lanes_fit(s), ready, "{}", path.display());
+            if ready {
+                fit += 1;
+            } else {
+                not += 1;
+            }
+        }
+    }
+    assert!(
+        fit >= 3 && not >= 3,
+        "both kinds among the shipped: {fit} fit, {not} do not"
+    );
+}

@@ -56,27 +56,8 @@ enum RunEnd {
     Panicked(String),
 }
 
-/// Runs a scenario to its end as `tetherquad simulate` does
-/// ([`tetherquad::physics::run::run`]), recording the values of the CSV.
-fn run_rows(s: &RsScenario, record_every: u64) -> RunEnd {
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut rows = Rows::new(s);
-        let mut scratch = Vec::with_capacity(rows.columns.len());
-        let r = tetherquad::physics::run::run::<ControllerError>(s, record_every, |smp| {
-            rows.push(smp, &mut scratch);
-            Ok(())
-        });
-        match r {
-            Ok(None) => RunEnd::Done(rows),
-            Ok(Some(e)) => RunEnd::Diverged(rows, e),
-            Err(e) => RunEnd::Failed(e.to_string()),
-        }
-    }));
-    caught.unwrap_or_else(|_| RunEnd::Panicked("internal error: the run panicked".into()))
-}
-
-/// [`run_rows`] for each of `group`, stepped together in SIMD lanes where
-/// they can be ([`tetherquad::physics::run::run_group`]): the same rows,
+/// The rows of each of `group` (a diverged run's up to then), stepped
+/// together in SIMD lanes where they can be ([`tetherquad::physics::run::run_group`]): the same rows,
 /// bit for bit.
 fn run_group_rows(group: &[&RsScenario], record_every: u64) -> Vec<RunEnd> {
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -155,7 +136,7 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
     let every = check_record_every(record_every)?;
-    let end = py.detach(|| run_rows(&s.inner, every));
+    let end = py.detach(|| run_group_rows(&[&s.inner], every).remove(0));
     end_to_py(py, &s.shown, end)
 }
 
@@ -191,23 +172,7 @@ pub(crate) fn simulate_many<'py>(
         Some(t) => return Err(value_error(format!("threads must be ≥ 1, got {t}"))),
     };
     let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
-    let ends = py.detach(|| {
-        if !lanes {
-            return parallel(&inner, threads, |s| run_rows(s, every));
-        }
-        let groups = tetherquad::physics::run::lane_groups(&inner, threads);
-        let done = parallel(&groups, threads, |g| {
-            let group: Vec<&RsScenario> = g.iter().map(|&k| inner[k]).collect();
-            run_group_rows(&group, every)
-        });
-        let mut ends: Vec<Option<RunEnd>> = inner.iter().map(|_| None).collect();
-        for (g, d) in groups.iter().zip(done) {
-            for (&k, end) in g.iter().zip(d.into_iter().flatten()) {
-                ends[k] = Some(end);
-            }
-        }
-        ends
-    });
+    let ends = py.detach(|| in_lane_groups(&inner, threads, lanes, |g| run_group_rows(g, every)));
     let ends = ends.into_iter().map(|e| {
         e.unwrap_or_else(|| RunEnd::Panicked("internal error: a worker thread died".into()))
     });
@@ -231,10 +196,38 @@ pub(crate) fn simulate_many<'py>(
     }
 }
 
+/// `f` of each group of `scenarios` on `threads` threads: with `lanes`,
+/// the groups of [`tetherquad::physics::run::lane_groups`] (runs that fit
+/// go four at a time in SIMD lanes), else each alone. One result per
+/// scenario, in input order; `None` where a worker died.
+pub(crate) fn in_lane_groups<R: Send>(
+    scenarios: &[&RsScenario],
+    threads: usize,
+    lanes: bool,
+    f: impl Fn(&[&RsScenario]) -> Vec<R> + Sync,
+) -> Vec<Option<R>> {
+    let groups = if lanes {
+        tetherquad::physics::run::lane_groups(scenarios, threads)
+    } else {
+        (0..scenarios.len()).map(|k| vec![k]).collect()
+    };
+    let done = parallel(&groups, threads, |g| {
+        let group: Vec<&RsScenario> = g.iter().map(|&k| scenarios[k]).collect();
+        f(&group)
+    });
+    let mut out: Vec<Option<R>> = scenarios.iter().map(|_| None).collect();
+    for (g, d) in groups.iter().zip(done) {
+        for (&k, r) in g.iter().zip(d.into_iter().flatten()) {
+            out[k] = Some(r);
+        }
+    }
+    out
+}
+
 /// `f` of every item on `threads` scoped threads (work stealing by an
 /// atomic counter); results in input order, `None` where a worker died
 /// (the callers' `f` catch their own panics, so only a bug gives one).
-pub(crate) fn parallel<T: Sync, R: Send>(
+fn parallel<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
     f: impl Fn(&T) -> R + Sync,

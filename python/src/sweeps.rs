@@ -2,7 +2,7 @@
 //! (locally or as Ray tasks) and `summarize`, from the same code as
 //! `tetherquad sweep`; open-loop points of one n go in SIMD lanes.
 
-use crate::runs::parallel;
+use crate::runs::in_lane_groups;
 use crate::{scenario_arg, value_error};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
@@ -70,26 +70,18 @@ pub(crate) fn _sweep_rows(
     let rows = py.detach(|| {
         // Open-loop points of one n go four at a time in SIMD lanes.
         let scenarios: Vec<&RsScenario> = points.iter().map(|p| &p.scenario).collect();
-        let groups = tetherquad::physics::run::lane_groups(&scenarios, threads);
-        let done = parallel(&groups, threads, |g| {
-            let group: Vec<&RsScenario> = g.iter().map(|&k| scenarios[k]).collect();
-            let rs = std::panic::catch_unwind(|| sweep::run_points(&group)).unwrap_or_else(|_| {
+        let results = in_lane_groups(&scenarios, threads, true, |g| {
+            std::panic::catch_unwind(|| sweep::run_points(g)).unwrap_or_else(|_| {
                 g.iter()
                     .map(|_| Err("internal error: the run panicked".into()))
                     .collect()
-            });
-            g.iter()
-                .zip(rs)
-                .map(|(&k, r)| sweep::row(&points[k].labels, &r))
-                .collect::<Vec<_>>()
+            })
         });
-        let mut rows: Vec<Option<String>> = points.iter().map(|_| None).collect();
-        for (g, d) in groups.iter().zip(done) {
-            for (&k, row) in g.iter().zip(d.into_iter().flatten()) {
-                rows[k] = Some(row);
-            }
-        }
-        rows
+        results
+            .into_iter()
+            .zip(&points)
+            .map(|(r, p)| r.map(|r| sweep::row(&p.labels, &r)))
+            .collect::<Vec<_>>()
     });
     rows.into_iter()
         .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("internal error: a worker thread died")))

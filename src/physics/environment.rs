@@ -488,7 +488,8 @@ impl Environment {
     ) -> EnvironmentSample {
         let anchor = self.anchor.at(t);
         let g = E3 * model.g - anchor.a;
-        *loads = LinkLoads::weights(model, &g);
+        // In place: the sweep's loads are refilled at every RK4 stage.
+        loads.set_weights(model, &g);
         let (cl, cv) = (self.tether_drag(), self.vehicle_drag());
         let mut power = 0.0;
         let (ground, z_ground) = (self.ground, self.ground_z(t).unwrap_or(0.0));

@@ -55,14 +55,8 @@ pub struct Lanes {
     chain: LaneChain,
     lanes: usize,
     alive: [bool; WIDTH],
-    q: Vec<X3>,
-    omega: Vec<X3>,
-    r: M3L,
-    big_omega: X3,
-    stage_q: Vec<X3>,
-    stage_omega: Vec<X3>,
-    stage_r: M3L,
-    stage_big_omega: X3,
+    now: LaneState,
+    stage: LaneState,
     kq: [Vec<X3>; 4],
     komega: [Vec<X3>; 4],
     kr: [M3L; 4],
@@ -84,10 +78,20 @@ pub struct Lanes {
     /// run forms them, and the sweep's per-link terms: those loads, or for
     /// a lane without, the plain sweep's `e3 (m_i/2) g` and `e3 m_i g`.
     loaded: [bool; WIDTH],
+    any_loaded: bool,
     stage_state: Vec<State>,
     link_loads: Vec<LinkLoads>,
     load_moment: Vec<X3>,
     load_force: Vec<X3>,
+}
+
+/// Every lane's `q_i, ω_i, R, Ω`: the state, or an RK4 stage's.
+#[derive(Clone, Debug)]
+struct LaneState {
+    q: Vec<X3>,
+    omega: Vec<X3>,
+    r: M3L,
+    big_omega: X3,
 }
 
 /// Why a set of simulations cannot share lanes.
@@ -147,16 +151,20 @@ impl Lanes {
             chain: LaneChain::new(&models),
             lanes: sims.len(),
             alive: std::array::from_fn(|k| k < sims.len()),
-            q: (0..n).map(|i| X3::gather(|k| sim(k).state.q[i])).collect(),
-            omega: (0..n)
-                .map(|i| X3::gather(|k| sim(k).state.omega[i]))
-                .collect(),
-            r: M3L::gather(|k| sim(k).state.r),
-            big_omega: X3::gather(|k| sim(k).state.big_omega),
-            stage_q: zero.clone(),
-            stage_omega: zero.clone(),
-            stage_r: M3L::default(),
-            stage_big_omega: X3::default(),
+            now: LaneState {
+                q: (0..n).map(|i| X3::gather(|k| sim(k).state.q[i])).collect(),
+                omega: (0..n)
+                    .map(|i| X3::gather(|k| sim(k).state.omega[i]))
+                    .collect(),
+                r: M3L::gather(|k| sim(k).state.r),
+                big_omega: X3::gather(|k| sim(k).state.big_omega),
+            },
+            stage: LaneState {
+                q: zero.clone(),
+                omega: zero.clone(),
+                r: M3L::default(),
+                big_omega: X3::default(),
+            },
             kq: std::array::from_fn(|_| zero.clone()),
             komega: std::array::from_fn(|_| zero.clone()),
             kr: [M3L::default(); 4],
@@ -169,6 +177,7 @@ impl Lanes {
             moment: X3::gather(|k| out[k].moment),
             u_fixed: X3::gather(|k| out[k].u),
             loaded,
+            any_loaded: loaded.iter().any(|&l| l),
             stage_state: (0..WIDTH).map(|k| sim(k).state.clone()).collect(),
             link_loads: vec![LinkLoads::default(); WIDTH],
             load_moment,
@@ -197,12 +206,12 @@ impl Lanes {
     }
 
     fn sync_lane(&self, k: usize, sim: &mut Simulation) {
-        for (i, (q, w)) in self.q.iter().zip(&self.omega).enumerate() {
+        for (i, (q, w)) in self.now.q.iter().zip(&self.now.omega).enumerate() {
             sim.state.q[i] = q.lane(k);
             sim.state.omega[i] = w.lane(k);
         }
-        sim.state.r = self.r.lane(k);
-        sim.state.big_omega = self.big_omega.lane(k);
+        sim.state.r = self.now.r.lane(k);
+        sim.state.big_omega = self.now.big_omega.lane(k);
     }
 
     /// One RK4 step of every live lane: [`Simulation::step`] for each,
@@ -234,7 +243,7 @@ impl Lanes {
                 .add(&k[3])
                 .scale(w)
         };
-        for i in 0..self.q.len() {
+        for i in 0..self.now.q.len() {
             let kq = [self.kq[0][i], self.kq[1][i], self.kq[2][i], self.kq[3][i]];
             let kw = [
                 self.komega[0][i],
@@ -242,8 +251,8 @@ impl Lanes {
                 self.komega[2][i],
                 self.komega[3][i],
             ];
-            self.q[i] = self.q[i].add(&sum(&kq));
-            self.omega[i] = self.omega[i].add(&sum(&kw));
+            self.now.q[i] = self.now.q[i].add(&sum(&kq));
+            self.now.omega[i] = self.now.omega[i].add(&sum(&kw));
         }
         let kr = &self.kr;
         let dr = kr[0]
@@ -251,12 +260,12 @@ impl Lanes {
             .add(&kr[2].scale(two))
             .add(&kr[3])
             .scale(w);
-        self.r = self.r.add(&dr);
-        self.big_omega = self.big_omega.add(&sum(&self.kbig));
+        self.now.r = self.now.r.add(&dr);
+        self.now.big_omega = self.now.big_omega.add(&sum(&self.kbig));
         // State::project: q ← q/‖q‖, ω ← ω − q (ω·q), R polar-projected.
         let mut bad = F4::splat(0.0);
         let mut spin = F4::splat(0.0);
-        for (q, w) in self.q.iter_mut().zip(self.omega.iter_mut()) {
+        for (q, w) in self.now.q.iter_mut().zip(self.now.omega.iter_mut()) {
             let norm = q.dot(q).sqrt();
             *q = q.map_div(norm);
             *w = w.sub(&q.scale(w.dot(q)));
@@ -265,11 +274,11 @@ impl Lanes {
             let w2 = w.dot(w);
             spin = F4::from_fn(|k| spin.0[k].max(w2.0[k]));
         }
-        self.r = self.r.reorthonormalize();
-        for c in &self.r.c {
+        self.now.r = self.now.r.reorthonormalize();
+        for c in &self.now.r.c {
             bad = bad + (c.x + c.y + c.z) * 0.0;
         }
-        let b = &self.big_omega;
+        let b = &self.now.big_omega;
         bad = bad + (b.x + b.y + b.z) * 0.0;
         let body = b.dot(b);
         let mut out: [Option<SimError>; WIDTH] = Default::default();
@@ -294,19 +303,11 @@ impl Lanes {
 
     /// [`Simulation::eval`] of stage `which` for every lane.
     fn eval(&mut self, sims: &mut [Simulation], which: usize, from_stage: bool, t: F4) {
-        if self.loaded.iter().any(|&l| l) {
+        if self.any_loaded {
             self.take_loads(sims, from_stage, t);
         }
-        let (q, w, r, big) = if from_stage {
-            (
-                &self.stage_q,
-                &self.stage_omega,
-                &self.stage_r,
-                &self.stage_big_omega,
-            )
-        } else {
-            (&self.q, &self.omega, &self.r, &self.big_omega)
-        };
+        let s = if from_stage { &self.stage } else { &self.now };
+        let (q, w, r, big) = (&s.q, &s.omega, &s.r, &s.big_omega);
         // The open loop's thrust: full, `−(R e3) f`; simplified, fixed.
         let e3 = X3 {
             x: F4::splat(0.0),
@@ -347,9 +348,7 @@ impl Lanes {
         };
         self.kbig[which] = pick(&kb);
         let loads = self
-            .loaded
-            .iter()
-            .any(|&l| l)
+            .any_loaded
             .then_some((&self.load_moment[..], &self.load_force[..]));
         self.chain
             .omega_dot(q, w, &top, loads, &mut self.komega[which]);
@@ -362,16 +361,8 @@ impl Lanes {
     /// and time `t` (what `Simulation::update_loads` computes), into the
     /// sweep's per-link terms.
     fn take_loads(&mut self, sims: &mut [Simulation], from_stage: bool, t: F4) {
-        let (q, w, r, big) = if from_stage {
-            (
-                &self.stage_q,
-                &self.stage_omega,
-                &self.stage_r,
-                &self.stage_big_omega,
-            )
-        } else {
-            (&self.q, &self.omega, &self.r, &self.big_omega)
-        };
+        let s = if from_stage { &self.stage } else { &self.now };
+        let (q, w, r, big) = (&s.q, &s.omega, &s.r, &s.big_omega);
         for (k, sim) in sims.iter_mut().enumerate() {
             if !(self.loaded[k] && self.alive[k]) {
                 continue;
@@ -394,11 +385,11 @@ impl Lanes {
 
     /// [`Simulation::set_stage`]: the stage state `s + k_from h`.
     fn set_stage(&mut self, from: usize, h: F4) {
-        for i in 0..self.q.len() {
-            self.stage_q[i] = self.q[i].add(&self.kq[from][i].scale(h));
-            self.stage_omega[i] = self.omega[i].add(&self.komega[from][i].scale(h));
+        for i in 0..self.now.q.len() {
+            self.stage.q[i] = self.now.q[i].add(&self.kq[from][i].scale(h));
+            self.stage.omega[i] = self.now.omega[i].add(&self.komega[from][i].scale(h));
         }
-        self.stage_r = self.r.add(&self.kr[from].scale(h));
-        self.stage_big_omega = self.big_omega.add(&self.kbig[from].scale(h));
+        self.stage.r = self.now.r.add(&self.kr[from].scale(h));
+        self.stage.big_omega = self.now.big_omega.add(&self.kbig[from].scale(h));
     }
 }
