@@ -4,6 +4,7 @@
 # in turns, twice each, on the same machine:
 #
 #   bash python/bench/before-after.sh [REV] [bench.py arguments…]
+#   BENCH=vec_env.py bash python/bench/before-after.sh REV [vec_env.py arguments…]
 #
 # REV (default 2e60aa3, the last commit before the lanes) is built once as
 # a wheel from a git worktree under target/before-after/ (sharing the
@@ -15,7 +16,8 @@ set -euo pipefail
 rev=${1:-2e60aa3}
 shift || true
 args=("$@")
-if [ ${#args[@]} -eq 0 ]; then
+bench=${BENCH:-bench.py}
+if [ ${#args[@]} -eq 0 ] && [ "$bench" = bench.py ]; then
     args=(--batch 64 --dt 1e-3 --n 5 20 --threads 2 --tries 5)
 fi
 root=$(git rev-parse --show-toplevel)
@@ -32,9 +34,9 @@ if [ ! -d "$keep/pkg/tetherquad" ]; then
 fi
 for turn in 1 2; do
     echo "## turn $turn: $rev"
-    PYTHONPATH=$keep/pkg "$py" "$root/python/bench/bench.py" "${args[@]}"
+    PYTHONPATH=$keep/pkg "$py" "$root/python/bench/$bench" "${args[@]}"
     echo
     echo "## turn $turn: this checkout (the installed package)"
-    "$py" "$root/python/bench/bench.py" "${args[@]}"
+    "$py" "$root/python/bench/$bench" "${args[@]}"
     echo
 done

@@ -5,7 +5,9 @@ per second of the same batch, the same actions, one run on this machine.
     python3 python/bench/vec_env.py [--envs 64] [--steps 100] [--scenario fig3-taut-n5-T10] [--threads N]
 
 Each env-step is one control step (10 ms: 10 RK4 steps of the scenario's
-1 ms) with a random residual on the scenario's controller.
+1 ms) with a random residual on the scenario's controller. Also prints
+one `TetherEnv` alone (its env-steps/s and µs per env-step), the cost
+`SyncVectorEnv` multiplies by the batch.
 """
 
 import argparse
@@ -44,7 +46,11 @@ def main():
     # The same steps for both: the single env's cost is steady, but a few
     # steps alone are at the mercy of this machine's noise.
     r_sync = rate(sync, a.steps, 0)
+    one = TetherEnv(**kw)
+    one.num_envs = 1
+    r_one = rate(one, a.steps * 10, 0)
     cores = os.cpu_count()
+    print(f"one TetherEnv alone: {r_one:.0f} env-steps/s ({1e6 / r_one:.0f} µs an env-step)")
     print(f"{a.scenario}, {a.envs} envs, {cores} cores: TetherVecEnv {r_native:.0f} env-steps/s, "
           f"SyncVectorEnv of TetherEnv {r_sync:.0f} env-steps/s: {r_native / r_sync:.1f}x")
 

@@ -1,16 +1,19 @@
 //! `tetherquad._native.VecSimulation`: many runs of one scenario stepped
-//! together in native code, for `tetherquad.gym.TetherVecEnv`. Each run is
-//! what `TetherEnv` steps through a Python callback at every RK4 stage —
-//! the scenario's own controller plus a residual held over the control
-//! step, or the raw input — done here without Python: the same
-//! [`apply_input`] on the same numbers, so a run here is the single
-//! environment's bit for bit (`python/tests/test_vec_env.py`). The runs
-//! are split over threads with the GIL released.
+//! together in native code, the engine of `tetherquad.gym.TetherVecEnv`
+//! and (a batch of one) of `TetherEnv`. Each run is the scenario's own
+//! controller plus a residual held over the control step, or the raw
+//! input, applied at every RK4 stage without a Python call: the same
+//! [`apply_input`] on the same numbers as a Python callback adding the
+//! residual to `tetherquad.Controller` would return, bit for bit
+//! (`python/tests/test_gym.py` holds the two equal). The runs are split
+//! over threads with the GIL released.
 
-use crate::state::{Input, Read, apply_input, read_state};
-use crate::{Scenario, value_error};
+use crate::state::{Input, Read, apply_input, read_state, state_dict};
+use crate::{Scenario, columns, value_error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
@@ -89,6 +92,14 @@ impl VecSimulation {
 
     fn obs_len(&self) -> usize {
         18 + 6 * self.scenario.inner.model.n() + 1 + if self.act.reel.is_some() { 2 } else { 0 }
+    }
+
+    fn run(&self, i: usize) -> PyResult<usize> {
+        if i < self.sims.len() {
+            Ok(i)
+        } else {
+            Err(value_error(format!("run {i} of {}", self.sims.len())))
+        }
     }
 
     fn action_len(&self) -> usize {
@@ -237,9 +248,7 @@ impl VecSimulation {
         i: usize,
         state: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if i >= self.sims.len() {
-            return Err(value_error(format!("run {i} of {}", self.sims.len())));
-        }
+        let i = self.run(i)?;
         let mut sim = self.fresh()?;
         if let Some(st) = state {
             let link_len = sim.model.link_len.clone();
@@ -359,6 +368,28 @@ impl VecSimulation {
         let diverged = outs.iter_mut().map(|o| o.diverged.take()).collect();
         self.outs = outs;
         Ok((obs, ex2, et, t, diverged))
+    }
+
+    /// Run `i`'s state now, as `Simulation.state` gives it.
+    fn state<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
+        let sim = &self.sims[self.run(i)?];
+        state_dict(py, &sim.state, &sim.model.link_len)
+    }
+
+    /// Run `i`'s CSV row at its time now, with the input of its last
+    /// action (the row its observation was read from), as
+    /// `Simulation.sample` gives it.
+    fn sample<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
+        let i = self.run(i)?;
+        let (sim, smp) = (&self.sims[i], &self.samples[i]);
+        let mut vals = Vec::new();
+        csv::values(smp, &mut vals);
+        let d = PyDict::new(py);
+        let optional = csv::Optional::of_sim(sim);
+        for (name, v) in columns(sim.model.n(), optional).iter().zip(vals) {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
     }
 
     /// Number of runs.

@@ -1,5 +1,7 @@
-"""`tetherquad.gym.TetherEnv`: Gymnasium's own checker, and seeded
-episodes that repeat exactly."""
+"""`tetherquad.gym.TetherEnv`: Gymnasium's own checker, seeded episodes
+that repeat exactly, and each episode against the same environment
+written independently on the Python controller API (a callback at every
+RK4 stage adding the residual to `tetherquad.Controller`)."""
 
 import numpy as np
 import pytest
@@ -50,6 +52,89 @@ def test_zero_residual_is_the_papers_controller():
     x = np.array([cols["x"][-1], cols["y"][-1], cols["z"][-1]])
     xd = np.array([cols["xd_x"][-1], cols["xd_y"][-1], cols["xd_z"][-1]])
     assert np.array_equal(obs[:3], x - xd)
+
+
+class CallbackEnv:
+    """The environment as its docstring defines it, on the public Python
+    API: `tetherquad.Simulation` driven by a callable that adds the action
+    (scaled) to `tetherquad.Controller`'s output at every RK4 stage, the
+    observation from `state()` and `sample()`, the reward from them. The
+    native env must give its numbers bit for bit."""
+
+    def __init__(self, env):
+        self.env = env
+        sc = env.scenario
+        self.base = tq.Controller(sc) if env.action_mode == "residual" else None
+        self.action = np.zeros(env.action_space.shape)
+        self.sim = None
+
+    def control(self, t, state):
+        e = self.env
+        a = self.action[:-1] if e.reel else self.action
+        if e.full:
+            f, m = a[0] * e.f_scale, a[1:] * e.m_scale
+            if self.base is not None:
+                f0, m0 = self.base(t, state)
+                return (f0 + f, m0 + m)
+            return (e.hover + f, m)
+        u = a * e.f_scale
+        return u if self.base is None else self.base(t, state) + u
+
+    def observe(self):
+        s, row = self.sim.state(), self.sim.sample()
+        e_x = s["x"] - np.array([row["xd_x"], row["xd_y"], row["xd_z"]])
+        e_t = row["tension"] - row["tension_d"] if row["tension_d"] != 0.0 else 0.0
+        parts = [e_x, s["v"], s["R"].ravel(), s["Omega"], s["q"].ravel(), s["omega"].ravel(), [e_t]]
+        if self.env.reel:
+            parts.append([row["length"], row["reel_speed"]])
+        return np.concatenate(parts), float(e_x[0] ** 2 + e_x[1] ** 2 + e_x[2] ** 2), e_t
+
+    def reset(self, seed):
+        e = self.env
+        rng, _ = gym.utils.seeding.np_random(seed)
+        self.action[:] = 0.0
+        self.sim = tq.Simulation(e.scenario, controller=self.control)
+        if e.init_noise > 0.0 and e.scenario.tether_model == "rigid":
+            q = self.sim.state()["q"]
+            self.sim.set_state({"q": q + e.init_noise * rng.standard_normal(q.shape)})
+        return self.observe()[0]
+
+    def step(self, action):
+        e = self.env
+        self.action[:] = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        if e.reel:
+            self.sim.set_reel_speed(float(self.action[-1]) * e.reel)
+        self.sim.step(e.substeps)
+        obs, ex2, et = self.observe()
+        squares = sum(float(x) * float(x) for x in self.action)
+        reward = -(ex2 + e.tension_weight * et * et + e.action_weight * squares)
+        return obs, reward, self.sim.t >= e.episode_seconds - 1e-9
+
+
+@pytest.mark.parametrize(
+    "name, kwargs",
+    [
+        ("fig3-taut-n5-T10", dict()),
+        ("fig5-flexible-n5", dict(tension_weight=0.3)),
+        ("fig2-taut-n1", dict(action="raw", f_scale=2.0)),
+        ("slack-elastic-n20", dict(reel=0.5)),
+    ],
+)
+def test_each_step_is_the_environment_written_on_the_python_controller_api(name, kwargs):
+    env = TetherEnv(tq.Scenario.shipped(name), episode_seconds=0.15, **kwargs)
+    ref = CallbackEnv(env)
+    obs = env.reset(seed=21)[0]
+    assert np.array_equal(obs, ref.reset(21))
+    rng = np.random.default_rng(4)
+    for k in range(15):
+        a = rng.uniform(-1.0, 1.0, size=env.action_space.shape).astype(np.float32)
+        obs, r, term, trunc, info = env.step(a)
+        w_obs, w_r, w_trunc = ref.step(a)
+        assert np.array_equal(obs, w_obs), (name, k, np.max(np.abs(obs - w_obs)))
+        assert r == w_r and (term, trunc) == (False, w_trunc), (name, k, r, w_r)
+        assert info["t"] == ref.sim.t
+        assert env.state()["x"].tolist() == ref.sim.state()["x"].tolist()
+    assert trunc, "the episode ran to its truncation"
 
 
 def test_bad_options_are_refused():
@@ -123,7 +208,7 @@ def test_a_raw_zero_action_is_hover_thrust():
         }
     )
     cols = tq.simulate(open_loop)
-    x = env._sim.state()["x"]
+    x = env.state()["x"]
     # To rounding: the taut feedforward's kept factors answer the raw
     # thrust, where the open-loop run sweeps with it.
     want = np.array([cols["x"][-1], cols["y"][-1], cols["z"][-1]])
@@ -166,7 +251,7 @@ def test_the_reel_action_drives_the_drum(tmp_path, tether):
     out = obs[-2] - l0
     assert 0.4 < out < 0.5, out
     assert abs(obs[-1] - 0.5) < 1e-3, obs[-1]
-    row = env._sim.sample()
+    row = env.sample()
     assert (obs[-2], obs[-1]) == (row["length"], row["reel_speed"])
     push[-1] = -1.0
     for _ in range(100):

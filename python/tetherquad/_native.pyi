@@ -166,6 +166,10 @@ class VecSimulation:
     def step(
         self, actions: np.ndarray, active: Optional[list[bool]] = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[Optional[str]]]: ...
+    def state(self, i: int) -> StateDict:
+        """Run ``i``'s state now, as ``Simulation.state`` gives it."""
+    def sample(self, i: int) -> dict[str, float]:
+        """Run ``i``'s CSV row now, with its last action's input."""
     @property
     def num_envs(self) -> int: ...
 

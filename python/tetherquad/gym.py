@@ -106,77 +106,72 @@ class TetherEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(dim,), dtype=np.float64)
         inputs = (4 if self.full else 3) + (1 if self.reel else 0)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(inputs,), dtype=np.float32)
-        self._base = _native.Controller(scenario) if action == "residual" else None
+        # The run, stepped in native code: the scenario's controller plus the
+        # residual held over the control step (or the raw input), applied at
+        # every RK4 stage without a Python call (a batch of one of
+        # `TetherVecEnv`'s engine, on this thread).
+        self._native = _native.VecSimulation(
+            scenario,
+            1,
+            action == "residual",
+            self.substeps,
+            self.f_scale,
+            self.m_scale,
+            self.hover,
+            self.reel,
+            1,
+        )
+        # The scenario's initial link directions, which reset tilts.
+        self._q0 = _native.Simulation(scenario).state()["q"]
         self._action = np.zeros(self.action_space.shape, dtype=np.float64)
-        self._sim: Optional[_native.Simulation] = None
+        self._t: Optional[float] = None
 
-    # The controller callback: the input for the action held over the step.
-    def _control(self, t: float, state: dict) -> Any:
-        a = self._action[:-1] if self.reel else self._action
-        if self.full:
-            f, m = a[0] * self.f_scale, a[1:] * self.m_scale
-            if self._base is not None:
-                f0, m0 = self._base(t, state)
-                return (f0 + f, m0 + m)
-            return (self.hover + f, m)
-        u = a * self.f_scale
-        if self._base is not None:
-            return self._base(t, state) + u
-        return u
+    def state(self) -> dict:
+        """The run's state now, as ``tetherquad.Simulation.state`` gives it."""
+        return self._native.state(0)
 
-    def _observe(self) -> tuple[np.ndarray, float, float]:
-        s = self._sim.state()
-        row = self._sim.sample()
-        x_d = np.array([row["xd_x"], row["xd_y"], row["xd_z"]])
-        e_x = s["x"] - x_d
-        e_t = row["tension"] - row["tension_d"] if row["tension_d"] != 0.0 else 0.0
-        parts = [e_x, s["v"], s["R"].ravel(), s["Omega"], s["q"].ravel(), s["omega"].ravel(), [e_t]]
-        if self.reel:
-            parts.append([row["length"], row["reel_speed"]])
-        obs = np.concatenate(parts).astype(np.float64)
-        return obs, _squares(e_x), float(e_t)
+    def sample(self) -> dict:
+        """The run's CSV row now (``{column: value}``), with the last
+        action's input: the row the last observation was read from."""
+        return self._native.sample(0)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         self._action[:] = 0.0
-        self._sim = _native.Simulation(self.scenario, controller=self._control)
+        state = None
         # An elastic tether starts where its scenario says (its state is its
         # nodes, which set_state does not set).
         if self.init_noise > 0.0 and self.scenario.tether_model == "rigid":
-            q = self._sim.state()["q"]
-            q = q + self.init_noise * self.np_random.standard_normal(q.shape)
-            self._sim.set_state({"q": q})
-        obs, _, _ = self._observe()
-        return obs, {"t": self._sim.t}
+            state = {"q": self._q0 + self.init_noise * self.np_random.standard_normal(self._q0.shape)}
+        obs = self._native.reset(0, state)
+        self._t = 0.0
+        return obs, {"t": self._t}
 
     def step(self, action):
-        if self._sim is None:
+        if self._t is None:
             raise RuntimeError("call reset() before step()")
         a = np.asarray(action, dtype=np.float64).reshape(self.action_space.shape)
         self._action[:] = np.clip(a, -1.0, 1.0)
-        if self.reel:
-            self._sim.set_reel_speed(float(self._action[-1]) * self.reel)
-        try:
-            self._sim.step(self.substeps)
-        except _native.Diverged as e:
-            obs = np.zeros(self.observation_space.shape, dtype=np.float64)
-            return obs, -100.0, True, False, {"t": self._sim.t, "diverged": str(e)}
-        obs, ex2, et = self._observe()
+        obs, ex2, et, t, diverged = self._native.step(self._action.reshape(1, -1))
+        self._t = float(t[0])
+        if diverged[0] is not None:
+            return obs[0], -100.0, True, False, {"t": self._t, "diverged": diverged[0]}
+        obs, ex2, et = obs[0], float(ex2[0]), float(et[0])
         reward = -(ex2 + self.tension_weight * et * et + self.action_weight * _squares(self._action))
         terminated = bool(
             not np.all(np.isfinite(obs)) or (self.max_error is not None and ex2 > self.max_error**2)
         )
-        truncated = bool(self._sim.t >= self.episode_seconds - 1e-9)
-        return obs, float(reward), terminated, truncated, {"t": self._sim.t}
+        truncated = bool(self._t >= self.episode_seconds - 1e-9)
+        return obs, float(reward), terminated, truncated, {"t": self._t}
 
 
 class TetherVecEnv(gym.vector.VectorEnv):
     """``num_envs`` copies of :class:`TetherEnv` (the same keyword
     arguments), stepped together in native code: each environment's control
     step runs its ``substeps`` RK4 steps with the residual (or raw input)
-    applied there, not through a Python callback, on threads with the GIL
-    released (``threads``: default all cores). Each environment's episode is
-    the single env's for the same seed and actions, bit for bit.
+    applied there, on threads with the GIL released (``threads``: default
+    all cores). Each environment's episode is the single env's for the same
+    seed and actions, bit for bit.
 
     Gymnasium's ``VectorEnv`` with next-step autoreset: the step after an
     environment terminated or was truncated resets it (its action ignored,
