@@ -1,6 +1,7 @@
-//! Four free chains of n links (1 s at dt = 1e-3), stepped one by one and
-//! in SIMD lanes (issue 23), with the wall time of each; the rows of both
-//! are checked equal bit for bit.
+//! A lane group of free chains of n links (four, or eight in a build for
+//! AVX-512 or with `--features lanes8`; 1 s at dt = 1e-3), stepped one by
+//! one and in SIMD lanes (issue 23), with the wall time of each; the rows
+//! of both are checked equal bit for bit.
 //!
 //!     cargo run --release --example lanes -- [N] [--alone | --lanes]
 //!
@@ -11,6 +12,7 @@ use std::time::Instant;
 use tetherquad::physics::controller::ControllerError;
 use tetherquad::physics::run::{run, run_group};
 use tetherquad::physics::scenario::Scenario;
+use tetherquad::physics::sim::WIDTH;
 
 fn chain(n: usize, tilt: f64) -> Scenario {
     let d = format!("[{tilt}, 0.0, 1.0]");
@@ -42,9 +44,11 @@ fn main() {
             s => n = s.parse().expect("N: the number of links"),
         }
     }
-    let scs: Vec<Scenario> = (0..4).map(|k| chain(n, 0.2 + 0.1 * k as f64)).collect();
+    let scs: Vec<Scenario> = (0..WIDTH)
+        .map(|k| chain(n, 0.2 + 0.05 * k as f64))
+        .collect();
     let group: Vec<&Scenario> = scs.iter().collect();
-    let steps = 4 * scs[0].steps();
+    let steps = WIDTH as u64 * scs[0].steps();
     let mut rows = [Vec::new(), Vec::new()];
     if alone {
         let t0 = Instant::now();
@@ -57,13 +61,13 @@ fn main() {
         }
         let w = t0.elapsed().as_secs_f64();
         println!(
-            "n = {n}: one by one {:.2} ms ({:.0} steps/s)",
+            "n = {n}, {WIDTH} chains: one by one {:.2} ms ({:.0} steps/s)",
             w * 1e3,
             steps as f64 / w
         );
     }
     if lanes {
-        let mut by_lane = vec![Vec::new(); 4];
+        let mut by_lane = vec![Vec::new(); WIDTH];
         let t0 = Instant::now();
         for end in run_group::<ControllerError>(&group, 100, |k, smp| {
             by_lane[k].push(bits(&smp.q));
@@ -73,7 +77,7 @@ fn main() {
         }
         let w = t0.elapsed().as_secs_f64();
         println!(
-            "n = {n}: in lanes   {:.2} ms ({:.0} steps/s)",
+            "n = {n}, {WIDTH} chains: in lanes   {:.2} ms ({:.0} steps/s)",
             w * 1e3,
             steps as f64 / w
         );

@@ -6,7 +6,7 @@
 use tetherquad::csv;
 use tetherquad::physics::run::{self, lane_groups, lanes_fit, run_group};
 use tetherquad::physics::scenario::Scenario;
-use tetherquad::physics::sim::{LaneError, Lanes, SimError, Simulation};
+use tetherquad::physics::sim::{LaneError, Lanes, SimError, Simulation, WIDTH};
 
 /// A chain of `n` links released from a tilted, bent line, with the
 /// controller section `controller` (TOML), masses, lengths and rates that
@@ -103,22 +103,27 @@ fn grouped(group: &[&Scenario], every: u64) -> (Vec<Vec<Vec<u64>>>, Vec<Option<S
 #[test]
 fn every_lane_is_its_single_run_bit_for_bit() {
     for n in [1usize, 3, 8] {
-        // Four chains that share only n: masses, lengths, vehicle, shape,
-        // rates, controller mode and model, and the time step.
-        // Lane 1's limits clip its thrust and moment.
+        // A lane group (four chains, eight in a build for AVX-512 or with
+        // `--features lanes8`) that shares only n: masses, lengths,
+        // vehicle, shape, rates, controller mode and model, and the time
+        // step. Lane 1's limits clip its thrust and moment.
         let limited = chain_text(n, 1, OPEN_FULL, 2e-3, 1.0).replace(
             "[quadrotor]\n",
             "[quadrotor]\nmax_thrust = 10.5\nmax_moment = 0.0015\n",
         );
-        let scs = [
+        let mut scs = vec![
             chain(n, 0, NONE_FULL, 1e-3, 0.5),
             Scenario::from_toml(&limited).unwrap(),
             chain(n, 2, NONE_SIMPLE, 1e-3, 0.5),
             chain(n, 3, OPEN_SIMPLE, 5e-4, 0.25),
         ];
+        let modes = [OPEN_FULL, NONE_FULL, OPEN_SIMPLE, NONE_SIMPLE];
+        scs.extend((4..WIDTH).map(|k| chain(n, k, modes[k % 4], 1e-3, 0.5)));
+        assert_eq!(scs.len(), WIDTH);
         assert!(scs.iter().all(lanes_fit));
         let refs: Vec<&Scenario> = scs.iter().collect();
         assert!(run::in_lanes(&refs).is_some(), "they go in lanes");
+        assert_eq!(lane_groups(&refs, 1), vec![(0..WIDTH).collect::<Vec<_>>()]);
         let (rows, ends) = grouped(&refs, 7);
         for (k, s) in scs.iter().enumerate() {
             let (want, end) = single(s, 7);
@@ -254,7 +259,7 @@ fn what_cannot_share_lanes_runs_alone_with_the_same_results() {
 }
 
 #[test]
-fn groups_take_same_n_runs_that_fit_four_at_a_time() {
+fn groups_take_same_n_runs_that_fit_a_lane_width_at_a_time() {
     let a: Vec<Scenario> = (0..6).map(|k| chain(3, k, NONE_FULL, 1e-3, 0.1)).collect();
     let b = chain(5, 0, NONE_FULL, 1e-3, 0.1);
     let taut = shipped("fig3-taut-n5-T10");
@@ -263,7 +268,12 @@ fn groups_take_same_n_runs_that_fit_four_at_a_time() {
     refs.insert(4, &taut);
     // 0,1,3,5,6,7 are the n = 3 chains; 2 the n = 5 one; 4 the taut run.
     let groups = lane_groups(&refs, 1);
-    assert_eq!(groups, vec![vec![0, 1, 3, 5], vec![2], vec![4], vec![6, 7]]);
+    let want = if WIDTH == 4 {
+        vec![vec![0, 1, 3, 5], vec![2], vec![4], vec![6, 7]]
+    } else {
+        vec![vec![0, 1, 3, 5, 6, 7], vec![2], vec![4]]
+    };
+    assert_eq!(groups, want, "{WIDTH} lanes");
     // With more threads than groups of four and the taut run would feed:
     // smaller groups, as many as the threads the taut run leaves (3).
     let groups = lane_groups(&refs, 4);

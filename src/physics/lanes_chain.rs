@@ -1,6 +1,6 @@
 //! Scenarios in SIMD lanes (issue 23): the chain sweep of
 //! [`super::dynamics`] for [`WIDTH`] chains of the same n at once, one
-//! chain per lane. Every number is an [`F4`], one value per scenario, so
+//! chain per lane. Every number is an [`Fv`], one value per scenario, so
 //! every operation is vertical: no broadcasts, no horizontal sums, no lane
 //! that is padding (the single sweep's lanes hold x, y, z and a pad, and
 //! spend a third of its instructions moving numbers between lanes).
@@ -18,55 +18,71 @@
 //! [`M3L`] does the same for the vehicle's 3 × 3 matrices (nalgebra's
 //! products, in nalgebra's order).
 //!
-//! `[f64; 4]` with element-wise operations, inlined: in a build for AVX2
-//! (`.cargo/config.toml`) LLVM emits one 256-bit instruction per operation;
-//! elsewhere the same code runs on SSE2 pairs or scalars, same results.
+//! `[f64; WIDTH]` with element-wise operations, inlined: in a build for
+//! AVX2 (`.cargo/config.toml`) LLVM emits one 256-bit instruction per
+//! operation of four lanes, in one for AVX-512 one 512-bit instruction per
+//! operation of eight; elsewhere the same code runs on SSE2 pairs or
+//! scalars, same results.
 
 use super::model::Model;
 use super::so3::{M3, V3};
 use std::ops::{Add, Div, Mul, Sub};
 
-/// Scenarios per lane group.
-pub const WIDTH: usize = 4;
+/// Scenarios per lane group: eight in a build for AVX-512 (one 512-bit
+/// register of f64), else four (AVX2's 256 bits). The `lanes8` feature
+/// forces eight, to run the eight-wide code on a machine without AVX-512
+/// (the tests do: each lane's bits do not depend on the width).
+pub const WIDTH: usize = if cfg!(any(target_feature = "avx512f", feature = "lanes8")) {
+    8
+} else {
+    4
+};
 
-/// One f64 per scenario.
+/// One f64 per scenario (aligned to the vector register of its width).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(32))]
-pub(crate) struct F4(pub(crate) [f64; WIDTH]);
+#[cfg_attr(
+    any(target_feature = "avx512f", feature = "lanes8"),
+    repr(C, align(64))
+)]
+#[cfg_attr(
+    not(any(target_feature = "avx512f", feature = "lanes8")),
+    repr(C, align(32))
+)]
+pub(crate) struct Fv(pub(crate) [f64; WIDTH]);
 
-impl F4 {
+impl Fv {
     #[inline(always)]
     pub(crate) fn splat(x: f64) -> Self {
-        F4([x; WIDTH])
+        Fv([x; WIDTH])
     }
 
     #[inline(always)]
     pub(crate) fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        F4(std::array::from_fn(f))
+        Fv(std::array::from_fn(f))
     }
 
     #[inline(always)]
     pub(crate) fn sqrt(self) -> Self {
-        F4(self.0.map(f64::sqrt))
+        Fv(self.0.map(f64::sqrt))
     }
 }
 
 macro_rules! lane_op {
     ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for F4 {
-            type Output = F4;
+        impl $tr for Fv {
+            type Output = Fv;
             #[inline(always)]
-            fn $f(self, o: F4) -> F4 {
+            fn $f(self, o: Fv) -> Fv {
                 let (a, b) = (self.0, o.0);
-                F4([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+                Fv(std::array::from_fn(|k| a[k] $op b[k]))
             }
         }
-        impl $tr<f64> for F4 {
-            type Output = F4;
+        impl $tr<f64> for Fv {
+            type Output = Fv;
             #[inline(always)]
-            fn $f(self, s: f64) -> F4 {
+            fn $f(self, s: f64) -> Fv {
                 let a = self.0;
-                F4([a[0] $op s, a[1] $op s, a[2] $op s, a[3] $op s])
+                Fv(std::array::from_fn(|k| a[k] $op s))
             }
         }
     };
@@ -79,15 +95,15 @@ lane_op!(Div, div, /);
 /// A 3-vector per scenario.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct X3 {
-    pub(crate) x: F4,
-    pub(crate) y: F4,
-    pub(crate) z: F4,
+    pub(crate) x: Fv,
+    pub(crate) y: Fv,
+    pub(crate) z: Fv,
 }
 
 impl X3 {
     /// Component k.
     #[inline(always)]
-    fn c(&self, k: usize) -> F4 {
+    fn c(&self, k: usize) -> Fv {
         match k {
             0 => self.x,
             1 => self.y,
@@ -96,7 +112,7 @@ impl X3 {
     }
 
     #[inline(always)]
-    fn map(&self, f: impl Fn(F4) -> F4) -> X3 {
+    fn map(&self, f: impl Fn(Fv) -> Fv) -> X3 {
         X3 {
             x: f(self.x),
             y: f(self.y),
@@ -105,7 +121,7 @@ impl X3 {
     }
 
     #[inline(always)]
-    fn zip(&self, o: &X3, f: impl Fn(F4, F4) -> F4) -> X3 {
+    fn zip(&self, o: &X3, f: impl Fn(Fv, Fv) -> Fv) -> X3 {
         X3 {
             x: f(self.x, o.x),
             y: f(self.y, o.y),
@@ -124,19 +140,19 @@ impl X3 {
     }
 
     #[inline(always)]
-    pub(crate) fn scale(&self, s: F4) -> X3 {
+    pub(crate) fn scale(&self, s: Fv) -> X3 {
         self.map(|a| a * s)
     }
 
     /// Each component divided by `s` (nalgebra's `v /= s`).
     #[inline(always)]
-    pub(crate) fn map_div(&self, s: F4) -> X3 {
+    pub(crate) fn map_div(&self, s: Fv) -> X3 {
         self.map(|a| a / s)
     }
 
     /// `(x x' + y y') + z z'`: nalgebra's `dot` and the lanes' `sum3`.
     #[inline(always)]
-    pub(crate) fn dot(&self, o: &X3) -> F4 {
+    pub(crate) fn dot(&self, o: &X3) -> Fv {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
@@ -153,7 +169,7 @@ impl X3 {
     /// Column k of the identity.
     #[inline(always)]
     fn unit(k: usize) -> X3 {
-        let (one, zero) = (F4::splat(1.0), F4::splat(0.0));
+        let (one, zero) = (Fv::splat(1.0), Fv::splat(0.0));
         X3 {
             x: if k == 0 { one } else { zero },
             y: if k == 1 { one } else { zero },
@@ -179,9 +195,9 @@ impl X3 {
     pub(crate) fn gather(f: impl Fn(usize) -> V3) -> X3 {
         let v: [V3; WIDTH] = std::array::from_fn(f);
         X3 {
-            x: F4::from_fn(|k| v[k].x),
-            y: F4::from_fn(|k| v[k].y),
-            z: F4::from_fn(|k| v[k].z),
+            x: Fv::from_fn(|k| v[k].x),
+            y: Fv::from_fn(|k| v[k].y),
+            z: Fv::from_fn(|k| v[k].z),
         }
     }
 
@@ -200,7 +216,7 @@ impl X3 {
     /// `−v`, each component's sign flipped (nalgebra's `Neg`).
     #[inline(always)]
     pub(crate) fn neg(&self) -> X3 {
-        self.map(|a| F4(a.0.map(|x| -x)))
+        self.map(|a| Fv(a.0.map(|x| -x)))
     }
 }
 
@@ -249,7 +265,7 @@ impl M3L {
     }
 
     #[inline(always)]
-    pub(crate) fn scale(&self, s: F4) -> M3L {
+    pub(crate) fn scale(&self, s: Fv) -> M3L {
         M3L {
             c: [self.c[0].scale(s), self.c[1].scale(s), self.c[2].scale(s)],
         }
@@ -301,8 +317,8 @@ impl M3L {
     /// `(y, −x, 0)`.
     #[inline(always)]
     pub(crate) fn hat(w: &X3) -> M3L {
-        let zero = F4::splat(0.0);
-        let neg = |a: F4| F4(a.0.map(|x| -x));
+        let zero = Fv::splat(0.0);
+        let neg = |a: Fv| Fv(a.0.map(|x| -x));
         M3L {
             c: [
                 X3 {
@@ -332,7 +348,7 @@ impl M3L {
         let mut r = *self;
         for _ in 0..2 {
             let rtr = r.transpose().mul(&r);
-            r = r.mul(&three.sub(&rtr)).scale(F4::splat(0.5));
+            r = r.mul(&three.sub(&rtr)).scale(Fv::splat(0.5));
         }
         r
     }
@@ -353,7 +369,7 @@ fn mat_vec(m: &[X3; 3], v: &X3) -> X3 {
 /// `(δ_kj − q_j q_k) β − ((a_kj − q_j u_k) − v_j q_k) l`, as the single
 /// sweep's `(e_k − q q_k) β − (a_k − q u_k − v q_k) l`.
 #[inline(always)]
-fn nt_col(k: usize, q: &X3, u: &X3, v: &X3, ak: &X3, beta: F4, li: F4) -> X3 {
+fn nt_col(k: usize, q: &X3, u: &X3, v: &X3, ak: &X3, beta: Fv, li: Fv) -> X3 {
     let (qk, uk) = (q.c(k), u.c(k));
     let e = X3::unit(k);
     X3 {
@@ -365,22 +381,22 @@ fn nt_col(k: usize, q: &X3, u: &X3, v: &X3, ak: &X3, beta: F4, li: F4) -> X3 {
 
 /// Row j of `h (Ñ h_k)` (the single sweep's `mat_vec(h, nth_k)`).
 #[inline(always)]
-fn hnh(h: &[X3; 3], nth_k: &X3, j: usize) -> F4 {
+fn hnh(h: &[X3; 3], nth_k: &X3, j: usize) -> Fv {
     h[0].c(j) * nth_k.x + h[1].c(j) * nth_k.y + h[2].c(j) * nth_k.z
 }
 
 /// A number and `0 ·` it, as `e_k · s` needs them ([`X3::e`]).
 #[derive(Clone, Copy, Debug, Default)]
 struct Scaled {
-    s: F4,
-    zero: F4,
+    s: Fv,
+    zero: Fv,
 }
 
 impl Scaled {
-    fn new(s: F4) -> Self {
+    fn new(s: Fv) -> Self {
         Self {
             s,
-            zero: F4::splat(0.0) * s,
+            zero: Fv::splat(0.0) * s,
         }
     }
 }
@@ -390,9 +406,9 @@ impl Scaled {
 /// `m g`.
 #[derive(Clone, Copy, Debug)]
 struct Link {
-    len: F4,
-    alpha: F4,
-    len2: F4,
+    len: Fv,
+    alpha: Fv,
+    len2: Fv,
     mass: Scaled,
     half: Scaled,
     half_g: Scaled,
@@ -408,7 +424,7 @@ pub(crate) struct LaneChain {
     sigma: Vec<X3>,
     links: Vec<Link>,
     m: Scaled,
-    stretch: F4,
+    stretch: Fv,
 }
 
 impl LaneChain {
@@ -417,12 +433,12 @@ impl LaneChain {
     pub(crate) fn new(models: &[&Model]) -> Self {
         let n = models[0].n();
         let lane = |k: usize| models[k.min(models.len() - 1)];
-        let g = F4::from_fn(|k| lane(k).g);
+        let g = Fv::from_fn(|k| lane(k).g);
         let links = (0..n)
             .map(|i| {
-                let mi = F4::from_fn(|k| lane(k).link_mass[i]);
-                let li = F4::from_fn(|k| lane(k).link_len[i]);
-                let half = F4::splat(0.5) * mi;
+                let mi = Fv::from_fn(|k| lane(k).link_mass[i]);
+                let li = Fv::from_fn(|k| lane(k).link_len[i]);
+                let half = Fv::splat(0.5) * mi;
                 Link {
                     len: li,
                     alpha: mi * li / 3.0,
@@ -438,8 +454,8 @@ impl LaneChain {
             nh: vec![[X3::default(); 3]; n],
             sigma: vec![X3::default(); n],
             links,
-            m: Scaled::new(F4::from_fn(|k| lane(k).m)),
-            stretch: F4::from_fn(|k| lane(k).stretch_accel),
+            m: Scaled::new(Fv::from_fn(|k| lane(k).m)),
+            stretch: Fv::from_fn(|k| lane(k).stretch_accel),
         }
     }
 
@@ -481,12 +497,12 @@ impl LaneChain {
                 y: a[0].y * a[0].y + a[1].y * a[1].y + a[2].y * a[2].y,
                 z: a[0].z * a[0].z + a[1].z * a[1].z + a[2].z * a[2].z,
             };
-            let sigma2 = F4::splat(0.5) * (tr * tr - (sq.x + sq.y + sq.z));
+            let sigma2 = Fv::splat(0.5) * (tr * tr - (sq.x + sq.y + sq.z));
             let det_a = sigma2 - s * tr + v.dot(&v);
             let tau = tr - s;
             let alpha = link.alpha;
             let beta = alpha + li * tau;
-            let inv = F4::splat(1.0) / (alpha * beta + link.len2 * det_a);
+            let inv = Fv::splat(1.0) / (alpha * beta + link.len2 * det_a);
             // Ñ = β P − l Â_⊥, column k: (e_k − q q_k) β − (a_k − q u_k − v q_k) l.
             let nt = [
                 nt_col(0, &qv, &u, &v, &a[0], beta, li),
@@ -576,9 +592,9 @@ mod tests {
 
     fn gather(v: &[V3; WIDTH]) -> X3 {
         X3 {
-            x: F4::from_fn(|k| v[k].x),
-            y: F4::from_fn(|k| v[k].y),
-            z: F4::from_fn(|k| v[k].z),
+            x: Fv::from_fn(|k| v[k].x),
+            y: Fv::from_fn(|k| v[k].y),
+            z: Fv::from_fn(|k| v[k].z),
         }
     }
 

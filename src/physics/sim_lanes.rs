@@ -20,7 +20,7 @@
 //! runs alone, as before.
 
 pub use super::super::lanes_chain::WIDTH;
-use super::super::lanes_chain::{F4, LaneChain, M3L, X3};
+use super::super::lanes_chain::{Fv, LaneChain, M3L, X3};
 use super::{ControlOutput, LinkLoads, MAX_RATE, ModelKind, SimError, Simulation};
 use crate::physics::model::Model;
 use crate::physics::so3::{E3, M3, V3};
@@ -69,8 +69,8 @@ pub struct Lanes {
     full: [bool; WIDTH],
     j: M3L,
     j_inv: M3L,
-    mg: F4,
-    f: F4,
+    mg: Fv,
+    f: Fv,
     moment: X3,
     u_fixed: X3,
     /// The lanes with loads (drag, a moving anchor's apparent gravity:
@@ -107,8 +107,8 @@ pub enum LaneError {
 
 /// Lane by lane, `a` where `full`, else `b`.
 #[inline(always)]
-fn select(full: &[bool; WIDTH], a: F4, b: F4) -> F4 {
-    F4::from_fn(|k| if full[k] { a.0[k] } else { b.0[k] })
+fn select(full: &[bool; WIDTH], a: Fv, b: Fv) -> Fv {
+    Fv::from_fn(|k| if full[k] { a.0[k] } else { b.0[k] })
 }
 
 impl Lanes {
@@ -172,8 +172,8 @@ impl Lanes {
             full: std::array::from_fn(|k| sim(k).controller.config().model == ModelKind::Full),
             j: M3L::gather(|k| sim(k).model.j),
             j_inv: M3L::gather(|k| sim(k).model.j_inv),
-            mg: F4::from_fn(|k| sim(k).model.m * sim(k).model.g),
-            f: F4::from_fn(|k| out[k].f),
+            mg: Fv::from_fn(|k| sim(k).model.m * sim(k).model.g),
+            f: Fv::from_fn(|k| out[k].f),
             moment: X3::gather(|k| out[k].moment),
             u_fixed: X3::gather(|k| out[k].u),
             loaded,
@@ -223,10 +223,10 @@ impl Lanes {
             self.lanes,
             "Lanes::step: the simulations it was made for"
         );
-        let h = F4::from_fn(|k| sims[k.min(self.lanes - 1)].dt);
-        let half = F4::from_fn(|k| h.0[k] / 2.0);
+        let h = Fv::from_fn(|k| sims[k.min(self.lanes - 1)].dt);
+        let half = Fv::from_fn(|k| h.0[k] / 2.0);
         // The stages' times, as `Simulation::step` forms them.
-        let t = F4::from_fn(|k| sims[k.min(self.lanes - 1)].t);
+        let t = Fv::from_fn(|k| sims[k.min(self.lanes - 1)].t);
         let (t_half, t_end) = (t + half, t + h);
         self.eval(sims, 0, false, t);
         self.set_stage(0, half);
@@ -235,8 +235,8 @@ impl Lanes {
         self.eval(sims, 2, true, t_half);
         self.set_stage(2, h);
         self.eval(sims, 3, true, t_end);
-        let w = F4::from_fn(|k| h.0[k] / 6.0);
-        let two = F4::splat(2.0);
+        let w = Fv::from_fn(|k| h.0[k] / 6.0);
+        let two = Fv::splat(2.0);
         let sum = |k: &[X3; 4]| {
             k[0].add(&k[1].scale(two))
                 .add(&k[2].scale(two))
@@ -263,8 +263,8 @@ impl Lanes {
         self.now.r = self.now.r.add(&dr);
         self.now.big_omega = self.now.big_omega.add(&sum(&self.kbig));
         // State::project: q ← q/‖q‖, ω ← ω − q (ω·q), R polar-projected.
-        let mut bad = F4::splat(0.0);
-        let mut spin = F4::splat(0.0);
+        let mut bad = Fv::splat(0.0);
+        let mut spin = Fv::splat(0.0);
         for (q, w) in self.now.q.iter_mut().zip(self.now.omega.iter_mut()) {
             let norm = q.dot(q).sqrt();
             *q = q.map_div(norm);
@@ -272,7 +272,7 @@ impl Lanes {
             // Any NaN or ∞ makes `bad` NaN; the fastest link's rate².
             bad = bad + (q.x + q.y + q.z + w.x + w.y + w.z) * 0.0;
             let w2 = w.dot(w);
-            spin = F4::from_fn(|k| spin.0[k].max(w2.0[k]));
+            spin = Fv::from_fn(|k| spin.0[k].max(w2.0[k]));
         }
         self.now.r = self.now.r.reorthonormalize();
         for c in &self.now.r.c {
@@ -302,7 +302,7 @@ impl Lanes {
     }
 
     /// [`Simulation::eval`] of stage `which` for every lane.
-    fn eval(&mut self, sims: &mut [Simulation], which: usize, from_stage: bool, t: F4) {
+    fn eval(&mut self, sims: &mut [Simulation], which: usize, from_stage: bool, t: Fv) {
         if self.any_loaded {
             self.take_loads(sims, from_stage, t);
         }
@@ -310,9 +310,9 @@ impl Lanes {
         let (q, w, r, big) = (&s.q, &s.omega, &s.r, &s.big_omega);
         // The open loop's thrust: full, `−(R e3) f`; simplified, fixed.
         let e3 = X3 {
-            x: F4::splat(0.0),
-            y: F4::splat(0.0),
-            z: F4::splat(1.0),
+            x: Fv::splat(0.0),
+            y: Fv::splat(0.0),
+            z: Fv::splat(1.0),
         };
         let u_full = r.mul_vec(&e3).neg().scale(self.f);
         let full = &self.full;
@@ -324,8 +324,8 @@ impl Lanes {
         // force = u + 0 (no impulse); top = force + m g e3.
         let zero = X3::default();
         let weight = X3 {
-            x: F4::splat(0.0) * self.mg,
-            y: F4::splat(0.0) * self.mg,
+            x: Fv::splat(0.0) * self.mg,
+            y: Fv::splat(0.0) * self.mg,
             z: self.mg,
         };
         let mut top = u.add(&zero).add(&weight);
@@ -339,9 +339,9 @@ impl Lanes {
             .j_inv
             .mul_vec(&self.moment.sub(&big.cross(&self.j.mul_vec(big))));
         let pick = |a: &X3| X3 {
-            x: select(full, a.x, F4::splat(0.0)),
-            y: select(full, a.y, F4::splat(0.0)),
-            z: select(full, a.z, F4::splat(0.0)),
+            x: select(full, a.x, Fv::splat(0.0)),
+            y: select(full, a.y, Fv::splat(0.0)),
+            z: select(full, a.z, Fv::splat(0.0)),
         };
         self.kr[which] = M3L {
             c: [pick(&kr.c[0]), pick(&kr.c[1]), pick(&kr.c[2])],
@@ -360,7 +360,7 @@ impl Lanes {
     /// `Environment::loads` of each lane with loads at its stage state
     /// and time `t` (what `Simulation::update_loads` computes), into the
     /// sweep's per-link terms.
-    fn take_loads(&mut self, sims: &mut [Simulation], from_stage: bool, t: F4) {
+    fn take_loads(&mut self, sims: &mut [Simulation], from_stage: bool, t: Fv) {
         let s = if from_stage { &self.stage } else { &self.now };
         let (q, w, r, big) = (&s.q, &s.omega, &s.r, &s.big_omega);
         for (k, sim) in sims.iter_mut().enumerate() {
@@ -384,7 +384,7 @@ impl Lanes {
     }
 
     /// [`Simulation::set_stage`]: the stage state `s + k_from h`.
-    fn set_stage(&mut self, from: usize, h: F4) {
+    fn set_stage(&mut self, from: usize, h: Fv) {
         for i in 0..self.now.q.len() {
             self.stage.q[i] = self.now.q[i].add(&self.kq[from][i].scale(h));
             self.stage.omega[i] = self.now.omega[i].add(&self.komega[from][i].scale(h));
