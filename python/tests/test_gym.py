@@ -118,10 +118,17 @@ class CallbackEnv:
         ("fig5-flexible-n5", dict(tension_weight=0.3)),
         ("fig2-taut-n1", dict(action="raw", f_scale=2.0)),
         ("slack-elastic-n20", dict(reel=0.5)),
+        ("fig5-flexible-n5/simplified", dict()),
+        ("fig3-taut-n5-T10/simplified", dict(action="raw")),
     ],
 )
 def test_each_step_is_the_environment_written_on_the_python_controller_api(name, kwargs):
-    env = TetherEnv(tq.Scenario.shipped(name), episode_seconds=0.15, **kwargs)
+    name, _, model = name.partition("/")
+    sc = tq.Scenario.shipped(name)
+    if model:
+        sc = sc.with_values({"controller.model": model})
+    env = TetherEnv(sc, episode_seconds=0.15, **kwargs)
+    assert env.action_space.shape == ((3,) if model else (5,) if env.reel else (4,))
     ref = CallbackEnv(env)
     obs = env.reset(seed=21)[0]
     assert np.array_equal(obs, ref.reset(21))

@@ -1,6 +1,7 @@
 """`tetherquad.gym.TetherVecEnv`: every environment of the batch is the
-single `TetherEnv` for the same seed and actions, bit for bit (the residual
-applied in native code instead of through a Python callback), with
+single `TetherEnv` for the same seed and actions, bit for bit (the same
+native engine, batched and on threads; `test_gym.py` holds the single env
+to the environment written on the Python controller API), with
 Gymnasium's next-step autoreset."""
 
 import numpy as np

@@ -54,7 +54,16 @@ def _squares(v) -> float:
 
 
 class TetherEnv(gym.Env):
-    """A tethered quadrotor to steer: residual on the paper's controller, or raw (f, M)."""
+    """A tethered quadrotor to steer: residual on the paper's controller, or raw (f, M).
+
+    The run is stepped in native code (the engine of :class:`TetherVecEnv`,
+    a batch of one on the calling thread): the scenario, the action mode,
+    ``control_dt`` and the scales ``f_scale``, ``m_scale`` and ``reel`` are
+    fixed when the env is built (make a new env to change them); the
+    reward's weights, ``max_error`` and ``episode_seconds`` are read at each
+    step. ``state()`` and ``sample()`` give the run's state and CSV row
+    after the last step (after a divergence, the row before it).
+    """
 
     metadata = {"render_modes": []}
 
