@@ -34,34 +34,126 @@ impl DirectionTrajectory {
                 omega: V3::zeros(),
                 omega_dot: V3::zeros(),
             },
-            DirectionTrajectory::FigureEight => {
-                let (a, wa) = (PI / 6.0, 0.2 * PI);
-                let (b, wb) = (PI / 18.0, 0.4 * PI);
-                let th = a * (wa * t).sin();
-                let th_d = a * wa * (wa * t).cos();
-                let th_dd = -a * wa * wa * (wa * t).sin();
-                let ph = b * (wb * t).sin() + PI / 2.0;
-                let ph_d = b * wb * (wb * t).cos();
-                let ph_dd = -b * wb * wb * (wb * t).sin();
-                let (st, ct, sp, cp) = (th.sin(), th.cos(), ph.sin(), ph.cos());
-                let q = V3::new(ct * cp, st, -ct * sp);
-                let q_th = V3::new(-st * cp, ct, st * sp);
-                let q_ph = V3::new(-ct * sp, 0.0, -ct * cp);
-                let q_thth = V3::new(-ct * cp, -st, ct * sp);
-                let q_thph = V3::new(st * sp, 0.0, st * cp);
-                let q_phph = V3::new(-ct * cp, 0.0, ct * sp);
-                let q_d = q_th * th_d + q_ph * ph_d;
-                let q_dd = q_th * th_dd
-                    + q_ph * ph_dd
-                    + q_thth * (th_d * th_d)
-                    + q_thph * (2.0 * th_d * ph_d)
-                    + q_phph * (ph_d * ph_d);
-                DirectionRef {
-                    q,
-                    omega: q.cross(&q_d),
-                    omega_dot: q.cross(&q_dd),
-                }
-            }
+            DirectionTrajectory::FigureEight => EightAngles::at(t).direction(),
+        }
+    }
+}
+
+/// The figure-eight's `θ = a sin(w_a t)`, `φ = b sin(w_b t) + π/2`.
+const EIGHT_A: f64 = PI / 6.0;
+const EIGHT_WA: f64 = 0.2 * PI;
+const EIGHT_B: f64 = PI / 18.0;
+const EIGHT_WB: f64 = 0.4 * PI;
+
+/// The sines and cosines the figure-eight at `t` is made of: of `w_a t`,
+/// `w_b t`, `θ` and `φ`. [`DirectionTrajectory::at`] takes them from
+/// `sin_cos`; [`EightAngles::shifted`] from those at a nearby time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct EightAngles {
+    sa: f64,
+    ca: f64,
+    sb: f64,
+    cb: f64,
+    st: f64,
+    ct: f64,
+    sp: f64,
+    cp: f64,
+}
+
+/// `(sin x, cos x)` for `|x| ≤` [`SMALL`] by their series, exact to
+/// rounding there (the first term left out is below 1e-20 of the result).
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    (
+        x - x * x2 * (1.0 / 6.0) + x * x2 * x2 * (1.0 / 120.0),
+        1.0 - x2 * 0.5 + x2 * x2 * (1.0 / 24.0),
+    )
+}
+
+/// The largest angle step [`EightAngles::shifted`] takes.
+const SMALL: f64 = 1e-3;
+
+impl EightAngles {
+    fn at(t: f64) -> Self {
+        let (sa, ca) = (EIGHT_WA * t).sin_cos();
+        let (sb, cb) = (EIGHT_WB * t).sin_cos();
+        let th = EIGHT_A * sa;
+        let ph = EIGHT_B * sb + PI / 2.0;
+        let (st, ct) = th.sin_cos();
+        let (sp, cp) = ph.sin_cos();
+        Self {
+            sa,
+            ca,
+            sb,
+            cb,
+            st,
+            ct,
+            sp,
+            cp,
+        }
+    }
+
+    /// The angles at `t + tau` from these at `t`, by the addition theorems
+    /// with the small steps' sines and cosines from their series: no
+    /// `sin_cos` (the feedforward asks for `t ± h`, h = 30 µs, beside every
+    /// `t`). The same numbers as [`EightAngles::at`] to rounding (a few
+    /// ulp); `None` where a step exceeds [`SMALL`].
+    fn shifted(&self, tau: f64) -> Option<Self> {
+        let (x, y) = (EIGHT_WA * tau, EIGHT_WB * tau);
+        if !(x.abs() <= SMALL && y.abs() <= SMALL) {
+            return None;
+        }
+        let (sx, cx) = sin_cos_small(x);
+        let (sy, cy) = sin_cos_small(y);
+        let sa = self.sa * cx + self.ca * sx;
+        let ca = self.ca * cx - self.sa * sx;
+        let sb = self.sb * cy + self.cb * sy;
+        let cb = self.cb * cy - self.sb * sy;
+        // θ and φ move by d (exact differences of the rounded angles).
+        let d = EIGHT_A * sa - EIGHT_A * self.sa;
+        let e = EIGHT_B * sb - EIGHT_B * self.sb;
+        if !(d.abs() <= SMALL && e.abs() <= SMALL) {
+            return None;
+        }
+        let (sd, cd) = sin_cos_small(d);
+        let (se, ce) = sin_cos_small(e);
+        Some(Self {
+            sa,
+            ca,
+            sb,
+            cb,
+            st: self.st * cd + self.ct * sd,
+            ct: self.ct * cd - self.st * sd,
+            sp: self.sp * ce + self.cp * se,
+            cp: self.cp * ce - self.sp * se,
+        })
+    }
+
+    /// `q = [cosθ cosφ, sinθ, −cosθ sinφ]` with `ω_d`, `ω̇_d` from these.
+    fn direction(&self) -> DirectionRef {
+        let (a, wa) = (EIGHT_A, EIGHT_WA);
+        let (b, wb) = (EIGHT_B, EIGHT_WB);
+        let th_d = a * wa * self.ca;
+        let th_dd = -a * wa * wa * self.sa;
+        let ph_d = b * wb * self.cb;
+        let ph_dd = -b * wb * wb * self.sb;
+        let (st, ct, sp, cp) = (self.st, self.ct, self.sp, self.cp);
+        let q = V3::new(ct * cp, st, -ct * sp);
+        let q_th = V3::new(-st * cp, ct, st * sp);
+        let q_ph = V3::new(-ct * sp, 0.0, -ct * cp);
+        let q_thth = V3::new(-ct * cp, -st, ct * sp);
+        let q_thph = V3::new(st * sp, 0.0, st * cp);
+        let q_phph = V3::new(-ct * cp, 0.0, ct * sp);
+        let q_d = q_th * th_d + q_ph * ph_d;
+        let q_dd = q_th * th_dd
+            + q_ph * ph_dd
+            + q_thth * (th_d * th_d)
+            + q_thph * (2.0 * th_d * ph_d)
+            + q_phph * (ph_d * ph_d);
+        DirectionRef {
+            q,
+            omega: q.cross(&q_d),
+            omega_dot: q.cross(&q_dd),
         }
     }
 }
@@ -70,10 +162,12 @@ impl DirectionTrajectory {
 /// time: an RK4 step asks for the figure-eight at `t`, `t + dt/2` (twice)
 /// and `t + dt`, each also at `± h` for the feedforward, and the next step
 /// starts at this one's `t + dt`, so half of them were computed already
-/// (four `sin_cos` each). The same numbers, bit for bit.
+/// (four `sin_cos` each). The same numbers, bit for bit; those at `t ± h`
+/// ([`DirectionCache::near`]) come from the angles at `t`, without a
+/// `sin_cos`.
 #[derive(Clone, Debug, Default)]
 pub struct DirectionCache {
-    entries: [(u64, DirectionTrajectory, DirectionRef); 4],
+    entries: [(u64, DirectionTrajectory, DirectionRef, EightAngles); 4],
     next: usize,
 }
 
@@ -96,19 +190,36 @@ impl Default for DirectionTrajectory {
 impl DirectionCache {
     /// `trajectory.at(t)`, from the cache where it has it.
     pub fn at(&mut self, trajectory: &DirectionTrajectory, t: f64) -> DirectionRef {
+        self.near(trajectory, t, t)
+    }
+
+    fn find(&self, trajectory: &DirectionTrajectory, t: f64) -> Option<usize> {
+        let key = t.to_bits();
+        self.entries
+            .iter()
+            .position(|(k, tr, _, _)| *k == key && tr == trajectory)
+    }
+
+    /// `trajectory.at(t)` for a `t` near `base`: from the cache where it
+    /// has it, else, where the cache has `base`, from its angles shifted by
+    /// `t − base` (to rounding: [`EightAngles::shifted`]), else afresh.
+    /// Every answer is a function of `(base, t)` alone: `base` is always
+    /// the time of a base entry the controller has just asked for.
+    pub fn near(&mut self, trajectory: &DirectionTrajectory, base: f64, t: f64) -> DirectionRef {
         if let DirectionTrajectory::Fixed(_) = trajectory {
             return trajectory.at(t);
         }
-        let key = t.to_bits();
-        if let Some((_, _, r)) = self
-            .entries
-            .iter()
-            .find(|(k, tr, _)| *k == key && tr == trajectory)
-        {
-            return *r;
+        if let Some(k) = self.find(trajectory, t) {
+            return self.entries[k].2;
         }
-        let r = trajectory.at(t);
-        self.entries[self.next] = (key, *trajectory, r);
+        // `t − base` is exact: the two are within a factor two (Sterbenz).
+        let angles = (t != base)
+            .then(|| self.find(trajectory, base))
+            .flatten()
+            .and_then(|k| self.entries[k].3.shifted(t - base))
+            .unwrap_or_else(|| EightAngles::at(t));
+        let r = angles.direction();
+        self.entries[self.next] = (t.to_bits(), *trajectory, r, angles);
         self.next = (self.next + 1) % self.entries.len();
         r
     }
@@ -159,6 +270,57 @@ mod tests {
         let _ = cache.at(&eight, t);
         let other = DirectionTrajectory::Fixed(V3::new(0.0, 0.0, -1.0));
         assert_eq!(cache.at(&other, t), other.at(t));
+    }
+
+    /// The angles shifted from a nearby time against `sin_cos` at that
+    /// time: to a few ulp for the feedforward's ±h and for steps up to
+    /// the largest taken, and refused beyond it.
+    #[test]
+    fn shifted_angles_are_the_direct_ones_to_rounding() {
+        let eight = DirectionTrajectory::FigureEight;
+        let mut worst = 0.0f64;
+        for k in 0..400 {
+            let t = -0.5 + 0.0371 * k as f64;
+            let base = EightAngles::at(t);
+            for tau in [3e-5, -3e-5, 1e-6, -2.5e-4, 7.9e-4, -7.9e-4] {
+                let got = base.shifted(tau).expect("a small step").direction();
+                let want = eight.at(t + tau);
+                // Against the time as rounded: the step the cache shifts by.
+                let exact = EightAngles::at(t + tau);
+                assert_eq!(want, exact.direction());
+                for (a, b) in [
+                    (got.q, want.q),
+                    (got.omega, want.omega),
+                    (got.omega_dot, want.omega_dot),
+                ] {
+                    worst = worst.max((a - b).amax());
+                }
+            }
+            assert_eq!(base.shifted(1e-2), None, "a step past SMALL");
+        }
+        // Measured: 7.8e-16 (the largest of the components of q_d, ω_d, ω̇_d).
+        assert!(worst < 2e-15, "{worst:e}");
+    }
+
+    /// What the cache answers near a base it holds is the shifted angles'
+    /// direction; asked again it is the same bits; without the base, or
+    /// for the base itself, it is `at` afresh.
+    #[test]
+    fn the_cache_shifts_from_the_base_it_holds() {
+        let eight = DirectionTrajectory::FigureEight;
+        let t = 1.234;
+        let mut cache = DirectionCache::default();
+        assert_eq!(cache.near(&eight, t, t), eight.at(t));
+        let plus = cache.near(&eight, t, t + 3e-5);
+        let want = EightAngles::at(t)
+            .shifted((t + 3e-5) - t)
+            .unwrap()
+            .direction();
+        assert_eq!(plus, want);
+        assert_eq!(cache.near(&eight, t, t + 3e-5), plus);
+        assert_eq!(cache.at(&eight, t + 3e-5), plus, "the entry is kept");
+        let mut fresh = DirectionCache::default();
+        assert_eq!(fresh.near(&eight, t, t - 3e-5), eight.at(t - 3e-5));
     }
 
     #[test]

@@ -413,12 +413,13 @@ impl Controller {
     /// The taut law's `q_d` and gains at `t`: the own reference's path and
     /// `T_d` where it has them.
     /// `anchor`: the time whose spline piece the own reference is read on
-    /// (the predictions at `t ± h` keep the piece of `t`).
+    /// (the predictions at `t ± h` keep the piece of `t`), and whose
+    /// figure-eight angles those at `t ± h` are shifted from.
     fn taut_at(&mut self, g: &TautGains, t: f64, anchor: f64) -> (DirectionRef, TautGains) {
         let r = self.reference.as_deref();
         let dir = r
             .and_then(|r| r.direction_on_piece_of(t, anchor))
-            .unwrap_or_else(|| self.directions.at(&g.trajectory, t));
+            .unwrap_or_else(|| self.directions.near(&g.trajectory, anchor, t));
         let tension = r.and_then(|r| r.tension_at(t)).unwrap_or(g.tension);
         (dir, TautGains { tension, ..*g })
     }
