@@ -11,7 +11,7 @@ use tetherquad::physics::elastic::{Cable, Elastic, MassDistribution};
 use tetherquad::physics::environment::{Anchor, AnchorHarmonic, Environment, Gusts, Wind};
 use tetherquad::physics::hanging::hanging_directions;
 use tetherquad::physics::model::Model;
-use tetherquad::physics::sim::{Lanes, Simulation};
+use tetherquad::physics::sim::{Lanes, Simulation, WIDTH};
 use tetherquad::physics::state::State;
 use tetherquad::physics::winch::{Winch, WinchMode};
 
@@ -272,14 +272,16 @@ fn tether_models(c: &mut Criterion) {
     g.finish();
 }
 
-/// Issue 23's lanes: four free chains stepped together ([`Lanes`], one
-/// chain per SIMD lane) against the same four stepped one by one; one
-/// iteration is a step of all four either way. The four differ in their
-/// starting shape, so no lane repeats another's numbers.
+/// Issue 23's lanes: a lane group of free chains ([`WIDTH`]: four, eight
+/// in a build for AVX-512) stepped together ([`Lanes`], one chain per SIMD
+/// lane) against the same chains stepped one by one; one iteration is a
+/// step of all of them either way. They differ in their starting shape,
+/// so no lane repeats another's numbers. (The group's name is from when
+/// there were always four.)
 fn lanes(c: &mut Criterion) {
     let mut g = c.benchmark_group("rk4_step_four_chains");
     for n in [1usize, 5, 20, 100] {
-        let start: Vec<Simulation> = (0..4)
+        let start: Vec<Simulation> = (0..WIDTH)
             .map(|k| {
                 let mut s = sim(n, Mode::None);
                 for q in s.state.q.iter_mut() {
@@ -289,7 +291,7 @@ fn lanes(c: &mut Criterion) {
             })
             .collect();
         for s in &start {
-            checked(&format!("four chains/{n}"), s);
+            checked(&format!("lane group/{n}"), s);
         }
         g.bench_with_input(BenchmarkId::new("one_by_one", n), &n, |b, _| {
             let mut sims = start.clone();

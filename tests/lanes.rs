@@ -274,7 +274,7 @@ fn groups_take_same_n_runs_that_fit_a_lane_width_at_a_time() {
         vec![vec![0, 1, 3, 5, 6, 7], vec![2], vec![4]]
     };
     assert_eq!(groups, want, "{WIDTH} lanes");
-    // With more threads than groups of four and the taut run would feed:
+    // With more threads than full groups and the taut run would feed:
     // smaller groups, as many as the threads the taut run leaves (3).
     let groups = lane_groups(&refs, 4);
     assert_eq!(groups, vec![vec![0, 1, 3], vec![2], vec![4], vec![5, 6, 7]]);

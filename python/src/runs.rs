@@ -1,5 +1,5 @@
 //! Whole runs from Python: `simulate` and `simulate_many` (runs of one n
-//! that fit stepped four at a time in SIMD lanes), their rows as the CSV
+//! that fit stepped four (eight with AVX-512) at a time in SIMD lanes), their rows as the CSV
 //! has them, and the scoped threads that run a batch.
 
 use crate::{Diverged, Scenario, columns, scenario_arg, value_error};
@@ -146,7 +146,7 @@ pub(crate) fn simulate<'py>(
 /// the first such scenario (its `index` attribute says which), after all
 /// have run. With `lanes` (the default), runs of the same n that can
 /// ([`tetherquad::physics::run::lanes_fit`]: the rigid chain under `none`
-/// or `open-loop`, no ground) are stepped four at a time in SIMD
+/// or `open-loop`, no ground) are stepped four (eight with AVX-512) at a time in SIMD
 /// lanes, with the same results bit for bit; `lanes=False` runs each
 /// alone (to compare).
 #[pyfunction]
@@ -198,7 +198,7 @@ pub(crate) fn simulate_many<'py>(
 
 /// `f` of each group of `scenarios` on `threads` threads: with `lanes`,
 /// the groups of [`tetherquad::physics::run::lane_groups`] (runs that fit
-/// go four at a time in SIMD lanes), else each alone. One result per
+/// go four (eight with AVX-512) at a time in SIMD lanes), else each alone. One result per
 /// scenario, in input order; `None` where a worker died.
 pub(crate) fn in_lane_groups<R: Send>(
     scenarios: &[&RsScenario],

@@ -68,7 +68,7 @@ pub(crate) fn _sweep_rows(
         .collect::<Result<Vec<_>, String>>()
         .map_err(value_error)?;
     let rows = py.detach(|| {
-        // Open-loop points of one n go four at a time in SIMD lanes.
+        // Open-loop points of one n go four (eight with AVX-512) at a time in SIMD lanes.
         let scenarios: Vec<&RsScenario> = points.iter().map(|p| &p.scenario).collect();
         let results = in_lane_groups(&scenarios, threads, true, |g| {
             std::panic::catch_unwind(|| sweep::run_points(g)).unwrap_or_else(|_| {

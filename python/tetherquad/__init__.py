@@ -12,7 +12,7 @@ so a run here is bit-identical to ``tetherquad simulate``::
 - ``Scenario``: ``load``, ``from_toml``, ``from_dict``, ``shipped``, ``with_values``.
 - ``simulate(scenario, record_every=1)``: the CSV columns as arrays.
 - ``simulate_many(scenarios, threads=None, lanes=True)``: in parallel, GIL
-  released; open-loop chains of one n four at a time in SIMD lanes.
+  released; open-loop chains of one n four (eight with AVX-512) at a time in SIMD lanes.
 - ``Simulation(scenario, controller=None)``: ``step``, ``state``, ``sample``,
   ``set_gains``, ``set_state``; ``controller`` may be a Python callable.
 - ``summarize(scenario)``: the metrics of a ``tetherquad sweep`` row.

@@ -97,7 +97,7 @@ def simulate_many(
 ) -> list[dict[str, Array]]:
     """``simulate`` of each, in parallel (default: all cores), GIL released;
     results in input order. ``lanes``: runs of one n under ``none`` or
-    ``open-loop`` without a ground step four at a time in SIMD lanes,
+    ``open-loop`` without a ground step four (eight with AVX-512) at a time in SIMD lanes,
     the same results bit for bit (``False``: each alone)."""
 
 def summarize(scenario: ScenarioLike) -> dict[str, Any]:

@@ -35,7 +35,7 @@ pub fn sweep(scenario: &Path, axes: &[Axis], out: &Path) -> Result<()> {
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2);
-    // Open-loop points of one n go four at a time in SIMD lanes.
+    // Open-loop points of one n go four (eight with AVX-512) at a time in SIMD lanes.
     let scenarios: Vec<&Scenario> = jobs.iter().map(|j| &j.scenario).collect();
     let groups = lane_groups(&scenarios, threads);
     std::thread::scope(|s| {

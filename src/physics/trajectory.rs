@@ -109,7 +109,7 @@ impl EightAngles {
         let ca = self.ca * cx - self.sa * sx;
         let sb = self.sb * cy + self.cb * sy;
         let cb = self.cb * cy - self.sb * sy;
-        // θ and φ move by d (exact differences of the rounded angles).
+        // θ and φ move by d and e (differences of the rounded angles).
         let d = EIGHT_A * sa - EIGHT_A * self.sa;
         let e = EIGHT_B * sb - EIGHT_B * self.sb;
         if !(d.abs() <= SMALL && e.abs() <= SMALL) {
@@ -162,12 +162,13 @@ impl EightAngles {
 /// time: an RK4 step asks for the figure-eight at `t`, `t + dt/2` (twice)
 /// and `t + dt`, each also at `± h` for the feedforward, and the next step
 /// starts at this one's `t + dt`, so half of them were computed already
-/// (four `sin_cos` each). The same numbers, bit for bit; those at `t ± h`
-/// ([`DirectionCache::near`]) come from the angles at `t`, without a
-/// `sin_cos`.
+/// (four `sin_cos` each). Those at `t ± h` ([`DirectionCache::near`]) are
+/// shifted from the angles at `t`, without a `sin_cos`.
 #[derive(Clone, Debug, Default)]
 pub struct DirectionCache {
-    entries: [(u64, DirectionTrajectory, DirectionRef, EightAngles); 4],
+    /// (time, the time its angles were shifted from (itself: computed
+    /// afresh), trajectory, direction, angles).
+    entries: [(u64, u64, DirectionTrajectory, DirectionRef, EightAngles); 4],
     next: usize,
 }
 
@@ -188,38 +189,45 @@ impl Default for DirectionTrajectory {
 }
 
 impl DirectionCache {
-    /// `trajectory.at(t)`, from the cache where it has it.
+    /// `trajectory.at(t)` bit for bit, from the cache where it has it.
     pub fn at(&mut self, trajectory: &DirectionTrajectory, t: f64) -> DirectionRef {
         self.near(trajectory, t, t)
     }
 
-    fn find(&self, trajectory: &DirectionTrajectory, t: f64) -> Option<usize> {
-        let key = t.to_bits();
+    fn find(&self, trajectory: &DirectionTrajectory, base: f64, t: f64) -> Option<usize> {
+        let key = (t.to_bits(), base.to_bits());
         self.entries
             .iter()
-            .position(|(k, tr, _, _)| *k == key && tr == trajectory)
+            .position(|(k, b, tr, _, _)| (*k, *b) == key && tr == trajectory)
     }
 
-    /// `trajectory.at(t)` for a `t` near `base`: from the cache where it
-    /// has it, else, where the cache has `base`, from its angles shifted by
-    /// `t − base` (to rounding: [`EightAngles::shifted`]), else afresh.
-    /// Every answer is a function of `(base, t)` alone: `base` is always
-    /// the time of a base entry the controller has just asked for.
+    /// `trajectory.at(t)` to rounding for a `t` near `base`: the angles at
+    /// `base` (as [`DirectionCache::at`] has them) shifted by `t − base`
+    /// ([`EightAngles::shifted`]; afresh if the step is too long), from the
+    /// cache where it has them. So the answer is a function of `(base, t)`
+    /// alone, whatever the cache held: a run replayed from a cloned
+    /// controller, or sampled between steps, gets the same bits. `base ==
+    /// t` is [`DirectionCache::at`].
     pub fn near(&mut self, trajectory: &DirectionTrajectory, base: f64, t: f64) -> DirectionRef {
         if let DirectionTrajectory::Fixed(_) = trajectory {
             return trajectory.at(t);
         }
-        if let Some(k) = self.find(trajectory, t) {
-            return self.entries[k].2;
+        if let Some(k) = self.find(trajectory, base, t) {
+            return self.entries[k].3;
         }
-        // `t − base` is exact: the two are within a factor two (Sterbenz).
-        let angles = (t != base)
-            .then(|| self.find(trajectory, base))
-            .flatten()
-            .and_then(|k| self.entries[k].3.shifted(t - base))
-            .unwrap_or_else(|| EightAngles::at(t));
+        let angles = if t == base {
+            EightAngles::at(t)
+        } else {
+            let from = match self.find(trajectory, base, base) {
+                Some(k) => self.entries[k].4,
+                None => EightAngles::at(base),
+            };
+            // `t − base`: exact where |base| ≥ |t − base| (here h = 30 µs),
+            // else rounded below 1e-20 s.
+            from.shifted(t - base).unwrap_or_else(|| EightAngles::at(t))
+        };
         let r = angles.direction();
-        self.entries[self.next] = (t.to_bits(), *trajectory, r, angles);
+        self.entries[self.next] = (t.to_bits(), base.to_bits(), *trajectory, r, angles);
         self.next = (self.next + 1) % self.entries.len();
         r
     }
@@ -284,10 +292,11 @@ mod tests {
             let base = EightAngles::at(t);
             for tau in [3e-5, -3e-5, 1e-6, -2.5e-4, 7.9e-4, -7.9e-4] {
                 let got = base.shifted(tau).expect("a small step").direction();
+                // Against sin_cos at t + τ as rounded (the rounding of the
+                // time is in the gap too; w t's own rounding grows it past
+                // the bound beyond t ≈ 14 s).
                 let want = eight.at(t + tau);
-                // Against the time as rounded: the step the cache shifts by.
-                let exact = EightAngles::at(t + tau);
-                assert_eq!(want, exact.direction());
+                assert_eq!(want, EightAngles::at(t + tau).direction());
                 for (a, b) in [
                     (got.q, want.q),
                     (got.omega, want.omega),
@@ -302,9 +311,9 @@ mod tests {
         assert!(worst < 2e-15, "{worst:e}");
     }
 
-    /// What the cache answers near a base it holds is the shifted angles'
-    /// direction; asked again it is the same bits; without the base, or
-    /// for the base itself, it is `at` afresh.
+    /// What the cache answers near a base is the base's angles shifted,
+    /// whether or not it holds the base; asked again it is the same bits;
+    /// for the base itself it is `at`.
     #[test]
     fn the_cache_shifts_from_the_base_it_holds() {
         let eight = DirectionTrajectory::FigureEight;
@@ -318,9 +327,30 @@ mod tests {
             .direction();
         assert_eq!(plus, want);
         assert_eq!(cache.near(&eight, t, t + 3e-5), plus);
-        assert_eq!(cache.at(&eight, t + 3e-5), plus, "the entry is kept");
+        assert_eq!(
+            cache.at(&eight, t + 3e-5),
+            eight.at(t + 3e-5),
+            "at is at's bits"
+        );
+        // Without the base in the cache: the same shift, not `at` afresh;
+        // and `at` of that time is `at`'s bits, not the shifted ones.
         let mut fresh = DirectionCache::default();
-        assert_eq!(fresh.near(&eight, t, t - 3e-5), eight.at(t - 3e-5));
+        let minus = EightAngles::at(t)
+            .shifted((t - 3e-5) - t)
+            .unwrap()
+            .direction();
+        assert_eq!(fresh.near(&eight, t, t - 3e-5), minus);
+        assert_ne!(minus, eight.at(t - 3e-5), "the two differ in rounding here");
+        assert_eq!(fresh.at(&eight, t - 3e-5), eight.at(t - 3e-5));
+        // A time reached from two bases gets each base's answer.
+        let other = t - 6e-5;
+        let from_other = EightAngles::at(other)
+            .shifted((t - 3e-5) - other)
+            .unwrap()
+            .direction();
+        assert_ne!(from_other, minus);
+        assert_eq!(fresh.near(&eight, other, t - 3e-5), from_other);
+        assert_eq!(fresh.near(&eight, t, t - 3e-5), minus);
     }
 
     #[test]
