@@ -1,12 +1,13 @@
 //! `tetherquad.Simulation`: a run in progress, stepped from Python, driven
 //! by its scenario's controller or by a Python callable at every RK4 stage.
 
-use crate::state::{Input, Read, apply_input, array, parse_input, read_state, state_dict};
-use crate::{Scenario, columns, diverged, dotted_pairs, scenario_arg, value_error};
+use crate::state::{
+    Input, Read, apply_input, array, parse_input, read_state, sample_dict, state_dict,
+};
+use crate::{Scenario, diverged, dotted_pairs, scenario_arg, value_error};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
@@ -210,14 +211,7 @@ impl Simulation {
                 }
             }
         }
-        let mut vals = Vec::new();
-        csv::values(&self.sample, &mut vals);
-        let d = PyDict::new(py);
-        let optional = csv::Optional::of_sim(&self.sim);
-        for (name, v) in columns(self.sim.model.n(), optional).iter().zip(vals) {
-            d.set_item(name, v)?;
-        }
-        Ok(d)
+        sample_dict(py, &self.sim, &self.sample)
     }
 
     /// Changes controller keys live (dotted, as `Scenario.with_values`:

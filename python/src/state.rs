@@ -9,7 +9,9 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, Limits, ModelKind};
+use tetherquad::physics::sim::{Sample, Simulation};
 use tetherquad::physics::so3::{E3, M3, V3};
 use tetherquad::physics::state::State;
 
@@ -121,6 +123,24 @@ pub(crate) fn state_dict<'py>(
     d.set_item("v", array(py, v.as_slice(), None)?)?;
     // The flexible law's ∫e_x (beyond the paper; zero without it).
     d.set_item("integral", array(py, s.integral.as_slice(), None)?)?;
+    Ok(d)
+}
+
+/// The CSV row `smp` of the run `sim` as `{column: value}`: the numbers
+/// `tetherquad simulate` writes, under the columns it writes for that run
+/// (`Simulation.sample`, `VecSimulation.sample`).
+pub(crate) fn sample_dict<'py>(
+    py: Python<'py>,
+    sim: &Simulation,
+    smp: &Sample,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut vals = Vec::new();
+    csv::values(smp, &mut vals);
+    let d = PyDict::new(py);
+    let optional = csv::Optional::of_sim(sim);
+    for (name, v) in crate::columns(sim.model.n(), optional).iter().zip(vals) {
+        d.set_item(name, v)?;
+    }
     Ok(d)
 }
 

@@ -8,12 +8,11 @@
 //! (`python/tests/test_gym.py` holds the two equal). The runs are split
 //! over threads with the GIL released.
 
-use crate::state::{Input, Read, apply_input, read_state, state_dict};
-use crate::{Scenario, columns, value_error};
+use crate::state::{Input, Read, apply_input, read_state, sample_dict, state_dict};
+use crate::{Scenario, value_error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use tetherquad::csv;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
 use tetherquad::physics::model::Model;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
@@ -381,15 +380,7 @@ impl VecSimulation {
     /// `Simulation.sample` gives it.
     fn sample<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
         let i = self.run(i)?;
-        let (sim, smp) = (&self.sims[i], &self.samples[i]);
-        let mut vals = Vec::new();
-        csv::values(smp, &mut vals);
-        let d = PyDict::new(py);
-        let optional = csv::Optional::of_sim(sim);
-        for (name, v) in columns(sim.model.n(), optional).iter().zip(vals) {
-            d.set_item(name, v)?;
-        }
-        Ok(d)
+        sample_dict(py, &self.sims[i], &self.samples[i])
     }
 
     /// Number of runs.

@@ -43,16 +43,6 @@ from gymnasium import spaces
 from . import _native
 
 
-def _squares(v) -> float:
-    """Σ v_k² in order, in doubles: the same bits in `TetherVecEnv`'s
-    native observation and its batched rewards (a BLAS dot may sum in
-    another order)."""
-    total = 0.0
-    for x in v:
-        total += float(x) * float(x)
-    return total
-
-
 class TetherEnv(gym.Env):
     """A tethered quadrotor to steer: residual on the paper's controller, or raw (f, M).
 
@@ -119,21 +109,43 @@ class TetherEnv(gym.Env):
         # residual held over the control step (or the raw input), applied at
         # every RK4 stage without a Python call (a batch of one of
         # `TetherVecEnv`'s engine, on this thread).
-        self._native = _native.VecSimulation(
-            scenario,
-            1,
-            action == "residual",
+        self._native = self._engine(1, 1)
+        # The scenario's initial link directions, which reset tilts.
+        self._q0 = _native.Simulation(scenario).state()["q"]
+        self._action = np.zeros(self.action_space.shape, dtype=np.float64)
+        self._t: Optional[float] = None
+
+    def _engine(self, num_envs: int, threads: Optional[int]) -> Any:
+        """`num_envs` runs of this env's scenario and action, stepped
+        natively (this env's, and `TetherVecEnv`'s)."""
+        return _native.VecSimulation(
+            self.scenario,
+            num_envs,
+            self.action_mode == "residual",
             self.substeps,
             self.f_scale,
             self.m_scale,
             self.hover,
             self.reel,
-            1,
+            threads,
         )
-        # The scenario's initial link directions, which reset tilts.
-        self._q0 = _native.Simulation(scenario).state()["q"]
-        self._action = np.zeros(self.action_space.shape, dtype=np.float64)
-        self._t: Optional[float] = None
+
+    def _start(self, rng: np.random.Generator) -> Optional[dict]:
+        """The state `reset` starts from, drawn from `rng`: every link
+        direction tilted by `init_noise` (None: the scenario's own start; an
+        elastic tether's state is its nodes, which set_state does not set)."""
+        if self.init_noise > 0.0 and self.scenario.tether_model == "rigid":
+            return {"q": self._q0 + self.init_noise * rng.standard_normal(self._q0.shape)}
+        return None
+
+    def _reward(self, ex2, et, a):
+        """The reward of one row of actions `a` or of a batch (rows on the
+        first axis): `‖a‖²` summed in order, in doubles, so that the batch's
+        rewards are the single env's bits (a BLAS dot may sum otherwise)."""
+        squares = a[..., 0] * a[..., 0]
+        for j in range(1, a.shape[-1]):
+            squares = squares + a[..., j] * a[..., j]
+        return -(ex2 + self.tension_weight * et * et + self.action_weight * squares)
 
     def state(self) -> dict:
         """The run's state now, as ``tetherquad.Simulation.state`` gives it."""
@@ -147,12 +159,7 @@ class TetherEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         self._action[:] = 0.0
-        state = None
-        # An elastic tether starts where its scenario says (its state is its
-        # nodes, which set_state does not set).
-        if self.init_noise > 0.0 and self.scenario.tether_model == "rigid":
-            state = {"q": self._q0 + self.init_noise * self.np_random.standard_normal(self._q0.shape)}
-        obs = self._native.reset(0, state)
+        obs = self._native.reset(0, self._start(self.np_random))
         self._t = 0.0
         return obs, {"t": self._t}
 
@@ -166,7 +173,7 @@ class TetherEnv(gym.Env):
         if diverged[0] is not None:
             return obs[0], -100.0, True, False, {"t": self._t, "diverged": diverged[0]}
         obs, ex2, et = obs[0], float(ex2[0]), float(et[0])
-        reward = -(ex2 + self.tension_weight * et * et + self.action_weight * _squares(self._action))
+        reward = self._reward(ex2, et, self._action)
         terminated = bool(
             not np.all(np.isfinite(obs)) or (self.max_error is not None and ex2 > self.max_error**2)
         )
@@ -201,19 +208,7 @@ class TetherVecEnv(gym.vector.VectorEnv):
         self.single_action_space = single.action_space
         self.observation_space = gym.vector.utils.batch_space(single.observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(single.action_space, self.num_envs)
-        self._native = _native.VecSimulation(
-            single.scenario,
-            self.num_envs,
-            single.action_mode == "residual",
-            single.substeps,
-            single.f_scale,
-            single.m_scale,
-            single.hover,
-            single.reel,
-            threads,
-        )
-        # The scenario's initial link directions, which reset tilts.
-        self._q0 = _native.Simulation(single.scenario).state()["q"]
+        self._native = single._engine(self.num_envs, threads)
         self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._t = np.zeros(self.num_envs)
@@ -221,13 +216,8 @@ class TetherVecEnv(gym.vector.VectorEnv):
     def _reset_one(self, i: int, seed: Optional[int]) -> np.ndarray:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = gym.utils.seeding.np_random(seed)
-        single = self._single
-        state = None
-        if single.init_noise > 0.0 and single.scenario.tether_model == "rigid":
-            q = self._q0 + single.init_noise * self._rngs[i].standard_normal(self._q0.shape)
-            state = {"q": q}
         self._t[i] = 0.0
-        return self._native.reset(i, state)
+        return self._native.reset(i, self._single._start(self._rngs[i]))
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -252,10 +242,7 @@ class TetherVecEnv(gym.vector.VectorEnv):
         a = np.clip(a, -1.0, 1.0)
         active = ~self._autoreset
         obs, ex2, et, t, diverged = self._native.step(a, active.tolist())
-        squares = a[:, 0] * a[:, 0]
-        for j in range(1, a.shape[1]):
-            squares = squares + a[:, j] * a[:, j]
-        rewards = -(ex2 + single.tension_weight * et * et + single.action_weight * squares)
+        rewards = single._reward(ex2, et, a)
         finite = np.all(np.isfinite(obs), axis=1)
         terminated = ~finite
         if single.max_error is not None:
