@@ -82,19 +82,48 @@ def busy_threads(batch, threads):
     return sorted(c for c in used.values() if c > 0.25 * total / threads), total
 
 
+def two_halves_side_by_side(batch):
+    """CPU seconds of the reference for threads=2: the two halves of the
+    batch run at the same time by two Python threads, one simulate_many of
+    one thread each. Two busy threads on this machine may cost more CPU per
+    unit of work than one (SMT siblings, a shared VM's cache), so the
+    reference pays that cost too, measured at the same time."""
+    half = len(batch) // 2
+    parts = [batch[:half], batch[half:]]
+    workers = [
+        threading.Thread(target=tq.simulate_many, args=(p,), kwargs={"threads": 1, "record_every": 1000})
+        for p in parts
+    ]
+    t0 = time.process_time()
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    return time.process_time() - t0
+
+
 @pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux's /proc")
 def test_two_threads_share_the_work_and_one_does_it_alone():
     # Eight equal runs of about 0.1 s each; little recorded, so the physics dominates.
     sc = tq.Scenario.shipped("fig5-flexible-n5").with_values({"simulation.duration": 12.0})
     batch = [sc] * 8
     one, cpu1 = busy_threads(batch, 1)
-    two, cpu2 = busy_threads(batch, 2)
     assert len(one) == 1, f"threads=1 ran on {len(one)} threads: {one}"
-    assert len(two) == 2, f"threads=2 ran on {len(two)} threads: {two}"
-    # Each of the two did at least a third of the work, and splitting it
-    # cost no more than a quarter extra CPU.
-    assert min(two) > cpu2 / 3, two
-    assert cpu2 < 1.25 * cpu1 + 0.05, (cpu1, cpu2)
+    # threads=2 and its reference in turns, the least of two each: what a
+    # second thread costs changes with what else the machine runs.
+    cpu2, ref = float("inf"), float("inf")
+    for _ in range(2):
+        two, c = busy_threads(batch, 2)
+        assert len(two) == 2, f"threads=2 ran on {len(two)} threads: {two}"
+        # Each of the two did at least a third of the work.
+        assert min(two) > c / 3, two
+        cpu2 = min(cpu2, c)
+        ref = min(ref, two_halves_side_by_side(batch))
+    # Splitting the batch costs about what running its halves side by side
+    # does (up to 1.18x of it seen here, from run to run on a shared VM); a
+    # worker that ran each scenario twice, or spun waiting for work, would
+    # cost twice the reference (1.8-2.4x measured with a doubled batch).
+    assert cpu2 < 1.5 * ref + 0.05, (cpu1, cpu2, ref)
 
 
 def test_the_gil_is_released_while_a_run_goes_on():
