@@ -42,11 +42,20 @@ def cli():
 
 
 def read_csv(path):
-    """The CSV of `tetherquad simulate` as {column: float64 array}."""
-    lines = pathlib.Path(path).read_text().splitlines()
-    names = lines[0].split(",")
-    rows = [[float(v) for v in line.split(",")] for line in lines[1:]]
-    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(names))
+    """The CSV of `tetherquad simulate` as {column: float64 array}, parsed
+    with Python's correctly rounded float() line by line into one array:
+    a list of rows of Python floats would take about 40 bytes a value (13 GB
+    for the 1.9 M rows of the take-off scenario) where the array takes 8."""
+    with open(path) as f:
+        names = f.readline().rstrip("\n").split(",")
+        rows = sum(1 for _ in f)
+        data = np.empty((rows, len(names)), dtype=np.float64)
+        f.seek(0)
+        f.readline()
+        for i, line in enumerate(f):
+            values = line.split(",")
+            assert len(values) == len(names), f"{path}: row {i} has {len(values)} values for {len(names)} columns"
+            data[i] = [float(v) for v in values]
     return {n: data[:, k] for k, n in enumerate(names)}
 
 

@@ -11,9 +11,14 @@ from conftest import SCENARIOS, SHIPPED, assert_bitwise_equal, read_csv, with_
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_simulate_equals_the_cli_csv_bit_for_bit(cli, tmp_path, name):
+    # Every row, except for the take-off's 1.9 M steps: every 16th of those
+    # (its full CSV is 3 GB, and formatting and parsing it took 2/3 of the
+    # test's 4 min; record_every's rows are tested against the CLI below).
+    sc = tq.Scenario.load(SCENARIOS / name)
+    every = 1 if sc.steps <= 200_000 else 16
     out = tmp_path / "run.csv"
-    cli("simulate", SCENARIOS / name, "--out", out)
-    assert_bitwise_equal(tq.simulate(tq.Scenario.load(SCENARIOS / name)), read_csv(out), name)
+    cli("simulate", SCENARIOS / name, "--out", out, "--record-every", every)
+    assert_bitwise_equal(tq.simulate(sc, record_every=every), read_csv(out), name)
 
 
 def test_record_every_keeps_the_cli_rows(cli, tmp_path):
