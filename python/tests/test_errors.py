@@ -1,4 +1,4 @@
-"""Bad input: every bad scenario file of the CLI's table (tests/cli.rs)
+"""Bad input: every bad scenario file of the CLI's table (tests/cli/bad_input.rs)
 raises ValueError with the CLI's own one-line message; wrong types and
 shapes raise TypeError or ValueError, never crash the interpreter."""
 
@@ -12,7 +12,7 @@ from conftest import REPO, SCENARIOS, add, with_
 
 def load_cases():
     """The bad files of tests/data/bad-scenarios.toml, the table the CLI's
-    tests (tests/cli.rs) read too: {what: text}."""
+    tests (tests/cli/bad_input.rs) read too: {what: text}."""
     table = tomllib.loads((REPO / "tests" / "data" / "bad-scenarios.toml").read_text())
     cases = {}
     for c in table["case"]:
