@@ -1,6 +1,7 @@
 //! The app without a window: the panel (egui_kittest) and the physics thread.
 //!
-//! One binary, its tests by what they cover: the panel, the physics thread, the link counts, the timeline, recordings.
+//! One binary, its tests by what they cover: the panel, the physics thread, the
+//! link counts, the timeline, recordings.
 
 #[path = "../common/mod.rs"]
 mod common;

@@ -1,4 +1,5 @@
-//! The panel's controls (egui_kittest) reach the physics thread: gains, tether, mode, files, the environment, the timeline's buttons.
+//! The panel's controls (egui_kittest) reach the physics thread: gains, tether,
+//! mode, files, the environment, the timeline's buttons.
 
 use super::*;
 

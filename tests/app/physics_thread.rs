@@ -1,4 +1,5 @@
-//! The physics thread: disturbances, pause and step, divergence and crashes, the plots across resets, the mouse pull, off-thread LQR solves, pacing.
+//! The physics thread: disturbances, pause and step, divergence and crashes,
+//! the plots across resets, the mouse pull, off-thread LQR solves, pacing.
 
 use super::*;
 

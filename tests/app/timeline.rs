@@ -1,4 +1,5 @@
-//! The timeline: recorded instants resume exactly, scrubbing and branches, the run saved as CSV, the pinned run's ghost.
+//! The timeline: recorded instants resume exactly, scrubbing and branches, the
+//! run saved as CSV, the pinned run's ghost.
 
 use super::*;
 

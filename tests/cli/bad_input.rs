@@ -1,4 +1,5 @@
-//! Bad input and interruptions: one line naming what is wrong, exit != 0, no output file (or the partial file a divergence leaves).
+//! Bad input and interruptions: one line naming what is wrong, exit != 0, no
+//! output file (or the partial file a divergence leaves).
 
 use super::*;
 

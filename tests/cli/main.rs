@@ -1,7 +1,8 @@
 //! The command line's contract (SPEC §3, §4): bad input gives exit ≠ 0, one
 //! line naming the file, the key and the reason, and no output file.
 //!
-//! One binary, its tests by command: bad input and interruptions, simulate and summary, render, sweep, and what the README promises.
+//! One binary, its tests by command: bad input and interruptions, simulate and
+//! summary, render, sweep, and what the README promises.
 
 #[path = "../common/mod.rs"]
 mod common;

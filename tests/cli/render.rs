@@ -1,4 +1,5 @@
-//! `render` and the headless main command: frames with the expected pixels, GIFs, video through ffmpeg, interrupted renders.
+//! `render` and the headless main command: frames with the expected pixels,
+//! GIFs, video through ffmpeg, interrupted renders.
 
 use super::*;
 

@@ -1,4 +1,5 @@
-//! `simulate` and `summary`: the contract's columns, the same bytes every run and on stdout, summaries that are the runs' own.
+//! `simulate` and `summary`: the contract's columns, the same bytes every run
+//! and on stdout, summaries that are the runs' own.
 
 use super::*;
 

@@ -1,4 +1,5 @@
-//! `sweep`: the grid's product and order, array values, real changes of n, its numbers' spelling, unknown keys, and `plot` of a sweep.
+//! `sweep`: the grid's product and order, array values, real changes of n, its
+//! numbers' spelling, unknown keys, and `plot` of a sweep.
 
 use super::*;
 
