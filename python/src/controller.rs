@@ -14,6 +14,7 @@ use tetherquad::physics::state::State;
 /// (full model) or `u` (simplified), as the scenario's controller computes
 /// them. Used to build residual policies on the paper's controllers.
 #[pyclass(name = "Controller", module = "tetherquad")]
+#[derive(Clone)]
 pub struct PyController {
     controller: Controller,
     model: tetherquad::physics::model::Model,
@@ -24,6 +25,17 @@ pub struct PyController {
 
 #[pymethods]
 impl PyController {
+    /// A copy with everything the law latched (the flexible law's switch
+    /// and `y_d`'s start, the feedforward's memo): called alike, the copy
+    /// and this give the same bits.
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = scenario_arg(scenario)?;

@@ -260,6 +260,42 @@ impl Simulation {
         Ok(())
     }
 
+    /// A copy of the run as it is now: stepped alike, the copy and this
+    /// give the same bits, and neither sees the other's steps. A Python
+    /// controller is shared (`copy.copy`) or deep-copied with `memo`
+    /// (`copy.deepcopy`), as Python copies an attribute.
+    fn __copy__(&self, py: Python<'_>) -> Self {
+        Self {
+            sim: self.sim.clone(),
+            scenario: self.scenario.clone(),
+            controller: self.controller.as_ref().map(|c| c.clone_ref(py)),
+            sample: self.sample.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, py: Python<'_>, memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let controller = match &self.controller {
+            None => None,
+            Some(c) => Some(
+                py.import("copy")?
+                    .call_method1("deepcopy", (c.bind(py), memo))?
+                    .unbind(),
+            ),
+        };
+        Ok(Self {
+            controller,
+            ..self.__copy__(py)
+        })
+    }
+
+    /// Refused, as `VecSimulation`'s is.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "a Simulation cannot be pickled: copy.deepcopy copies it within a process; in \
+             another process, build it from its scenario",
+        ))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Simulation(t={}, steps={}, links={}, python_controller={})",

@@ -60,6 +60,7 @@ impl Actuation {
 
 /// Many runs of one scenario, stepped together.
 #[pyclass(name = "VecSimulation", module = "tetherquad")]
+#[derive(Clone)]
 pub struct VecSimulation {
     scenario: Scenario,
     sims: Vec<RsSimulation>,
@@ -72,7 +73,7 @@ pub struct VecSimulation {
 }
 
 /// What one control step of one run gave.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Outcome {
     obs: Vec<f64>,
     ex2: f64,
@@ -235,6 +236,28 @@ impl VecSimulation {
             me.samples.push(smp);
         }
         Ok(me)
+    }
+
+    /// A copy of every run as it is now (state, controller, sensors, winch,
+    /// time): stepped alike, the copy and this give the same bits, and
+    /// neither sees the other's steps. What `copy.deepcopy` of a
+    /// `TetherEnv` or `TetherVecEnv` calls (a search branching from a state).
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Pickling would have to carry every part of a run's state; refused
+    /// with what to do instead.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "a VecSimulation (the native runs of TetherEnv / TetherVecEnv) cannot be pickled: \
+             copy.deepcopy copies it within a process; in another process, build the env \
+             from its arguments",
+        ))
     }
 
     /// Starts run `i` afresh, its state then set from `state` (a dict as

@@ -112,6 +112,9 @@ class Controller:
         """``(f, M)`` (full model) or ``u`` (simplified) at ``(t, state)``."""
     def evaluate(self, t: float, state: Mapping[str, Any]) -> dict[str, Any]:
         """Inputs, errors and references at ``(t, state)``."""
+    def __copy__(self) -> "Controller": ...
+    def __deepcopy__(self, memo: dict[int, Any]) -> "Controller":
+        """A copy with what the law latched: called alike, the same bits."""
 
 class Simulation:
     """A simulation in progress."""
@@ -147,6 +150,11 @@ class Simulation:
         """Commands the winch's reel speed (m/s, > 0 pays out) from now on, within its limits."""
     def set_gains(self, values: Mapping[str, Any]) -> None:
         """Changes ``controller.*`` keys live (``{"controller.taut.kq": 20.0}``)."""
+    def __copy__(self) -> "Simulation":
+        """The run as it is now; a Python controller shared."""
+    def __deepcopy__(self, memo: dict[int, Any]) -> "Simulation":
+        """The run as it is now; a Python controller deep-copied. Stepped
+        alike, copy and original give the same bits. (Pickling is refused.)"""
 
 class VecSimulation:
     """Many runs of one scenario stepped together in native code (``TetherVecEnv``'s engine)."""
@@ -170,6 +178,9 @@ class VecSimulation:
         """Run ``i``'s state now, as ``Simulation.state`` gives it."""
     def sample(self, i: int) -> dict[str, float]:
         """Run ``i``'s CSV row now, with its last action's input."""
+    def __copy__(self) -> "VecSimulation": ...
+    def __deepcopy__(self, memo: dict[int, Any]) -> "VecSimulation":
+        """Every run as it is now: stepped alike, the same bits. (Pickling is refused.)"""
     @property
     def num_envs(self) -> int: ...
 

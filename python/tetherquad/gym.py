@@ -53,6 +53,8 @@ class TetherEnv(gym.Env):
     reward's weights, ``max_error`` and ``episode_seconds`` are read at each
     step. ``state()`` and ``sample()`` give the run's state and CSV row
     after the last step (after a divergence, the row before it).
+    ``copy.deepcopy(env)`` copies the run part way (a search branching from
+    a state): stepped alike, the copy and the original give the same bits.
     """
 
     metadata = {"render_modes": []}
