@@ -36,6 +36,14 @@ impl PyController {
         self.clone()
     }
 
+    /// Refused, as `Simulation`'s is.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "a Controller cannot be pickled: copy.deepcopy copies it within a process; in \
+             another process, build it from its scenario",
+        ))
+    }
+
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = scenario_arg(scenario)?;

@@ -273,19 +273,33 @@ impl Simulation {
         }
     }
 
-    fn __deepcopy__(&self, py: Python<'_>, memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let controller = match &self.controller {
-            None => None,
-            Some(c) => Some(
-                py.import("copy")?
-                    .call_method1("deepcopy", (c.bind(py), memo))?
-                    .unbind(),
-            ),
+    /// The copy is in `memo` before its controller is copied, so a
+    /// controller that refers back to its simulation refers to the copy
+    /// (as Python's own `copy.deepcopy` of an object does).
+    fn __deepcopy__(slf: &Bound<'_, Self>, memo: &Bound<'_, PyAny>) -> PyResult<Py<Self>> {
+        let py = slf.py();
+        let (bare, controller) = {
+            let me = slf.borrow();
+            let controller = me.controller.as_ref().map(|c| c.clone_ref(py));
+            (
+                Self {
+                    controller: None,
+                    ..me.__copy__(py)
+                },
+                controller,
+            )
         };
-        Ok(Self {
-            controller,
-            ..self.__copy__(py)
-        })
+        let copy = Py::new(py, bare)?;
+        let id = py.import("builtins")?.getattr("id")?.call1((slf,))?;
+        memo.set_item(id, copy.clone_ref(py))?;
+        if let Some(c) = controller {
+            let c = py
+                .import("copy")?
+                .call_method1("deepcopy", (c.bind(py), memo))?
+                .unbind();
+            copy.borrow_mut(py).controller = Some(c);
+        }
+        Ok(copy)
     }
 
     /// Refused, as `VecSimulation`'s is.

@@ -50,6 +50,7 @@ def test_a_deep_copy_of_an_env_goes_on_as_the_original_and_alone(name, kw):
         wanderer.step(a)
     # Made after the first copy wandered off: it still copies env's state.
     twin = copy.deepcopy(env)
+    shallow = copy.copy(env)  # an env's copy.copy is its deep copy
     replay = TetherEnv(sc, **kw)
     replay.reset(seed=5)
     for a in before:
@@ -58,27 +59,34 @@ def test_a_deep_copy_of_an_env_goes_on_as_the_original_and_alone(name, kw):
         want = replay.step(a)
         same(env.step(a), want, f"{name}: the original, step {k}")
         same(twin.step(a), want, f"{name}: the copy, step {k}")
+        same(shallow.step(a), want, f"{name}: copy.copy, step {k}")
     # The copies carry the generator too: the next unseeded reset is the
-    # original's.
+    # original's (the rigid chains' resets draw from it; the elastic
+    # winch's start does not).
     assert np.array_equal(env.reset()[0], twin.reset()[0])
     # The wanderer went its own way.
     assert not np.array_equal(wanderer.state()["x"], env.state()["x"])
 
 
-def test_a_deep_copy_of_the_vector_env_goes_on_as_the_original():
+@pytest.mark.parametrize("when", ["part way", "an autoreset pending"])
+def test_a_deep_copy_of_the_vector_env_goes_on_as_the_original(when):
     sc = tq.Scenario.shipped("fig3-taut-n5-T10")
     kw = dict(episode_seconds=0.25, threads=2)
     env = TetherVecEnv(4, sc, **kw)
     env.reset(seed=9)
     rng = np.random.default_rng(4)
-    before = [rng.uniform(-0.3, 0.3, env.action_space.shape) for _ in range(10)]
-    # 30 steps of 10 ms: every env truncates at 0.25 s and autoresets.
+    # Steps of 10 ms: every env truncates at 0.25 s, step 25, and resets at
+    # the next; copied at step 10, or at 25 with the autoresets pending.
+    k0 = 10 if when == "part way" else 25
+    before = [rng.uniform(-0.3, 0.3, env.action_space.shape) for _ in range(k0)]
     after = [rng.uniform(-0.3, 0.3, env.action_space.shape) for _ in range(30)]
     for a in before:
-        env.step(a)
+        last = env.step(a)
+    assert last[3].all() == (when != "part way")
+    wanderer = copy.deepcopy(env)
+    wanderer.step(after[0] * 0.5)
     twin = copy.deepcopy(env)
-    twin.step(after[0] * 0.5)
-    twin = copy.deepcopy(env)
+    shallow = copy.copy(env)  # an env's copy.copy is its deep copy
     replay = TetherVecEnv(4, sc, **kw)
     replay.reset(seed=9)
     for a in before:
@@ -87,6 +95,7 @@ def test_a_deep_copy_of_the_vector_env_goes_on_as_the_original():
         want = replay.step(a)
         same(env.step(a), want, f"the original, step {k}")
         same(twin.step(a), want, f"the copy, step {k}")
+        same(shallow.step(a), want, f"copy.copy, step {k}")
 
 
 class Counting:
@@ -126,7 +135,55 @@ def test_a_deep_copy_of_a_simulation_copies_its_python_controller():
     assert mine.calls > calls
 
 
+class Steering:
+    """A controller that keeps a handle on its simulation (to read its
+    time, say): the copy's must be the copy."""
+
+    def __init__(self, sc):
+        self.law = tq.Controller(sc)
+        self.sim = None
+
+    def __call__(self, t, state):
+        return self.law(t, state)
+
+
+def test_a_controller_that_refers_to_its_simulation_refers_to_the_copy():
+    sc = tq.Scenario.shipped("fig2-taut-n1")
+    steering = Steering(sc)
+    sim = tq.Simulation(sc, controller=steering)
+    steering.sim = sim
+    sim.step(10)
+    # The simulation is in the memo before its controller is copied, so
+    # the controller's copy refers to the simulation's copy, and the list's
+    # second item is that same controller's copy, not a third run's.
+    both = copy.deepcopy([sim, steering])
+    assert both[0] is not sim and both[1] is not steering
+    assert both[1].sim is both[0]
+    pair = copy.deepcopy({"sim": sim, "law": steering})
+    assert pair["law"].sim is pair["sim"]
+
+
+def test_a_copied_controller_is_another_object_with_the_same_answers():
+    sc = tq.Scenario.shipped("fig5-flexible-n5")
+    law = tq.Controller(sc)
+    sim = tq.Simulation(sc)
+    states = []
+    for _ in range(40):
+        sim.step(100)  # past the switch at 3 s
+        states.append((sim.t, sim.state()))
+    law(*states[0])
+    twin, shallow = copy.deepcopy(law), copy.copy(law)
+    assert twin is not law and shallow is not law
+    for t, s in states:
+        want = law.evaluate(t, s)
+        for other in (twin, shallow):
+            got = other.evaluate(t, s)
+            for k, v in want.items():
+                assert np.asarray(got[k]).tobytes() == np.asarray(v).tobytes(), (t, k)
+
+
 def test_pickling_a_run_is_refused_with_what_to_do():
-    for obj in (TetherEnv(), tq.Simulation(tq.Scenario.shipped("fig2-taut-n1"))):
+    sc = tq.Scenario.shipped("fig2-taut-n1")
+    for obj in (TetherEnv(), TetherVecEnv(2, threads=1), tq.Simulation(sc), tq.Controller(sc)):
         with pytest.raises(TypeError, match="copy.deepcopy"):
             pickle.dumps(obj)

@@ -34,6 +34,7 @@ environment's seeded generator: the same seed gives the same episode
 
 from __future__ import annotations
 
+import copy
 from typing import Any, Optional
 
 import gymnasium as gym
@@ -55,9 +56,13 @@ class TetherEnv(gym.Env):
     after the last step (after a divergence, the row before it).
     ``copy.deepcopy(env)`` copies the run part way (a search branching from
     a state): stepped alike, the copy and the original give the same bits.
+    ``copy.copy`` is the same deep copy: a shallow one would share the run.
     """
 
     metadata = {"render_modes": []}
+
+    def __copy__(self) -> "TetherEnv":
+        return copy.deepcopy(self)
 
     def __init__(
         self,
@@ -196,9 +201,14 @@ class TetherVecEnv(gym.vector.VectorEnv):
     reward 0). ``reset(seed=s)`` seeds environment i with ``s + i`` (as
     ``SyncVectorEnv`` does). ``infos["t"]`` holds each environment's time;
     ``infos["diverged"]`` the message of one whose run diverged.
+    ``copy.deepcopy`` (and ``copy.copy``) copy every run part way, as
+    :class:`TetherEnv`'s do.
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __copy__(self) -> "TetherVecEnv":
+        return copy.deepcopy(self)
 
     def __init__(self, num_envs: int, scenario: Any = None, threads: Optional[int] = None, **kwargs: Any) -> None:
         if int(num_envs) < 1:
