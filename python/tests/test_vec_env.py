@@ -2,7 +2,8 @@
 single `TetherEnv` for the same seed and actions, bit for bit (the same
 native engine, batched and on threads; `test_gym.py` holds the single env
 to the environment written on the Python controller API), with
-Gymnasium's next-step autoreset."""
+Gymnasium's next-step autoreset, step for step what Gymnasium's own SyncVectorEnv
+of the single env gives."""
 
 import numpy as np
 import pytest
@@ -144,3 +145,34 @@ def test_reset_envs_restarts_now_and_the_next_step_steps_them():
     o, r, term, trunc, info = vec.step(zero)
     assert info["t"][1] > 0.0 and r[1] != 0.0, "env 1 stepped, not autoreset"
     assert info["t"][0] == 0.0 and r[0] == 0.0, "env 0 autoreset"
+
+
+@pytest.mark.parametrize("threads", [1, 3])
+def test_rollouts_equal_gymnasiums_own_sync_vector_env_across_autoresets(threads):
+    # Gymnasium's SyncVectorEnv of the single env is the reference for the
+    # vector API: seeds s + i, next-step autoreset (reward 0, not ended,
+    # the env's generator drawing the next start). Episodes end at
+    # different steps: truncated at 0.12 s, or terminated once ‖e_x‖ passes
+    # max_error under random residuals (‖e_x‖ starts at 7.0-7.1 m here:
+    # Fig. 3's x_d is on the figure-eight, away from the start).
+    kwargs = dict(scenario=tq.Scenario.shipped("fig3-taut-n5-T10"), episode_seconds=0.12, max_error=7.12, m_scale=0.5)
+    n = 5
+    ours = TetherVecEnv(n, threads=threads, **kwargs)
+    theirs = gym.vector.SyncVectorEnv([lambda: TetherEnv(**kwargs) for _ in range(n)])
+    assert theirs.metadata["autoreset_mode"] == ours.metadata["autoreset_mode"]
+    a_obs, _ = ours.reset(seed=21)
+    b_obs, _ = theirs.reset(seed=21)
+    assert a_obs.tobytes() == b_obs.tobytes()
+    rng = np.random.default_rng(8)
+    ended = {"terminated": 0, "truncated": 0, "reset": 0}
+    for k in range(60):
+        act = rng.uniform(-1.0, 1.0, (n, 4)).astype(np.float32)
+        a, b = ours.step(act), theirs.step(act)
+        for item, name in zip(range(4), ("observation", "reward", "terminated", "truncated")):
+            assert np.asarray(a[item]).tobytes() == np.asarray(b[item]).tobytes(), f"step {k}: {name}"
+        assert np.array_equal(a[4]["t"], b[4]["t"]), f"step {k}: t"
+        ended["terminated"] += int(a[2].sum())
+        ended["truncated"] += int(a[3].sum())
+        ended["reset"] += int((a[4]["t"] == 0.0).sum())
+    # The case covers what it says: both kinds of end, and the resets after them.
+    assert ended["terminated"] >= 3 and ended["truncated"] >= 3 and ended["reset"] >= 6, ended
