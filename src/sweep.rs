@@ -213,7 +213,13 @@ pub fn header(axes: &[Axis]) -> String {
 /// Runs one grid point: its summary, or why it stopped (diverged, or no
 /// controller could be built) as the row's status says it.
 pub fn run_point(s: &Scenario) -> Result<Summary, String> {
-    point_result(summarize(s))
+    run_point_until(s, &|| false)
+}
+
+/// [`run_point`] that asks `stop` as [`crate::physics::run::run_until`]
+/// does (the summary is then of the run up to there).
+pub fn run_point_until(s: &Scenario, stop: &dyn Fn() -> bool) -> Result<Summary, String> {
+    point_result(summarize_until(s, stop))
 }
 
 /// A summary as a row has it: a diverged run's reason is its status.
@@ -230,7 +236,15 @@ fn point_result(r: Result<Summary, ControllerError>) -> Result<Summary, String> 
 /// [`run_point`] of each of `group`, in SIMD lanes where they can go
 /// together ([`summarize_group`]).
 pub fn run_points(group: &[&Scenario]) -> Vec<Result<Summary, String>> {
-    summarize_group(group)
+    run_points_until(group, &|| false)
+}
+
+/// [`run_points`] that asks `stop` as [`crate::physics::run::run_until`] does.
+pub fn run_points_until(
+    group: &[&Scenario],
+    stop: &dyn Fn() -> bool,
+) -> Vec<Result<Summary, String>> {
+    summarize_group_until(group, stop)
         .into_iter()
         .map(point_result)
         .collect()
@@ -301,11 +315,19 @@ pub struct Summary {
 
 /// Runs `s` to its end (or until it diverges) and summarises it.
 pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
+    summarize_until(s, &|| false)
+}
+
+/// [`summarize`] that asks `stop` as [`crate::physics::run::run_until`] does.
+pub fn summarize_until(s: &Scenario, stop: &dyn Fn() -> bool) -> Result<Summary, ControllerError> {
     let mut sim = Simulation::from_scenario(s)?;
     let start = Instant::now();
     let mut gather = Gather::new(s.model.n());
     let mut diverged = None;
     for step in 1..=s.steps() {
+        if step % crate::physics::run::STOP_EVERY == 0 && stop() {
+            break;
+        }
         if let Err(e) = sim.step() {
             diverged = Some(e);
             break;
@@ -323,8 +345,16 @@ pub fn summarize(s: &Scenario) -> Result<Summary, ControllerError> {
 /// by one; the same summaries either way, bit for bit, but for
 /// `wall_seconds` (in lanes: each run's share of the group's time).
 pub fn summarize_group(group: &[&Scenario]) -> Vec<Result<Summary, ControllerError>> {
+    summarize_group_until(group, &|| false)
+}
+
+/// [`summarize_group`] that asks `stop` as [`crate::physics::run::run_until`] does.
+pub fn summarize_group_until(
+    group: &[&Scenario],
+    stop: &dyn Fn() -> bool,
+) -> Vec<Result<Summary, ControllerError>> {
     let Some((mut sims, mut lanes, steps)) = crate::physics::run::in_lanes(group) else {
-        return group.iter().map(|s| summarize(s)).collect();
+        return group.iter().map(|s| summarize_until(s, stop)).collect();
     };
     let start = Instant::now();
     let mut gathers: Vec<Gather> = group.iter().map(|s| Gather::new(s.model.n())).collect();
@@ -333,6 +363,7 @@ pub fn summarize_group(group: &[&Scenario]) -> Vec<Result<Summary, ControllerErr
         &mut lanes,
         steps,
         GATHER_EVERY,
+        stop,
         |k, sim, step| {
             // The last step, when it is not a tenth, is not gathered.
             if step % GATHER_EVERY == 0 {

@@ -525,3 +525,64 @@ fn the_scenario_s_and_the_run_s_test_for_lanes_agree() {
         "both kinds among the shipped: {fit} fit, {not} do not"
     );
 }
+
+/// `stop` (a front end's Ctrl+C) ends a run, alone or in lanes, right
+/// before the step at which it first says yes: asked every `STOP_EVERY`
+/// steps, yes at its third question, so each run ends after step
+/// `3 STOP_EVERY − 1`, its rows the full run's up to there, bit for bit.
+#[test]
+fn stop_ends_runs_alone_and_in_lanes_after_the_last_whole_step() {
+    use std::cell::Cell;
+    type E = tetherquad::physics::controller::ControllerError;
+    let every = run::STOP_EVERY;
+    let last = 3 * every - 1;
+    let scenarios: Vec<Scenario> = (0..WIDTH)
+        .map(|k| chain(5, k, NONE_FULL, 1e-3, 2.0))
+        .collect();
+    let group: Vec<&Scenario> = scenarios.iter().collect();
+    assert!(group[0].steps() > 3 * every);
+    let (full, _) = grouped(&group, 1);
+    let third = |asked: &Cell<u64>| {
+        asked.set(asked.get() + 1);
+        asked.get() >= 3
+    };
+    // In lanes: one question every STOP_EVERY steps for the whole group.
+    let asked = Cell::new(0);
+    let mut rows = vec![Vec::new(); group.len()];
+    let mut v = Vec::new();
+    let ends = run::run_group_until::<E>(
+        &group,
+        1,
+        |k, smp| {
+            csv::values(smp, &mut v);
+            rows[k].push(bits(&v));
+            Ok(())
+        },
+        &|| third(&asked),
+    );
+    assert_eq!(asked.get(), 3);
+    for (k, (r, end)) in rows.iter().zip(ends).enumerate() {
+        assert!(matches!(end, Ok(None)), "lane {k}");
+        assert_eq!(
+            r.len() as u64,
+            last + 1,
+            "lane {k}: the initial row and {last} steps"
+        );
+        assert_eq!(r[..], full[k][..r.len()], "lane {k}");
+    }
+    // Alone: the same for one run.
+    let asked = Cell::new(0);
+    let mut alone = Vec::new();
+    let end = run::run_until::<E>(
+        group[1],
+        1,
+        |smp| {
+            csv::values(smp, &mut v);
+            alone.push(bits(&v));
+            Ok(())
+        },
+        &|| third(&asked),
+    );
+    assert!(matches!(end, Ok(None)) && asked.get() == 3);
+    assert_eq!(alone[..], full[1][..(last + 1) as usize]);
+}

@@ -10,6 +10,7 @@
 
 mod controller;
 mod convert;
+mod interrupt;
 mod runs;
 mod simulation;
 mod state;
@@ -410,6 +411,10 @@ pub(crate) fn columns(n: usize, optional: csv::Optional) -> Vec<String> {
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's C API is fetched on first use, by importing numpy: done here,
+    // at import, so it is never first fetched with a KeyboardInterrupt
+    // pending (the `numpy` crate panics when that import raises).
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<Scenario>()?;
     m.add_class::<Simulation>()?;
     m.add_class::<PyController>()?;

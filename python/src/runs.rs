@@ -2,12 +2,15 @@
 //! that fit stepped four (eight with AVX-512) at a time in SIMD lanes), their rows as the CSV
 //! has them, and the scoped threads that run a batch.
 
+use crate::interrupt::Interrupt;
 use crate::{Diverged, Scenario, columns, scenario_arg, value_error};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
 use tetherquad::csv;
 use tetherquad::physics::controller::ControllerError;
 use tetherquad::physics::scenario::Scenario as RsScenario;
@@ -58,18 +61,23 @@ enum RunEnd {
 
 /// The rows of each of `group` (a diverged run's up to then), stepped
 /// together in SIMD lanes where they can be ([`tetherquad::physics::run::run_group`]): the same rows,
-/// bit for bit.
-fn run_group_rows(group: &[&RsScenario], record_every: u64) -> Vec<RunEnd> {
+/// bit for bit. `stop` ends them early ([`Interrupt`]).
+fn run_group_rows(
+    group: &[&RsScenario],
+    record_every: u64,
+    stop: &dyn Fn() -> bool,
+) -> Vec<RunEnd> {
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let mut rows: Vec<Rows> = group.iter().map(|s| Rows::new(s)).collect();
         let mut scratch = Vec::new();
-        let ends = tetherquad::physics::run::run_group::<ControllerError>(
+        let ends = tetherquad::physics::run::run_group_until::<ControllerError>(
             group,
             record_every,
             |k, smp| {
                 rows[k].push(smp, &mut scratch);
                 Ok(())
             },
+            stop,
         );
         rows.into_iter()
             .zip(ends)
@@ -136,7 +144,10 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
     let every = check_record_every(record_every)?;
-    let end = py.detach(|| run_group_rows(&[&s.inner], every).remove(0));
+    let interrupt = Interrupt::default();
+    let end =
+        py.detach(|| run_group_rows(&[&s.inner], every, &|| interrupt.check_stopped()).remove(0));
+    let end = interrupt.result(end)?;
     end_to_py(py, &s.shown, end)
 }
 
@@ -172,7 +183,13 @@ pub(crate) fn simulate_many<'py>(
         Some(t) => return Err(value_error(format!("threads must be ≥ 1, got {t}"))),
     };
     let inner: Vec<&RsScenario> = list.iter().map(|s| &s.inner).collect();
-    let ends = py.detach(|| in_lane_groups(&inner, threads, lanes, |g| run_group_rows(g, every)));
+    let interrupt = Interrupt::default();
+    let ends = py.detach(|| {
+        in_lane_groups(&inner, threads, lanes, &interrupt, |g| {
+            run_group_rows(g, every, &|| interrupt.stopped())
+        })
+    });
+    let ends = interrupt.result(ends)?;
     let ends = ends.into_iter().map(|e| {
         e.unwrap_or_else(|| RunEnd::Panicked("internal error: a worker thread died".into()))
     });
@@ -199,11 +216,14 @@ pub(crate) fn simulate_many<'py>(
 /// `f` of each group of `scenarios` on `threads` threads: with `lanes`,
 /// the groups of [`tetherquad::physics::run::lane_groups`] (runs that fit
 /// go four (eight with AVX-512) at a time in SIMD lanes), else each alone. One result per
-/// scenario, in input order; `None` where a worker died.
+/// scenario, in input order; `None` where a worker died. The calling
+/// thread waits with `interrupt` ([`parallel`]): `f` should stop its runs
+/// once [`Interrupt::stopped`].
 pub(crate) fn in_lane_groups<R: Send>(
     scenarios: &[&RsScenario],
     threads: usize,
     lanes: bool,
+    interrupt: &Interrupt,
     f: impl Fn(&[&RsScenario]) -> Vec<R> + Sync,
 ) -> Vec<Option<R>> {
     let groups = if lanes {
@@ -211,7 +231,7 @@ pub(crate) fn in_lane_groups<R: Send>(
     } else {
         (0..scenarios.len()).map(|k| vec![k]).collect()
     };
-    let done = parallel(&groups, threads, |g| {
+    let done = parallel(&groups, threads, interrupt, |g| {
         let group: Vec<&RsScenario> = g.iter().map(|&k| scenarios[k]).collect();
         f(&group)
     });
@@ -226,20 +246,35 @@ pub(crate) fn in_lane_groups<R: Send>(
 
 /// `f` of every item on `threads` scoped threads (work stealing by an
 /// atomic counter); results in input order, `None` where a worker died
-/// (the callers' `f` catch their own panics, so only a bug gives one).
+/// (the callers' `f` catch their own panics, so only a bug gives one) or
+/// was not begun after an interrupt. The calling thread runs Python's
+/// signal handlers while it waits ([`Interrupt::check`], every 20 ms),
+/// and the workers take no new item once [`Interrupt::stopped`].
 fn parallel<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
+    interrupt: &Interrupt,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<Option<R>> {
+    /// Says that its worker ended, even by a panic.
+    struct Ended(mpsc::Sender<()>);
+    impl Drop for Ended {
+        fn drop(&mut self) {
+            let _ = self.0.send(());
+        }
+    }
     let next = AtomicUsize::new(0);
     let threads = threads.clamp(1, items.len().max(1));
+    let (tx, rx) = mpsc::channel();
+    let (f, next) = (&f, &next);
     let parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
-                scope.spawn(|| {
+                let ended = Ended(tx.clone());
+                scope.spawn(move || {
+                    let _ended = ended;
                     let mut mine = Vec::new();
-                    loop {
+                    while !interrupt.stopped() {
                         let k = next.fetch_add(1, Ordering::Relaxed);
                         if k >= items.len() {
                             break;
@@ -250,6 +285,17 @@ fn parallel<T: Sync, R: Send>(
                 })
             })
             .collect();
+        drop(tx);
+        let mut ended = 0;
+        while ended < handles.len() {
+            match rx.recv_timeout(Duration::from_millis(20)) {
+                Ok(()) => ended += 1,
+                Err(mpsc::RecvTimeoutError::Timeout) => interrupt.check(),
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+        }
+        // A signal that came in the last few milliseconds is this call's too.
+        interrupt.check();
         handles.into_iter().filter_map(|h| h.join().ok()).collect()
     });
     let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();

@@ -80,17 +80,32 @@ impl Simulation {
         }
         let shown = self.scenario.shown.clone();
         let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
-            let sim = &mut self.sim;
-            let r = py.detach(|| {
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    (0..k).try_for_each(|_| sim.step())
-                }))
-            });
-            return match r {
-                Ok(Ok(())) => Ok(()),
-                Ok(Err(e)) => Err(diverged(py, &shown, &e, None)),
-                Err(_) => Err(PyRuntimeError::new_err("internal error: the step panicked")),
-            };
+            // In chunks, Python's signal handlers run between them: Ctrl+C
+            // stops a long call at the last whole step (as a controller's
+            // exception does) instead of after it.
+            let chunk = tetherquad::physics::run::STOP_EVERY as i64;
+            let mut left = k;
+            while left > 0 {
+                let now = left.min(chunk);
+                left -= now;
+                let sim = &mut self.sim;
+                let r = py.detach(|| {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        (0..now).try_for_each(|_| sim.step())
+                    }))
+                });
+                match r {
+                    Ok(Ok(())) => {}
+                    Ok(Err(e)) => return Err(diverged(py, &shown, &e, None)),
+                    Err(_) => {
+                        return Err(PyRuntimeError::new_err("internal error: the step panicked"));
+                    }
+                }
+                if left > 0 {
+                    py.check_signals()?;
+                }
+            }
+            return Ok(());
         };
         let ctrl = ctrl.bind(py);
         for _ in 0..k {

@@ -2,6 +2,7 @@
 //! (locally or as Ray tasks) and `summarize`, from the same code as
 //! `tetherquad sweep`; open-loop points of one n go in SIMD lanes.
 
+use crate::interrupt::Interrupt;
 use crate::runs::in_lane_groups;
 use crate::{scenario_arg, value_error};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError};
@@ -67,11 +68,13 @@ pub(crate) fn _sweep_rows(
         .map(|&k| sweep::point(&base.file, shown, &axes, k))
         .collect::<Result<Vec<_>, String>>()
         .map_err(value_error)?;
+    let interrupt = Interrupt::default();
     let rows = py.detach(|| {
         // Open-loop points of one n go four (eight with AVX-512) at a time in SIMD lanes.
         let scenarios: Vec<&RsScenario> = points.iter().map(|p| &p.scenario).collect();
-        let results = in_lane_groups(&scenarios, threads, true, |g| {
-            std::panic::catch_unwind(|| sweep::run_points(g)).unwrap_or_else(|_| {
+        let results = in_lane_groups(&scenarios, threads, true, &interrupt, |g| {
+            let stop = || interrupt.stopped();
+            std::panic::catch_unwind(|| sweep::run_points_until(g, &stop)).unwrap_or_else(|_| {
                 g.iter()
                     .map(|_| Err("internal error: the run panicked".into()))
                     .collect()
@@ -83,6 +86,7 @@ pub(crate) fn _sweep_rows(
             .map(|(r, p)| r.map(|r| sweep::row(&p.labels, &r)))
             .collect::<Vec<_>>()
     });
+    let rows = interrupt.result(rows)?;
     rows.into_iter()
         .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("internal error: a worker thread died")))
         .collect()
@@ -100,10 +104,13 @@ pub(crate) fn summarize<'py>(
     scenario: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
+    let interrupt = Interrupt::default();
     let r = py.detach(|| {
-        std::panic::catch_unwind(|| sweep::run_point(&s.inner))
+        let stop = || interrupt.check_stopped();
+        std::panic::catch_unwind(|| sweep::run_point_until(&s.inner, &stop))
             .unwrap_or_else(|_| Err("internal error: the run panicked".into()))
     });
+    let r = interrupt.result(r)?;
     let d = PyDict::new(py);
     let vals = match &r {
         Ok(m) => [

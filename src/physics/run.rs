@@ -79,7 +79,25 @@ pub fn prepare_lqr_verbose(s: &Scenario) -> Result<(), ControllerError> {
 pub fn run<E: From<ControllerError>>(
     s: &Scenario,
     record_every: u64,
+    record: impl FnMut(&Sample) -> Result<(), E>,
+) -> Result<Option<SimError>, E> {
+    run_until(s, record_every, record, &|| false)
+}
+
+/// How many steps a run takes between two questions to [`run_until`]'s
+/// `stop` (and the others'): a few milliseconds of work for any n, and an
+/// atomic load's cost (a front end's Ctrl+C is noticed that soon).
+pub const STOP_EVERY: u64 = 256;
+
+/// [`run`] that asks `stop` every [`STOP_EVERY`] steps whether to end
+/// early (a front end's Ctrl+C): then it returns `Ok(None)` after the
+/// last whole step, having recorded up to there, and the caller, which
+/// knows why it asked, discards or reports the run.
+pub fn run_until<E: From<ControllerError>>(
+    s: &Scenario,
+    record_every: u64,
     mut record: impl FnMut(&Sample) -> Result<(), E>,
+    stop: &dyn Fn() -> bool,
 ) -> Result<Option<SimError>, E> {
     let record_every = record_every.max(1);
     let mut sim = Simulation::from_scenario(s)?;
@@ -87,6 +105,9 @@ pub fn run<E: From<ControllerError>>(
     let mut sample = sim.sample();
     record(&sample)?;
     for k in 1..=steps {
+        if k % STOP_EVERY == 0 && stop() {
+            break;
+        }
         if let Err(e) = sim.step() {
             return Ok(Some(e));
         }
@@ -174,13 +195,30 @@ pub fn in_lanes(group: &[&Scenario]) -> Option<(Vec<Simulation>, Lanes, u64)> {
 pub fn run_group<E: From<ControllerError>>(
     group: &[&Scenario],
     record_every: u64,
+    record: impl FnMut(usize, &Sample) -> Result<(), E>,
+) -> Vec<Result<Option<SimError>, E>> {
+    run_group_until(group, record_every, record, &|| false)
+}
+
+/// [`run_group`] that asks `stop` as [`run_until`] does: once it says
+/// yes, every run of the group ends after its last whole step, and runs
+/// not begun are not begun (`Ok(None)` for each).
+pub fn run_group_until<E: From<ControllerError>>(
+    group: &[&Scenario],
+    record_every: u64,
     mut record: impl FnMut(usize, &Sample) -> Result<(), E>,
+    stop: &dyn Fn() -> bool,
 ) -> Vec<Result<Option<SimError>, E>> {
     let one_by_one = |record: &mut dyn FnMut(usize, &Sample) -> Result<(), E>| {
         group
             .iter()
             .enumerate()
-            .map(|(k, s)| run(s, record_every, |smp| record(k, smp)))
+            .map(|(k, s)| {
+                if stop() {
+                    return Ok(None);
+                }
+                run_until(s, record_every, |smp| record(k, smp), stop)
+            })
             .collect()
     };
     let Some((mut sims, mut lanes, steps)) = in_lanes(group) else {
@@ -195,7 +233,7 @@ pub fn run_group<E: From<ControllerError>>(
             lanes.stop(k);
         }
     }
-    let ends = drive_lanes(&mut sims, &mut lanes, steps, every, |k, sim, _| {
+    let ends = drive_lanes(&mut sims, &mut lanes, steps, every, stop, |k, sim, _| {
         sim.sample_into(&mut samples[k]);
         match record(k, &samples[k]) {
             Ok(()) => true,
@@ -215,19 +253,26 @@ pub fn run_group<E: From<ControllerError>>(
 
 /// Steps the runs `sims` in `lanes` to step `steps`, calling `at(k, sim,
 /// step)` for each live lane after every `every`-th step and after the
-/// last, its state written back (`false` from it stops that lane). Returns
-/// each lane's divergence (its simulation holds the diverged state).
+/// last, its state written back (`false` from it stops that lane). Asks
+/// `stop` every [`STOP_EVERY`] steps whether to end them all there (their
+/// states then written back). Returns each lane's divergence (its
+/// simulation holds the diverged state).
 pub fn drive_lanes(
     sims: &mut [Simulation],
     lanes: &mut Lanes,
     steps: u64,
     every: u64,
+    stop: &dyn Fn() -> bool,
     mut at: impl FnMut(usize, &mut Simulation, u64) -> bool,
 ) -> Vec<Option<SimError>> {
     let mut out: Vec<Option<SimError>> = sims.iter().map(|_| None).collect();
     let every = every.max(1);
     for step in 1..=steps {
         if (0..sims.len()).all(|k| !lanes.alive(k)) {
+            break;
+        }
+        if step % STOP_EVERY == 0 && stop() {
+            lanes.sync(sims);
             break;
         }
         for (k, e) in lanes.step(sims).into_iter().enumerate() {
