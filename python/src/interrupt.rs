@@ -40,13 +40,6 @@ impl Interrupt {
         }
     }
 
-    /// [`Interrupt::check`], then whether to stop: the `stop` of a run on
-    /// the thread that released the GIL.
-    pub(crate) fn check_stopped(&self) -> bool {
-        self.check();
-        self.stopped()
-    }
-
     /// `r`, or the exception a signal handler raised while it was made.
     pub(crate) fn result<R>(self, r: R) -> PyResult<R> {
         match self.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
@@ -54,4 +47,53 @@ impl Interrupt {
             None => Ok(r),
         }
     }
+}
+
+/// `work(stop)` on a scoped thread of its own while the calling thread
+/// runs Python's signal handlers every 20 ms ([`Interrupt::check`]), the
+/// GIL released meanwhile: `stop` says yes once a handler raised, whose
+/// exception is then the result. The physics thread never waits for the
+/// GIL (a check on the calling thread would, up to Python's 5 ms switch
+/// interval, whenever another Python thread holds it).
+pub(crate) fn detached<R: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&dyn Fn() -> bool) -> R + Send,
+) -> PyResult<R> {
+    let interrupt = Interrupt::default();
+    let r = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (tx, rx) = std::sync::mpsc::channel::<()>();
+            let interrupt = &interrupt;
+            let worker = scope.spawn(move || {
+                let r = work(&|| interrupt.stopped());
+                let _ = tx.send(());
+                r
+            });
+            wait(&rx, 1, interrupt);
+            worker.join()
+        })
+    });
+    match r {
+        Ok(r) => interrupt.result(r),
+        // The work's own panics are caught in it; this is a bug.
+        Err(_) => Err(pyo3::exceptions::PyRuntimeError::new_err(
+            "internal error: a worker thread died",
+        )),
+    }
+}
+
+/// Waits for `workers` messages on `rx` (a worker's end; a dropped sender
+/// ends the wait too), running [`Interrupt::check`] every 20 ms and once
+/// at the end (a signal of the last milliseconds is the call's too).
+pub(crate) fn wait(rx: &std::sync::mpsc::Receiver<()>, workers: usize, interrupt: &Interrupt) {
+    use std::sync::mpsc::RecvTimeoutError;
+    let mut ended = 0;
+    while ended < workers {
+        match rx.recv_timeout(std::time::Duration::from_millis(20)) {
+            Ok(()) => ended += 1,
+            Err(RecvTimeoutError::Timeout) => interrupt.check(),
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+    }
+    interrupt.check();
 }

@@ -2,7 +2,7 @@
 //! that fit stepped four (eight with AVX-512) at a time in SIMD lanes), their rows as the CSV
 //! has them, and the scoped threads that run a batch.
 
-use crate::interrupt::Interrupt;
+use crate::interrupt::{Interrupt, detached};
 use crate::{Diverged, Scenario, columns, scenario_arg, value_error};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
@@ -10,7 +10,6 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
-use std::time::Duration;
 use tetherquad::csv;
 use tetherquad::physics::controller::ControllerError;
 use tetherquad::physics::scenario::Scenario as RsScenario;
@@ -144,10 +143,9 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
     let every = check_record_every(record_every)?;
-    let interrupt = Interrupt::default();
-    let end =
-        py.detach(|| run_group_rows(&[&s.inner], every, &|| interrupt.check_stopped()).remove(0));
-    let end = interrupt.result(end)?;
+    let end = detached(py, |stop| {
+        run_group_rows(&[&s.inner], every, stop).remove(0)
+    })?;
     end_to_py(py, &s.shown, end)
 }
 
@@ -286,16 +284,7 @@ fn parallel<T: Sync, R: Send>(
             })
             .collect();
         drop(tx);
-        let mut ended = 0;
-        while ended < handles.len() {
-            match rx.recv_timeout(Duration::from_millis(20)) {
-                Ok(()) => ended += 1,
-                Err(mpsc::RecvTimeoutError::Timeout) => interrupt.check(),
-                Err(mpsc::RecvTimeoutError::Disconnected) => break,
-            }
-        }
-        // A signal that came in the last few milliseconds is this call's too.
-        interrupt.check();
+        crate::interrupt::wait(&rx, handles.len(), interrupt);
         handles.into_iter().filter_map(|h| h.join().ok()).collect()
     });
     let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();

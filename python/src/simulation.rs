@@ -1,6 +1,7 @@
 //! `tetherquad.Simulation`: a run in progress, stepped from Python, driven
 //! by its scenario's controller or by a Python callable at every RK4 stage.
 
+use crate::interrupt::detached;
 use crate::state::{
     Input, Read, apply_input, array, parse_input, read_state, sample_dict, state_dict,
 };
@@ -10,6 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tetherquad::physics::controller::{ControlOutput, ModelKind};
 use tetherquad::physics::model::Model;
+use tetherquad::physics::run::STOP_EVERY;
 use tetherquad::physics::sim::{Sample, Simulation as RsSimulation};
 use tetherquad::physics::state::State;
 
@@ -80,32 +82,32 @@ impl Simulation {
         }
         let shown = self.scenario.shown.clone();
         let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
-            // In chunks, Python's signal handlers run between them: Ctrl+C
-            // stops a long call at the last whole step (as a controller's
-            // exception does) instead of after it.
-            let chunk = tetherquad::physics::run::STOP_EVERY as i64;
-            let mut left = k;
-            while left > 0 {
-                let now = left.min(chunk);
-                left -= now;
-                let sim = &mut self.sim;
-                let r = py.detach(|| {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        (0..now).try_for_each(|_| sim.step())
-                    }))
-                });
-                match r {
-                    Ok(Ok(())) => {}
-                    Ok(Err(e)) => return Err(diverged(py, &shown, &e, None)),
-                    Err(_) => {
-                        return Err(PyRuntimeError::new_err("internal error: the step panicked"));
+            let sim = &mut self.sim;
+            let mut steps = move |stop: &dyn Fn() -> bool| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    for j in 0..k {
+                        if j > 0 && (j as u64).is_multiple_of(STOP_EVERY) && stop() {
+                            break;
+                        }
+                        sim.step()?;
                     }
-                }
-                if left > 0 {
-                    py.check_signals()?;
-                }
-            }
-            return Ok(());
+                    Ok(())
+                }))
+            };
+            // A long call on a thread of its own, Python's signal handlers
+            // run meanwhile: Ctrl+C stops it at the last whole step (as a
+            // controller's exception does). A short one (what a loop of
+            // `step()` calls) is not worth a thread.
+            let r = if k as u64 > STOP_EVERY {
+                detached(py, steps)?
+            } else {
+                py.detach(move || steps(&|| false))
+            };
+            return match r {
+                Ok(Ok(())) => Ok(()),
+                Ok(Err(e)) => Err(diverged(py, &shown, &e, None)),
+                Err(_) => Err(PyRuntimeError::new_err("internal error: the step panicked")),
+            };
         };
         let ctrl = ctrl.bind(py);
         for _ in 0..k {

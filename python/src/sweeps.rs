@@ -2,7 +2,7 @@
 //! (locally or as Ray tasks) and `summarize`, from the same code as
 //! `tetherquad sweep`; open-loop points of one n go in SIMD lanes.
 
-use crate::interrupt::Interrupt;
+use crate::interrupt::{Interrupt, detached};
 use crate::runs::in_lane_groups;
 use crate::{scenario_arg, value_error};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError};
@@ -104,13 +104,12 @@ pub(crate) fn summarize<'py>(
     scenario: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
-    let interrupt = Interrupt::default();
-    let r = py.detach(|| {
-        let stop = || interrupt.check_stopped();
-        std::panic::catch_unwind(|| sweep::run_point_until(&s.inner, &stop))
-            .unwrap_or_else(|_| Err("internal error: the run panicked".into()))
-    });
-    let r = interrupt.result(r)?;
+    let r = detached(py, |stop| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            sweep::run_point_until(&s.inner, stop)
+        }))
+        .unwrap_or_else(|_| Err("internal error: the run panicked".into()))
+    })?;
     let d = PyDict::new(py);
     let vals = match &r {
         Ok(m) => [
