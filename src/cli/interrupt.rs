@@ -6,6 +6,10 @@
 pub fn install() {
     let _ = ctrlc::set_handler(|| {
         crate::io::temp::remove_all();
+        // Over a progress line, if one is there.
+        if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            eprint!("\r\x1b[K");
+        }
         eprintln!(
             "tetherquad: interrupted; unfinished files were removed (files completed before, such as earlier frames, are kept)"
         );

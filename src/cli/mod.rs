@@ -4,6 +4,7 @@ pub mod interrupt;
 pub mod plot;
 mod plot_series;
 mod plot_style;
+mod progress;
 pub mod render;
 pub mod simulate;
 pub mod summary;

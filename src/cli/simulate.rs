@@ -1,8 +1,9 @@
 //! `tetherquad simulate SCENARIO --out FILE.csv [--record-every K]`.
 
+use super::progress::Progress;
 use crate::csv;
 use crate::io::AtomicFile;
-use crate::physics::run::run;
+use crate::physics::run::{STOP_EVERY, run_until};
 use crate::physics::scenario::Scenario;
 use crate::physics::sim::SimError;
 use anyhow::{Context, Result};
@@ -32,12 +33,28 @@ fn write_csv(
     let optional = csv::Optional::of(scenario);
     w.write_all(csv::header_with(scenario.model.n(), optional).as_bytes())?;
     let mut line = String::with_capacity(4096);
-    run(scenario, record_every, |s| {
-        line.clear();
-        csv::row(s, &mut line);
-        w.write_all(line.as_bytes())?;
-        Ok(())
-    })
+    // A line on a terminal's stderr while a long run goes on, from the
+    // steps done (asked every STOP_EVERY steps).
+    let progress = Progress::new(scenario.steps(), scenario.dt);
+    let asked = std::cell::Cell::new(0u64);
+    let tick = || {
+        asked.set(asked.get() + 1);
+        progress.tick(asked.get() * STOP_EVERY);
+        false
+    };
+    let r = run_until(
+        scenario,
+        record_every,
+        |s| {
+            line.clear();
+            csv::row(s, &mut line);
+            w.write_all(line.as_bytes())?;
+            Ok(())
+        },
+        &tick,
+    );
+    progress.finish();
+    r
 }
 
 /// The `simulate` command.
