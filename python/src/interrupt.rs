@@ -49,16 +49,40 @@ impl Interrupt {
     }
 }
 
+/// A call of more steps than this asks for Ctrl+C while it runs; a
+/// shorter one (a few milliseconds) is not worth a thread or a slice.
+pub(crate) const LONG: u64 = 4096;
+
+/// How long a slice of `Simulation.step` runs before Python's signal
+/// handlers get their turn.
+pub(crate) const SLICE: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// Whether this is Python's main thread, the only one that runs signal
+/// handlers.
+pub(crate) fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+    let threading = py.import("threading")?;
+    let main = threading.call_method0("main_thread")?;
+    Ok(main.is(&threading.call_method0("current_thread")?))
+}
+
 /// `work(stop)` on a scoped thread of its own while the calling thread
 /// runs Python's signal handlers every 20 ms ([`Interrupt::check`]), the
 /// GIL released meanwhile: `stop` says yes once a handler raised, whose
 /// exception is then the result. The physics thread never waits for the
 /// GIL (a check on the calling thread would, up to Python's 5 ms switch
 /// interval, whenever another Python thread holds it).
+///
+/// A run of no more than [`LONG`] `steps`, or one called from another
+/// thread than Python's main one (where no handler runs), is `work` with
+/// the GIL released and a `stop` that never says yes, on this thread.
 pub(crate) fn detached<R: Send>(
     py: Python<'_>,
+    steps: u64,
     work: impl FnOnce(&dyn Fn() -> bool) -> R + Send,
 ) -> PyResult<R> {
+    if steps <= LONG || !on_main_thread(py)? {
+        return Ok(py.detach(|| work(&|| false)));
+    }
     let interrupt = Interrupt::default();
     let r = py.detach(|| {
         std::thread::scope(|scope| {

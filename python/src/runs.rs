@@ -143,7 +143,7 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
     let every = check_record_every(record_every)?;
-    let end = detached(py, |stop| {
+    let end = detached(py, s.inner.steps(), |stop| {
         run_group_rows(&[&s.inner], every, stop).remove(0)
     })?;
     end_to_py(py, &s.shown, end)

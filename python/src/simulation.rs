@@ -1,7 +1,6 @@
 //! `tetherquad.Simulation`: a run in progress, stepped from Python, driven
 //! by its scenario's controller or by a Python callable at every RK4 stage.
 
-use crate::interrupt::detached;
 use crate::state::{
     Input, Read, apply_input, array, parse_input, read_state, sample_dict, state_dict,
 };
@@ -23,6 +22,56 @@ pub struct Simulation {
     scenario: Scenario,
     controller: Option<Py<PyAny>>,
     sample: Sample,
+}
+
+impl Simulation {
+    /// [`Simulation::step`] with a Python controller, called at every RK4
+    /// stage (its exceptions, KeyboardInterrupt too, stop the call).
+    fn step_with_python(&mut self, py: Python<'_>, k: i64) -> PyResult<()> {
+        let shown = self.scenario.shown.clone();
+        let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
+            return Ok(());
+        };
+        let ctrl = ctrl.bind(py);
+        for _ in 0..k {
+            // The step's start: where it is restored to, and each stage's `t_step`.
+            let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
+            // An elastic tether's state is its nodes, a drum's its own: kept
+            // whole to restore.
+            let whole =
+                (self.sim.cable().is_some() || self.sim.reel().is_some()).then(|| self.sim.clone());
+            let elastic = self.links_vary();
+            let mut failure: Option<PyErr> = None;
+            let kind = self.sim.controller.config().model;
+            let limits = self.sim.controller.config().limits;
+            let mut hook = |t: f64, m: &Model, s: &State, c: &mut ControlOutput| {
+                if failure.is_some() {
+                    return;
+                }
+                match call_controller(py, ctrl, (t, t0), s, m, elastic, kind) {
+                    Ok(input) => apply_input(&input, c, s, &limits),
+                    Err(e) => failure = Some(e),
+                }
+            };
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                self.sim.step_with(&mut hook)
+            }))
+            .map_err(|_| PyRuntimeError::new_err("internal error: the step panicked"))?;
+            if let Some(e) = failure {
+                match whole {
+                    Some(before) => self.sim = before,
+                    None => {
+                        self.sim.state = state;
+                        self.sim.t = t0;
+                        self.sim.steps = steps;
+                    }
+                }
+                return Err(e);
+            }
+            r.map_err(|e| diverged(py, &shown, &e, None))?;
+        }
+        Ok(())
+    }
 }
 
 #[pymethods]
@@ -76,76 +125,55 @@ impl Simulation {
     /// state is left where it diverged); an exception in the controller
     /// stops the run and propagates, the state left at the last whole step.
     #[pyo3(signature = (k = 1))]
-    fn step(&mut self, py: Python<'_>, k: i64) -> PyResult<()> {
+    fn step(slf: &Bound<'_, Self>, k: i64) -> PyResult<()> {
+        let py = slf.py();
         if k < 0 {
             return Err(value_error(format!("k must be ≥ 0, got {k}")));
         }
-        let shown = self.scenario.shown.clone();
-        let Some(ctrl) = self.controller.as_ref().map(|c| c.clone_ref(py)) else {
-            let sim = &mut self.sim;
-            let mut steps = move |stop: &dyn Fn() -> bool| {
+        let has_controller = slf.borrow().controller.is_some();
+        if has_controller {
+            return slf.borrow_mut().step_with_python(py, k);
+        }
+        let shown = slf.borrow().scenario.shown.clone();
+        let mut left = k as u64;
+        // A long call on Python's main thread goes in slices of about
+        // SLICE, the GIL released in each and Python's signal handlers run
+        // between them with this Simulation free (a handler may read it):
+        // Ctrl+C stops the call at the last whole step, as a controller's
+        // exception does. A short call (a loop of `step()`), or one on
+        // another thread (where no handler runs), is one slice.
+        let sliced = left > crate::interrupt::LONG && crate::interrupt::on_main_thread(py)?;
+        while left > 0 {
+            let mut me = slf.borrow_mut();
+            let sim = &mut me.sim;
+            let r = py.detach(|| {
+                let t0 = std::time::Instant::now();
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    for j in 0..k {
-                        if j > 0 && (j as u64).is_multiple_of(STOP_EVERY) && stop() {
+                    let mut done = 0u64;
+                    while done < left {
+                        sim.step()?;
+                        done += 1;
+                        if sliced
+                            && done.is_multiple_of(STOP_EVERY)
+                            && t0.elapsed() >= crate::interrupt::SLICE
+                        {
                             break;
                         }
-                        sim.step()?;
                     }
-                    Ok(())
+                    Ok(done)
                 }))
-            };
-            // A long call on a thread of its own, Python's signal handlers
-            // run meanwhile: Ctrl+C stops it at the last whole step (as a
-            // controller's exception does). A short one (what a loop of
-            // `step()` calls) is not worth a thread.
-            let r = if k as u64 > STOP_EVERY {
-                detached(py, steps)?
-            } else {
-                py.detach(move || steps(&|| false))
-            };
-            return match r {
-                Ok(Ok(())) => Ok(()),
-                Ok(Err(e)) => Err(diverged(py, &shown, &e, None)),
-                Err(_) => Err(PyRuntimeError::new_err("internal error: the step panicked")),
-            };
-        };
-        let ctrl = ctrl.bind(py);
-        for _ in 0..k {
-            // The step's start: where it is restored to, and each stage's `t_step`.
-            let (state, t0, steps) = (self.sim.state.clone(), self.sim.t, self.sim.steps);
-            // An elastic tether's state is its nodes, a drum's its own: kept
-            // whole to restore.
-            let whole =
-                (self.sim.cable().is_some() || self.sim.reel().is_some()).then(|| self.sim.clone());
-            let elastic = self.links_vary();
-            let mut failure: Option<PyErr> = None;
-            let kind = self.sim.controller.config().model;
-            let limits = self.sim.controller.config().limits;
-            let mut hook = |t: f64, m: &Model, s: &State, c: &mut ControlOutput| {
-                if failure.is_some() {
-                    return;
+            });
+            drop(me);
+            match r {
+                Ok(Ok(done)) => left -= done,
+                Ok(Err(e)) => return Err(diverged(py, &shown, &e, None)),
+                Err(_) => {
+                    return Err(PyRuntimeError::new_err("internal error: the step panicked"));
                 }
-                match call_controller(py, ctrl, (t, t0), s, m, elastic, kind) {
-                    Ok(input) => apply_input(&input, c, s, &limits),
-                    Err(e) => failure = Some(e),
-                }
-            };
-            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                self.sim.step_with(&mut hook)
-            }))
-            .map_err(|_| PyRuntimeError::new_err("internal error: the step panicked"))?;
-            if let Some(e) = failure {
-                match whole {
-                    Some(before) => self.sim = before,
-                    None => {
-                        self.sim.state = state;
-                        self.sim.t = t0;
-                        self.sim.steps = steps;
-                    }
-                }
-                return Err(e);
             }
-            r.map_err(|e| diverged(py, &shown, &e, None))?;
+            if left > 0 {
+                py.check_signals()?;
+            }
         }
         Ok(())
     }

@@ -104,7 +104,7 @@ pub(crate) fn summarize<'py>(
     scenario: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_arg(scenario)?;
-    let r = detached(py, |stop| {
+    let r = detached(py, s.inner.steps(), |stop| {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             sweep::run_point_until(&s.inner, stop)
         }))
