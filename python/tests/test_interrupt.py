@@ -30,6 +30,10 @@ def interrupted(call, after=0.3):
         sent.append(time.perf_counter())
         os.kill(os.getpid(), signal.SIGINT)
 
+    # Python's own SIGINT handler, whatever this process inherited: a
+    # process started in the background of a non-interactive shell (CI)
+    # has SIGINT ignored, and Python then installs none.
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(after, fire)
     timer.start()
     try:
@@ -37,6 +41,7 @@ def interrupted(call, after=0.3):
             call()
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, old)
     assert sent, "the call ended before the signal"
     return time.perf_counter() - sent[0]
 
