@@ -4,11 +4,14 @@
 //! `KeyboardInterrupt` is raised when the main thread next runs Python's
 //! handlers, which a run without the GIL never does: Ctrl+C on a long
 //! `simulate` waited for the whole run, and then surfaced in whatever
-//! Python call came next (once a panic in numpy's first import). Here the
-//! thread that released the GIL asks Python every few milliseconds
-//! ([`Interrupt::check`]), and the runs ask [`Interrupt::stopped`] every
-//! [`tetherquad::physics::run::STOP_EVERY`] steps: the handler's exception
-//! stops them and is what the call raises.
+//! Python call came next (once a panic in numpy's first import). Here,
+//! for a call of more than [`LONG`] steps on Python's main thread, the
+//! runs go on worker threads and the calling thread asks Python every
+//! 20 ms ([`Interrupt::check`]), while the runs ask
+//! [`Interrupt::stopped`] every [`tetherquad::physics::run::STOP_EVERY`]
+//! steps: the handler's exception stops them and is what the call raises.
+//! (`Simulation.step` goes in slices instead, its Simulation free between
+//! them for a handler to read.)
 
 use pyo3::prelude::*;
 use std::sync::Mutex;
