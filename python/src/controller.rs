@@ -38,10 +38,7 @@ impl PyController {
 
     /// Refused, as `Simulation`'s is.
     fn __reduce__(&self) -> PyResult<()> {
-        Err(pyo3::exceptions::PyTypeError::new_err(
-            "a Controller cannot be pickled: copy.deepcopy copies it within a process; in \
-             another process, build it from its scenario",
-        ))
+        Err(crate::not_picklable("a Controller", "its scenario"))
     }
 
     #[new]

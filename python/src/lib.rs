@@ -108,6 +108,16 @@ pub struct Scenario {
     shown: String,
 }
 
+/// Why a run cannot be pickled (`what`: the object; `build`: what to
+/// build it from in another process), for each `__reduce__`: its native
+/// state has no file format, and `copy.deepcopy` copies it.
+pub(crate) fn not_picklable(what: &str, build: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!(
+        "{what} cannot be pickled: copy.deepcopy copies it within a process; in another \
+         process, build it from {build}"
+    ))
+}
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }

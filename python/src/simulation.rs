@@ -349,10 +349,7 @@ impl Simulation {
 
     /// Refused, as `VecSimulation`'s is.
     fn __reduce__(&self) -> PyResult<()> {
-        Err(pyo3::exceptions::PyTypeError::new_err(
-            "a Simulation cannot be pickled: copy.deepcopy copies it within a process; in \
-             another process, build it from its scenario",
-        ))
+        Err(crate::not_picklable("a Simulation", "its scenario"))
     }
 
     fn __repr__(&self) -> String {

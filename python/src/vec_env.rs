@@ -253,10 +253,9 @@ impl VecSimulation {
     /// Pickling would have to carry every part of a run's state; refused
     /// with what to do instead.
     fn __reduce__(&self) -> PyResult<()> {
-        Err(pyo3::exceptions::PyTypeError::new_err(
-            "a VecSimulation (the native runs of TetherEnv / TetherVecEnv) cannot be pickled: \
-             copy.deepcopy copies it within a process; in another process, build the env \
-             from its arguments",
+        Err(crate::not_picklable(
+            "a VecSimulation (the native runs of TetherEnv / TetherVecEnv)",
+            "the env's arguments",
         ))
     }
 
